@@ -1,0 +1,1 @@
+"""Rotations, whole-body forward kinematics and centre of mass."""

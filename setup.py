@@ -1,0 +1,37 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = "nao_com_ik_ros"
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=find_packages(exclude=["test", "test.*"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+        ("share/" + package_name + "/launch", glob("launch/*.launch.py")),
+        ("share/" + package_name + "/config", glob("config/*")),
+    ],
+    python_requires=">=3.10",
+    # Without ROS these come from pip; under colcon, rosdep installs the package.xml keys instead.
+    install_requires=["setuptools", "numpy>=1.26", "scipy>=1.11", "PyYAML>=6.0", "cyclonedds>=0.10.5"],
+    extras_require={
+        "plot": ["matplotlib>=3.6"],
+        "test": ["pytest>=7", "hypothesis>=6.80", "pin>=2.7", "matplotlib>=3.6"],
+    },
+    zip_safe=True,
+    maintainer="nao_com_ik_ros maintainers",
+    maintainer_email="maintainers@nao-com-ik-ros.invalid",
+    description="Centre-of-mass inverse kinematics for NAO in double support, as ROS 2 nodes.",
+    license="Apache-2.0",
+    tests_require=["pytest"],
+    entry_points={
+        "console_scripts": [
+            "com_ik_node = nao_com_ik_ros.com_ik_node:main",
+            "nao_sim_driver = nao_com_ik_ros.nao_sim_driver:main",
+            "nao_com_ik = nao_com_ik_ros.cli:main",
+        ],
+    },
+)
