@@ -1,0 +1,585 @@
+"""Centre-of-mass inverse kinematics for NAO in double support (paper section 4).
+
+Unknown: the torso position p in W (its orientation and the two ankles are given).
+Each pass (eq. 8–14):
+1. solve both legs in closed form for the torso at p (``leg_kinematics``, eq. 9–14);
+2. compute the whole-body COM X_c of that posture;
+3. shift the torso by the COM error (eq. 8), corrected by a Broyden estimate of how
+   much the legs' own motion makes the COM lag the torso (``torso_update``).
+
+Every posture the solver returns comes out of step 1 at a torso position where every
+joint is inside its limits: soles flat and ankles in place by construction. When a
+step would leave that feasible set, the torso is clamped back onto it (a projection
+along the binding constraint's gradient), and the solver continues with the damped
+LM of section 2 on the torso position, clamped the same way, until the COM error stops
+falling: then the target is unreachable, and the result is the feasible posture whose
+COM came closest, with the binding joint named.
+"""
+from __future__ import annotations
+
+import enum
+import math
+import time
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Optional, Sequence, Union
+
+import numpy as np
+
+from ..exceptions import InfeasibleStanceError, InvalidInputError
+from ..kinematics.forward_kinematics import body_poses
+from ..kinematics.rotations import axis_angle_matrix, rpy_to_matrix
+from ..model import LEG_JOINT_NAMES, MODEL_VERSIONS, UPPER_BODY_JOINT_NAMES, NaoModel, load_model
+from .array_ops import SCALAR
+from .leg_kinematics import LegBodies, LegFrame, LegSolution, leg_frame, solve_leg
+from .levenberg_marquardt import levenberg_marquardt
+from .torso_update import IDENTITY, broyden_update, torso_shift
+
+#: The nominal bent-knee stance solves start from (rad), and its torso height check.
+NOMINAL_HIP_PITCH, NOMINAL_KNEE, NOMINAL_ANKLE_PITCH = -0.45, 0.9, -0.45
+_LIMIT_MARGIN = 1e-9  # rad kept inside a bound after a clamp, so outputs never touch it
+_BINDING_TOLERANCE = 1e-5  # rad (or m of reach) within which a constraint counts as binding
+
+
+class SolveStatus(str, enum.Enum):
+    """How a solve ended."""
+
+    CONVERGED = "converged"  #: COM error ≤ tolerance
+    MAX_ITERATIONS = "max_iterations"  #: pass or time budget used up, error still falling
+    UNREACHABLE = "unreachable"  #: error stopped falling above tolerance: a limit binds
+
+    def __str__(self) -> str:
+        return self.value
+
+
+@dataclass
+class ComIkResult:
+    """One solve. Positions in W (m), angles in rad."""
+
+    status: SolveStatus
+    reason: str
+    joint_positions: dict[str, float]  #: the 12 leg joints
+    com_error: float  #: ‖target − COM‖ of the returned posture (m)
+    com: np.ndarray  #: COM of the returned posture in W
+    iterations: int  #: passes (each one leg solution + COM)
+    error_history: list[float]  #: COM error after each pass (m)
+    torso_position: np.ndarray  #: torso origin in W
+    foot_yaw: tuple[float, float]  #: (left, right) yaw of each sole about W's z
+    binding_joint: Optional[str]  #: joint (or "LLeg"/"RLeg" reach) that binds, if any
+    target: np.ndarray
+    torso_rpy: tuple[float, float, float]
+    ankle_distance: float
+    model: str
+    solve_time: float = 0.0  #: wall time of the solve (s)
+    inverse_jacobian: tuple[float, ...] = field(default=IDENTITY, repr=False)  #: warm-start state
+
+    @property
+    def converged(self) -> bool:
+        return self.status is SolveStatus.CONVERGED
+
+
+@dataclass
+class BatchResult:
+    """Many solves (N targets); joint_positions columns follow ``joint_names``."""
+
+    status: np.ndarray  #: (N,) of SolveStatus values as str
+    com_error: np.ndarray  #: (N,) m
+    iterations: np.ndarray  #: (N,)
+    joint_positions: np.ndarray  #: (N, 12) rad
+    joint_names: tuple[str, ...]
+    com: np.ndarray  #: (N, 3)
+    torso_position: np.ndarray  #: (N, 3)
+
+
+InitialGuess = Union[None, ComIkResult, Mapping[str, float]]
+Vector = tuple[float, float, float]
+
+
+# --------------------------------------------------------------------------- validation
+
+def _finite_vector(field_name: str, value: Any, size: int) -> np.ndarray:
+    if type(value) in (tuple, list) and len(value) == size and all(
+            type(v) in (float, int) and math.isfinite(v) for v in value):
+        return np.array(value, dtype=float)  # the common case, without numpy's checks
+    try:
+        v = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidInputError(field_name, f"expected {size} numbers, got {value!r}") from None
+    if v.shape != (size,):
+        raise InvalidInputError(field_name, f"expected {size} numbers, got shape {v.shape}")
+    if not np.all(np.isfinite(v)):
+        raise InvalidInputError(field_name, f"must be finite, got {v.tolist()}")
+    return v
+
+
+def _positive(field_name: str, value: Any) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise InvalidInputError(field_name, f"expected a number, got {value!r}") from None
+    if not math.isfinite(v) or v <= 0.0:
+        raise InvalidInputError(field_name, f"must be a finite number > 0, got {v}")
+    return v
+
+
+# --------------------------------------------------------------------------- the solver
+
+@dataclass
+class _Stance:
+    """Everything fixed during one solve: the two legs' frames and the COM's constant part."""
+
+    rotation: np.ndarray
+    frames: tuple[LegFrame, LegFrame]
+    com_offset: Vector  #: R·(moment of bodies fixed to the torso)/M
+    target: Vector
+
+
+@dataclass
+class _Evaluation:
+    """The legs solved at one torso position, and their constraint violations."""
+
+    p: Vector
+    legs: tuple[LegSolution, LegSolution]
+    violation: float  #: largest violation (rad, or m of reach); ≤ 0 when feasible
+    binding: tuple[int, int, int]  #: (leg, joint index or -1 for reach, +1 upper / −1 lower)
+
+    @property
+    def feasible(self) -> bool:
+        return self.violation <= 0.0
+
+
+class ComIkSolver:
+    """Wang & Ou's iterative COM inverse kinematics for NAO standing on both feet.
+
+    Parameters: ``model`` "v33" | "v40" | "v50"; ``tolerance`` COM error (m) to stop at;
+    ``max_iterations`` pass budget; ``hip_yaw_pitch`` the fixed shared HipYawPitch (rad).
+    """
+
+    def __init__(self, model: str = "v50", tolerance: float = 5e-4, max_iterations: int = 50,
+                 hip_yaw_pitch: float = 0.0) -> None:
+        if not isinstance(model, str) or model not in MODEL_VERSIONS:
+            raise InvalidInputError(
+                "model", f"unknown NAO model {model!r}; expected one of {', '.join(MODEL_VERSIONS)}")
+        self.model: NaoModel = load_model(model)
+        self.tolerance = _positive("tolerance", tolerance)
+        if isinstance(max_iterations, bool) or not isinstance(max_iterations, (int, np.integer)) \
+                or max_iterations < 1:
+            raise InvalidInputError("max_iterations", f"must be an integer ≥ 1, got {max_iterations!r}")
+        self.max_iterations = int(max_iterations)
+        hyp = float(hip_yaw_pitch) if isinstance(hip_yaw_pitch, (int, float, np.floating)) else math.nan
+        joint = self.model.joints["LHipYawPitch"]
+        if not (joint.lower <= hyp <= joint.upper):
+            raise InvalidInputError(
+                "hip_yaw_pitch", f"must be within [{joint.lower:.4f}, {joint.upper:.4f}] rad, "
+                f"got {hip_yaw_pitch!r}")
+        self.hip_yaw_pitch = hyp
+        self._legs = (LegBodies.from_model(self.model, "L"), LegBodies.from_model(self.model, "R"))
+        self._hyp_rotations = tuple(axis_angle_matrix(leg.hip_yaw_pitch_axis, hyp) for leg in self._legs)
+        self._mass = self.model.total_mass
+        self._inverse_mass = 1.0 / self._mass
+        self._lower = self._legs[0].lower + self._legs[1].lower
+        self._upper = self._legs[0].upper + self._legs[1].upper
+        self._upper_cache: dict[tuple[float, ...], np.ndarray] = {}
+        self._fixed_moment_cache: dict[tuple[float, ...], np.ndarray] = {}
+        self._nominal_com_t = self._nominal_com_in_torso()
+        self._initial_inverse_jacobian = self._nominal_inverse_jacobian()
+
+    # ------------------------------------------------------------------ public API
+
+    def solve(self, com: Sequence[float], torso_rpy: Sequence[float] = (0.0, 0.0, 0.0),
+              ankle_distance: float = 0.1, initial: InitialGuess = None, *,
+              upper_body: Optional[Mapping[str, float]] = None,
+              max_iterations: Optional[int] = None,
+              time_budget: Optional[float] = None) -> ComIkResult:
+        """Leg angles putting the whole-body COM at ``com`` (m, in W).
+
+        ``torso_rpy`` is the torso orientation in W (R = Rz·Ry·Rx, rad), ``ankle_distance``
+        the distance d (m) of the right ankle at (0, −d, 0). ``initial`` warm-starts from a
+        previous result or from leg joint angles; ``upper_body`` gives head and arm
+        angles counted in the COM (0 where missing). ``max_iterations`` and
+        ``time_budget`` (s) bound this call. Raises :class:`InvalidInputError` on bad input
+        and :class:`InfeasibleStanceError` when no double-support posture exists at all.
+        """
+        started = time.perf_counter()
+        target = _finite_vector("com", com, 3)
+        rpy = _finite_vector("torso_rpy", torso_rpy, 3)
+        d = _positive("ankle_distance", ankle_distance)
+        budget = self.max_iterations if max_iterations is None else max_iterations
+        if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) or budget < 1:
+            raise InvalidInputError("max_iterations", f"must be an integer ≥ 1, got {max_iterations!r}")
+        deadline = math.inf
+        if time_budget is not None:
+            deadline = started + _positive("time_budget", time_budget)
+        stance = self._stance(target, rpy, d, self._fixed_moment(upper_body))
+        p0, h0 = self._initial_position(stance, initial, d)
+        run = _Run(self, stance, int(budget), deadline, h0)
+        p0 = (float(p0[0]), float(p0[1]), float(p0[2]))
+        run.solve(p0, rpy, d)
+        result = self._result(run, stance, tuple(float(v) for v in rpy), d)
+        result.solve_time = time.perf_counter() - started
+        return result
+
+    def solve_batch(self, coms: Any, torso_rpys: Any, ankle_distances: Any) -> BatchResult:
+        """Many targets at once: arrays (N, 3), (N, 3), (N,). See :mod:`.batch`."""
+        from .batch import solve_batch  # the vectorised path lives in its own module
+
+        return solve_batch(self, coms, torso_rpys, ankle_distances)
+
+    # ------------------------------------------------------------------ stance set-up
+
+    def _fixed_moment(self, upper_body: Optional[Mapping[str, float]]) -> np.ndarray:
+        """Σ m·r in the torso frame of everything that moves with the torso: torso, head,
+        arms (at ``upper_body`` angles), both pelvis bodies; plus the legs' mass at the hips."""
+        angles = tuple(float((upper_body or {}).get(n, 0.0)) for n in UPPER_BODY_JOINT_NAMES)
+        if upper_body:
+            unknown = set(upper_body) - set(UPPER_BODY_JOINT_NAMES) - set(LEG_JOINT_NAMES)
+            if unknown:
+                raise InvalidInputError("upper_body", f"unknown joint names {sorted(unknown)}")
+            if not all(math.isfinite(a) for a in angles):
+                raise InvalidInputError("upper_body", "joint angles must be finite")
+        cached = self._fixed_moment_cache.get(angles)
+        if cached is not None:
+            return cached
+        model = self.model
+        clamped = {n: min(max(a, model.joints[n].lower), model.joints[n].upper)
+                   for n, a in zip(UPPER_BODY_JOINT_NAMES, angles)}
+        clamped["LHipYawPitch"] = clamped["RHipYawPitch"] = self.hip_yaw_pitch
+        poses = body_poses(model, clamped)
+        moment = model.torso_mass * np.asarray(model.torso_com)
+        for name in UPPER_BODY_JOINT_NAMES + ("LHipYawPitch", "RHipYawPitch"):
+            rot, pos = poses[name]
+            moment = moment + model.joints[name].mass * (pos + rot @ np.asarray(model.joints[name].com))
+        for leg in self._legs:
+            moment = moment + leg.moving_mass * leg.hip_origin
+        if len(self._fixed_moment_cache) > 64:
+            self._fixed_moment_cache.clear()
+        self._fixed_moment_cache[angles] = moment
+        return moment
+
+    def _stance(self, target: np.ndarray, rpy: np.ndarray, d: float,
+                fixed_moment: np.ndarray) -> _Stance:
+        rotation = rpy_to_matrix(*rpy)
+        frames = (leg_frame(self._legs[0], rotation, (0.0, 0.0, 0.0), self._hyp_rotations[0]),
+                  leg_frame(self._legs[1], rotation, (0.0, -d, 0.0), self._hyp_rotations[1]))
+        offset = rotation @ fixed_moment / self._mass
+        return _Stance(rotation, frames, tuple(offset.tolist()), tuple(target.tolist()))
+
+    def _nominal_com_in_torso(self) -> np.ndarray:
+        from ..kinematics.forward_kinematics import com_in_torso
+
+        q = {}
+        for side in "LR":
+            q[side + "HipYawPitch"] = self.hip_yaw_pitch
+            q[side + "HipPitch"] = NOMINAL_HIP_PITCH
+            q[side + "KneePitch"] = NOMINAL_KNEE
+            q[side + "AnklePitch"] = NOMINAL_ANKLE_PITCH
+        return com_in_torso(self.model, q)
+
+    def _nominal_torso_position(self, rotation: np.ndarray, d: float) -> np.ndarray:
+        """Torso position that puts the hips' midpoint above the ankles' at the nominal height."""
+        legs = self.model.legs
+        height = legs.thigh_length * math.cos(NOMINAL_HIP_PITCH) + legs.tibia_length * math.cos(
+            NOMINAL_HIP_PITCH + NOMINAL_KNEE)
+        hip_mid = np.array([0.0, 0.0, legs.hip_offset_z])
+        return np.array([0.0, -d / 2.0, height]) - rotation @ hip_mid
+
+    def _nominal_inverse_jacobian(self) -> tuple[float, ...]:
+        """(∂X_c/∂p)⁻¹ by central differences at the nominal upright stance."""
+        stance = self._stance(np.zeros(3), np.zeros(3), 0.1, self._fixed_moment(None))
+        p = self._nominal_torso_position(np.eye(3), 0.1)
+        jac = np.empty((3, 3))
+        for i in range(3):
+            dp = np.zeros(3)
+            dp[i] = 1e-5
+            jac[:, i] = (np.array(self._com(stance, self._evaluate(stance, tuple(p + dp))))
+                         - np.array(self._com(stance, self._evaluate(stance, tuple(p - dp))))) / 2e-5
+        return tuple(np.linalg.inv(jac).ravel().tolist())
+
+    def _initial_position(self, stance: _Stance, initial: InitialGuess,
+                          d: float) -> tuple[np.ndarray, tuple[float, ...]]:
+        if isinstance(initial, ComIkResult):
+            return np.array(initial.torso_position, dtype=float), initial.inverse_jacobian
+        h0 = self._initial_inverse_jacobian
+        if initial is None:
+            # eq. 8 from the nominal bent-knee posture: the torso placed so that, were the COM
+            # fixed in the body, it would be on target
+            return np.asarray(stance.target) - stance.rotation @ self._nominal_com_t, h0
+        if not isinstance(initial, Mapping):
+            raise InvalidInputError("initial", "expected None, a ComIkResult or a mapping of joint angles")
+        q = {}
+        for name, value in initial.items():
+            if name not in LEG_JOINT_NAMES:
+                raise InvalidInputError("initial", f"unknown leg joint {name!r}")
+            if not math.isfinite(float(value)):
+                raise InvalidInputError("initial", f"{name} must be finite")
+            q[name] = float(value)
+        q["LHipYawPitch"] = q["RHipYawPitch"] = self.hip_yaw_pitch
+        # the left sole flat at W's origin under the given angles fixes the torso position
+        left_ankle = body_poses(self.model, q)["LAnkleRoll"][1]
+        return -stance.rotation @ left_ankle, h0
+
+    # ------------------------------------------------------------------ one pass
+
+    def _legs_at(self, stance: _Stance, p: Vector) -> tuple[LegSolution, LegSolution]:
+        px, py, pz = p
+        return (solve_leg(self._legs[0], stance.frames[0], px, py, pz, SCALAR),
+                solve_leg(self._legs[1], stance.frames[1], px, py, pz, SCALAR))
+
+    def _com(self, stance: _Stance, ev: "_Evaluation") -> Vector:
+        """Whole-body COM in W: X_c = p + R·(fixed moment)/M + Σ leg moments/M."""
+        (lx, ly, lz), (rx, ry, rz) = ev.legs[0].moment, ev.legs[1].moment
+        (px, py, pz), (ox, oy, oz), inv_mass = ev.p, stance.com_offset, self._inverse_mass
+        return (px + ox + (lx + rx) * inv_mass, py + oy + (ly + ry) * inv_mass,
+                pz + oz + (lz + rz) * inv_mass)
+
+    def _evaluate(self, stance: _Stance, p: Vector) -> _Evaluation:
+        legs = self._legs_at(stance, p)
+        left, right = legs
+        lo, hi = self._lower, self._upper
+        if (left.reach_excess <= 0.0 and right.reach_excess <= 0.0
+                and lo[0] <= left[0] <= hi[0] and lo[1] <= left[1] <= hi[1]
+                and lo[2] <= left[2] <= hi[2] and lo[3] <= left[3] <= hi[3]
+                and lo[4] <= left[4] <= hi[4] and lo[5] <= right[0] <= hi[5]
+                and lo[6] <= right[1] <= hi[6] and lo[7] <= right[2] <= hi[7]
+                and lo[8] <= right[3] <= hi[8] and lo[9] <= right[4] <= hi[9]):
+            return _Evaluation(p, legs, -1.0, (0, 0, 0))  # the common case, checked flat
+        worst, binding = -math.inf, (0, 0, 0)
+        for i, (leg, sol) in enumerate(zip(self._legs, legs)):
+            if sol.reach_excess > 0.0:  # out of reach: the angles mean nothing, reach first
+                return _Evaluation(p, legs, sol.reach_excess, (i, -1, 1))
+            for j in range(5):
+                over = sol[j] - leg.upper[j]
+                if over > worst:
+                    worst, binding = over, (i, j, 1)
+                under = leg.lower[j] - sol[j]
+                if under > worst:
+                    worst, binding = under, (i, j, -1)
+        return _Evaluation(p, legs, worst, binding)
+
+    def _constraint(self, stance: _Stance, p: np.ndarray, which: tuple[int, int, int]) -> float:
+        """Signed value of one constraint at p (> 0: violated)."""
+        leg, joint, sign = which
+        px, py, pz = p.tolist()
+        sol = solve_leg(self._legs[leg], stance.frames[leg], px, py, pz, SCALAR)
+        if joint < 0:
+            return sol.reach_excess
+        bound = self._legs[leg].upper[joint] if sign > 0 else self._legs[leg].lower[joint]
+        return sign * (sol[joint] - bound)
+
+    def _project(self, stance: _Stance, p: Vector, steps: int = 30) -> Optional[_Evaluation]:
+        """Clamp a torso position onto the feasible set: Newton steps along the gradient of
+        the most violated constraint (a joint limit or a leg's reach) until none is."""
+        ev = self._evaluate(stance, p)
+        for _ in range(steps):
+            if ev.feasible:
+                return ev
+            at = np.array(ev.p)
+            grad = np.empty(3)
+            for i in range(3):
+                dp = np.zeros(3)
+                dp[i] = 1e-6
+                grad[i] = (self._constraint(stance, at + dp, ev.binding)
+                           - self._constraint(stance, at - dp, ev.binding)) / 2e-6
+            g2 = float(grad @ grad)
+            if not math.isfinite(g2) or g2 < 1e-12:
+                return None
+            margin = _LIMIT_MARGIN if ev.binding[1] >= 0 else 1e-12
+            ev = self._evaluate(stance, tuple((at - (ev.violation + margin) * grad / g2).tolist()))
+        return ev if ev.feasible else None
+
+    def _find_feasible(self, stance: _Stance, p0: np.ndarray, d: float) -> Optional[_Evaluation]:
+        """A feasible torso position near p0, else near a few nominal stances."""
+        base = self._nominal_torso_position(stance.rotation, d)
+        candidates = [np.asarray(p0), base]
+        for dz in (-0.03, 0.03, -0.06):
+            for dx in (0.0, -0.04, 0.04):
+                candidates.append(base + np.array([dx, 0.0, dz]))
+        for p in candidates:
+            ev = self._project(stance, tuple(float(v) for v in p))
+            if ev is not None:
+                return ev
+        return None
+
+    # ------------------------------------------------------------------ results
+
+    def binding_name(self, binding: tuple[int, int, int]) -> str:
+        leg, joint, _ = binding
+        return self._legs[leg].side + "Leg" if joint < 0 else self._legs[leg].names[joint]
+
+    def _result(self, run: "_Run", stance: _Stance, rpy: tuple[float, float, float],
+                d: float) -> ComIkResult:
+        best = run.best
+        q = {"LHipYawPitch": self.hip_yaw_pitch, "RHipYawPitch": self.hip_yaw_pitch}
+        for leg, sol in zip(self._legs, best.legs):
+            for name, angle in zip(leg.names, sol[:5]):
+                q[name] = float(angle)
+        joint_positions = {n: q[n] for n in LEG_JOINT_NAMES}
+        com = np.array(self._com(stance, best))
+        error = float(np.linalg.norm(np.asarray(stance.target) - com))
+        binding = self._binding_at(best)
+        yaw = tuple(self._foot_yaw(frame, sol) for frame, sol in zip(stance.frames, best.legs))
+        status, reason = run.outcome(error, binding)
+        return ComIkResult(
+            status=status, reason=reason, joint_positions=joint_positions, com_error=error,
+            com=com, iterations=run.passes, error_history=run.history,
+            torso_position=np.array(best.p), foot_yaw=yaw, binding_joint=binding,
+            target=np.asarray(stance.target), torso_rpy=rpy, ankle_distance=d,
+            model=self.model.version, inverse_jacobian=run.h)
+
+    def _binding_at(self, ev: _Evaluation) -> Optional[str]:
+        """The constraint closest to binding at a feasible point, if within tolerance."""
+        nearest, which = math.inf, None
+        for i, (leg, sol) in enumerate(zip(self._legs, ev.legs)):
+            if -sol.reach_excess < min(nearest, 1e-6):
+                nearest, which = -sol.reach_excess, (i, -1, 1)
+            for j in range(5):
+                for slack, sign in ((leg.upper[j] - sol[j], 1), (sol[j] - leg.lower[j], -1)):
+                    if slack < nearest and slack < _BINDING_TOLERANCE:
+                        nearest, which = slack, (i, j, sign)
+        return None if which is None else self.binding_name(which)
+
+    @staticmethod
+    def _foot_yaw(frame: LegFrame, sol: LegSolution) -> float:
+        """Yaw of the sole about W's z: the foot's x axis Mᵀ·Rx(roll)·Ry(φ)·e_x in W."""
+        phi = sol.pitch + sol.knee + sol.ankle_pitch
+        ca, sa, cp, sp = math.cos(sol.roll), math.sin(sol.roll), math.cos(phi), math.sin(phi)
+        m = frame.m
+        v = (cp, sa * sp, -ca * sp)
+        return math.atan2(m[1] * v[0] + m[4] * v[1] + m[7] * v[2],
+                          m[0] * v[0] + m[3] * v[1] + m[6] * v[2])
+
+    def describe_binding(self, name: str, angles: Mapping[str, float]) -> str:
+        if name.endswith("Leg"):
+            return f"{'left' if name[0] == 'L' else 'right'} leg fully stretched (ankle out of reach)"
+        joint = self.model.joints[name]
+        value = angles[name]
+        which = "upper" if abs(joint.upper - value) < abs(value - joint.lower) else "lower"
+        bound = joint.upper if which == "upper" else joint.lower
+        return f"{name} at its {which} limit ({math.degrees(bound):.2f}°)"
+
+
+class _Run:
+    """The iteration state of one solve."""
+
+    def __init__(self, solver: ComIkSolver, stance: _Stance, budget: int, deadline: float,
+                 h0: tuple[float, ...]) -> None:
+        self.solver, self.stance, self.budget, self.deadline = solver, stance, budget, deadline
+        self.h = h0
+        self.history: list[float] = []
+        self.passes = 0
+        self.best: Optional[_Evaluation] = None
+        self.best_error = math.inf
+        self.stalled = False
+        self._last: Optional[tuple[Vector, Vector]] = None  # (p, COM) of the last pass
+
+    def _pass(self, ev: _Evaluation) -> tuple[Vector, float]:
+        """Count a pass at a feasible evaluation: COM, error, Broyden update.
+        Returns the COM error vector X_tc − X_c and its norm."""
+        com = self.solver._com(self.stance, ev)
+        tx, ty, tz = self.stance.target
+        error = (tx - com[0], ty - com[1], tz - com[2])
+        norm = math.sqrt(error[0] * error[0] + error[1] * error[1] + error[2] * error[2])
+        self.passes += 1
+        self.history.append(norm)
+        if norm < self.best_error:
+            self.best, self.best_error = ev, norm
+        if self._last is not None:
+            (p0, c0), p1 = self._last, ev.p
+            dp = (p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2])
+            if dp != (0.0, 0.0, 0.0):
+                self.h = broyden_update(self.h, dp, (com[0] - c0[0], com[1] - c0[1], com[2] - c0[2]),
+                                        SCALAR)
+        self._last = (ev.p, com)
+        return error, norm
+
+    def _out_of_budget(self) -> bool:
+        return self.passes >= self.budget or time.perf_counter() > self.deadline
+
+    def solve(self, p0: Vector, rpy: np.ndarray, d: float) -> None:
+        solver, stance, tol = self.solver, self.stance, self.solver.tolerance
+        ev = solver._evaluate(stance, p0)
+        if not ev.feasible:
+            ev = solver._find_feasible(stance, p0, d)
+            if ev is None:
+                raise _infeasible_stance(solver, stance, rpy, d, p0)
+        error, norm = self._pass(ev)
+        # eq. 8 with the Broyden correction, while every step stays feasible
+        while norm > tol and not self._out_of_budget():
+            dx, dy, dz = torso_shift(self.h, error)
+            p = ev.p
+            trial = solver._evaluate(stance, (p[0] + dx, p[1] + dy, p[2] + dz))
+            if not trial.feasible:
+                projected = solver._project(stance, trial.p)
+                if projected is not None:
+                    self._pass(projected)
+                break
+            new_error, new_norm = self._pass(trial)
+            if new_norm >= norm:
+                break  # no longer contracting: let the damped iteration take over
+            ev, error, norm = trial, new_error, new_norm
+        if self.best_error <= tol or self._out_of_budget():
+            return
+        self._damped(self.best)
+
+    def _damped(self, start: _Evaluation) -> None:
+        """Section 2's LM on the torso position, clamped onto the feasible set."""
+        solver, stance = self.solver, self.stance
+        evaluations: dict[Vector, _Evaluation] = {start.p: start}
+        target = np.array(stance.target)
+
+        def project(p: np.ndarray) -> Optional[np.ndarray]:
+            ev = solver._project(stance, tuple(p.tolist()))
+            if ev is None:
+                return None
+            evaluations[ev.p] = ev
+            return np.array(ev.p)
+
+        def residual(p: np.ndarray) -> np.ndarray:
+            key = tuple(p.tolist())
+            if self._last is not None and self._last[0] == key:  # already counted
+                return np.array(self._last[1]) - target
+            ev = evaluations.get(key) or solver._evaluate(stance, key)
+            error, _ = self._pass(ev)
+            return -np.array(error)
+
+        def jacobian(p: np.ndarray) -> np.ndarray:
+            return np.linalg.inv(np.asarray(self.h).reshape(3, 3))
+
+        result = levenberg_marquardt(
+            residual, jacobian, np.array(start.p), project=project,
+            max_steps=max(self.budget - self.passes, 0), step_tolerance=1e-9,
+            residual_tolerance=solver.tolerance, should_stop=self._out_of_budget)
+        self.stalled = result.stalled
+
+    def outcome(self, error: float, binding: Optional[str]) -> tuple[SolveStatus, str]:
+        solver = self.solver
+        if error <= solver.tolerance:
+            return SolveStatus.CONVERGED, f"COM within {error * 1e3:.3f} mm after {self.passes} passes"
+        angles = {}
+        for leg, sol in zip(solver._legs, self.best.legs):
+            angles.update(zip(leg.names, sol[:5]))
+        if self.stalled:
+            what = solver.describe_binding(binding, angles) if binding else "a joint limit binds"
+            return SolveStatus.UNREACHABLE, (
+                f"target COM unreachable: {what}; the closest feasible COM is "
+                f"{error * 1e3:.2f} mm from the target")
+        why = f" ({solver.describe_binding(binding, angles)})" if binding else ""
+        return SolveStatus.MAX_ITERATIONS, (
+            f"pass or time budget used up after {self.passes} passes with the COM "
+            f"{error * 1e3:.2f} mm from the target{why}")
+
+
+def _infeasible_stance(solver: ComIkSolver, stance: _Stance, rpy: np.ndarray, d: float,
+                       p0: np.ndarray) -> InfeasibleStanceError:
+    """Which input makes double support impossible: the ankle distance if it is impossible
+    even with the torso upright, else the orientation."""
+    ev = solver._evaluate(stance, p0)
+    binding = solver.binding_name(ev.binding)
+    upright = solver._stance(np.asarray(stance.target), np.zeros(3), d, solver._fixed_moment(None))
+    upright_ok = solver._find_feasible(upright, solver._nominal_torso_position(np.eye(3), d), d)
+    if upright_ok is None:
+        return InfeasibleStanceError(
+            "ankle_distance", f"no double-support posture exists with the ankles {d:.4f} m apart "
+            f"(binding: {binding})")
+    return InfeasibleStanceError(
+        "torso_rpy", f"no double-support posture exists with the torso at roll/pitch/yaw "
+        f"{np.round(rpy, 4).tolist()} rad and the ankles {d:.4f} m apart (binding: {binding})")

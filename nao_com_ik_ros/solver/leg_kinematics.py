@@ -1,0 +1,170 @@
+"""The closed-form NAO leg in double support (paper eq. 9–14) and the leg's mass moment.
+
+With ``HipYawPitch`` fixed, a NAO leg has five joints — hip roll and pitch, knee, ankle
+pitch and roll — for five conditions: the ankle centre at its place (3) and the sole
+flat, i.e. the foot normal along W's vertical (2). The foot's yaw is what is left over.
+
+In the pelvis frame P (the torso frame turned by ``HipYawPitch``, origin at the hip):
+- hip roll turns the ankle into the leg's sagittal plane;
+- the hip–ankle distance S fixes the knee by the law of cosines (eq. 13);
+- hip pitch is the hip–ankle line's angle less the thigh's offset from it (eq. 11–12);
+- the vertical seen from below the hip roll fixes ankle roll and pitch (eq. 9, 14):
+  Ry(φ)·Rx(r)·e_z = n, φ = hip pitch + knee + ankle pitch.
+
+Everything is written component by component through ``ops`` (``array_ops``) so one
+code path serves a single solve (floats) and the batch solver (arrays of N targets).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from ..model import NaoModel
+
+#: Joint suffixes the closed form solves, in chain order (``HipYawPitch`` is given).
+SOLVED_SUFFIXES: tuple[str, ...] = ("HipRoll", "HipPitch", "KneePitch", "AnklePitch", "AnkleRoll")
+
+
+@dataclass(frozen=True)
+class LegBodies:
+    """One leg's fixed data: lengths (m), limits (rad), masses (kg), body COMs (m)."""
+
+    side: str  #: "L" or "R"
+    names: tuple[str, ...]  #: the five solved joints
+    lower: tuple[float, ...]
+    upper: tuple[float, ...]
+    hip_origin: np.ndarray  #: hip joint centre in the torso frame
+    hip_yaw_pitch_axis: tuple[float, float, float]
+    thigh: float
+    tibia: float
+    pelvis_mass: float
+    pelvis_com: np.ndarray
+    masses: tuple[float, ...]  #: hip-roll body, thigh, tibia, ankle-pitch body, foot
+    coms: tuple[tuple[float, float, float], ...]  #: same order, each in its own frame
+
+    @property
+    def moving_mass(self) -> float:
+        """Mass below the hip-roll joint (kg)."""
+        return sum(self.masses)
+
+    @classmethod
+    def from_model(cls, model: NaoModel, side: str) -> "LegBodies":
+        names = tuple(side + s for s in SOLVED_SUFFIXES)
+        joints = [model.joints[n] for n in names]
+        hyp = model.joints[side + "HipYawPitch"]
+        return cls(
+            side=side, names=names,
+            lower=tuple(j.lower for j in joints), upper=tuple(j.upper for j in joints),
+            hip_origin=np.asarray(hyp.origin), hip_yaw_pitch_axis=hyp.axis,
+            thigh=model.legs.thigh_length, tibia=model.legs.tibia_length,
+            pelvis_mass=hyp.mass, pelvis_com=np.asarray(hyp.com),
+            masses=tuple(j.mass for j in joints), coms=tuple(tuple(j.com) for j in joints),
+        )
+
+
+@dataclass(frozen=True)
+class LegFrame:
+    """One leg's constants for one solve (torso orientation, ankle place, HipYawPitch).
+
+    ``m`` is W→P (row-major, 9 entries), ``q`` the ankle in P when the torso origin is at
+    W's origin, ``n`` W's vertical in P. Entries are floats or arrays of N targets.
+    """
+
+    m: tuple[Any, ...]
+    q: tuple[Any, Any, Any]
+    n: tuple[Any, Any, Any]
+
+
+def leg_frame(bodies: LegBodies, torso_rotation: np.ndarray, ankle_w: Any,
+              hip_yaw_pitch_rotation: np.ndarray) -> LegFrame:
+    """Constants of one leg: ``torso_rotation`` is T→W (3×3, or N×3×3 for N targets),
+    ``ankle_w`` the ankle in W (3, or N×3), ``hip_yaw_pitch_rotation`` P→T (3×3)."""
+    hyp_t = hip_yaw_pitch_rotation.T
+    hip_p = hyp_t @ bodies.hip_origin
+    if torso_rotation.ndim == 2:  # one target: plain floats, several times faster than numpy's
+        m = (hyp_t @ torso_rotation.T).ravel().tolist()  # Rhypᵀ·Rᵀ: W→P
+        ax, ay, az = ankle_w
+        q = (m[0] * ax + m[1] * ay + m[2] * az - hip_p[0],
+             m[3] * ax + m[4] * ay + m[5] * az - hip_p[1],
+             m[6] * ax + m[7] * ay + m[8] * az - hip_p[2])
+        return LegFrame(tuple(m), tuple(float(v) for v in q), (m[2], m[5], m[8]))
+    m = np.einsum("ij,nkj->nik", hyp_t, torso_rotation)
+    q = np.einsum("nij,nj->ni", m, np.asarray(ankle_w, dtype=float)) - hip_p
+    return LegFrame(tuple(m[:, i, j] for i in range(3) for j in range(3)),
+                    tuple(q[:, i] for i in range(3)), tuple(m[:, i, 2] for i in range(3)))
+
+
+class LegSolution(NamedTuple):
+    """Five joint angles (rad), how far the ankle is out of reach (m, ≤ 0 when reachable),
+    and the leg's mass moment below the hip roll, Σ mᵢ·rᵢ in W axes about the hip (kg·m)."""
+
+    roll: Any
+    pitch: Any
+    knee: Any
+    ankle_pitch: Any
+    ankle_roll: Any
+    reach_excess: Any
+    moment: tuple[Any, Any, Any]
+
+
+def solve_leg(b: LegBodies, f: LegFrame, px: Any, py: Any, pz: Any, ops: Any) -> LegSolution:
+    """Closed-form leg for the torso origin at (px, py, pz) in W."""
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = f.m
+    # ankle relative to the hip, in the pelvis frame (eq. 11–12)
+    x = f.q[0] - (m00 * px + m01 * py + m02 * pz)
+    y = f.q[1] - (m10 * px + m11 * py + m12 * pz)
+    z = f.q[2] - (m20 * px + m21 * py + m22 * pz)
+    l1, l2 = b.thigh, b.tibia
+    s2 = x * x + y * y + z * z
+    reach_excess = ops.sqrt(s2) - (l1 + l2)
+    # knee by the law of cosines (eq. 13); the extended branch, knee ≥ 0
+    ck = ops.clip((s2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0, 1.0)
+    knee = ops.acos(ck)
+    sk = ops.sqrt(1.0 - ck * ck)
+    # hip roll puts the ankle in the sagittal plane of the leg
+    roll = ops.atan2(y, -z)
+    ca, sa = ops.cos(roll), ops.sin(roll)
+    rho = ca * -z + sa * y  # hip-to-ankle depth below the hip, in that plane
+    # hip pitch: the hip–ankle line's angle less the thigh's offset from it
+    pitch = ops.atan2(-x, rho) - ops.atan2(l2 * sk, l1 + l2 * ck)
+    # ankle (eq. 9, 14): W's vertical seen after hip roll must be Ry(φ)·Rx(r)·e_z
+    nx = f.n[0]
+    ny = ca * f.n[1] + sa * f.n[2]
+    nz = -sa * f.n[1] + ca * f.n[2]
+    ankle_roll = -ops.asin(ops.clip(ny, -1.0, 1.0))
+    phi = ops.atan2(nx, nz)
+    ankle_pitch = phi - pitch - knee
+
+    # mass moment about the hip in the hip-roll frame H: Σ m (origin + R·c)
+    (m_roll, m_thigh, m_tibia, m_ankle, m_foot) = b.masses
+    (c_roll, c_thigh, c_tibia, c_ankle, c_foot) = b.coms
+    sb, cb = ops.sin(pitch), ops.cos(pitch)
+    sbk, cbk = ops.sin(pitch + knee), ops.cos(pitch + knee)
+    sp, cp = ops.sin(phi), ops.cos(phi)
+    sr, cr = -ny, ops.cos(ankle_roll)
+    foot_y = cr * c_foot[1] - sr * c_foot[2]  # Rx(r)·c_foot
+    foot_z = sr * c_foot[1] + cr * c_foot[2]
+    ankle_mass = m_ankle + m_foot
+    hx = (m_roll * c_roll[0]
+          + m_thigh * (cb * c_thigh[0] + sb * c_thigh[2])
+          + m_tibia * (-l1 * sb + cbk * c_tibia[0] + sbk * c_tibia[2])
+          + ankle_mass * x
+          + m_ankle * (cp * c_ankle[0] + sp * c_ankle[2])
+          + m_foot * (cp * c_foot[0] + sp * foot_z))
+    hy = (m_roll * c_roll[1] + m_thigh * c_thigh[1] + m_tibia * c_tibia[1]
+          + m_ankle * c_ankle[1] + m_foot * foot_y)
+    hz = (m_roll * c_roll[2]
+          + m_thigh * (-sb * c_thigh[0] + cb * c_thigh[2])
+          + m_tibia * (-l1 * cb - sbk * c_tibia[0] + cbk * c_tibia[2])
+          - ankle_mass * rho
+          + m_ankle * (-sp * c_ankle[0] + cp * c_ankle[2])
+          + m_foot * (-sp * c_foot[0] + cp * foot_z))
+    # to P (Rx(roll)·h), then to W axes (Mᵀ)
+    py_ = ca * hy - sa * hz
+    pz_ = sa * hy + ca * hz
+    moment = (m00 * hx + m10 * py_ + m20 * pz_,
+              m01 * hx + m11 * py_ + m21 * pz_,
+              m02 * hx + m12 * py_ + m22 * pz_)
+    return LegSolution(roll, pitch, knee, ankle_pitch, ankle_roll, reach_excess, moment)
