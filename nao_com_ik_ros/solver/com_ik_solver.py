@@ -37,6 +37,7 @@ from .torso_update import IDENTITY, broyden_update, torso_shift
 #: The nominal bent-knee stance solves start from (rad), and its torso height check.
 NOMINAL_HIP_PITCH, NOMINAL_KNEE, NOMINAL_ANKLE_PITCH = -0.45, 0.9, -0.45
 _LIMIT_MARGIN = 1e-9  # rad kept inside a bound after a clamp, so outputs never touch it
+_IMPROVEMENT_TOLERANCE = 1e-6  # m: a damped step gaining less than this ends the search
 _BINDING_TOLERANCE = 1e-5  # rad (or m of reach) within which a constraint counts as binding
 
 
@@ -355,36 +356,66 @@ class ComIkSolver:
                     worst, binding = under, (i, j, -1)
         return _Evaluation(p, legs, worst, binding)
 
-    def _constraint(self, stance: _Stance, p: np.ndarray, which: tuple[int, int, int]) -> float:
-        """Signed value of one constraint at p (> 0: violated)."""
-        leg, joint, sign = which
-        px, py, pz = p.tolist()
-        sol = solve_leg(self._legs[leg], stance.frames[leg], px, py, pz, SCALAR)
-        if joint < 0:
-            return sol.reach_excess
-        bound = self._legs[leg].upper[joint] if sign > 0 else self._legs[leg].lower[joint]
-        return sign * (sol[joint] - bound)
+    def _constraint_values(self, stance: _Stance, p: np.ndarray) -> np.ndarray:
+        """All 22 constraints at p, > 0 where violated: angle − upper (10), lower − angle
+        (10), and each leg's reach excess (m)."""
+        left, right = self._legs_at(stance, tuple(p.tolist()))
+        angles = np.array(left[:5] + right[:5])
+        return np.concatenate((angles - self._upper, np.asarray(self._lower) - angles,
+                               (left.reach_excess, right.reach_excess)))
+
+    def _constraint_gradients(self, stance: _Stance, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Constraint values and their gradients w.r.t. the torso position (22×3, forward
+        differences: three extra leg solutions)."""
+        values = self._constraint_values(stance, p)
+        step = 1e-7
+        grads = np.column_stack([(self._constraint_values(stance, p + step * e) - values) / step
+                                 for e in np.eye(3)])
+        return values, grads
 
     def _project(self, stance: _Stance, p: Vector, steps: int = 30) -> Optional[_Evaluation]:
-        """Clamp a torso position onto the feasible set: Newton steps along the gradient of
-        the most violated constraint (a joint limit or a leg's reach) until none is."""
+        """Clamp a torso position onto the feasible set: least-norm Newton corrections along
+        the gradients of every violated constraint (joint limits, legs' reach) until none
+        is. A leg out of reach is brought back first: its angles mean nothing until then."""
         ev = self._evaluate(stance, p)
         for _ in range(steps):
             if ev.feasible:
                 return ev
             at = np.array(ev.p)
-            grad = np.empty(3)
-            for i in range(3):
-                dp = np.zeros(3)
-                dp[i] = 1e-6
-                grad[i] = (self._constraint(stance, at + dp, ev.binding)
-                           - self._constraint(stance, at - dp, ev.binding)) / 2e-6
-            g2 = float(grad @ grad)
-            if not math.isfinite(g2) or g2 < 1e-12:
-                return None
-            margin = _LIMIT_MARGIN if ev.binding[1] >= 0 else 1e-12
-            ev = self._evaluate(stance, tuple((at - (ev.violation + margin) * grad / g2).tolist()))
+            values, grads = self._constraint_gradients(stance, at)
+            violated = values > 0.0
+            if violated[20:].any():
+                violated[:20] = False
+            a, c = grads[violated], values[violated] + np.where(np.arange(22)[violated] < 20,
+                                                                 _LIMIT_MARGIN, 1e-12)
+            gram = a @ a.T
+            if not np.all(np.isfinite(gram)) or np.linalg.matrix_rank(gram) < len(c):
+                a, c = a[[int(np.argmax(c))]], c[[int(np.argmax(c))]]
+                gram = a @ a.T
+                if gram[0, 0] < 1e-12:
+                    return None
+            ev = self._evaluate(stance, tuple((at - a.T @ np.linalg.solve(gram, c)).tolist()))
         return ev if ev.feasible else None
+
+    def _free_directions(self, stance: _Stance, p: np.ndarray, jac: np.ndarray,
+                         f: np.ndarray) -> np.ndarray:
+        """Directions the damped step may take at p: those along which no binding
+        constraint that the Gauss–Newton step pushes against would be violated."""
+        values, grads = self._constraint_gradients(stance, p)
+        near = np.flatnonzero(values > -_BINDING_TOLERANCE)
+        basis = np.eye(3)
+        held: list[int] = []
+        for _ in range(3):
+            jn = jac @ basis
+            if basis.shape[1] == 0:
+                break
+            step = basis @ np.linalg.lstsq(jn, -f, rcond=None)[0]
+            pushing = [i for i in near if i not in held and grads[i] @ step > 0.0]
+            if not pushing:
+                break
+            held.append(max(pushing, key=lambda i: values[i]))
+            basis = _null_space(grads[held])
+        return basis
 
     def _find_feasible(self, stance: _Stance, p0: np.ndarray, d: float) -> Optional[_Evaluation]:
         """A feasible torso position near p0, else near a few nominal stances."""
@@ -546,8 +577,9 @@ class _Run:
 
         result = levenberg_marquardt(
             residual, jacobian, np.array(start.p), project=project,
+            free_directions=lambda p, jac, f: solver._free_directions(stance, p, jac, f),
             max_steps=max(self.budget - self.passes, 0), step_tolerance=1e-9,
-            residual_tolerance=solver.tolerance, should_stop=self._out_of_budget)
+            residual_tolerance=solver.tolerance, improvement_tolerance=_IMPROVEMENT_TOLERANCE, should_stop=self._out_of_budget)
         self.stalled = result.stalled
 
     def outcome(self, error: float, binding: Optional[str]) -> tuple[SolveStatus, str]:
@@ -566,6 +598,13 @@ class _Run:
         return SolveStatus.MAX_ITERATIONS, (
             f"pass or time budget used up after {self.passes} passes with the COM "
             f"{error * 1e3:.2f} mm from the target{why}")
+
+
+def _null_space(rows: np.ndarray) -> np.ndarray:
+    """Orthonormal basis (3×k) of the vectors orthogonal to every row."""
+    _, sing, vt = np.linalg.svd(rows)
+    rank = int(np.sum(sing > 1e-9 * max(sing.max(), 1e-300)))
+    return vt[rank:].T
 
 
 def _infeasible_stance(solver: ComIkSolver, stance: _Stance, rpy: np.ndarray, d: float,

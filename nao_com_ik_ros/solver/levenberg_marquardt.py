@@ -17,6 +17,7 @@ from typing import Callable, Optional
 import numpy as np
 
 Residual = Callable[[np.ndarray], np.ndarray]
+FreeDirections = Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray]
 Jacobian = Callable[[np.ndarray], np.ndarray]
 Projection = Callable[[np.ndarray], Optional[np.ndarray]]
 
@@ -68,17 +69,33 @@ class LmResult:
         return float(np.linalg.norm(self.residual))
 
 
+def box_free_directions(x: np.ndarray, jac: np.ndarray, f: np.ndarray,
+                        lower: Optional[np.ndarray], upper: Optional[np.ndarray]) -> np.ndarray:
+    """Columns of the identity for the components not held on a bound: a component on
+    its bound is held when the descent direction −Jᵀ·F points out of the box."""
+    descent = -(jac.T @ f)
+    held = np.zeros(len(x), dtype=bool)
+    if lower is not None:
+        held |= (x <= lower) & (descent < 0)
+    if upper is not None:
+        held |= (x >= upper) & (descent > 0)
+    return np.eye(len(x))[:, ~held]
+
+
 def levenberg_marquardt(residual: Residual, jacobian: Jacobian, x0: np.ndarray, *,
                         lower: Optional[np.ndarray] = None, upper: Optional[np.ndarray] = None,
-                        project: Optional[Projection] = None, damping: float = 1e-2,
+                        project: Optional[Projection] = None,
+                        free_directions: Optional[FreeDirections] = None, damping: float = 1e-2,
                         max_steps: int = 100, step_tolerance: float = 1e-10,
-                        residual_tolerance: float = 0.0,
+                        residual_tolerance: float = 0.0, improvement_tolerance: float = 0.0,
                         should_stop: Optional[Callable[[], bool]] = None) -> LmResult:
     """Minimise ‖F(x)‖ from ``x0`` with box limits (``lower``/``upper``) or a ``project``.
 
     ``project(x)`` returns the clamped point or None when it cannot clamp (the step then
-    counts as a failed one). Stops after ``max_steps`` evaluations, when ‖F‖ ≤
-    ``residual_tolerance``, when a kept step is shorter than ``step_tolerance``, when λ
+    counts as a failed one); ``free_directions(x, J, F)`` returns an n×k basis the step is
+    confined to (default: the components not held on a box bound). Stops after ``max_steps`` evaluations, when ‖F‖ ≤
+    ``residual_tolerance``, when a kept step is shorter than ``step_tolerance`` or lowers
+    ‖F‖ by less than ``improvement_tolerance``, when λ
     saturates, or when ``should_stop()`` says so.
     """
     def clamped(x: np.ndarray) -> Optional[np.ndarray]:
@@ -95,7 +112,13 @@ def levenberg_marquardt(residual: Residual, jacobian: Jacobian, x0: np.ndarray, 
     while steps < max_steps and norm > residual_tolerance:
         if should_stop is not None and should_stop():
             break
-        x_new = clamped(x + rule.step(jacobian(x), f))
+        jac = jacobian(x)
+        basis = (free_directions(x, jac, f) if free_directions is not None
+                 else box_free_directions(x, jac, f, lower, upper))
+        if basis.shape[1] == 0:  # every direction is held on a bound: a constrained optimum
+            stalled = True
+            break
+        x_new = clamped(x + basis @ rule.step(jac @ basis, f))
         if x_new is None:
             rule.reject()
             if rule.damping >= rule.maximum:
@@ -107,10 +130,11 @@ def levenberg_marquardt(residual: Residual, jacobian: Jacobian, x0: np.ndarray, 
         norm_new = float(np.linalg.norm(f_new))
         if norm_new < norm:
             moved = float(np.linalg.norm(x_new - x))
+            gained = norm - norm_new
             x, f, norm = x_new, f_new, norm_new
             history.append(norm)
             rule.accept()
-            if moved < step_tolerance:
+            if moved < step_tolerance or gained < improvement_tolerance:
                 stalled = True
                 break
         else:
