@@ -24,16 +24,19 @@ def axis_angle_matrix(axis: Sequence[float], angle: float) -> np.ndarray:
     ])
 
 
-def rpy_to_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
-    """R = Rz(yaw)·Ry(pitch)·Rx(roll)."""
+def rpy_entries(roll: float, pitch: float, yaw: float) -> tuple[float, ...]:
+    """R = Rz(yaw)·Ry(pitch)·Rx(roll) as 9 floats, row-major (no numpy: the solver's hot path)."""
     cr, sr = math.cos(roll), math.sin(roll)
     cp, sp = math.cos(pitch), math.sin(pitch)
     cy, sy = math.cos(yaw), math.sin(yaw)
-    return np.array([
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ])
+    return (cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
+            sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
+            -sp, cp * sr, cp * cr)
+
+
+def rpy_to_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """R = Rz(yaw)·Ry(pitch)·Rx(roll)."""
+    return np.array(rpy_entries(roll, pitch, yaw)).reshape(3, 3)
 
 
 def matrix_to_rpy(rotation: np.ndarray) -> tuple[float, float, float]:

@@ -15,7 +15,7 @@ import numpy as np
 from ..exceptions import InvalidInputError
 from ..model import LEG_JOINT_NAMES
 from .array_ops import ARRAY
-from .leg_kinematics import LegFrame, leg_frame, solve_leg
+from .leg_kinematics import LegFrame, leg_frames, solve_leg
 from .torso_update import broyden_update, torso_shift
 
 if TYPE_CHECKING:
@@ -64,11 +64,11 @@ def solve_batch(solver: "ComIkSolver", coms: Any, torso_rpys: Any, ankle_distanc
 
     rotation = _rpy_matrices(rpy)
     ankles = (np.zeros((n, 3)), np.stack([np.zeros(n), -d, np.zeros(n)], -1))
-    frames = [leg_frame(leg, rotation, ankle, hyp)
-              for leg, ankle, hyp in zip(solver._legs, ankles, solver._hyp_rotations)]
+    frames = [leg_frames(rotation, ankle, hyp.T, np.array(hip))
+              for ankle, hyp, hip in zip(ankles, solver._hyp_rotations, solver._hips_in_pelvis)]
     fixed = solver._fixed_moment(None)
     offset = rotation @ fixed / solver._mass
-    p = target - rotation @ solver._nominal_com_t  # eq. 8 from the nominal posture, as solve()
+    p = target - rotation @ np.array(solver._nominal_com_t)  # eq. 8 from the nominal posture, as solve()
     h = tuple(np.full(n, v) for v in solver._initial_inverse_jacobian)
 
     joints = np.zeros((n, len(LEG_JOINT_NAMES)))

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..exceptions import InfeasibleStanceError, InvalidInputError
 from ..kinematics.forward_kinematics import body_poses
-from ..kinematics.rotations import axis_angle_matrix, rpy_to_matrix
+from ..kinematics.rotations import axis_angle_matrix, rpy_entries
 from ..model import LEG_JOINT_NAMES, MODEL_VERSIONS, UPPER_BODY_JOINT_NAMES, NaoModel, load_model
 from .array_ops import SCALAR
 from .leg_kinematics import LegBodies, LegFrame, LegSolution, leg_frame, solve_leg
@@ -97,10 +97,10 @@ Vector = tuple[float, float, float]
 
 # --------------------------------------------------------------------------- validation
 
-def _finite_vector(field_name: str, value: Any, size: int) -> np.ndarray:
+def _finite_vector(field_name: str, value: Any, size: int) -> tuple[float, ...]:
     if type(value) in (tuple, list) and len(value) == size and all(
             type(v) in (float, int) and math.isfinite(v) for v in value):
-        return np.array(value, dtype=float)  # the common case, without numpy's checks
+        return tuple(float(v) for v in value)  # the common case, without numpy's checks
     try:
         v = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -109,7 +109,7 @@ def _finite_vector(field_name: str, value: Any, size: int) -> np.ndarray:
         raise InvalidInputError(field_name, f"expected {size} numbers, got shape {v.shape}")
     if not np.all(np.isfinite(v)):
         raise InvalidInputError(field_name, f"must be finite, got {v.tolist()}")
-    return v
+    return tuple(v.tolist())
 
 
 def _positive(field_name: str, value: Any) -> float:
@@ -128,10 +128,14 @@ def _positive(field_name: str, value: Any) -> float:
 class _Stance:
     """Everything fixed during one solve: the two legs' frames and the COM's constant part."""
 
-    rotation: np.ndarray
+    r: tuple[float, ...]  #: torso orientation T→W, row-major
     frames: tuple[LegFrame, LegFrame]
     com_offset: Vector  #: R·(moment of bodies fixed to the torso)/M
     target: Vector
+
+    @property
+    def rotation(self) -> np.ndarray:
+        return np.array(self.r).reshape(3, 3)
 
 
 @dataclass
@@ -175,13 +179,18 @@ class ComIkSolver:
         self.hip_yaw_pitch = hyp
         self._legs = (LegBodies.from_model(self.model, "L"), LegBodies.from_model(self.model, "R"))
         self._hyp_rotations = tuple(axis_angle_matrix(leg.hip_yaw_pitch_axis, hyp) for leg in self._legs)
+        self._hyp_transposed = tuple(tuple(h.T.ravel().tolist()) for h in self._hyp_rotations)
+        self._hips_in_pelvis = tuple(tuple((h.T @ leg.hip_origin).tolist())
+                                     for h, leg in zip(self._hyp_rotations, self._legs))
         self._mass = self.model.total_mass
         self._inverse_mass = 1.0 / self._mass
         self._lower = self._legs[0].lower + self._legs[1].lower
         self._upper = self._legs[0].upper + self._legs[1].upper
         self._upper_cache: dict[tuple[float, ...], np.ndarray] = {}
         self._fixed_moment_cache: dict[tuple[float, ...], np.ndarray] = {}
-        self._nominal_com_t = self._nominal_com_in_torso()
+        self._zero_pose_moment: Optional[np.ndarray] = None
+        self._zero_pose_moment = self._fixed_moment(None)
+        self._nominal_com_t = tuple(self._nominal_com_in_torso().tolist())
         self._initial_inverse_jacobian = self._nominal_inverse_jacobian()
 
     # ------------------------------------------------------------------ public API
@@ -213,9 +222,8 @@ class ComIkSolver:
         stance = self._stance(target, rpy, d, self._fixed_moment(upper_body))
         p0, h0 = self._initial_position(stance, initial, d)
         run = _Run(self, stance, int(budget), deadline, h0)
-        p0 = (float(p0[0]), float(p0[1]), float(p0[2]))
         run.solve(p0, rpy, d)
-        result = self._result(run, stance, tuple(float(v) for v in rpy), d)
+        result = self._result(run, stance, rpy, d)
         result.solve_time = time.perf_counter() - started
         return result
 
@@ -230,6 +238,8 @@ class ComIkSolver:
     def _fixed_moment(self, upper_body: Optional[Mapping[str, float]]) -> np.ndarray:
         """Σ m·r in the torso frame of everything that moves with the torso: torso, head,
         arms (at ``upper_body`` angles), both pelvis bodies; plus the legs' mass at the hips."""
+        if not upper_body and self._zero_pose_moment is not None:
+            return self._zero_pose_moment
         angles = tuple(float((upper_body or {}).get(n, 0.0)) for n in UPPER_BODY_JOINT_NAMES)
         if upper_body:
             unknown = set(upper_body) - set(UPPER_BODY_JOINT_NAMES) - set(LEG_JOINT_NAMES)
@@ -256,13 +266,15 @@ class ComIkSolver:
         self._fixed_moment_cache[angles] = moment
         return moment
 
-    def _stance(self, target: np.ndarray, rpy: np.ndarray, d: float,
+    def _stance(self, target: Sequence[float], rpy: Sequence[float], d: float,
                 fixed_moment: np.ndarray) -> _Stance:
-        rotation = rpy_to_matrix(*rpy)
-        frames = (leg_frame(self._legs[0], rotation, (0.0, 0.0, 0.0), self._hyp_rotations[0]),
-                  leg_frame(self._legs[1], rotation, (0.0, -d, 0.0), self._hyp_rotations[1]))
-        offset = rotation @ fixed_moment / self._mass
-        return _Stance(rotation, frames, tuple(offset.tolist()), tuple(target.tolist()))
+        r = rpy_entries(*rpy)
+        frames = (leg_frame(r, (0.0, 0.0, 0.0), self._hyp_transposed[0], self._hips_in_pelvis[0]),
+                  leg_frame(r, (0.0, -d, 0.0), self._hyp_transposed[1], self._hips_in_pelvis[1]))
+        fx, fy, fz = (float(v) * self._inverse_mass for v in fixed_moment)
+        offset = (r[0] * fx + r[1] * fy + r[2] * fz, r[3] * fx + r[4] * fy + r[5] * fz,
+                  r[6] * fx + r[7] * fy + r[8] * fz)
+        return _Stance(r, frames, offset, tuple(float(v) for v in target))
 
     def _nominal_com_in_torso(self) -> np.ndarray:
         from ..kinematics.forward_kinematics import com_in_torso
@@ -298,12 +310,14 @@ class ComIkSolver:
     def _initial_position(self, stance: _Stance, initial: InitialGuess,
                           d: float) -> tuple[np.ndarray, tuple[float, ...]]:
         if isinstance(initial, ComIkResult):
-            return np.array(initial.torso_position, dtype=float), initial.inverse_jacobian
+            return tuple(float(v) for v in initial.torso_position), initial.inverse_jacobian
         h0 = self._initial_inverse_jacobian
         if initial is None:
             # eq. 8 from the nominal bent-knee posture: the torso placed so that, were the COM
             # fixed in the body, it would be on target
-            return np.asarray(stance.target) - stance.rotation @ self._nominal_com_t, h0
+            r, (cx, cy, cz), (tx, ty, tz) = stance.r, self._nominal_com_t, stance.target
+            return (tx - (r[0] * cx + r[1] * cy + r[2] * cz), ty - (r[3] * cx + r[4] * cy + r[5] * cz),
+                    tz - (r[6] * cx + r[7] * cy + r[8] * cz)), h0
         if not isinstance(initial, Mapping):
             raise InvalidInputError("initial", "expected None, a ComIkResult or a mapping of joint angles")
         q = {}
@@ -316,7 +330,7 @@ class ComIkSolver:
         q["LHipYawPitch"] = q["RHipYawPitch"] = self.hip_yaw_pitch
         # the left sole flat at W's origin under the given angles fixes the torso position
         left_ankle = body_poses(self.model, q)["LAnkleRoll"][1]
-        return -stance.rotation @ left_ankle, h0
+        return tuple((-stance.rotation @ left_ankle).tolist()), h0
 
     # ------------------------------------------------------------------ one pass
 
@@ -444,29 +458,31 @@ class ComIkSolver:
             for name, angle in zip(leg.names, sol[:5]):
                 q[name] = float(angle)
         joint_positions = {n: q[n] for n in LEG_JOINT_NAMES}
-        com = np.array(self._com(stance, best))
-        error = float(np.linalg.norm(np.asarray(stance.target) - com))
-        binding = self._binding_at(best)
-        yaw = tuple(self._foot_yaw(frame, sol) for frame, sol in zip(stance.frames, best.legs))
-        status, reason = run.outcome(error, binding)
+        error = run.best_error
+        bindings = self._bindings(best)
+        yaw = (self._foot_yaw(stance.frames[0], best.legs[0]),
+               self._foot_yaw(stance.frames[1], best.legs[1]))
+        status, reason = run.outcome(error, bindings)
         return ComIkResult(
             status=status, reason=reason, joint_positions=joint_positions, com_error=error,
-            com=com, iterations=run.passes, error_history=run.history,
-            torso_position=np.array(best.p), foot_yaw=yaw, binding_joint=binding,
+            com=np.array(self._com(stance, best)), iterations=run.passes,
+            error_history=run.history, torso_position=np.array(best.p), foot_yaw=yaw,
+            binding_joint=bindings[0] if bindings else None,
             target=np.asarray(stance.target), torso_rpy=rpy, ankle_distance=d,
             model=self.model.version, inverse_jacobian=run.h)
 
-    def _binding_at(self, ev: _Evaluation) -> Optional[str]:
-        """The constraint closest to binding at a feasible point, if within tolerance."""
-        nearest, which = math.inf, None
+    def _bindings(self, ev: _Evaluation) -> list[str]:
+        """Names of the constraints binding at a feasible point (slack below tolerance),
+        tightest first: joints, or "LLeg"/"RLeg" for a leg at full stretch."""
+        slack = []
         for i, (leg, sol) in enumerate(zip(self._legs, ev.legs)):
-            if -sol.reach_excess < min(nearest, 1e-6):
-                nearest, which = -sol.reach_excess, (i, -1, 1)
+            if -sol.reach_excess < 1e-6:
+                slack.append((-sol.reach_excess, leg.side + "Leg"))
             for j in range(5):
-                for slack, sign in ((leg.upper[j] - sol[j], 1), (sol[j] - leg.lower[j], -1)):
-                    if slack < nearest and slack < _BINDING_TOLERANCE:
-                        nearest, which = slack, (i, j, sign)
-        return None if which is None else self.binding_name(which)
+                room = min(leg.upper[j] - sol[j], sol[j] - leg.lower[j])
+                if room < _BINDING_TOLERANCE:
+                    slack.append((room, leg.names[j]))
+        return [name for _, name in sorted(slack)]
 
     @staticmethod
     def _foot_yaw(frame: LegFrame, sol: LegSolution) -> float:
@@ -523,7 +539,8 @@ class _Run:
         return error, norm
 
     def _out_of_budget(self) -> bool:
-        return self.passes >= self.budget or time.perf_counter() > self.deadline
+        return self.passes >= self.budget or (
+            self.deadline != math.inf and time.perf_counter() > self.deadline)
 
     def solve(self, p0: Vector, rpy: np.ndarray, d: float) -> None:
         solver, stance, tol = self.solver, self.stance, self.solver.tolerance
@@ -582,19 +599,19 @@ class _Run:
             residual_tolerance=solver.tolerance, improvement_tolerance=_IMPROVEMENT_TOLERANCE, should_stop=self._out_of_budget)
         self.stalled = result.stalled
 
-    def outcome(self, error: float, binding: Optional[str]) -> tuple[SolveStatus, str]:
+    def outcome(self, error: float, bindings: list[str]) -> tuple[SolveStatus, str]:
         solver = self.solver
         if error <= solver.tolerance:
             return SolveStatus.CONVERGED, f"COM within {error * 1e3:.3f} mm after {self.passes} passes"
         angles = {}
         for leg, sol in zip(solver._legs, self.best.legs):
             angles.update(zip(leg.names, sol[:5]))
+        binding = "; ".join(solver.describe_binding(b, angles) for b in bindings)
         if self.stalled:
-            what = solver.describe_binding(binding, angles) if binding else "a joint limit binds"
             return SolveStatus.UNREACHABLE, (
-                f"target COM unreachable: {what}; the closest feasible COM is "
-                f"{error * 1e3:.2f} mm from the target")
-        why = f" ({solver.describe_binding(binding, angles)})" if binding else ""
+                f"target COM unreachable: {binding or 'the feasible set ends here'}; the closest "
+                f"feasible COM is {error * 1e3:.2f} mm from the target")
+        why = f" ({binding})" if binding else ""
         return SolveStatus.MAX_ITERATIONS, (
             f"pass or time budget used up after {self.passes} passes with the COM "
             f"{error * 1e3:.2f} mm from the target{why}")

@@ -77,21 +77,26 @@ class LegFrame:
     n: tuple[Any, Any, Any]
 
 
-def leg_frame(bodies: LegBodies, torso_rotation: np.ndarray, ankle_w: Any,
-              hip_yaw_pitch_rotation: np.ndarray) -> LegFrame:
-    """Constants of one leg: ``torso_rotation`` is T→W (3×3, or N×3×3 for N targets),
-    ``ankle_w`` the ankle in W (3, or N×3), ``hip_yaw_pitch_rotation`` P→T (3×3)."""
-    hyp_t = hip_yaw_pitch_rotation.T
-    hip_p = hyp_t @ bodies.hip_origin
-    if torso_rotation.ndim == 2:  # one target: plain floats, several times faster than numpy's
-        m = (hyp_t @ torso_rotation.T).ravel().tolist()  # Rhypᵀ·Rᵀ: W→P
-        ax, ay, az = ankle_w
-        q = (m[0] * ax + m[1] * ay + m[2] * az - hip_p[0],
-             m[3] * ax + m[4] * ay + m[5] * az - hip_p[1],
-             m[6] * ax + m[7] * ay + m[8] * az - hip_p[2])
-        return LegFrame(tuple(m), tuple(float(v) for v in q), (m[2], m[5], m[8]))
-    m = np.einsum("ij,nkj->nik", hyp_t, torso_rotation)
-    q = np.einsum("nij,nj->ni", m, np.asarray(ankle_w, dtype=float)) - hip_p
+def leg_frame(torso_rotation: tuple[float, ...], ankle_w: tuple[float, float, float],
+              hyp_t: tuple[float, ...], hip_p: tuple[float, float, float]) -> LegFrame:
+    """Constants of one leg for one target, in plain floats (numpy is slower on one number).
+
+    ``torso_rotation`` is T→W (9 entries, row-major), ``ankle_w`` the ankle in W,
+    ``hyp_t`` the HipYawPitch rotation T→P (9 entries), ``hip_p`` the hip in P."""
+    r, h = torso_rotation, hyp_t
+    m = tuple(h[3 * i] * r[3 * j] + h[3 * i + 1] * r[3 * j + 1] + h[3 * i + 2] * r[3 * j + 2]
+              for i in range(3) for j in range(3))  # Rhypᵀ·Rᵀ: W→P
+    ax, ay, az = ankle_w
+    q = (m[0] * ax + m[1] * ay + m[2] * az - hip_p[0], m[3] * ax + m[4] * ay + m[5] * az - hip_p[1],
+         m[6] * ax + m[7] * ay + m[8] * az - hip_p[2])
+    return LegFrame(m, q, (m[2], m[5], m[8]))
+
+
+def leg_frames(torso_rotations: np.ndarray, ankles_w: np.ndarray, hyp_t: np.ndarray,
+               hip_p: np.ndarray) -> LegFrame:
+    """:func:`leg_frame` for N targets: N×3×3 rotations and N×3 ankles; entries are arrays."""
+    m = np.einsum("ij,nkj->nik", hyp_t, torso_rotations)
+    q = np.einsum("nij,nj->ni", m, ankles_w) - hip_p
     return LegFrame(tuple(m[:, i, j] for i in range(3) for j in range(3)),
                     tuple(q[:, i] for i in range(3)), tuple(m[:, i, 2] for i in range(3)))
 
