@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping, Optional, Sequence, Union
 
 import numpy as np
+from scipy.linalg import null_space
 
 from ..exceptions import InfeasibleStanceError, InvalidInputError
 from ..kinematics.forward_kinematics import body_poses
@@ -251,10 +252,11 @@ class ComIkSolver:
         if cached is not None:
             return cached
         model = self.model
-        clamped = {n: min(max(a, model.joints[n].lower), model.joints[n].upper)
-                   for n, a in zip(UPPER_BODY_JOINT_NAMES, angles)}
-        clamped["LHipYawPitch"] = clamped["RHipYawPitch"] = self.hip_yaw_pitch
-        poses = body_poses(model, clamped)
+        # taken as given, not clamped: they are measured (or the zero pose, where the elbow
+        # rolls sit 2° outside their limits), and only their mass distribution matters here
+        q = dict(zip(UPPER_BODY_JOINT_NAMES, angles))
+        q["LHipYawPitch"] = q["RHipYawPitch"] = self.hip_yaw_pitch
+        poses = body_poses(model, q)
         moment = model.torso_mass * np.asarray(model.torso_com)
         for name in UPPER_BODY_JOINT_NAMES + ("LHipYawPitch", "RHipYawPitch"):
             rot, pos = poses[name]
@@ -428,7 +430,7 @@ class ComIkSolver:
             if not pushing:
                 break
             held.append(max(pushing, key=lambda i: values[i]))
-            basis = _null_space(grads[held])
+            basis = null_space(grads[held])
         return basis
 
     def _find_feasible(self, stance: _Stance, p0: np.ndarray, d: float) -> Optional[_Evaluation]:
@@ -615,13 +617,6 @@ class _Run:
         return SolveStatus.MAX_ITERATIONS, (
             f"pass or time budget used up after {self.passes} passes with the COM "
             f"{error * 1e3:.2f} mm from the target{why}")
-
-
-def _null_space(rows: np.ndarray) -> np.ndarray:
-    """Orthonormal basis (3×k) of the vectors orthogonal to every row."""
-    _, sing, vt = np.linalg.svd(rows)
-    rank = int(np.sum(sing > 1e-9 * max(sing.max(), 1e-300)))
-    return vt[rank:].T
 
 
 def _infeasible_stance(solver: ComIkSolver, stance: _Stance, rpy: np.ndarray, d: float,
