@@ -433,17 +433,36 @@ class ComIkSolver:
             basis = null_space(grads[held])
         return basis
 
-    def _find_feasible(self, stance: _Stance, p0: np.ndarray, d: float) -> Optional[_Evaluation]:
-        """A feasible torso position near p0, else near a few nominal stances."""
+    def _retract(self, stance: _Stance, anchor: _Evaluation, p: Vector) -> _Evaluation:
+        """The clamp of a torso position onto the feasible set, seen from a feasible anchor:
+        p itself if feasible, else the last feasible point on the segment anchor → p
+        (bisection to a nanometre)."""
+        ev = self._evaluate(stance, p)
+        if ev.feasible:
+            return ev
+        a, step = anchor.p, (p[0] - anchor.p[0], p[1] - anchor.p[1], p[2] - anchor.p[2])
+        length = math.sqrt(step[0] ** 2 + step[1] ** 2 + step[2] ** 2)
+        inside, outside, best = 0.0, 1.0, anchor
+        while (outside - inside) * length > 1e-9:
+            mid = 0.5 * (inside + outside)
+            ev = self._evaluate(stance, (a[0] + mid * step[0], a[1] + mid * step[1], a[2] + mid * step[2]))
+            if ev.feasible:
+                inside, best = mid, ev
+            else:
+                outside = mid
+        return best
+
+    def _find_feasible(self, stance: _Stance, p0: Vector, d: float) -> Optional[_Evaluation]:
+        """A feasible torso position toward p0: the boundary point on the way from the
+        nominal stance, or, when that is infeasible too, a clamp of a few nominal stances."""
         base = self._nominal_torso_position(stance.rotation, d)
-        candidates = [np.asarray(p0), base]
-        for dz in (-0.03, 0.03, -0.06):
-            for dx in (0.0, -0.04, 0.04):
-                candidates.append(base + np.array([dx, 0.0, dz]))
-        for p in candidates:
-            ev = self._project(stance, tuple(float(v) for v in p))
+        nominal = self._evaluate(stance, tuple(base.tolist()))
+        if nominal.feasible:
+            return self._retract(stance, nominal, p0)
+        for dz, dx in ((0.0, 0.0), (-0.03, 0.0), (0.03, 0.0), (-0.06, 0.0), (-0.03, 0.04), (-0.03, -0.04)):
+            ev = self._project(stance, tuple((base + np.array([dx, 0.0, dz])).tolist()), steps=12)
             if ev is not None:
-                return ev
+                return self._retract(stance, ev, p0)
         return None
 
     # ------------------------------------------------------------------ results
@@ -558,9 +577,9 @@ class _Run:
             p = ev.p
             trial = solver._evaluate(stance, (p[0] + dx, p[1] + dy, p[2] + dz))
             if not trial.feasible:
-                projected = solver._project(stance, trial.p)
-                if projected is not None:
-                    self._pass(projected)
+                clamped = solver._retract(stance, ev, trial.p)
+                if clamped is not ev:
+                    self._pass(clamped)
                 break
             new_error, new_norm = self._pass(trial)
             if new_norm >= norm:
@@ -577,9 +596,12 @@ class _Run:
         target = np.array(stance.target)
 
         def project(p: np.ndarray) -> Optional[np.ndarray]:
-            ev = solver._project(stance, tuple(p.tolist()))
-            if ev is None:
-                return None
+            # a step along the boundary leaves it by its curvature only: a few Newton steps
+            # along the constraints' normals bring it back; failing that, the last feasible
+            # point on the way from the LM's current point (the best so far: LM keeps only
+            # steps that lower ‖F‖)
+            ev = solver._project(stance, tuple(p.tolist()), steps=6) or solver._retract(
+                stance, self.best, tuple(p.tolist()))
             evaluations[ev.p] = ev
             return np.array(ev.p)
 

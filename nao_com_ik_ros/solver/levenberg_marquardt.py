@@ -118,7 +118,8 @@ def levenberg_marquardt(residual: Residual, jacobian: Jacobian, x0: np.ndarray, 
         if basis.shape[1] == 0:  # every direction is held on a bound: a constrained optimum
             stalled = True
             break
-        x_new = clamped(x + basis @ rule.step(jac @ basis, f))
+        dx = basis @ rule.step(jac @ basis, f)
+        x_new = clamped(x + dx)
         if x_new is None:
             rule.reject()
             if rule.damping >= rule.maximum:
@@ -138,8 +139,8 @@ def levenberg_marquardt(residual: Residual, jacobian: Jacobian, x0: np.ndarray, 
                 stalled = True
                 break
         else:
-            rule.reject()
-            if float(np.linalg.norm(x_new - x)) < step_tolerance or rule.damping >= rule.maximum:
+            rule.reject()  # a clamp that undid the step also lands here: shorter steps next
+            if float(np.linalg.norm(dx)) < step_tolerance or rule.damping >= rule.maximum:
                 stalled = True
                 break
     return LmResult(x, f, steps, stalled, rule.damping, history)
