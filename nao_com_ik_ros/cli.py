@@ -68,6 +68,11 @@ def result_to_json(result: ComIkResult) -> dict:
     }
 
 
+def _degrees(radians: float, digits: int = 2) -> float:
+    """Degrees rounded for display, without printing −0.00."""
+    return round(math.degrees(radians), digits) + 0.0
+
+
 def format_table(results: dict[str, ComIkResult]) -> str:
     """Leg angles in degrees, one column per case, rows as in the paper's Table 1."""
     names = list(results)
@@ -77,9 +82,9 @@ def format_table(results: dict[str, ComIkResult]) -> str:
     for row in rows:
         key = "LHipYawPitch" if row == "HipYawPitch" else row
         lines.append(f"{row:<14}" + "".join(
-            f"{math.degrees(r.joint_positions[key]):>{width + 2}.2f}" for r in results.values()))
+            f"{_degrees(r.joint_positions[key]):>{width + 2}.2f}" for r in results.values()))
     lines.append(f"{'foot yaw L/R':<14}" + "".join(
-        f"{'%.1f/%.1f' % tuple(math.degrees(v) for v in r.foot_yaw):>{width + 2}}" for r in results.values()))
+        f"{'%.1f/%.1f' % tuple(_degrees(v, 1) for v in r.foot_yaw):>{width + 2}}" for r in results.values()))
     return "\n".join(lines)
 
 
@@ -88,7 +93,7 @@ def format_result(label: str, result: ComIkResult) -> str:
     history = "  ".join(f"{e * 1e3:.3f}" for e in result.error_history)
     return "\n".join([
         f"[{label}] target COM ({t[0]:.1f}, {t[1]:.1f}, {t[2]:.1f}) mm, torso rpy "
-        f"({', '.join(f'{math.degrees(a):.1f}' for a in result.torso_rpy)})°, ankle distance "
+        f"({', '.join(f'{_degrees(a, 1):.1f}' for a in result.torso_rpy)})°, ankle distance "
         f"{result.ankle_distance * 1e3:.1f} mm, model {result.model}",
         f"[{label}] status {result.status.value}: {result.reason}",
         f"[{label}] COM error after each pass (mm): {history}",
@@ -97,8 +102,9 @@ def format_result(label: str, result: ComIkResult) -> str:
 
 def _requests(args: argparse.Namespace) -> dict[str, tuple]:
     if args.paper:
-        if args.com is not None:
-            raise InvalidInputError("--com", "give either --com or --paper, not both")
+        for flag, value in (("--com", args.com), ("--rpy", args.rpy), ("--ankle-distance", args.ankle_distance)):
+            if value is not None:
+                raise InvalidInputError(flag, "the paper's cases fix it: give either it or --paper")
         cases = PAPER_CASES if args.paper == "all" else {args.paper: PAPER_CASES[args.paper]}
         return {f"case {k}": paper_to_w(c) for k, c in cases.items()}
     if args.com is None:
