@@ -63,7 +63,7 @@ class ComIkResult:
     com_error: float  #: ‖target − COM‖ of the returned posture (m)
     com: np.ndarray  #: COM of the returned posture in W
     iterations: int  #: passes (each one leg solution + COM)
-    error_history: list[float]  #: COM error after each pass (m)
+    error_history: list[float]  #: COM error of the posture held after each pass (m), non-increasing
     torso_position: np.ndarray  #: torso origin in W
     foot_yaw: tuple[float, float]  #: (left, right) yaw of each sole about W's z
     binding_joint: Optional[str]  #: joint (or "LLeg"/"RLeg" reach) that binds, if any
@@ -547,9 +547,10 @@ class _Run:
         error = (tx - com[0], ty - com[1], tz - com[2])
         norm = math.sqrt(error[0] * error[0] + error[1] * error[1] + error[2] * error[2])
         self.passes += 1
-        self.history.append(norm)
         if norm < self.best_error:
             self.best, self.best_error = ev, norm
+        # the error of the posture held after this pass: a trial the LM undoes leaves it as it was
+        self.history.append(self.best_error)
         if self._last is not None:
             (p0, c0), p1 = self._last, ev.p
             dp = (p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2])
