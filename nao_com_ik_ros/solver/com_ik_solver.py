@@ -601,8 +601,10 @@ class _Run:
             # along the constraints' normals bring it back; failing that, the last feasible
             # point on the way from the LM's current point (the best so far: LM keeps only
             # steps that lower ‖F‖)
-            ev = solver._project(stance, tuple(p.tolist()), steps=6) or solver._retract(
-                stance, self.best, tuple(p.tolist()))
+            step = float(np.linalg.norm(p - np.array(self.best.p)))
+            ev = solver._project(stance, tuple(p.tolist()), steps=6)
+            if ev is None or float(np.linalg.norm(np.array(ev.p) - p)) > step:  # it went elsewhere
+                ev = solver._retract(stance, self.best, tuple(p.tolist()))
             evaluations[ev.p] = ev
             return np.array(ev.p)
 
