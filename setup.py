@@ -16,7 +16,7 @@ setup(
     ],
     python_requires=">=3.10",
     # Without ROS these come from pip; under colcon, rosdep installs the package.xml keys instead.
-    install_requires=["setuptools", "numpy>=1.26", "scipy>=1.11", "PyYAML>=6.0", "cyclonedds>=0.10.5"],
+    install_requires=["setuptools", "numpy>=1.26", "scipy>=1.11", "PyYAML>=6.0", "cyclonedds>=11.0.1"],
     extras_require={
         "plot": ["matplotlib>=3.6"],
         "test": ["pytest>=7", "hypothesis>=6.80", "pin>=2.7", "matplotlib>=3.6"],

@@ -39,7 +39,13 @@ from .torso_update import IDENTITY, broyden_update, torso_shift
 NOMINAL_HIP_PITCH, NOMINAL_KNEE, NOMINAL_ANKLE_PITCH = -0.45, 0.9, -0.45
 _LIMIT_MARGIN = 1e-9  # rad kept inside a bound after a clamp, so outputs never touch it
 _IMPROVEMENT_TOLERANCE = 1e-6  # m: a damped step gaining less than this ends the search
-_BINDING_TOLERANCE = 1e-5  # rad (or m of reach) within which a constraint counts as binding
+_BINDING_TOLERANCE = 1e-4  # rad within which a limit counts as binding in a result
+_NEAR_LIMIT = 1e-5  # rad within which the damped LM treats a limit as active
+_FAR = 1e3  # m: targets beyond are iterated on at this distance, in their direction
+#: Offsets (m) from the nominal stance of the restarts for unreachable targets.
+_RESTART_OFFSETS = tuple(np.array(v) for v in (
+    (0.0, 0.0, 0.0), (0.0, 0.0, -0.04), (0.04, 0.0, -0.02), (-0.04, 0.0, -0.02),
+    (0.0, 0.03, -0.02), (0.0, -0.03, -0.02)))  # rad (or m of reach) within which a constraint counts as binding
 
 
 class SolveStatus(str, enum.Enum):
@@ -185,6 +191,8 @@ class ComIkSolver:
                                      for h, leg in zip(self._hyp_rotations, self._legs))
         self._mass = self.model.total_mass
         self._inverse_mass = 1.0 / self._mass
+        legs = self.model.legs
+        self._max_ankle_distance = 2.0 * (legs.hip_offset_y + legs.thigh_length + legs.tibia_length)
         self._lower = self._legs[0].lower + self._legs[1].lower
         self._upper = self._legs[0].upper + self._legs[1].upper
         self._upper_cache: dict[tuple[float, ...], np.ndarray] = {}
@@ -214,17 +222,21 @@ class ComIkSolver:
         target = _finite_vector("com", com, 3)
         rpy = _finite_vector("torso_rpy", torso_rpy, 3)
         d = _positive("ankle_distance", ankle_distance)
+        if d > self._max_ankle_distance:
+            raise InfeasibleStanceError(
+                "ankle_distance", f"{d} m is more than the legs can ever span "
+                f"({self._max_ankle_distance:.4f} m: both legs straight out sideways)")
         budget = self.max_iterations if max_iterations is None else max_iterations
         if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) or budget < 1:
             raise InvalidInputError("max_iterations", f"must be an integer ≥ 1, got {max_iterations!r}")
         deadline = math.inf
         if time_budget is not None:
             deadline = started + _positive("time_budget", time_budget)
-        stance = self._stance(target, rpy, d, self._fixed_moment(upper_body))
+        stance = self._stance(_within_reach_of_numbers(target), rpy, d, self._fixed_moment(upper_body))
         p0, h0 = self._initial_position(stance, initial, d)
         run = _Run(self, stance, int(budget), deadline, h0)
         run.solve(p0, rpy, d)
-        result = self._result(run, stance, rpy, d)
+        result = self._result(run, stance, rpy, d, target)
         result.solve_time = time.perf_counter() - started
         return result
 
@@ -418,7 +430,7 @@ class ComIkSolver:
         """Directions the damped step may take at p: those along which no binding
         constraint that the Gauss–Newton step pushes against would be violated."""
         values, grads = self._constraint_gradients(stance, p)
-        near = np.flatnonzero(values > -_BINDING_TOLERANCE)
+        near = np.flatnonzero(values > -_NEAR_LIMIT)
         basis = np.eye(3)
         held: list[int] = []
         for _ in range(3):
@@ -472,38 +484,41 @@ class ComIkSolver:
         return self._legs[leg].side + "Leg" if joint < 0 else self._legs[leg].names[joint]
 
     def _result(self, run: "_Run", stance: _Stance, rpy: tuple[float, float, float],
-                d: float) -> ComIkResult:
+                d: float, target: Vector) -> ComIkResult:
         best = run.best
         q = {"LHipYawPitch": self.hip_yaw_pitch, "RHipYawPitch": self.hip_yaw_pitch}
         for leg, sol in zip(self._legs, best.legs):
             for name, angle in zip(leg.names, sol[:5]):
                 q[name] = float(angle)
         joint_positions = {n: q[n] for n in LEG_JOINT_NAMES}
-        error = run.best_error
-        bindings = self._bindings(best)
+        com = self._com(stance, best)
+        tx, ty, tz = target
+        error = math.hypot(tx - com[0], ty - com[1], tz - com[2])
+        history = [math.hypot(tx - c[0], ty - c[1], tz - c[2]) for c in run.history]
+        bindings = self._bindings(best, at_least_one=error > self.tolerance and run.stalled)
         yaw = (self._foot_yaw(stance.frames[0], best.legs[0]),
                self._foot_yaw(stance.frames[1], best.legs[1]))
         status, reason = run.outcome(error, bindings)
         return ComIkResult(
             status=status, reason=reason, joint_positions=joint_positions, com_error=error,
-            com=np.array(self._com(stance, best)), iterations=run.passes,
-            error_history=run.history, torso_position=np.array(best.p), foot_yaw=yaw,
+            com=np.array(com), iterations=run.passes,
+            error_history=history, torso_position=np.array(best.p), foot_yaw=yaw,
             binding_joint=bindings[0] if bindings else None,
-            target=np.asarray(stance.target), torso_rpy=rpy, ankle_distance=d,
+            target=np.array(target), torso_rpy=rpy, ankle_distance=d,
             model=self.model.version, inverse_jacobian=run.h)
 
-    def _bindings(self, ev: _Evaluation) -> list[str]:
+    def _bindings(self, ev: _Evaluation, at_least_one: bool = False) -> list[str]:
         """Names of the constraints binding at a feasible point (slack below tolerance),
-        tightest first: joints, or "LLeg"/"RLeg" for a leg at full stretch."""
+        tightest first: joints, or "LLeg"/"RLeg" for a leg at full stretch (reach slack in m
+        counts as rad over a 0.1 m lever). ``at_least_one``: the tightest even if slack."""
         slack = []
-        for i, (leg, sol) in enumerate(zip(self._legs, ev.legs)):
-            if -sol.reach_excess < 1e-6:
-                slack.append((-sol.reach_excess, leg.side + "Leg"))
+        for leg, sol in zip(self._legs, ev.legs):
+            slack.append((-sol.reach_excess / 0.1, leg.side + "Leg"))
             for j in range(5):
-                room = min(leg.upper[j] - sol[j], sol[j] - leg.lower[j])
-                if room < _BINDING_TOLERANCE:
-                    slack.append((room, leg.names[j]))
-        return [name for _, name in sorted(slack)]
+                slack.append((min(leg.upper[j] - sol[j], sol[j] - leg.lower[j]), leg.names[j]))
+        slack.sort()
+        binding = [name for room, name in slack if room < _BINDING_TOLERANCE]
+        return binding or ([slack[0][1]] if at_least_one else [])
 
     @staticmethod
     def _foot_yaw(frame: LegFrame, sol: LegSolution) -> float:
@@ -532,11 +547,14 @@ class _Run:
                  h0: tuple[float, ...]) -> None:
         self.solver, self.stance, self.budget, self.deadline = solver, stance, budget, deadline
         self.h = h0
-        self.history: list[float] = []
         self.passes = 0
         self.best: Optional[_Evaluation] = None
         self.best_error = math.inf
         self.stalled = False
+        self._held_error = math.inf  # best error of the earlier restarts' basins, and its COM
+        self._held_com: Vector = (0.0, 0.0, 0.0)
+        self._best_com: Vector = (0.0, 0.0, 0.0)
+        self.history: list[Vector] = []  # COM of the posture held after each pass
         self._last: Optional[tuple[Vector, Vector]] = None  # (p, COM) of the last pass
 
     def _pass(self, ev: _Evaluation) -> tuple[Vector, float]:
@@ -548,9 +566,10 @@ class _Run:
         norm = math.sqrt(error[0] * error[0] + error[1] * error[1] + error[2] * error[2])
         self.passes += 1
         if norm < self.best_error:
-            self.best, self.best_error = ev, norm
-        # the error of the posture held after this pass: a trial the LM undoes leaves it as it was
-        self.history.append(self.best_error)
+            self.best, self.best_error, self._best_com = ev, norm, com
+        # the COM of the posture held after this pass: a trial the LM undoes, or a restart
+        # that has not yet beaten the earlier optimum, leaves it as it was
+        self.history.append(self._best_com if self.best_error <= self._held_error else self._held_com)
         if self._last is not None:
             (p0, c0), p1 = self._last, ev.p
             dp = (p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2])
@@ -565,14 +584,22 @@ class _Run:
             self.deadline != math.inf and time.perf_counter() > self.deadline)
 
     def solve(self, p0: Vector, rpy: np.ndarray, d: float) -> None:
-        solver, stance, tol = self.solver, self.stance, self.solver.tolerance
+        solver, stance = self.solver, self.stance
         ev = solver._evaluate(stance, p0)
         if not ev.feasible:
             ev = solver._find_feasible(stance, p0, d)
             if ev is None:
                 raise _infeasible_stance(solver, stance, rpy, d, p0)
+        self._descend(ev)
+        if self.stalled and self.best_error > solver.tolerance:
+            self._restart(d)
+
+    def _descend(self, ev: _Evaluation) -> None:
+        """Eq. 8 with the Broyden correction while every step stays feasible, then the
+        damped LM clamped onto the feasible set."""
+        solver, stance, tol = self.solver, self.stance, self.solver.tolerance
+        self._last = None  # a restart's first pass is no secant step from the previous one
         error, norm = self._pass(ev)
-        # eq. 8 with the Broyden correction, while every step stays feasible
         while norm > tol and not self._out_of_budget():
             dx, dy, dz = torso_shift(self.h, error)
             p = ev.p
@@ -589,6 +616,39 @@ class _Run:
         if self.best_error <= tol or self._out_of_budget():
             return
         self._damped(self.best)
+
+    def _restart(self, d: float) -> None:
+        """LM finds local optima only; where limits trap it, restart from other feasible
+        stances (as the paper suggests), each clamped on its way toward the torso position
+        eq. 8 asks for, and keep the closest COM found."""
+        solver, stance = self.solver, self.stance
+        best = self.best
+        com = solver._com(stance, best)
+        shift = torso_shift(self.h, tuple(t - c for t, c in zip(stance.target, com)))
+        wanted = tuple(p + s for p, s in zip(best.p, shift))
+        base = solver._nominal_torso_position(stance.rotation, d)
+        fruitless = 0
+        for offset in _RESTART_OFFSETS:
+            if self._out_of_budget() or fruitless >= 2:
+                break
+            anchor = solver._evaluate(stance, tuple((base + offset).tolist()))
+            if not anchor.feasible:
+                continue
+            start = solver._retract(stance, anchor, wanted)
+            held = (self.best, self.best_error, self._best_com)
+            self._held_error, self._held_com = self.best_error, self._best_com
+            self.best, self.best_error = start, math.inf
+            self._descend(start)
+            if self.best_error > held[1] - _IMPROVEMENT_TOLERANCE:  # no better basin
+                fruitless += 1
+                if self.best_error >= held[1]:
+                    self.best, self.best_error, self._best_com = held
+            else:
+                fruitless = 0
+            self._held_error = math.inf
+            if self.best_error <= solver.tolerance:
+                return
+        self.stalled = True
 
     def _damped(self, start: _Evaluation) -> None:
         """Section 2's LM on the torso position, clamped onto the feasible set."""
@@ -642,6 +702,15 @@ class _Run:
         return SolveStatus.MAX_ITERATIONS, (
             f"pass or time budget used up after {self.passes} passes with the COM "
             f"{error * 1e3:.2f} mm from the target{why}")
+
+
+def _within_reach_of_numbers(target: Vector) -> Vector:
+    """The target, or for one farther than _FAR the point at _FAR in its direction: the
+    closest feasible posture is the same to rounding, and squares of 1e155 m overflow."""
+    norm = math.hypot(*target)
+    if norm <= _FAR:
+        return target
+    return tuple(v / norm * _FAR for v in target)
 
 
 def _infeasible_stance(solver: ComIkSolver, stance: _Stance, rpy: np.ndarray, d: float,
