@@ -108,6 +108,9 @@ def _finite_vector(field_name: str, value: Any, size: int) -> tuple[float, ...]:
     if type(value) in (tuple, list) and len(value) == size and all(
             type(v) in (float, int) and math.isfinite(v) for v in value):
         return tuple(float(v) for v in value)  # the common case, without numpy's checks
+    if isinstance(value, (str, bytes)) or any(isinstance(v, (str, bytes, bool)) for v in np.ravel(
+            np.asarray(value, dtype=object))):
+        raise InvalidInputError(field_name, f"expected {size} numbers, got {value!r}")
     try:
         v = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -120,6 +123,8 @@ def _finite_vector(field_name: str, value: Any, size: int) -> tuple[float, ...]:
 
 
 def _positive(field_name: str, value: Any) -> float:
+    if isinstance(value, (str, bytes, bool)):
+        raise InvalidInputError(field_name, f"expected a number, got {value!r}")
     try:
         v = float(value)
     except (TypeError, ValueError):
