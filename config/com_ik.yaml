@@ -1,0 +1,25 @@
+# Parameters of the com_ik node (nao_com_ik_ros com_ik_node). Read once at start-up.
+# Units: m, rad, s, Hz. Frame W ("support"): origin at the left ankle joint centre,
+# x forward, y left, z up; the right ankle is at (0, -ankle_distance, 0).
+# Write floating-point values with a decimal point (ROS parameter types are strict).
+com_ik:
+  ros__parameters:
+    rate: 100.0                   # Hz: solver ticks, joint_commands and ~/com
+    model: "v50"                  # NAO version: v33, v40 or v50 (V6 uses v50)
+    tolerance: 0.0001             # m: COM error counted as converged
+    max_passes_per_tick: 10       # solver passes per tick at most
+    time_budget_per_tick: 0.001   # s: no new pass starts after this much of a tick
+    hip_yaw_pitch: 0.0            # rad: the fixed shared LHipYawPitch/RHipYawPitch
+    ankle_distance: 0.1           # m: initial ankle distance d (until ~/ankle_distance)
+    body_roll: 0.0                # rad: initial torso orientation in W, R = Rz(yaw) Ry(pitch) Rx(roll)
+    body_pitch: 0.0
+    body_yaw: 0.0
+    target_com_x: 0.01            # m: initial COM target in W, so the robot stands on start
+    target_com_y: -0.05           #    (above the ankle midpoint for ankle_distance 0.1)
+    target_com_z: 0.22
+    feedback: true                # warm-start the first solve from the measured leg angles and
+                                  # report the tracking error; false: ignore measured leg angles
+    quaternion_tolerance: 0.01    # |q|^2 - 1 beyond this: orientation rejected (else normalised)
+    min_ankle_distance: 0.08      # m: ~/ankle_distance below is rejected (NAO's ~9 cm wide soles would overlap)
+    max_ankle_distance: 0.3       # m: ~/ankle_distance above is rejected
+    status_rate: 10.0             # Hz: ~/status (also sent at once when it changes)

@@ -1,0 +1,9 @@
+# Parameters of the simulated NAO (nao_com_ik_ros nao_sim_driver). Read once at start-up.
+nao_sim:
+  ros__parameters:
+    rate: 100.0                # Hz: servo steps, joint_states and ~/com
+    model: "v50"               # NAO version: v33, v40 or v50
+    time_constant: 0.03        # s: first-order servo lag (0.0: rate limit only)
+    velocity_scale: 1.0        # x the model's joint velocity limits (the servo speed cap)
+    initial_posture: "stand"   # "stand" (bent knees, soles flat, arms down) or "zero"
+    status_rate: 1.0           # Hz: ~/status (also sent at once when it changes)

@@ -1,0 +1,441 @@
+"""What the ``com_ik`` node does, without ROS: commands in, one solver tick, status out.
+
+:class:`ComIkController` holds the commanded target (COM in W), torso orientation and
+ankle distance, the measured head/arm angles, and the last solution. The node feeds
+it message fields and publishes what :meth:`ComIkController.tick` returns.
+
+Behaviour (DESIGN §6–§7):
+
+* Each tick solves the current command warm-started from the last solution, within
+  ``max_passes_per_tick`` passes and ``time_budget_per_tick`` seconds; a target that
+  needs more keeps converging over the next ticks (status WARN "not yet converged").
+  Every published posture is the solver's output: feasible, inside the limits, no NaN.
+* A rejected command (non-finite, wrong frame, bad quaternion, ankle distance out of
+  range, or an orientation / ankle distance for which no double-support posture
+  exists) changes nothing: the previous command stays in force and keeps being
+  served. The rejection is reported as ERROR until the next accepted command on any
+  command topic.
+* An unreachable target is served with the feasible posture whose COM is closest
+  (status WARN, naming the binding joint or leg).
+* ``joint_states``: head and arm angles count in the COM (last value per joint;
+  missing joints at 0 rad). A malformed JointState is ignored and shown as ERROR for
+  one second after the last bad one (the driver's next good message does not hide it
+  at once). Unknown names are ignored.
+* ``feedback`` (on by default): before the first solution the solver is warm-started
+  from the measured leg angles, so the node starts from where the robot stands, and the
+  status reports the tracking error (largest |measured − commanded| leg angle). Off:
+  measured leg angles are not used at all. The solution itself does not depend on the
+  warm start (the posture is determined by the command); measured arm/head angles are
+  used either way.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, fields
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from .command_validation import (DEFAULT_QUATERNION_TOLERANCE, SUPPORT_FRAME, finite_float,
+                                 orientation_to_rpy, read_joint_state, target_in_support,
+                                 validate_ankle_distance)
+from .exceptions import InvalidInputError
+from .model import ALL_JOINT_NAMES, LEG_JOINT_NAMES, MODEL_VERSIONS, UPPER_BODY_JOINT_NAMES
+
+# diagnostic_msgs/DiagnosticStatus levels
+OK, WARN, ERROR = 0, 1, 2
+JOINT_STATE_ERROR_HOLD = 1.0  #: s an ignored JointState stays on the status
+STALL_IMPROVEMENT = 1e-6  #: m of COM error a tick must gain, else the target is unreachable
+UPPER_BODY_RESOLUTION = 1e-4  #: rad; smaller arm/head motions do not trigger a new solve
+
+
+@dataclass(frozen=True)
+class ComIkSettings:
+    """The node's parameters (names as in ``config/com_ik.yaml``) and their defaults."""
+
+    rate: float = 100.0  #: Hz, solver ticks and joint_commands
+    model: str = "v50"  #: NAO version: v33, v40, v50 (V6 = v50)
+    tolerance: float = 0.0001  #: m, COM error counted as converged (well inside 0.5 mm)
+    max_passes_per_tick: int = 10  #: solver passes per tick at most
+    time_budget_per_tick: float = 0.001  #: s, no further pass starts after this
+    hip_yaw_pitch: float = 0.0  #: rad, the fixed shared HipYawPitch
+    ankle_distance: float = 0.1  #: m, initial distance between the ankle centres
+    body_roll: float = 0.0  #: rad, initial torso orientation in W (R = Rz·Ry·Rx)
+    body_pitch: float = 0.0
+    body_yaw: float = 0.0
+    target_com_x: float = 0.01  #: m, initial COM target in W (support frame)
+    target_com_y: float = -0.05  #: above the ankle midpoint for the default ankle distance
+    target_com_z: float = 0.22
+    feedback: bool = True  #: use measured leg angles (see the module docstring)
+    quaternion_tolerance: float = DEFAULT_QUATERNION_TOLERANCE  #: max |‖q‖² − 1| accepted
+    min_ankle_distance: float = 0.08  #: m, commands below are rejected (the soles would overlap)
+    max_ankle_distance: float = 0.30  #: m, commands above are rejected
+    status_rate: float = 10.0  #: Hz, ~/status (also sent at once when the level changes)
+
+    def validate(self) -> None:
+        """Raise InvalidInputError naming the first bad parameter."""
+        def positive(name: str) -> None:
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise InvalidInputError(name, f"must be a finite number > 0, got {value!r}")
+
+        for name in ("rate", "tolerance", "time_budget_per_tick", "quaternion_tolerance",
+                     "min_ankle_distance", "max_ankle_distance", "status_rate"):
+            positive(name)
+        if self.model not in MODEL_VERSIONS:
+            raise InvalidInputError("model", f"unknown NAO model {self.model!r}; expected one of "
+                                             f"{', '.join(MODEL_VERSIONS)}")
+        if isinstance(self.max_passes_per_tick, bool) or not isinstance(self.max_passes_per_tick, int) \
+                or self.max_passes_per_tick < 1:
+            raise InvalidInputError("max_passes_per_tick",
+                                    f"must be an integer >= 1, got {self.max_passes_per_tick!r}")
+        for name in ("hip_yaw_pitch", "body_roll", "body_pitch", "body_yaw",
+                     "target_com_x", "target_com_y", "target_com_z"):
+            finite_float(getattr(self, name), name)
+        if self.min_ankle_distance > self.max_ankle_distance:
+            raise InvalidInputError("min_ankle_distance", "must not exceed max_ankle_distance")
+        validate_ankle_distance(self.ankle_distance, self.min_ankle_distance,
+                                self.max_ankle_distance, field="ankle_distance")
+        if not isinstance(self.feedback, bool):
+            raise InvalidInputError("feedback", f"must be true or false, got {self.feedback!r}")
+
+    @classmethod
+    def parameter_defaults(cls) -> dict[str, object]:
+        """Parameter name -> default value (its Python type is the ROS parameter type)."""
+        return {f.name: f.default for f in fields(cls)}
+
+    def as_dict(self) -> dict[str, object]:
+        return asdict(self)
+
+
+@dataclass(frozen=True)
+class Rejection:
+    """A refused input: which topic, which field, why."""
+
+    topic: str
+    field: str
+    message: str
+    time: float
+
+    @property
+    def text(self) -> str:
+        return f"rejected {self.field}: {self.message}"
+
+
+@dataclass(frozen=True)
+class StatusReport:
+    """The content of the one DiagnosticStatus on ``~/status``."""
+
+    level: int
+    message: str
+    values: tuple[tuple[str, str], ...]
+
+
+@dataclass(frozen=True)
+class TickOutput:
+    """What a tick produced; ``joint_positions`` is None only before any solution."""
+
+    joint_positions: Mapping[str, float] | None
+    com: np.ndarray | None
+    status: StatusReport
+    result: object | None  #: the solver's ComIkResult of this tick, if it ran
+
+
+def _fmt(values: Sequence[float], digits: int = 4) -> str:
+    return ", ".join(f"{v:.{digits}f}" for v in values)
+
+
+# The message field a solver-side refusal of a command is reported under.
+_TOPIC_FIELDS = {"target_com": "target_com.point", "body_orientation": "body_orientation.quaternion",
+                 "ankle_distance": "ankle_distance.data"}
+
+
+class ComIkController:
+    """The com_ik node's state and tick, independent of ROS."""
+
+    def __init__(self, settings: ComIkSettings | None = None, clock=time.monotonic) -> None:
+        from .solver import ComIkSolver  # noqa: PLC0415  (keeps this module importable alone)
+
+        self.settings = settings = settings or ComIkSettings()
+        settings.validate()
+        self._clock = clock
+        self.solver = ComIkSolver(model=settings.model, tolerance=settings.tolerance,
+                                  max_iterations=settings.max_passes_per_tick,
+                                  hip_yaw_pitch=settings.hip_yaw_pitch)
+        self.model = self.solver.model
+        self.hardware_id = f"nao_{settings.model}"
+        self.target = np.array([settings.target_com_x, settings.target_com_y, settings.target_com_z])
+        self.torso_rpy = (float(settings.body_roll), float(settings.body_pitch), float(settings.body_yaw))
+        self.ankle_distance = float(settings.ankle_distance)
+        self.upper_body: dict[str, float] = {}
+        self.measured_legs: dict[str, float] = {}
+        self.last_result = None
+        self.joint_positions: dict[str, float] | None = None  # last good command
+        self.com: np.ndarray | None = None
+        self.input_error: Rejection | None = None
+        self.joint_state_error: Rejection | None = None
+        self.ignored_joint_names: set[str] = set()
+        self.passes_since_command = 0
+        self.last_solve_error: str | None = None
+        self.solver_status = "none"
+        self.solver_reason = ""
+        self._final_key: tuple | None = None
+        self._solving_key: tuple | None = None
+        self._previous_error: float | None = None
+        self._refreshed = False  # this command already got its fresh restart
+        self._refresh_pending = False
+        self._accepted_target = self.target.copy()
+        # The defaults must describe a stance that exists: refuse to start otherwise.
+        try:
+            self._trial(self.target, self.torso_rpy, self.ankle_distance)
+        except InvalidInputError as exc:
+            param = {"com": "target_com_x/y/z", "torso_rpy": "body_roll/pitch/yaw"}.get(
+                exc.field.split(".")[0], "ankle_distance / body_roll/pitch/yaw")
+            raise InvalidInputError(param, f"the default command is refused by the solver: {exc}") from exc
+
+    # --- commands -------------------------------------------------------------------------
+
+    def _trial(self, target, rpy, distance):
+        """One solver pass, just to learn whether the solver accepts this stance."""
+        return self.solver.solve(com=target, torso_rpy=rpy, ankle_distance=distance,
+                                 initial=self.last_result, upper_body=self.upper_body or None,
+                                 max_iterations=1)
+
+    @staticmethod
+    def _solver_failure(topic: str, exc: Exception) -> InvalidInputError:
+        return InvalidInputError(_TOPIC_FIELDS[topic],
+                                 f"the solver failed on it ({type(exc).__name__}: {exc})")
+
+    def _reject(self, topic: str, exc: InvalidInputError) -> Rejection:
+        field = exc.field if exc.field.startswith(topic + ".") else _TOPIC_FIELDS[topic]
+        message = str(exc)
+        prefix = f"{exc.field}: "
+        if message.startswith(prefix):
+            message = message[len(prefix):]
+        self.input_error = Rejection(topic, field, message, self._clock())
+        return self.input_error
+
+    def _accepted(self) -> None:
+        self.input_error = None
+
+    def command_target(self, frame_id: str, point: Sequence[float]) -> Rejection | None:
+        """A COM target from ``~/target_com``; None when accepted."""
+        try:
+            target = target_in_support(frame_id, point, self.ankle_distance)
+        except InvalidInputError as exc:
+            return self._reject("target_com", exc)
+        self.target = target
+        self._accepted()
+        return None
+
+    def command_orientation(self, frame_id: str, quaternion: Sequence[float]) -> Rejection | None:
+        """A torso orientation from ``~/body_orientation``; None when accepted."""
+        try:
+            rpy = orientation_to_rpy(frame_id, quaternion, self.settings.quaternion_tolerance)
+            if rpy != self.torso_rpy:  # a repeat needs no new feasibility check
+                self._trial(self._accepted_target, rpy, self.ankle_distance)
+        except InvalidInputError as exc:
+            return self._reject("body_orientation", exc)
+        except Exception as exc:  # noqa: BLE001  a solver error must not escape a callback
+            return self._reject("body_orientation", self._solver_failure("body_orientation", exc))
+        self.torso_rpy = rpy
+        self._accepted()
+        return None
+
+    def command_ankle_distance(self, value: float) -> Rejection | None:
+        """An ankle distance from ``~/ankle_distance``; None when accepted."""
+        try:
+            distance = validate_ankle_distance(value, self.settings.min_ankle_distance,
+                                               self.settings.max_ankle_distance)
+            if distance != self.ankle_distance:
+                self._trial(self._accepted_target, self.torso_rpy, distance)
+        except InvalidInputError as exc:
+            return self._reject("ankle_distance", exc)
+        except Exception as exc:  # noqa: BLE001  a solver error must not escape a callback
+            return self._reject("ankle_distance", self._solver_failure("ankle_distance", exc))
+        self.ankle_distance = distance
+        self._accepted()
+        return None
+
+    def measured_joint_state(self, names: Sequence[str], positions: Sequence[float],
+                             velocities: Sequence[float] = (), efforts: Sequence[float] = (),
+                             ) -> tuple[Rejection | None, tuple[str, ...]]:
+        """A measured JointState; returns (rejection or None, names ignored as unknown)."""
+        try:
+            reading = read_joint_state(names, positions, velocities, efforts, ALL_JOINT_NAMES)
+        except InvalidInputError as exc:
+            message = str(exc)[len(exc.field) + 2:]
+            self.joint_state_error = Rejection("joint_states", exc.field, message, self._clock())
+            return self.joint_state_error, ()
+        for name, value in reading.positions.items():
+            if name in UPPER_BODY_JOINT_NAMES:
+                self.upper_body[name] = value
+            else:
+                self.measured_legs[name] = value
+        self.ignored_joint_names.update(reading.unknown_names)
+        return None, reading.unknown_names
+
+    # --- the tick -------------------------------------------------------------------------
+
+    def _command_key(self) -> tuple:
+        """What the solution depends on; arm/head angles quantised to UPPER_BODY_RESOLUTION."""
+        upper = tuple(sorted((n, round(v / UPPER_BODY_RESOLUTION)) for n, v in self.upper_body.items()))
+        return (tuple(self.target.tolist()), self.torso_rpy, self.ankle_distance, upper)
+
+    def tick(self) -> TickOutput:
+        """Solve the current command (warm start, per-tick budget) and report.
+
+        A final answer (converged, or unreachable) is held without solving again until
+        the command or the measured arm/head angles change. The solver works within the
+        per-tick budget, so a target it cannot reach may come back "max_iterations" tick
+        after tick; when a whole tick improves the COM error by less than STALL_IMPROVEMENT
+        the target is taken as unreachable (the closest posture found so far is held). Either
+        verdict of "unreachable" is checked once by restarting from the same posture with
+        fresh solver state before it is reported.
+        """
+        s = self.settings
+        key = self._command_key()
+        if self._final_key is not None and key == self._final_key:
+            return TickOutput(self.joint_positions, self.com, self.status(None), None)
+        initial = self.last_result
+        new_command = key != self._solving_key
+        if new_command and initial is not None and self.solver_status != "converged":
+            # A solve that ended at a limit leaves a poor Broyden estimate behind: start the
+            # new command from that posture, with fresh solver state.
+            initial = dict(initial.joint_positions)
+        if self._refresh_pending and self.last_result is not None:
+            # same posture, fresh solver state (the warm start's Broyden estimate is dropped)
+            initial = dict(self.last_result.joint_positions)
+        self._refresh_pending = False
+        if initial is None and s.feedback and all(n in self.measured_legs for n in LEG_JOINT_NAMES):
+            initial = {n: self.measured_legs[n] for n in LEG_JOINT_NAMES}
+        result = None
+        self.last_solve_error = None
+        for attempt in range(2):
+            try:
+                result = self.solver.solve(
+                    com=self.target, torso_rpy=self.torso_rpy, ankle_distance=self.ankle_distance,
+                    initial=initial, upper_body=self.upper_body or None,
+                    max_iterations=s.max_passes_per_tick, time_budget=s.time_budget_per_tick)
+                break
+            except Exception as exc:  # noqa: BLE001  a solver error must not stop the node
+                # Orientation and ankle distance were solver-checked on arrival: a new target
+                # that makes the solver fail is rejected like invalid input.
+                if attempt == 0 and not np.array_equal(self.target, self._accepted_target):
+                    if not isinstance(exc, InvalidInputError):
+                        exc = self._solver_failure("target_com", exc)
+                    self._reject("target_com", exc)
+                    self.target = self._accepted_target.copy()
+                    key = self._command_key()
+                    continue
+                self.last_solve_error = f"solver failed: {type(exc).__name__}: {exc}"
+            break
+        if result is None:
+            return TickOutput(self.joint_positions, self.com, self.status(None), None)
+        status = str(getattr(result.status, "value", result.status))
+        reason = result.reason
+        if key != self._solving_key:  # a new command: start counting afresh
+            self._solving_key, self.passes_since_command, previous_error = key, 0, None
+            self._refreshed = False
+        else:
+            previous_error = self._previous_error
+        self.passes_since_command += int(result.iterations)
+        self._previous_error = float(result.com_error)
+        stalled = (status == "max_iterations" and previous_error is not None
+                   and previous_error - float(result.com_error) < STALL_IMPROVEMENT)
+        if (stalled or status == "unreachable") and not self._refreshed:
+            # Before calling a target unreachable, try once more from the same posture with
+            # fresh solver state: a Broyden estimate carried over from a very different
+            # command can stall the iteration on a reachable target.
+            self._refreshed = self._refresh_pending = True
+            self._previous_error = None
+            status = "max_iterations"
+        elif stalled:
+            status, reason = "unreachable", self._stalled_reason(result)
+        self.solver_status, self.solver_reason = status, reason
+        self._final_key = key if status in ("converged", "unreachable") else None
+        self.last_result = result
+        self.joint_positions = dict(result.joint_positions)
+        self.com = np.asarray(result.com, dtype=float).copy()
+        self._accepted_target = self.target.copy()
+        return TickOutput(self.joint_positions, self.com, self.status(result), result)
+
+    def _stalled_reason(self, result) -> str:
+        what = "a joint limit binds"
+        if result.binding_joint:
+            try:
+                what = self.solver.describe_binding(result.binding_joint, result.joint_positions)
+            except Exception:  # noqa: BLE001
+                what = f"{result.binding_joint} binds"
+        return (f"target COM unreachable: {what}; the closest feasible COM is "
+                f"{1000.0 * float(result.com_error):.2f} mm from the target")
+
+    # --- status ---------------------------------------------------------------------------
+
+    def tracking_error(self) -> float | None:
+        """Largest |measured − commanded| leg angle (rad), when both are known."""
+        if self.joint_positions is None or not all(n in self.measured_legs for n in LEG_JOINT_NAMES):
+            return None
+        return max(abs(self.measured_legs[n] - self.joint_positions[n]) for n in LEG_JOINT_NAMES)
+
+    def status(self, result=None) -> StatusReport:
+        """The diagnostic of the current state (``result``: this tick's solver result)."""
+        r = result if result is not None else self.last_result
+        values: list[tuple[str, str]] = []
+        if r is not None:
+            solver_status = self.solver_status
+            com_error_mm = 1000.0 * float(r.com_error)
+            values += [
+                ("status", solver_status),
+                ("com_error_mm", f"{com_error_mm:.4f}"),
+                ("passes", str(int(r.iterations) if result is not None else 0)),
+                ("passes_since_command", str(self.passes_since_command)),
+                ("solve_time_ms", f"{1000.0 * float(r.solve_time) if result is not None else 0.0:.4f}"),
+                ("com", _fmt(self.com if self.com is not None else r.com)),
+                ("binding_joint", r.binding_joint or ""),
+                ("reason", self.solver_reason or ""),
+                ("foot_yaw", _fmt(r.foot_yaw)),
+            ]
+        else:
+            solver_status = "none"
+            values.append(("status", solver_status))
+        values += [
+            ("target", _fmt(self.target)),
+            ("frame_id", SUPPORT_FRAME),
+            ("torso_rpy", _fmt(self.torso_rpy)),
+            ("ankle_distance", f"{self.ankle_distance:.4f}"),
+            ("tolerance_mm", f"{1000.0 * self.settings.tolerance:.4f}"),
+            ("model", self.settings.model),
+        ]
+        if self.settings.feedback:
+            tracking = self.tracking_error()
+            values.append(("tracking_error_rad", "" if tracking is None else f"{tracking:.5f}"))
+        if self.ignored_joint_names:
+            values.append(("ignored_joint_names", ", ".join(sorted(self.ignored_joint_names))))
+
+        now = self._clock()
+        js_error = self.joint_state_error
+        if js_error is not None and now - js_error.time > JOINT_STATE_ERROR_HOLD:
+            self.joint_state_error = js_error = None
+        rejection = self.input_error or js_error
+        if rejection is not None:
+            values += [("rejected_topic", rejection.topic), ("rejected_field", rejection.field),
+                       ("rejected_reason", rejection.message)]
+
+        if self.last_solve_error is not None:
+            level, message = ERROR, self.last_solve_error + "; keeping the last good command"
+        elif rejection is not None:
+            level = ERROR
+            message = f"invalid input: {rejection.text}; keeping the previous command"
+        elif r is None:
+            level, message = WARN, "no solution yet"
+        elif solver_status == "converged":
+            level, message = OK, f"converged: COM error {com_error_mm:.3f} mm"
+        elif solver_status == "unreachable":
+            level, message = WARN, f"unreachable: {self.solver_reason}"
+        else:
+            level = WARN
+            message = (f"not yet converged: COM error {com_error_mm:.3f} mm after "
+                       f"{self.passes_since_command} passes")
+        return StatusReport(level, message, tuple(values))

@@ -1,0 +1,211 @@
+"""``com_ik_node`` (node ``com_ik``): COM commands in, NAO leg joint commands out.
+
+Subscribes (names relative to the node's namespace, ``~`` = the node's own):
+  ``~/target_com``        geometry_msgs/PointStamped       COM target, frame ``support`` (or
+                                                           empty) or ``r_ankle_support``
+  ``~/body_orientation``  geometry_msgs/QuaternionStamped  torso orientation in W
+  ``~/ankle_distance``    std_msgs/Float64                 ankle distance d (m)
+  ``joint_states``        sensor_msgs/JointState           measured joints (arms/head in the COM)
+Publishes:
+  ``joint_commands``      sensor_msgs/JointState           the 12 leg joints, positions, every tick
+  ``~/com``               geometry_msgs/PointStamped       COM of the commanded posture (``support``)
+  ``~/status``            diagnostic_msgs/DiagnosticArray  one status ``<node>: solver``
+
+Commands are reliable, volatile, keep-last-10 (rclpy's default QoS); ``joint_states`` is
+read best effort so both reliable and best-effort publishers connect. Behaviour on bad
+input, feedback and status levels: see :mod:`nao_com_ik_ros.com_ik_controller`.
+Parameters (``config/com_ik.yaml``) are read once at start-up; an invalid value stops the
+node with a message naming the parameter (exit status 2).
+
+Run: ``ros2 run nao_com_ik_ros com_ik_node`` or, without ROS, ``python -m
+nao_com_ik_ros.com_ik_node [--ros-args ...]``.
+"""
+from __future__ import annotations
+
+import collections
+import sys
+import time
+
+from . import ros as rclpy
+from .com_ik_controller import ERROR, ComIkController, ComIkSettings, Rejection, TickOutput
+from .exceptions import InvalidInputError
+from .model import LEG_JOINT_NAMES
+from .node_support import LogThrottle, call_guarded
+from .ros import ExternalShutdownException, Node, QoSProfile, conversions, qos_profile_sensor_data
+from .ros.messages import DiagnosticArray, Float64, JointState, PointStamped, QuaternionStamped
+
+NODE_NAME = "com_ik"
+SUPPORT_FRAME = "support"
+
+
+def command_qos() -> QoSProfile:
+    """Reliable, volatile, keep last 10: rclpy's default profile, stated explicitly."""
+    return QoSProfile(depth=10)
+
+
+def declare_settings(node: Node, settings_class):
+    """Declare every field of ``settings_class`` as a parameter and build the settings.
+
+    Any failure (wrong type from YAML/--ros-args, bad value) raises InvalidInputError
+    naming the parameter.
+    """
+    values = {}
+    for name, default in settings_class.parameter_defaults().items():
+        try:
+            node.declare_parameter(name, default)
+            value = node.get_parameter(name).value
+        except Exception as exc:  # rclpy raises its own parameter exceptions here
+            raise InvalidInputError(name, f"{type(exc).__name__}: {exc}") from exc
+        if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        values[name] = value
+    settings = settings_class(**values)
+    settings.validate()
+    return settings
+
+
+class ComIkNode(Node):
+    """The com_ik node; all logic lives in :class:`ComIkController`."""
+
+    def __init__(self, node_name: str = NODE_NAME, **kwargs) -> None:
+        super().__init__(node_name, **kwargs)
+        try:
+            self.settings = declare_settings(self, ComIkSettings)
+            self.controller = ComIkController(self.settings)
+        except InvalidInputError as exc:
+            self.get_logger().error(f"invalid parameter {exc}; not starting")
+            raise
+        s = self.settings
+        self._throttle = LogThrottle(1.0)
+        self._status_name = f"{self.get_name()}: solver"
+        self._last_status_key = None
+        self._last_status_time = -float("inf")
+        self._status_period = 1.0 / s.status_rate
+        self._previous_solver_status = None
+        #: Duration (s) of the last ticks' work (solve + publish), for the benchmark.
+        self.tick_durations: collections.deque[float] = collections.deque(maxlen=10000)
+        #: The solver's share of each of those ticks (0.0 when a final answer was held).
+        self.solve_durations: collections.deque[float] = collections.deque(maxlen=10000)
+
+        qos = command_qos()
+        self._joint_pub = self.create_publisher(JointState, "joint_commands", qos)
+        self._com_pub = self.create_publisher(PointStamped, "~/com", qos)
+        self._status_pub = self.create_publisher(DiagnosticArray, "~/status", qos)
+        self.create_subscription(PointStamped, "~/target_com",
+                                 lambda m: self._guarded("target_com", self._on_target, m), qos)
+        self.create_subscription(QuaternionStamped, "~/body_orientation",
+                                 lambda m: self._guarded("body_orientation", self._on_orientation, m), qos)
+        self.create_subscription(Float64, "~/ankle_distance",
+                                 lambda m: self._guarded("ankle_distance", self._on_ankle_distance, m), qos)
+        self.create_subscription(JointState, "joint_states",
+                                 lambda m: self._guarded("joint_states", self._on_joint_states, m),
+                                 qos_profile_sensor_data)
+        self._timer = self.create_timer(1.0 / s.rate, lambda: self._guarded("tick", self._on_tick))
+        t = self.controller.target
+        self.get_logger().info(
+            f"NAO {s.model}, {s.rate:g} Hz, <= {s.max_passes_per_tick} passes / "
+            f"{1000 * s.time_budget_per_tick:g} ms per tick, tolerance {1000 * s.tolerance:g} mm; "
+            f"initial target ({t[0]:.3f}, {t[1]:.3f}, {t[2]:.3f}) m in '{SUPPORT_FRAME}', "
+            f"ankle distance {self.controller.ankle_distance:g} m, feedback "
+            f"{'on' if s.feedback else 'off'}")
+
+    def _guarded(self, what: str, function, *args) -> None:
+        call_guarded(self.get_logger(), self._throttle, what, function, *args)
+
+    # --- inputs ----------------------------------------------------------------------------
+
+    def _on_target(self, msg) -> None:
+        self._rejected(self.controller.command_target(*conversions.read_point_stamped(msg)))
+
+    def _on_orientation(self, msg) -> None:
+        self._rejected(self.controller.command_orientation(*conversions.read_quaternion_stamped(msg)))
+
+    def _on_ankle_distance(self, msg) -> None:
+        self._rejected(self.controller.command_ankle_distance(conversions.read_float64(msg)))
+
+    def _on_joint_states(self, msg) -> None:
+        rejection, unknown = self.controller.measured_joint_state(*conversions.read_joint_state(msg))
+        if rejection is not None:
+            self._rejected(rejection)
+        elif unknown and self._throttle.ready("joint_states.unknown"):
+            self.get_logger().warning(f"joint_states: ignoring unknown joints {list(unknown)}")
+
+    def _rejected(self, rejection: Rejection | None) -> None:
+        if rejection is None:
+            return
+        key = f"{rejection.topic}:{rejection.field}"
+        if self._throttle.ready(key):
+            dropped = self._throttle.take_suppressed(key)
+            more = f" ({dropped} more since the last report)" if dropped else ""
+            self.get_logger().warning(
+                f"{rejection.text}; keeping the previous command{more}")
+        self._publish_status(self.controller.status(), self._stamp(), force=True)
+
+    # --- the tick --------------------------------------------------------------------------
+
+    def _stamp(self):
+        return self.get_clock().now().to_msg()
+
+    def _on_tick(self) -> None:
+        started = time.perf_counter()
+        out = self.controller.tick()
+        stamp = self._stamp()
+        self._publish_command(out, stamp)
+        self._publish_status(out.status, stamp)
+        self.tick_durations.append(time.perf_counter() - started)
+        self.solve_durations.append(float(out.result.solve_time) if out.result is not None else 0.0)
+        self._log_solver_transitions(out)
+
+    def _publish_command(self, out: TickOutput, stamp) -> None:
+        if out.joint_positions is None:
+            return
+        self._joint_pub.publish(conversions.joint_state(
+            stamp, LEG_JOINT_NAMES, [out.joint_positions[n] for n in LEG_JOINT_NAMES]))
+        if out.com is not None:
+            self._com_pub.publish(conversions.point_stamped(stamp, SUPPORT_FRAME, out.com))
+
+    def _publish_status(self, report, stamp, force: bool = False) -> None:
+        now = time.monotonic()
+        key = (report.level, self.controller.solver_status,
+               self.controller.input_error, self.controller.joint_state_error)
+        if not force and key == self._last_status_key and now - self._last_status_time < self._status_period:
+            return
+        self._last_status_key, self._last_status_time = key, now
+        status = conversions.diagnostic_status(report.level, self._status_name, report.message,
+                                               self.controller.hardware_id, dict(report.values))
+        self._status_pub.publish(conversions.diagnostic_array(stamp, [status]))
+
+    def _log_solver_transitions(self, out: TickOutput) -> None:
+        status = self.controller.solver_status
+        if status == self._previous_solver_status:
+            return
+        self._previous_solver_status = status
+        if status == "unreachable" and self._throttle.ready("solver.unreachable"):
+            self.get_logger().warning(f"target {self.controller.target.round(4).tolist()} m: "
+                                      f"{self.controller.solver_reason}")
+        elif out.status.level >= ERROR and self.controller.last_solve_error \
+                and self._throttle.ready("solver.error"):
+            self.get_logger().error(self.controller.last_solve_error)
+
+
+def main(args=None) -> int:
+    """Entry point of ``com_ik_node`` (and ``python -m nao_com_ik_ros.com_ik_node``)."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = ComIkNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except InvalidInputError as exc:
+        print(f"[{NODE_NAME}] invalid parameter {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,405 @@
+"""The closed-loop demo behind ``make run``: COM targets in, the simulated NAO follows.
+
+Starts ``com_ik`` and ``nao_sim`` in this process (one SingleThreadedExecutor; or, with
+``--external``, talks to nodes already running, e.g. from ``ros2 launch``), then steps
+through a list of COM targets, the paper's cases A-E mapped into W among them (paper
+input (x, y, z, alpha, beta, gamma, d) mm -> W target (y, -(x + d), z) mm, yaw = alpha,
+pitch = -beta, roll = gamma). For each target it prints one line: the target, the simulated robot's
+measured COM error (``nao_sim/com``) over time, and the solver status (``com_ik/status``).
+
+    python -m nao_com_ik_ros.demo_commander            # loop until Ctrl-C
+    python -m nao_com_ik_ros.demo_commander --once     # one pass; exit 0 when every reachable
+                                                       # target was reached within 0.5 mm and
+                                                       # every unreachable one reported so
+    python -m nao_com_ik_ros.demo_commander --once --plot run.png
+
+Without ROS the nodes run on the Cyclone DDS backend. The loopback-only config
+``config/cyclonedds_loopback.xml`` is used unless CYCLONEDDS_URI is set; the domain id is
+``--domain-id``, else ROS_DOMAIN_ID, else a random one in 1..101 (printed, so ``ros2 topic
+echo`` on that domain can watch).
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import random
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Optional, Sequence
+
+REACHED_MM = 0.5  #: a target counts as reached when the measured COM is this close
+
+
+@dataclass(frozen=True)
+class DemoTarget:
+    """One step of the demo: a COM target in W and the stance, and what should happen."""
+
+    name: str
+    com: tuple[float, float, float]  #: m, in W
+    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)  #: rad
+    ankle_distance: float = 0.1  #: m
+    reachable: bool = True  #: False: the solver should report it unreachable
+    note: str = ""
+
+
+def demo_targets() -> list[DemoTarget]:
+    """The demo sequence: a stand, the paper's five cases, a sway, back to the stand."""
+    from .solver.paper_cases import PAPER_CASES, paper_to_w
+
+    steps = [DemoTarget("stand", (0.01, -0.05, 0.22), note="initial stand")]
+    for name, case in PAPER_CASES.items():
+        com, rpy, d = paper_to_w(case)
+        paper = "paper (" + ", ".join(f"{v:g}" for v in case) + ")"
+        steps.append(DemoTarget(f"paper {name}", com, rpy, d, reachable=name in "ABC", note=paper))
+    steps += [
+        DemoTarget("sway left", (0.01, -0.025, 0.21)),
+        DemoTarget("sway right", (0.01, -0.075, 0.21)),
+        DemoTarget("crouch", (0.0, -0.05, 0.19)),
+        DemoTarget("stand", (0.01, -0.05, 0.22)),
+    ]
+    return steps
+
+
+@dataclass
+class Recording:
+    """Everything seen during the run, for the plot: plain lists, one entry per sample."""
+
+    t: list[float] = field(default_factory=list)  #: s since start
+    target: list[tuple[float, float, float]] = field(default_factory=list)  #: m, W
+    measured: list[tuple[float, float, float]] = field(default_factory=list)  #: m, W (nao_sim/com)
+    status_t: list[float] = field(default_factory=list)
+    status_level: list[int] = field(default_factory=list)  #: 0 OK, 1 WARN, 2 ERROR
+    status_text: list[str] = field(default_factory=list)  #: solver status key
+    steps: list[tuple[float, str]] = field(default_factory=list)  #: (start time, target name)
+
+
+@dataclass
+class StepOutcome:
+    target: DemoTarget
+    ok: bool
+    line: str
+
+
+def find_loopback_config() -> Optional[Path]:
+    """config/cyclonedds_loopback.xml of the source tree, else of the installed package."""
+    here = Path(__file__).resolve().parent.parent / "config" / "cyclonedds_loopback.xml"
+    if here.is_file():
+        return here
+    try:
+        from ament_index_python.packages import get_package_share_directory
+
+        installed = Path(get_package_share_directory("nao_com_ik_ros")) / "config" / "cyclonedds_loopback.xml"
+        if installed.is_file():
+            return installed
+    except Exception:  # noqa: BLE001  (no ament index: not a ROS install)
+        pass
+    return None
+
+
+def _fmt_mm(xyz: Sequence[float]) -> str:
+    return "(" + ", ".join(f"{1000 * v:.1f}" for v in xyz) + ")"
+
+
+class Demo:
+    """Runs the sequence against com_ik / nao_sim through the rclpy-style facade."""
+
+    SAMPLE_TIMES = (0.0, 0.1, 0.2, 0.5, 1.0, 2.0, 4.0)  #: s after a step starts: errors printed
+
+    def __init__(self, args: argparse.Namespace, rclpy, executor, recording: Recording) -> None:
+        from .com_ik_node import command_qos
+        from .ros import Node, conversions
+        from .ros.messages import DiagnosticArray, Float64, PointStamped, QuaternionStamped
+
+        self.args, self.rclpy, self.executor, self.rec = args, rclpy, executor, recording
+        self._conversions = conversions
+        self.node = Node("demo_commander")
+        qos = command_qos()
+        self.pub_target = self.node.create_publisher(PointStamped, "com_ik/target_com", qos)
+        self.pub_orientation = self.node.create_publisher(QuaternionStamped, "com_ik/body_orientation", qos)
+        self.pub_distance = self.node.create_publisher(Float64, "com_ik/ankle_distance", qos)
+        self.node.create_subscription(PointStamped, "nao_sim/com", self._on_measured, qos)
+        self.node.create_subscription(PointStamped, "com_ik/com", self._on_commanded, qos)
+        self.node.create_subscription(DiagnosticArray, "com_ik/status", self._on_status, qos)
+        executor.add_node(self.node)
+        self.t0 = time.monotonic()
+        self.measured: Optional[tuple[float, float, float]] = None
+        self.measured_time = -math.inf
+        self.commanded: Optional[tuple[float, float, float]] = None
+        self.status: Optional[dict[str, str]] = None
+        self.status_level = 0
+        self.status_message = ""
+        self.status_time = -math.inf
+        self.current: Optional[DemoTarget] = None
+
+    # --- subscriptions
+    def _on_measured(self, msg) -> None:
+        self.measured = self._conversions.read_point_stamped(msg)[1]
+        self.measured_time = time.monotonic()
+        if self.current is not None:
+            self.rec.t.append(self.measured_time - self.t0)
+            self.rec.target.append(self.current.com)
+            self.rec.measured.append(self.measured)
+
+    def _on_commanded(self, msg) -> None:
+        self.commanded = self._conversions.read_point_stamped(msg)[1]
+
+    def _on_status(self, msg) -> None:
+        statuses = self._conversions.read_diagnostic_array(msg)
+        if not statuses:
+            return
+        self.status_level, _name, self.status_message, _hw, self.status = statuses[0]
+        self.status_time = time.monotonic()
+        self.rec.status_t.append(self.status_time - self.t0)
+        self.rec.status_level.append(self.status_level)
+        self.rec.status_text.append(self.status.get("status", ""))
+
+    # --- helpers
+    def spin(self, duration: float, until=None) -> bool:
+        end = time.monotonic() + duration
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=0.005)
+            if until is not None and until():
+                return True
+        return False
+
+    def wait_for_nodes(self, timeout: float) -> bool:
+        """Until both nodes are heard from (measured COM and solver status)."""
+        return self.spin(timeout, lambda: self.measured is not None and self.status is not None)
+
+    def send(self, target: DemoTarget) -> None:
+        from .kinematics.rotations import rpy_to_quaternion
+
+        conv = self._conversions
+        stamp = self.node.get_clock().now().to_msg()
+        self.pub_distance.publish(conv.float64(target.ankle_distance))
+        self.spin(0.02)  # let the stance arrive first: an orientation is checked against it
+        self.pub_orientation.publish(conv.quaternion_stamped(stamp, "support", rpy_to_quaternion(*target.rpy)))
+        self.spin(0.02)
+        self.pub_target.publish(conv.point_stamped(stamp, "support", target.com))
+
+    def _status_matches(self, target: DemoTarget) -> bool:
+        """The status describes this target (not the previous one still in flight)."""
+        if self.status is None or self.status_level >= 2:
+            return False
+        try:
+            seen = [float(v) for v in self.status["target"].split(",")]
+            d = float(self.status["ankle_distance"])
+            rpy = [float(v) for v in self.status["torso_rpy"].split(",")]
+        except (KeyError, ValueError):
+            return False
+        return (max(abs(a - b) for a, b in zip(seen, target.com)) < 1e-4
+                and abs(d - target.ankle_distance) < 1e-4
+                and max(abs(a - b) for a, b in zip(rpy, target.rpy)) < 1e-4)
+
+    def error_mm(self, reference: Optional[Sequence[float]]) -> float:
+        if self.measured is None or reference is None:
+            return math.inf
+        return 1000.0 * math.dist(self.measured, reference)
+
+    def run_step(self, index: int, total: int, target: DemoTarget) -> StepOutcome:
+        self.current = target
+        start = time.monotonic()
+        self.rec.steps.append((start - self.t0, target.name))
+        self.send(target)
+        samples: list[tuple[float, float]] = []
+        pending = list(self.SAMPLE_TIMES)
+        settled_since = None
+        last_send = start
+        result = None
+        while True:
+            now = time.monotonic()
+            elapsed = now - start
+            if now - last_send > 0.25:  # repeat the command: volatile topics drop what arrives
+                self.send(target)  # before discovery completes, and it is idempotent
+                last_send = now
+            matched = self._status_matches(target)
+            status = self.status.get("status", "") if (self.status and matched) else ""
+            error = self.error_mm(target.com)
+            while pending and elapsed >= pending[0]:
+                samples.append((pending.pop(0), error))
+            if target.reachable:
+                done = matched and status == "converged" and error <= REACHED_MM
+            else:
+                # settled on the closest feasible posture the solver reports
+                done = matched and status == "unreachable" and self.error_mm(self.commanded) <= REACHED_MM
+            if done:
+                settled_since = settled_since if settled_since is not None else now
+                if now - settled_since >= self.args.dwell:
+                    result = True
+                    break
+            else:
+                settled_since = None
+            if elapsed > self.args.timeout:
+                result = False
+                break
+            self.spin(0.01)
+        elapsed = time.monotonic() - start
+        final_error = self.error_mm(target.com)
+        status = (self.status or {}).get("status", "?")
+        trace = " -> ".join(f"{e:.2f}" if math.isfinite(e) else "-" for _, e in samples + [(elapsed, final_error)])
+        times = ", ".join(f"{t:g}" for t, _ in samples) + f", {elapsed:.2f} s"
+        rpy = ", ".join(f"{v:.2f}" for v in target.rpy)
+        head = (f"[{index}/{total}] {target.name:<10} target {_fmt_mm(target.com)} mm, rpy ({rpy}), "
+                f"d {1000 * target.ankle_distance:.0f} mm")
+        if target.note:
+            head += f" [{target.note}]"
+        if target.reachable:
+            verdict = (f"reached: measured COM {final_error:.3f} mm from target" if result
+                       else f"NOT reached within {self.args.timeout:g} s ({final_error:.3f} mm)")
+        else:
+            reason = (self.status or {}).get("reason", "")
+            verdict = (f"unreachable as expected, held closest posture {final_error:.1f} mm away: {reason}"
+                       if result else f"expected 'unreachable', got '{status}' ({final_error:.1f} mm)")
+        line = f"{head} | error mm {trace} (t = {times}) | status {status} | {verdict}"
+        return StepOutcome(target, bool(result), line)
+
+
+def write_plot(recording: Recording, path: str) -> None:
+    """Target and measured COM coordinates over time, and the solver status."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(4, 1, figsize=(11, 9), sharex=True,
+                             gridspec_kw={"height_ratios": [3, 3, 3, 1.4]})
+    for i, (axis, label) in enumerate(zip(axes[:3], "xyz")):
+        axis.plot(recording.t, [1000 * p[i] for p in recording.target], "--", color="0.4",
+                  label="target", drawstyle="steps-post")
+        axis.plot(recording.t, [1000 * p[i] for p in recording.measured], color=f"C{i}",
+                  label="measured (nao_sim/com)")
+        axis.set_ylabel(f"COM {label} [mm]")
+        axis.grid(alpha=0.3)
+        for t, _name in recording.steps:
+            axis.axvline(t, color="0.85", lw=0.8, zorder=0)
+    axes[0].legend(loc="upper right", fontsize=8)
+    for t, name in recording.steps:
+        axes[0].annotate(name, (t, 1.02), xycoords=("data", "axes fraction"), fontsize=7, rotation=30)
+    names = ["converged", "max_iterations", "unreachable", "invalid"]
+    codes = {n: i for i, n in enumerate(names)}
+    axes[3].step(recording.status_t,
+                 [codes["invalid"] if lvl >= 2 else codes.get(s, 1)
+                  for lvl, s in zip(recording.status_level, recording.status_text)],
+                 where="post", color="C3")
+    axes[3].set_yticks(range(len(names)), names, fontsize=8)
+    axes[3].set_ylabel("solver")
+    axes[3].set_xlabel("time [s]")
+    axes[3].grid(alpha=0.3)
+    fig.suptitle("nao_com_ik_ros closed loop: COM target vs simulated NAO's measured COM (frame W)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def parse_args(argv: Optional[Sequence[str]]) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(
+        prog="python -m nao_com_ik_ros.demo_commander",
+        description=__doc__.split("\n\n")[0],
+        epilog="Paper case mapping (DESIGN 1): paper (x, y, z, alpha, beta, gamma, d) mm -> "
+               "W target (y, -(x + d), z) mm, yaw = alpha, pitch = -beta, roll = gamma.")
+    parser.add_argument("--once", action="store_true",
+                        help="run the sequence once; exit 0 when every reachable target was reached "
+                             f"within {REACHED_MM} mm (and every unreachable one reported), else 1")
+    parser.add_argument("--plot", metavar="FILE.png", help="write a time plot of the run")
+    parser.add_argument("--external", action="store_true",
+                        help="do not start the nodes: command com_ik/nao_sim already running")
+    parser.add_argument("--domain-id", type=int, default=None,
+                        help="DDS domain (default: ROS_DOMAIN_ID, else random in 1..101)")
+    parser.add_argument("--model", default="v50", help="NAO model for the started nodes (v33/v40/v50)")
+    parser.add_argument("--timeout", type=float, default=10.0, help="s allowed per target")
+    parser.add_argument("--dwell", type=float, default=0.3, help="s to hold a reached target")
+    parser.add_argument("--only", metavar="NAMES",
+                        help="comma-separated subset of the targets, e.g. 'stand,paper A,paper D'")
+    return parser.parse_args(argv)
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    if args.domain_id is None:
+        env = os.environ.get("ROS_DOMAIN_ID", "").strip()
+        args.domain_id = int(env) if env.isdigit() else random.randint(1, 101)
+    if not os.environ.get("CYCLONEDDS_URI"):
+        config = find_loopback_config()
+        if config is not None:
+            os.environ["CYCLONEDDS_URI"] = config.as_uri()
+    os.environ["ROS_DOMAIN_ID"] = str(args.domain_id)
+
+    from . import ros as rclpy
+    from .ros import ExternalShutdownException, SingleThreadedExecutor
+    from .ros.backend import BACKEND
+
+    # Global --ros-args reach every node of this process (the commander ignores them).
+    ros_args = [] if args.external else ["--ros-args", "-p", f"model:={args.model}"]
+    rclpy.init(args=["demo_commander", *ros_args], domain_id=args.domain_id)
+    nodes = []
+    recording = Recording()
+    outcomes: list[StepOutcome] = []
+    interrupted = False
+    try:
+        executor = SingleThreadedExecutor()
+        if not args.external:
+            from .com_ik_node import ComIkNode
+            from .nao_sim_driver import NaoSimDriver
+            nodes = [ComIkNode(), NaoSimDriver()]
+            for n in nodes:
+                executor.add_node(n)
+        demo = Demo(args, rclpy, executor, recording)
+        nodes.append(demo.node)
+        print(f"nao_com_ik_ros demo: backend {BACKEND}, ROS_DOMAIN_ID={args.domain_id}, "
+              f"CYCLONEDDS_URI={os.environ.get('CYCLONEDDS_URI', '(unset)')}, "
+              f"{'external nodes' if args.external else 'com_ik + nao_sim in this process'}",
+              flush=True)
+        if not demo.wait_for_nodes(15.0):
+            print("no data from nao_sim/com and com_ik/status within 15 s; are the nodes running "
+                  "on this domain?", file=sys.stderr)
+            return 1
+        targets = demo_targets()
+        if args.only:
+            wanted = [w.strip() for w in args.only.split(",") if w.strip()]
+            unknown = sorted(set(wanted) - {t.name for t in targets})
+            if unknown:
+                print(f"unknown targets {unknown}; choose from {sorted({t.name for t in targets})}",
+                      file=sys.stderr)
+                return 2
+            targets = [t for t in targets if t.name in wanted]
+        loop = 0
+        while True:
+            loop += 1
+            if not args.once:
+                print(f"--- pass {loop} (Ctrl-C to stop) ---", flush=True)
+            for i, target in enumerate(targets, 1):
+                outcome = demo.run_step(i, len(targets), target)
+                outcomes.append(outcome)
+                print(outcome.line, flush=True)
+            if args.once:
+                break
+    except (KeyboardInterrupt, ExternalShutdownException):
+        interrupted = True
+        print("\ninterrupted", flush=True)
+    finally:
+        for n in nodes:
+            try:
+                n.destroy_node()
+            except Exception:  # noqa: BLE001
+                pass
+        rclpy.try_shutdown()
+        if args.plot and recording.t:
+            write_plot(recording, args.plot)
+            print(f"plot written to {args.plot}", flush=True)
+    failed = [o for o in outcomes if not o.ok]
+    reached = sum(1 for o in outcomes if o.ok and o.target.reachable)
+    print(f"{len(outcomes)} targets: {reached} reached within {REACHED_MM} mm, "
+          f"{sum(1 for o in outcomes if o.ok and not o.target.reachable)} unreachable as expected, "
+          f"{len(failed)} failed", flush=True)
+    if args.once:
+        if interrupted:
+            return 130
+        return 0 if outcomes and not failed else 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

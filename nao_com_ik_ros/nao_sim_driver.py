@@ -1,0 +1,129 @@
+"""``nao_sim_driver`` (node ``nao_sim``): a simulated NAO that follows ``joint_commands``.
+
+Subscribes ``joint_commands`` (sensor_msgs/JointState; reliable, keep last 10): position
+targets for any of the 26 joints, clamped to the limits; unknown names are ignored with a
+throttled warning, malformed messages (mismatched arrays, duplicates, NaN/inf) rejected
+whole. LHipYawPitch/RHipYawPitch are one motor: commanding either moves both
+(LHipYawPitch wins a conflict).
+Publishes at ``rate``: ``joint_states`` (all 26 joints, position + velocity), ``~/com``
+(geometry_msgs/PointStamped, frame ``support``: the measured whole-body COM in the support
+frame recovered from the posture) and, at ``status_rate`` or on change, ``~/status``
+(diagnostic_msgs/DiagnosticArray, ``<node>: servos``).
+Servo model and parameters: :mod:`nao_com_ik_ros.servo_model`,
+:class:`nao_com_ik_ros.simulated_nao.SimSettings` (``config/nao_sim.yaml``).
+
+Run: ``ros2 run nao_com_ik_ros nao_sim_driver`` or ``python -m nao_com_ik_ros.nao_sim_driver``.
+"""
+from __future__ import annotations
+
+import sys
+import time
+
+from . import ros as rclpy
+from .com_ik_node import command_qos, declare_settings
+from .exceptions import InvalidInputError
+from .node_support import LogThrottle, call_guarded
+from .ros import ExternalShutdownException, Node, conversions
+from .ros.messages import DiagnosticArray, JointState, PointStamped
+from .simulated_nao import CommandProblem, SimSettings, SimulatedNao
+
+NODE_NAME = "nao_sim"
+SUPPORT_FRAME = "support"
+
+
+class NaoSimDriver(Node):
+    """The nao_sim node; the simulation itself is :class:`SimulatedNao`."""
+
+    def __init__(self, node_name: str = NODE_NAME, **kwargs) -> None:
+        super().__init__(node_name, **kwargs)
+        try:
+            self.settings = declare_settings(self, SimSettings)
+            self.sim = SimulatedNao(self.settings)
+        except InvalidInputError as exc:
+            self.get_logger().error(f"invalid parameter {exc}; not starting")
+            raise
+        s = self.settings
+        self._throttle = LogThrottle(1.0)
+        self._period = 1.0 / s.rate
+        self._last_step = None
+        self._status_name = f"{self.get_name()}: servos"
+        self._status_period = 1.0 / s.status_rate
+        self._last_status = None
+        self._last_status_time = -float("inf")
+        self._names = list(self.sim.joint_names())
+
+        qos = command_qos()
+        self._state_pub = self.create_publisher(JointState, "joint_states", qos)
+        self._com_pub = self.create_publisher(PointStamped, "~/com", qos)
+        self._status_pub = self.create_publisher(DiagnosticArray, "~/status", qos)
+        self.create_subscription(JointState, "joint_commands",
+                                 lambda m: self._guarded("joint_commands", self._on_command, m), qos)
+        self._timer = self.create_timer(self._period, lambda: self._guarded("tick", self._on_tick))
+        self.get_logger().info(
+            f"simulated NAO {s.model}: {len(self._names)} joints, {s.rate:g} Hz, servo time "
+            f"constant {s.time_constant:g} s, velocity limits x{s.velocity_scale:g}, initial "
+            f"posture '{s.initial_posture}'")
+
+    def _guarded(self, what: str, function, *args) -> None:
+        call_guarded(self.get_logger(), self._throttle, what, function, *args)
+
+    def _on_command(self, msg) -> None:
+        problem = self.sim.command(*conversions.read_joint_state(msg))
+        if problem is not None:
+            self._report(problem)
+
+    def _report(self, problem: CommandProblem) -> None:
+        key = f"{problem.rejected}:{problem.field}"
+        if self._throttle.ready(key):
+            dropped = self._throttle.take_suppressed(key)
+            more = f" ({dropped} more since the last report)" if dropped else ""
+            self.get_logger().warning(problem.text + more)
+        self._publish_status(force=True)
+
+    def _on_tick(self) -> None:
+        now = time.monotonic()
+        # Real elapsed time (the servos keep wall-clock pace under timer jitter), capped so a
+        # stalled process does not teleport the joints.
+        dt = self._period if self._last_step is None else min(now - self._last_step, 5 * self._period)
+        self._last_step = now
+        self.sim.step(dt)
+        stamp = self.get_clock().now().to_msg()
+        self._state_pub.publish(conversions.joint_state(
+            stamp, self._names, self.sim.servos.positions.tolist(),
+            self.sim.servos.velocities.tolist()))
+        self._com_pub.publish(conversions.point_stamped(stamp, SUPPORT_FRAME, self.sim.measured_com()))
+        self._publish_status()
+
+    def _publish_status(self, force: bool = False) -> None:
+        level, message, values = self.sim.status()
+        now = time.monotonic()
+        if not force and (level, message) == self._last_status \
+                and now - self._last_status_time < self._status_period:
+            return
+        self._last_status, self._last_status_time = (level, message), now
+        status = conversions.diagnostic_status(level, self._status_name, message,
+                                               self.sim.hardware_id, dict(values))
+        self._status_pub.publish(conversions.diagnostic_array(self.get_clock().now().to_msg(), [status]))
+
+
+def main(args=None) -> int:
+    """Entry point of ``nao_sim_driver`` (and ``python -m nao_com_ik_ros.nao_sim_driver``)."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = NaoSimDriver()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except InvalidInputError as exc:
+        print(f"[{NODE_NAME}] invalid parameter {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,159 @@
+"""The simulated NAO behind ``nao_sim_driver``, without ROS: servos, commands, measured COM.
+
+:class:`SimulatedNao` takes JointState-shaped commands (checked by
+:func:`~nao_com_ik_ros.command_validation.read_joint_state`), drives a
+:class:`~nao_com_ik_ros.servo_model.ServoModel` of all 26 joints, and reports the
+measured whole-body COM in the support frame W recovered from the posture itself
+(:func:`~nao_com_ik_ros.kinematics.forward_kinematics.com_in_support`).
+
+A malformed command (mismatched arrays, duplicate names, NaN/inf positions) is rejected
+whole: the servos keep their previous targets. Unknown joint names are ignored and the
+rest of the command is applied. Targets outside the limits are clamped. Problems stay
+on the status for ``PROBLEM_HOLD`` seconds after the last occurrence.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from .command_validation import read_joint_state
+from .exceptions import InvalidInputError
+from .kinematics.forward_kinematics import com_in_support
+from .model import ALL_JOINT_NAMES, MODEL_VERSIONS, load_model
+from .servo_model import POSTURES, ServoModel
+
+OK, WARN, ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
+PROBLEM_HOLD = 2.0  #: s a rejected or partly ignored command stays on the status
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """``nao_sim`` parameters (as in ``config/nao_sim.yaml``) and their defaults."""
+
+    rate: float = 100.0  #: Hz, servo steps and joint_states
+    model: str = "v50"
+    time_constant: float = 0.03  #: s, first-order servo lag (0: no lag, rate limit only)
+    velocity_scale: float = 1.0  #: × the model's joint velocity limits
+    initial_posture: str = "stand"  #: "stand" (bent knees, arms down) or "zero"
+    status_rate: float = 1.0  #: Hz, ~/status (also sent at once when it changes)
+
+    def validate(self) -> None:
+        for name in ("rate", "velocity_scale", "status_rate"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise InvalidInputError(name, f"must be a finite number > 0, got {value!r}")
+        if not (isinstance(self.time_constant, (int, float)) and math.isfinite(self.time_constant)
+                and self.time_constant >= 0):
+            raise InvalidInputError("time_constant", f"must be >= 0 s, got {self.time_constant!r}")
+        if self.model not in MODEL_VERSIONS:
+            raise InvalidInputError("model", f"unknown NAO model {self.model!r}; expected one of "
+                                             f"{', '.join(MODEL_VERSIONS)}")
+        if self.initial_posture not in POSTURES:
+            raise InvalidInputError("initial_posture", f"unknown posture {self.initial_posture!r}; "
+                                                       f"expected one of {', '.join(POSTURES)}")
+
+    @classmethod
+    def parameter_defaults(cls) -> dict[str, object]:
+        from dataclasses import fields
+
+        return {f.name: f.default for f in fields(cls)}
+
+
+@dataclass(frozen=True)
+class CommandProblem:
+    """A rejected command (``rejected``) or the ignored part of an accepted one."""
+
+    rejected: bool
+    field: str
+    message: str
+    time: float
+
+    @property
+    def text(self) -> str:
+        what = "rejected joint_commands" if self.rejected else "ignored part of joint_commands"
+        return f"{what}: {self.field}: {self.message}"
+
+
+class SimulatedNao:
+    """26 simulated servos plus the bookkeeping of the nao_sim node."""
+
+    def __init__(self, settings: SimSettings | None = None, clock=time.monotonic) -> None:
+        self.settings = settings = settings or SimSettings()
+        settings.validate()
+        self._clock = clock
+        self.model = load_model(settings.model)
+        self.hardware_id = f"nao_{settings.model}"
+        self.servos = ServoModel(self.model, settings.time_constant, settings.velocity_scale,
+                                 initial=POSTURES[settings.initial_posture])
+        self.commands_received = 0
+        self.commands_rejected = 0
+        self.problem: CommandProblem | None = None
+        self.ignored_names: set[str] = set()
+        self.clamped_names: set[str] = set()
+
+    def command(self, names: Sequence[str], positions: Sequence[float],
+                velocities: Sequence[float] = (), efforts: Sequence[float] = (),
+                ) -> CommandProblem | None:
+        """Apply a joint_commands JointState; returns the problem, if any."""
+        self.commands_received += 1
+        now = self._clock()
+        try:
+            reading = read_joint_state(names, positions, velocities, efforts, ALL_JOINT_NAMES,
+                                       field="joint_commands")
+        except InvalidInputError as exc:
+            self.commands_rejected += 1
+            message = str(exc)[len(exc.field) + 2:]
+            self.problem = CommandProblem(True, exc.field, message, now)
+            return self.problem
+        outcome = self.servos.command(reading.positions)
+        self.clamped_names.update(outcome.clamped)
+        problem = None
+        if reading.unknown_names:
+            self.ignored_names.update(reading.unknown_names)
+            problem = CommandProblem(False, "joint_commands.name",
+                                     f"unknown joints {list(reading.unknown_names)} ignored", now)
+        elif outcome.hip_yaw_pitch_conflict:
+            problem = CommandProblem(False, "joint_commands.position",
+                                     "LHipYawPitch and RHipYawPitch are one motor and were commanded "
+                                     "differently; LHipYawPitch wins", now)
+        if problem is not None:
+            self.problem = problem
+        return problem
+
+    def step(self, dt: float) -> None:
+        self.servos.step(dt)
+
+    def joint_names(self) -> tuple[str, ...]:
+        return self.servos.names
+
+    def measured_com(self) -> np.ndarray:
+        """Whole-body COM (m) in W recovered from the current posture."""
+        return com_in_support(self.model, self.servos.position_dict())
+
+    def status(self) -> tuple[int, str, tuple[tuple[str, str], ...]]:
+        """(level, message, key-values) for ``~/status``."""
+        problem = self.problem
+        if problem is not None and self._clock() - problem.time > PROBLEM_HOLD:
+            self.problem = problem = None
+        tracking = float(np.max(np.abs(self.servos.targets - self.servos.positions)))
+        values = [
+            ("joints", str(len(self.servos.names))),
+            ("model", self.settings.model),
+            ("commands_received", str(self.commands_received)),
+            ("commands_rejected", str(self.commands_rejected)),
+            ("max_tracking_error_rad", f"{tracking:.5f}"),
+            ("time_constant_s", f"{self.settings.time_constant:g}"),
+            ("velocity_scale", f"{self.settings.velocity_scale:g}"),
+        ]
+        if self.ignored_names:
+            values.append(("ignored_joint_names", ", ".join(sorted(self.ignored_names))))
+        if self.clamped_names:
+            values.append(("clamped_joints", ", ".join(sorted(self.clamped_names))))
+        if problem is None:
+            return OK, "servos running", tuple(values)
+        values += [("problem_field", problem.field), ("problem", problem.message)]
+        return (ERROR if problem.rejected else WARN), problem.text, tuple(values)

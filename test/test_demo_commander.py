@@ -1,0 +1,52 @@
+"""The ``make run`` commander: the target list, a short --once run, the plot."""
+from __future__ import annotations
+
+import pytest
+
+from helpers_node_ros import LOOPBACK_CONFIG, next_domain_id
+from nao_com_ik_ros import demo_commander
+from nao_com_ik_ros.demo_commander import Recording, demo_targets, write_plot
+
+
+def test_targets_include_the_paper_cases_mapped_into_w():
+    targets = {t.name: t for t in demo_targets()}
+    a, d, e = targets["paper A"], targets["paper D"], targets["paper E"]
+    assert a.com == pytest.approx((0.0, -0.05, 0.2)) and a.ankle_distance == pytest.approx(0.1)
+    assert d.com == pytest.approx((0.0, -0.15, 0.2)) and d.rpy == pytest.approx((0.0, -0.4, 0.2))
+    assert e.com == pytest.approx((0.0, -0.2, 0.24)) and e.ankle_distance == pytest.approx(0.2)
+    assert not d.reachable and not e.reachable and targets["paper C"].reachable
+
+
+def test_once_run_exits_zero_and_plots(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("CYCLONEDDS_URI", LOOPBACK_CONFIG.as_uri())
+    monkeypatch.setenv("ROS_DOMAIN_ID", "0")  # restored afterwards; the demo sets its own
+    plot = tmp_path / "run.png"
+    code = demo_commander.main(["--once", "--only", "stand,paper C,paper D", "--dwell", "0.1",
+                                "--domain-id", str(next_domain_id()), "--plot", str(plot)])
+    out = capsys.readouterr().out
+    assert code == 0, out
+    lines = [line for line in out.splitlines() if line.startswith("[")]
+    assert len(lines) == 4  # "stand" opens and closes the sequence
+    assert "reached" in lines[1] and "unreachable as expected" in lines[2]
+    assert plot.stat().st_size > 10_000
+
+
+def test_unknown_target_name_is_an_error(monkeypatch, capsys):
+    monkeypatch.setenv("CYCLONEDDS_URI", LOOPBACK_CONFIG.as_uri())
+    monkeypatch.setenv("ROS_DOMAIN_ID", "0")
+    assert demo_commander.main(["--once", "--only", "moonwalk", "--domain-id",
+                                str(next_domain_id())]) == 2
+
+
+def test_plot_from_a_recording(tmp_path):
+    rec = Recording()
+    for i in range(50):
+        rec.t.append(i * 0.01)
+        rec.target.append((0.0, -0.05, 0.2))
+        rec.measured.append((0.001 * (50 - i) / 50, -0.05, 0.2))
+    rec.status_t += [0.0, 0.2]
+    rec.status_level += [1, 0]
+    rec.status_text += ["max_iterations", "converged"]
+    rec.steps.append((0.0, "A"))
+    write_plot(rec, str(tmp_path / "p.png"))
+    assert (tmp_path / "p.png").stat().st_size > 5_000

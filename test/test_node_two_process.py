@@ -1,0 +1,65 @@
+"""Both nodes as subprocesses (``python -m ...``, DDS backend), commanded from this process."""
+from __future__ import annotations
+
+import math
+import signal
+import subprocess
+import sys
+
+from helpers_node_ros import Probe, ROOT, dds_env, next_domain_id, rclpy, shutdown_nodes
+from nao_com_ik_ros.ros import SingleThreadedExecutor
+
+OK, WARN, ERROR = 0, 1, 2
+
+
+def start(module, env, *ros_args):
+    args = [sys.executable, "-m", module]
+    if ros_args:
+        args += ["--ros-args", *ros_args]
+    return subprocess.Popen(args, env=env, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+
+
+def stop(process):
+    """Ctrl-C, as a user would; returns (exit code, output)."""
+    if process.poll() is None:
+        process.send_signal(signal.SIGINT)
+    try:
+        out, _ = process.communicate(timeout=10)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        out, _ = process.communicate()
+    return process.returncode, out
+
+
+def test_two_processes_closed_loop():
+    domain = next_domain_id()
+    env = dds_env(domain)
+    ik = start("nao_com_ik_ros.com_ik_node", env, "--params-file", str(ROOT / "config" / "com_ik.yaml"))
+    sim = start("nao_com_ik_ros.nao_sim_driver", env, "--params-file", str(ROOT / "config" / "nao_sim.yaml"))
+    context = rclpy.Context()
+    rclpy.init(args=[], context=context, domain_id=domain)
+    executor = SingleThreadedExecutor(context=context)
+    probe = Probe(executor, context=context)
+    try:
+        assert probe.spin_until(lambda: probe.measured and probe.ik_status and probe.commands, 20.0), \
+            (ik.poll(), sim.poll())
+        target = (0.01, -0.035, 0.205)
+        assert probe.spin_until(lambda: probe.measured_error(target) < 0.5e-3, 10.0,
+                                repeat=lambda: probe.pub_target.publish(probe.target(target)))
+        assert probe.last_ik_status().level == OK
+        bad = probe.target((math.nan, 0.0, 0.2))
+        assert probe.spin_until(lambda: probe.last_ik_status().level == ERROR, 5.0,
+                                repeat=lambda: probe.pub_target.publish(bad))
+        assert "target_com.point.x" in probe.last_ik_status().message
+        probe.commands.clear()
+        probe.spin(0.2)
+        probe.check_commands_valid()
+        assert probe.measured_error(target) < 0.5e-3
+        assert ik.poll() is None and sim.poll() is None
+    finally:
+        shutdown_nodes(probe, context=context)
+        codes = [stop(ik), stop(sim)]
+    for code, out in codes:
+        assert code == 0, out
+    assert "rejected target_com.point.x" in codes[0][1]  # the throttled log line
