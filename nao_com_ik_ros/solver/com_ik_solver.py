@@ -41,6 +41,7 @@ _LIMIT_MARGIN = 1e-9  # rad kept inside a bound after a clamp, so outputs never 
 _IMPROVEMENT_TOLERANCE = 1e-6  # m: a damped step gaining less than this ends the search
 _BINDING_TOLERANCE = 1e-4  # rad within which a limit counts as binding in a result
 _NEAR_LIMIT = 1e-5  # rad within which the damped LM treats a limit as active
+_MAX_INVERSE_JACOBIAN = 5.0  # largest entry of H believed (the model's is ≈ 1.3·I)
 _FAR = 1e3  # m: targets beyond are iterated on at this distance, in their direction
 #: Offsets (m) from the nominal stance of the restarts for unreachable targets.
 _RESTART_OFFSETS = tuple(np.array(v) for v in (
@@ -510,7 +511,10 @@ class ComIkSolver:
             error_history=history, torso_position=np.array(best.p), foot_yaw=yaw,
             binding_joint=bindings[0] if bindings else None,
             target=np.array(target), torso_rpy=rpy, ankle_distance=d,
-            model=self.model.version, inverse_jacobian=run.h)
+            model=self.model.version,
+            # a warm start inherits H only from a free descent: secants taken along a clamped
+            # boundary describe the boundary, not the COM's response to the torso
+            inverse_jacobian=run.h if run.free else self._initial_inverse_jacobian)
 
     def _bindings(self, ev: _Evaluation, at_least_one: bool = False) -> list[str]:
         """Names of the constraints binding at a feasible point (slack below tolerance),
@@ -556,6 +560,7 @@ class _Run:
         self.best: Optional[_Evaluation] = None
         self.best_error = math.inf
         self.stalled = False
+        self.free = True  # no step so far was clamped (see ComIkResult.inverse_jacobian)
         self._held_error = math.inf  # best error of the earlier restarts' basins, and its COM
         self._held_com: Vector = (0.0, 0.0, 0.0)
         self._best_com: Vector = (0.0, 0.0, 0.0)
@@ -579,8 +584,10 @@ class _Run:
             (p0, c0), p1 = self._last, ev.p
             dp = (p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2])
             if dp != (0.0, 0.0, 0.0):
-                self.h = broyden_update(self.h, dp, (com[0] - c0[0], com[1] - c0[1], com[2] - c0[2]),
-                                        SCALAR)
+                h = broyden_update(self.h, dp, (com[0] - c0[0], com[1] - c0[1], com[2] - c0[2]), SCALAR)
+                # NAO's ∂X_c/∂p is near 0.8·I: an estimate far off that came from a nearly
+                # degenerate secant, so start over from the model's
+                self.h = h if max(abs(v) for v in h) < _MAX_INVERSE_JACOBIAN else self.solver._initial_inverse_jacobian
         self._last = (ev.p, com)
         return error, norm
 
@@ -610,6 +617,7 @@ class _Run:
             p = ev.p
             trial = solver._evaluate(stance, (p[0] + dx, p[1] + dy, p[2] + dz))
             if not trial.feasible:
+                self.free = False
                 clamped = solver._retract(stance, ev, trial.p)
                 if clamped is not ev:
                     self._pass(clamped)
@@ -658,6 +666,7 @@ class _Run:
     def _damped(self, start: _Evaluation) -> None:
         """Section 2's LM on the torso position, clamped onto the feasible set."""
         solver, stance = self.solver, self.stance
+        self.free = False
         evaluations: dict[Vector, _Evaluation] = {start.p: start}
         target = np.array(stance.target)
 
