@@ -20,8 +20,9 @@ $(TEST_VENV)/.installed: setup.py package.xml
 	$(TEST_VENV)/bin/python -m pip install --quiet -e '.[test]'
 	touch $@
 
+# DDS mode on the loopback-only config and a domain of its own (random, printed).
 run: $(RUN_VENV)/.installed
-	CYCLONEDDS_URI=$${CYCLONEDDS_URI:-$(LOOPBACK)} NAO_COM_IK_BACKEND=dds \
+	env -u ROS_DOMAIN_ID CYCLONEDDS_URI=$(LOOPBACK) NAO_COM_IK_BACKEND=dds \
 		$(RUN_VENV)/bin/python -m nao_com_ik_ros.demo_commander $(ARGS)
 
 test: $(TEST_VENV)/.installed

@@ -13,7 +13,7 @@ Publishes:
 
 Commands are reliable, volatile, keep-last-10 (rclpy's default QoS); ``joint_states`` is
 read best effort so both reliable and best-effort publishers connect. Behaviour on bad
-input, feedback and status levels: see :mod:`nao_com_ik_ros.com_ik_controller`.
+input, feedback and status levels: see :mod:`nao_com_ik_ros.nodes.com_ik_controller`.
 Parameters (``config/com_ik.yaml``) are read once at start-up; an invalid value stops the
 node with a message naming the parameter (exit status 2).
 
@@ -27,10 +27,10 @@ import sys
 import time
 
 from . import ros as rclpy
-from .com_ik_controller import ERROR, ComIkController, ComIkSettings, Rejection, TickOutput
+from .nodes.com_ik_controller import ERROR, ComIkController, ComIkSettings, Rejection, TickOutput
 from .exceptions import InvalidInputError
 from .model import LEG_JOINT_NAMES
-from .node_support import LogThrottle, call_guarded
+from .nodes.node_support import LogThrottle, call_guarded
 from .ros import ExternalShutdownException, Node, QoSProfile, conversions, qos_profile_sensor_data
 from .ros.messages import DiagnosticArray, Float64, JointState, PointStamped, QuaternionStamped
 

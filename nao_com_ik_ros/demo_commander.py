@@ -30,6 +30,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Optional, Sequence
 
+from .visualization.recording import ClosedLoopRecording
+
 REACHED_MM = 0.5  #: a target counts as reached when the measured COM is this close
 
 
@@ -64,19 +66,6 @@ def demo_targets() -> list[DemoTarget]:
 
 
 @dataclass
-class Recording:
-    """Everything seen during the run, for the plot: plain lists, one entry per sample."""
-
-    t: list[float] = field(default_factory=list)  #: s since start
-    target: list[tuple[float, float, float]] = field(default_factory=list)  #: m, W
-    measured: list[tuple[float, float, float]] = field(default_factory=list)  #: m, W (nao_sim/com)
-    status_t: list[float] = field(default_factory=list)
-    status_level: list[int] = field(default_factory=list)  #: 0 OK, 1 WARN, 2 ERROR
-    status_text: list[str] = field(default_factory=list)  #: solver status key
-    steps: list[tuple[float, str]] = field(default_factory=list)  #: (start time, target name)
-
-
-@dataclass
 class StepOutcome:
     target: DemoTarget
     ok: bool
@@ -108,7 +97,7 @@ class Demo:
 
     SAMPLE_TIMES = (0.0, 0.1, 0.2, 0.5, 1.0, 2.0, 4.0)  #: s after a step starts: errors printed
 
-    def __init__(self, args: argparse.Namespace, rclpy, executor, recording: Recording) -> None:
+    def __init__(self, args: argparse.Namespace, rclpy, executor, recording: ClosedLoopRecording) -> None:
         from .com_ik_node import command_qos
         from .ros import Node, conversions
         from .ros.messages import DiagnosticArray, Float64, PointStamped, QuaternionStamped
@@ -257,43 +246,6 @@ class Demo:
         return StepOutcome(target, bool(result), line)
 
 
-def write_plot(recording: Recording, path: str) -> None:
-    """Target and measured COM coordinates over time, and the solver status."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, axes = plt.subplots(4, 1, figsize=(11, 9), sharex=True,
-                             gridspec_kw={"height_ratios": [3, 3, 3, 1.4]})
-    for i, (axis, label) in enumerate(zip(axes[:3], "xyz")):
-        axis.plot(recording.t, [1000 * p[i] for p in recording.target], "--", color="0.4",
-                  label="target", drawstyle="steps-post")
-        axis.plot(recording.t, [1000 * p[i] for p in recording.measured], color=f"C{i}",
-                  label="measured (nao_sim/com)")
-        axis.set_ylabel(f"COM {label} [mm]")
-        axis.grid(alpha=0.3)
-        for t, _name in recording.steps:
-            axis.axvline(t, color="0.85", lw=0.8, zorder=0)
-    axes[0].legend(loc="upper right", fontsize=8)
-    for t, name in recording.steps:
-        axes[0].annotate(name, (t, 1.02), xycoords=("data", "axes fraction"), fontsize=7, rotation=30)
-    names = ["converged", "max_iterations", "unreachable", "invalid"]
-    codes = {n: i for i, n in enumerate(names)}
-    axes[3].step(recording.status_t,
-                 [codes["invalid"] if lvl >= 2 else codes.get(s, 1)
-                  for lvl, s in zip(recording.status_level, recording.status_text)],
-                 where="post", color="C3")
-    axes[3].set_yticks(range(len(names)), names, fontsize=8)
-    axes[3].set_ylabel("solver")
-    axes[3].set_xlabel("time [s]")
-    axes[3].grid(alpha=0.3)
-    fig.suptitle("nao_com_ik_ros closed loop: COM target vs simulated NAO's measured COM (frame W)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
 def parse_args(argv: Optional[Sequence[str]]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
         prog="python -m nao_com_ik_ros.demo_commander",
@@ -316,7 +268,9 @@ def parse_args(argv: Optional[Sequence[str]]) -> argparse.Namespace:
     return parser.parse_args(argv)
 
 
-def main(argv: Optional[Sequence[str]] = None) -> int:
+def main(argv: Optional[Sequence[str]] = None,
+         recording: Optional[ClosedLoopRecording] = None) -> int:
+    """Run the demo; ``recording``, if given, receives every sample (make_figures uses it)."""
     args = parse_args(sys.argv[1:] if argv is None else argv)
     if args.domain_id is None:
         env = os.environ.get("ROS_DOMAIN_ID", "").strip()
@@ -335,7 +289,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ros_args = [] if args.external else ["--ros-args", "-p", f"model:={args.model}"]
     rclpy.init(args=["demo_commander", *ros_args], domain_id=args.domain_id)
     nodes = []
-    recording = Recording()
+    recording = recording if recording is not None else ClosedLoopRecording(model=args.model)
     outcomes: list[StepOutcome] = []
     interrupted = False
     try:
@@ -387,7 +341,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                 pass
         rclpy.try_shutdown()
         if args.plot and recording.t:
-            write_plot(recording, args.plot)
+            from .visualization import plot_closed_loop  # matplotlib only when a plot is asked for
+
+            plot_closed_loop(recording, args.plot, model=args.model)
             print(f"plot written to {args.plot}", flush=True)
     failed = [o for o in outcomes if not o.ok]
     reached = sum(1 for o in outcomes if o.ok and o.target.reachable)

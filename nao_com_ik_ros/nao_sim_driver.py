@@ -9,8 +9,8 @@ Publishes at ``rate``: ``joint_states`` (all 26 joints, position + velocity), ``
 (geometry_msgs/PointStamped, frame ``support``: the measured whole-body COM in the support
 frame recovered from the posture) and, at ``status_rate`` or on change, ``~/status``
 (diagnostic_msgs/DiagnosticArray, ``<node>: servos``).
-Servo model and parameters: :mod:`nao_com_ik_ros.servo_model`,
-:class:`nao_com_ik_ros.simulated_nao.SimSettings` (``config/nao_sim.yaml``).
+Servo model and parameters: :mod:`nao_com_ik_ros.nodes.servo_model`,
+:class:`nao_com_ik_ros.nodes.simulated_nao.SimSettings` (``config/nao_sim.yaml``).
 
 Run: ``ros2 run nao_com_ik_ros nao_sim_driver`` or ``python -m nao_com_ik_ros.nao_sim_driver``.
 """
@@ -22,10 +22,10 @@ import time
 from . import ros as rclpy
 from .com_ik_node import command_qos, declare_settings
 from .exceptions import InvalidInputError
-from .node_support import LogThrottle, call_guarded
+from .nodes.node_support import LogThrottle, call_guarded
 from .ros import ExternalShutdownException, Node, conversions
 from .ros.messages import DiagnosticArray, JointState, PointStamped
-from .simulated_nao import CommandProblem, SimSettings, SimulatedNao
+from .nodes.simulated_nao import CommandProblem, SimSettings, SimulatedNao
 
 NODE_NAME = "nao_sim"
 SUPPORT_FRAME = "support"

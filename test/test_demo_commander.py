@@ -5,7 +5,8 @@ import pytest
 
 from helpers_node_ros import LOOPBACK_CONFIG, next_domain_id
 from nao_com_ik_ros import demo_commander
-from nao_com_ik_ros.demo_commander import Recording, demo_targets, write_plot
+from nao_com_ik_ros.demo_commander import demo_targets
+from nao_com_ik_ros.visualization import ClosedLoopRecording, plot_closed_loop
 
 
 def test_targets_include_the_paper_cases_mapped_into_w():
@@ -39,7 +40,7 @@ def test_unknown_target_name_is_an_error(monkeypatch, capsys):
 
 
 def test_plot_from_a_recording(tmp_path):
-    rec = Recording()
+    rec = ClosedLoopRecording()
     for i in range(50):
         rec.t.append(i * 0.01)
         rec.target.append((0.0, -0.05, 0.2))
@@ -48,5 +49,5 @@ def test_plot_from_a_recording(tmp_path):
     rec.status_level += [1, 0]
     rec.status_text += ["max_iterations", "converged"]
     rec.steps.append((0.0, "A"))
-    write_plot(rec, str(tmp_path / "p.png"))
+    plot_closed_loop(rec, str(tmp_path / "p.png"))
     assert (tmp_path / "p.png").stat().st_size > 5_000

@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from nao_com_ik_ros.command_validation import (orientation_to_rpy, read_joint_state,
+from nao_com_ik_ros.nodes.command_validation import (orientation_to_rpy, read_joint_state,
                                                target_in_support, validate_ankle_distance)
 from nao_com_ik_ros.exceptions import InvalidInputError
 from nao_com_ik_ros.kinematics.rotations import rpy_to_quaternion

@@ -4,12 +4,12 @@ import math
 import numpy as np
 import pytest
 
-from nao_com_ik_ros.com_ik_controller import ERROR, OK, WARN, ComIkController, ComIkSettings
+from nao_com_ik_ros.nodes.com_ik_controller import ERROR, OK, WARN, ComIkController, ComIkSettings
 from nao_com_ik_ros.exceptions import InvalidInputError
 from nao_com_ik_ros.kinematics.forward_kinematics import com_in_support
 from nao_com_ik_ros.kinematics.rotations import rpy_to_quaternion
 from nao_com_ik_ros.model import LEG_JOINT_NAMES, load_model
-from nao_com_ik_ros.servo_model import STAND_POSTURE, ServoModel
+from nao_com_ik_ros.nodes.servo_model import STAND_POSTURE, ServoModel
 from nao_com_ik_ros.solver.paper_cases import PAPER_CASES, paper_to_w
 
 MODEL = load_model("v50")
@@ -209,7 +209,7 @@ def test_config_files_list_every_parameter_with_its_default():
 
     import yaml
 
-    from nao_com_ik_ros.simulated_nao import SimSettings
+    from nao_com_ik_ros.nodes.simulated_nao import SimSettings
 
     config = pathlib.Path(__file__).resolve().parents[1] / "config"
     for file, node, settings in (("com_ik.yaml", "com_ik", ComIkSettings),

@@ -1,5 +1,5 @@
 """Log throttling per reason, and guarded callbacks."""
-from nao_com_ik_ros.node_support import LogThrottle, call_guarded
+from nao_com_ik_ros.nodes.node_support import LogThrottle, call_guarded
 
 
 class Clock:

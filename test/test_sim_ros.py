@@ -11,7 +11,7 @@ from nao_com_ik_ros.kinematics.forward_kinematics import com_in_support
 from nao_com_ik_ros.model import ALL_JOINT_NAMES, load_model
 from nao_com_ik_ros.nao_sim_driver import NaoSimDriver
 from nao_com_ik_ros.ros import SingleThreadedExecutor
-from nao_com_ik_ros.servo_model import STAND_POSTURE
+from nao_com_ik_ros.nodes.servo_model import STAND_POSTURE
 
 MODEL = load_model("v50")
 OK, WARN, ERROR = 0, 1, 2

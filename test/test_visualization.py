@@ -212,19 +212,6 @@ def test_closed_loop_plot_data_is_the_recording(tmp_path, loop_recording):
     assert {"status:converged", "status:unreachable"} <= rows
 
 
-def test_closed_loop_plot_takes_the_demos_recording(tmp_path, loop_recording):
-    demo = pytest.importorskip("nao_com_ik_ros.demo_commander")
-    rec = demo.Recording()
-    for name in ("t", "target", "measured", "status_t", "status_level", "status_text", "steps"):
-        getattr(rec, name).extend(getattr(loop_recording, name))
-    path = tmp_path / "demo.png"
-    figure = plot_closed_loop(rec, path, model="v50")
-    assert_png(path, (1000, 960))
-    assert any("NAO v50" in text.get_text() for text in figure.texts)
-    copy = ClosedLoopRecording.from_recording(rec, model="v50")
-    assert copy.t == loop_recording.t and copy.status_text == loop_recording.status_text
-
-
 # ------------------------------------------------------------------ make_figures, lazy import
 
 def test_make_figures_offline(tmp_path):
@@ -238,7 +225,7 @@ def test_make_figures_offline(tmp_path):
 
 
 def test_solver_cli_and_recording_do_not_import_matplotlib():
-    code = ("import sys; import nao_com_ik_ros, nao_com_ik_ros.cli, nao_com_ik_ros.com_ik_controller;"
+    code = ("import sys; import nao_com_ik_ros, nao_com_ik_ros.cli, nao_com_ik_ros.nodes.com_ik_controller;"
             "from nao_com_ik_ros.visualization import ClosedLoopRecording, record_closed_loop;"
             "assert 'matplotlib' not in sys.modules, 'matplotlib imported'")
     subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)

@@ -1,7 +1,6 @@
 """The closed loop over time: target and measured COM per axis, the error, the solver status.
 
-:func:`plot_closed_loop` takes a :class:`~.recording.ClosedLoopRecording` or the demo's
-``demo_commander.Recording`` (same attributes).
+:func:`plot_closed_loop` draws a :class:`~.recording.ClosedLoopRecording`.
 """
 from __future__ import annotations
 
@@ -27,7 +26,7 @@ def plot_closed_loop(recording, path: Optional[PathLike] = None, *, model: Optio
     """Target and measured COM (x, y, z in mm) over time, the COM error (mm, log scale)
     and the solver status; save to ``path``.
 
-    ``recording`` is a :class:`ClosedLoopRecording` or the demo's ``Recording``.
+    ``recording`` is a :class:`ClosedLoopRecording`.
     ``model`` (e.g. "v50") names the robot in the title, ``source`` (how the run was
     made) is the subtitle; both default to the recording's attributes of those names.
     ``reached_mm`` is drawn on the error panel. Returns the figure: the lines with gid

@@ -17,11 +17,11 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import tempfile
 from pathlib import Path
 from typing import Optional, Sequence
 
 from ..model import MODEL_VERSIONS
+from .recording import ClosedLoopRecording
 from ..solver import ComIkSolver
 from ..solver.paper_cases import PAPER_CASES, paper_to_w
 
@@ -41,27 +41,12 @@ def paper_results(model: str = "v50") -> tuple[ComIkSolver, dict]:
 
 
 def demo_recording(model: str = "v50"):
-    """One pass of the closed-loop demo (``demo_commander --once``); returns its recording.
-
-    The demo writes its plot through ``demo_commander.write_plot(recording, path)``; that
-    hook is borrowed for the run to receive the recording, then restored.
-    """
+    """One pass of the closed-loop demo (``demo_commander --once``); returns its recording."""
     from .. import demo_commander
 
-    captured = []
-
-    def capture(recording, _path) -> None:
-        captured.append(recording)
-
-    original = demo_commander.write_plot
-    demo_commander.write_plot = capture
-    try:
-        with tempfile.TemporaryDirectory() as scratch:
-            code = demo_commander.main(["--once", "--model", model,
-                                        "--plot", os.path.join(scratch, "unused.png")])
-    finally:
-        demo_commander.write_plot = original
-    if not captured:
+    recording = ClosedLoopRecording(model=model)
+    code = demo_commander.main(["--once", "--model", model], recording=recording)
+    if not recording.t:
         raise RuntimeError(f"the demo recorded nothing (exit code {code})")
     if code != 0:
         print(f"make_figures: the demo exited with {code}; plotting what it recorded",
@@ -70,7 +55,7 @@ def demo_recording(model: str = "v50"):
         from ..ros.backend import BACKEND
     except Exception:  # noqa: BLE001
         BACKEND = "?"
-    return captured[0], f"make run (demo_commander --once): com_ik + nao_sim nodes, backend {BACKEND}"
+    return recording, f"make run (demo_commander --once): com_ik + nao_sim nodes, backend {BACKEND}"
 
 
 def offline_recording(model: str = "v50"):

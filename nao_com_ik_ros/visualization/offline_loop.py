@@ -1,19 +1,19 @@
 """A closed-loop run without ROS or DDS, on a simulated clock (for tests and quick figures).
 
 The same pieces as ``com_ik_node`` and ``nao_sim_driver``, wired directly: each tick the
-controller (:class:`~nao_com_ik_ros.com_ik_controller.ComIkController`) reads the
+controller (:class:`~nao_com_ik_ros.nodes.com_ik_controller.ComIkController`) reads the
 simulated robot's joint angles, solves within its per-tick budget and commands the leg
-joints; the simulated robot (:class:`~nao_com_ik_ros.simulated_nao.SimulatedNao`) moves its
+joints; the simulated robot (:class:`~nao_com_ik_ros.nodes.simulated_nao.SimulatedNao`) moves its
 servos and reports its measured COM. No matplotlib here.
 """
 from __future__ import annotations
 
 from typing import Iterable, Sequence, Union
 
-from ..com_ik_controller import ComIkController, ComIkSettings
+from ..nodes.com_ik_controller import ComIkController, ComIkSettings
 from ..exceptions import InvalidInputError
 from ..kinematics.rotations import rpy_to_quaternion
-from ..simulated_nao import SimSettings, SimulatedNao
+from ..nodes.simulated_nao import SimSettings, SimulatedNao
 from .recording import ClosedLoopRecording
 
 #: (name, com (m, W), torso rpy (rad), ankle distance (m)), or an object with those attributes

@@ -1,7 +1,6 @@
 """What a closed-loop run records (no matplotlib): :class:`ClosedLoopRecording`.
 
-Its fields are those of the demo's ``demo_commander.Recording`` (plain lists, one entry
-per sample), so the plot takes either one.
+The demo (``demo_commander``) and the in-process loop (``offline_loop``) both fill one.
 """
 from __future__ import annotations
 
@@ -35,19 +34,6 @@ class ClosedLoopRecording:
     steps: list[tuple[float, str]] = field(default_factory=list)
     model: str = ""  #: NAO version, for the title
     source: str = ""  #: how it was recorded, for the title (e.g. "com_ik + nao_sim over DDS")
-
-    @classmethod
-    def from_recording(cls, recording, model: str = "", source: str = "") -> "ClosedLoopRecording":
-        """A copy of any object with the same attributes (e.g. the demo's Recording)."""
-        return cls(t=[float(v) for v in recording.t],
-                   target=[tuple(float(c) for c in p) for p in recording.target],
-                   measured=[tuple(float(c) for c in p) for p in recording.measured],
-                   status_t=[float(v) for v in recording.status_t],
-                   status_level=[int(v) for v in recording.status_level],
-                   status_text=[str(v) for v in recording.status_text],
-                   steps=[(float(t), str(name)) for t, name in recording.steps],
-                   model=model or getattr(recording, "model", "") or "",
-                   source=source or getattr(recording, "source", "") or "")
 
 
 def status_row(level: int, text: str) -> str:

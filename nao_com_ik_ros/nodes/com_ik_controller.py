@@ -40,8 +40,8 @@ import numpy as np
 from .command_validation import (DEFAULT_QUATERNION_TOLERANCE, SUPPORT_FRAME, finite_float,
                                  orientation_to_rpy, read_joint_state, target_in_support,
                                  validate_ankle_distance)
-from .exceptions import InvalidInputError
-from .model import ALL_JOINT_NAMES, LEG_JOINT_NAMES, MODEL_VERSIONS, UPPER_BODY_JOINT_NAMES
+from ..exceptions import InvalidInputError
+from ..model import ALL_JOINT_NAMES, LEG_JOINT_NAMES, MODEL_VERSIONS, UPPER_BODY_JOINT_NAMES
 
 # diagnostic_msgs/DiagnosticStatus levels
 OK, WARN, ERROR = 0, 1, 2
@@ -155,7 +155,7 @@ class ComIkController:
     """The com_ik node's state and tick, independent of ROS."""
 
     def __init__(self, settings: ComIkSettings | None = None, clock=time.monotonic) -> None:
-        from .solver import ComIkSolver  # noqa: PLC0415  (keeps this module importable alone)
+        from ..solver import ComIkSolver  # noqa: PLC0415  (keeps this module importable alone)
 
         self.settings = settings = settings or ComIkSettings()
         settings.validate()

@@ -18,8 +18,8 @@ from typing import Mapping
 
 import numpy as np
 
-from .exceptions import InvalidInputError
-from .model import ALL_JOINT_NAMES, NaoModel
+from ..exceptions import InvalidInputError
+from ..model import ALL_JOINT_NAMES, NaoModel
 
 HIP_YAW_PITCH = ("LHipYawPitch", "RHipYawPitch")
 

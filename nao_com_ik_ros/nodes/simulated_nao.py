@@ -21,9 +21,9 @@ from typing import Sequence
 import numpy as np
 
 from .command_validation import read_joint_state
-from .exceptions import InvalidInputError
-from .kinematics.forward_kinematics import com_in_support
-from .model import ALL_JOINT_NAMES, MODEL_VERSIONS, load_model
+from ..exceptions import InvalidInputError
+from ..kinematics.forward_kinematics import com_in_support
+from ..model import ALL_JOINT_NAMES, MODEL_VERSIONS, load_model
 from .servo_model import POSTURES, ServoModel
 
 OK, WARN, ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels

@@ -30,7 +30,7 @@ from typing import Collection, Iterable, Sequence
 
 import numpy as np
 
-from .exceptions import InvalidInputError
+from ..exceptions import InvalidInputError
 
 SUPPORT_FRAME = "support"
 RIGHT_ANKLE_FRAME = "r_ankle_support"
@@ -80,7 +80,7 @@ def orientation_to_rpy(frame_id: str, quaternion: Sequence[float],
                        tolerance: float = DEFAULT_QUATERNION_TOLERANCE,
                        field: str = "body_orientation") -> tuple[float, float, float]:
     """Roll, pitch, yaw (rad, R = Rz·Ry·Rx) of a torso orientation quaternion (x, y, z, w)."""
-    from .kinematics.rotations import quaternion_to_rpy
+    from ..kinematics.rotations import quaternion_to_rpy
 
     canonical_frame(frame_id, field)
     q = [finite_float(v, f"{field}.quaternion.{axis}") for v, axis in zip(quaternion, "xyzw")]
