@@ -37,3 +37,18 @@ figures: $(RUN_VENV)/.installed
 
 clean:
 	rm -rf $(RUN_VENV) $(TEST_VENV) build *.egg-info .pytest_cache
+
+# Side by side with the peer IK libraries placo and pink (tools/compare_peers.py), in a
+# virtualenv of its own: placo 0.10.2 brings pin 3.8, which pin-pink accepts too.
+PEERS_VENV := .venv-peers
+
+$(PEERS_VENV)/.installed: setup.py package.xml
+	$(PYTHON) -m venv $(PEERS_VENV)
+	$(PEERS_VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(PEERS_VENV)/bin/python -m pip install --quiet placo==0.10.2 pin-pink==4.4.0 daqp numpy scipy
+	$(PEERS_VENV)/bin/python -m pip install --quiet --no-deps -e .
+	touch $@
+
+.PHONY: bench-peers
+bench-peers: $(PEERS_VENV)/.installed
+	$(PEERS_VENV)/bin/python tools/compare_peers.py $(ARGS)

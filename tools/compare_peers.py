@@ -167,7 +167,25 @@ def _rz(yaw: float) -> np.ndarray:
 # --------------------------------------------------------------------------- evaluation
 
 def rotation_angle(r: np.ndarray) -> float:
-    return math.acos(max(-1.0, min(1.0, (float(np.trace(r)) - 1.0) / 2.0)))
+    """Angle (rad) of a rotation matrix, accurate near 0 (acos of the trace is not)."""
+    s = math.sqrt((r[2, 1] - r[1, 2]) ** 2 + (r[0, 2] - r[2, 0]) ** 2 + (r[1, 0] - r[0, 1]) ** 2) / 2.0
+    return math.atan2(s, (float(r[0, 0] + r[1, 1] + r[2, 2]) - 1.0) / 2.0)
+
+
+def tilt_angle(r: np.ndarray) -> float:
+    """Angle (rad) between a frame's z axis and W's z."""
+    return math.atan2(math.hypot(r[0, 2], r[1, 2]), r[2, 2])
+
+
+def constraints_met(pose: Callable[[str], tuple[np.ndarray, np.ndarray]], links: tuple[str, str],
+                    d: float, rotation: np.ndarray, tolerance: float) -> bool:
+    """Ankles within ``tolerance`` m of their places, soles and torso within ``tolerance`` rad,
+    by the library's own kinematics (``pose(frame)`` → (R, p) in W)."""
+    for link, target_y in zip(links, (0.0, -d)):
+        r, p = pose(link)
+        if math.sqrt(p[0] ** 2 + (p[1] - target_y) ** 2 + p[2] ** 2) > tolerance or tilt_angle(r) > tolerance:
+            return False
+    return rotation_angle(rotation.T @ pose("torso")[0]) <= tolerance
 
 
 def evaluate(model: NaoModel, problem: Problem, posture: Posture) -> dict[str, float]:
@@ -176,7 +194,7 @@ def evaluate(model: NaoModel, problem: Problem, posture: Posture) -> dict[str, f
     r, p = posture.rotation, posture.position
     targets = (np.zeros(3), np.array([0.0, -problem.d, 0.0]))
     ankle = max(float(np.linalg.norm(p + r @ poses[a][1] - t)) for a, t in zip(ANKLES, targets))
-    tilt = max(math.acos(max(-1.0, min(1.0, float((r @ poses[a][0])[2, 2])))) for a in ANKLES)
+    tilt = max(tilt_angle(r @ poses[a][0]) for a in ANKLES)
     com = p + r @ com_in_torso(model, posture.joints)
     excess = 0.0
     for name in LEG_JOINT_NAMES:
@@ -232,11 +250,14 @@ class _PinocchioLayout:
 
 
 class PlacoRunner:
-    def __init__(self, model: NaoModel, hyp: str, mode: str, tolerance: float, cap: int) -> None:
+    def __init__(self, model: NaoModel, hyp: str, mode: str, tolerance: float, cap: int,
+                 strict: Optional[float] = None) -> None:
         import placo
 
-        self.model, self.tolerance, self.cap = model, tolerance, cap
+        self.model, self.tolerance, self.cap, self.strict = model, tolerance, cap, strict
         self.label = f"placo {placo_version()} {mode}, HYP {hyp}"
+        self.links = tuple(link_name(a) for a in ANKLES)
+        self.trace: Optional[list[Posture]] = None  #: every iterate, when a list (untimed use only)
         self.robot = robot = placo.RobotWrapper("", placo.Flags.ignore_collisions, peer_urdf(model, hyp))
         self.solver = solver = placo.KinematicsSolver(robot)
         solver.mask_fbase(False)
@@ -285,17 +306,24 @@ class PlacoRunner:
         self.ankle_tasks[1].target_world = np.array([0.0, -problem.d, 0.0])
         self.torso_task.R_world_frame = rotation
         self.com_task.target_world = problem.com
-        target = problem.com
+        target, strict = problem.com, self.strict
         i = 0
         try:
             for i in range(1, self.cap + 1):
                 solver.solve(True)
                 robot.update_kinematics()
-                if np.linalg.norm(robot.com_world() - target) <= tol:
+                if self.trace is not None:
+                    self.trace.append(self.posture())
+                if np.linalg.norm(robot.com_world() - target) <= tol and (strict is None or constraints_met(
+                        self._pose, self.links, problem.d, rotation, strict)):
                     return Outcome(i, True)
         except Exception as exc:  # placo raises QPError (e.g. infeasible hard constraints)
             return Outcome(i, False, f"{type(exc).__name__}: {exc}")
         return Outcome(self.cap, False)
+
+    def _pose(self, frame: str) -> tuple[np.ndarray, np.ndarray]:
+        t = self.robot.get_T_world_frame(frame)
+        return t[:3, :3], t[:3, 3]
 
     def posture(self) -> Posture:
         return self.layout.posture(np.array(self.robot.state.q))
@@ -303,7 +331,7 @@ class PlacoRunner:
 
 class PinkRunner:
     def __init__(self, model: NaoModel, hyp: str, mode: str, tolerance: float, cap: int,
-                 qp_solver: str) -> None:
+                 qp_solver: str, limit_gain: float, strict: Optional[float] = None) -> None:
         import pinocchio as pin
         import pink
         import qpsolvers
@@ -329,6 +357,8 @@ class PinkRunner:
 
         self.pin, self.pink = pin, pink
         self.model, self.tolerance, self.cap, self.qp_solver = model, tolerance, cap, qp_solver
+        self.strict = strict
+        self.trace: Optional[list[Posture]] = None  #: every iterate, when a list (untimed use only)
         self.label = f"pink {pink.__version__} {mode}, HYP {hyp}"
         self.hard = mode == "hard"
         self.pm = pm = pin.buildModelFromXML(peer_urdf(model, hyp), pin.JointModelFreeFlyer())
@@ -355,7 +385,7 @@ class PinkRunner:
         else:
             self.tasks = self.ankle_tasks + [self.torso_task, self.com_task]
             self.constraints = constraints or None
-        self.limits = [ConfigurationLimit(pm)]
+        self.limits = [ConfigurationLimit(pm, config_limit_gain=limit_gain)]
         names = [pm.names[i] for i in range(2, pm.njoints)]
         self.layout = _PinocchioLayout(names, pm.nq)
         self.nominal = np.array([NOMINAL.get(n, 0.0) for n in names])
@@ -370,7 +400,7 @@ class PinkRunner:
                     f"FrameTask position 0 / orientation {COST_TORSO:g}, ComTask {COST_COM:g}")
         self.setup = (f"{what}{'; JointCouplingTask LHYP−RHYP=0 in constraints=' if hyp == 'tied' else ''}; "
                       f"solve_ik(dt={PINK_DT:g}, damping={PINK_DAMPING:g}, solver={qp_solver}), "
-                      f"limits=[ConfigurationLimit(gain 0.5)]")
+                      f"limits=[ConfigurationLimit(config_limit_gain={limit_gain:g})]")
 
     def solve(self, problem: Problem) -> Outcome:
         pin, configuration, solve_ik = self.pin, self.configuration, self.pink.solve_ik
@@ -386,7 +416,7 @@ class PinkRunner:
             task.set_target(pin.SE3(eye, target))
         self.torso_task.set_target(pin.SE3(rotation, np.zeros(3)))
         self.com_task.set_target(problem.com)
-        pm, data, tol, target_com = self.pm, self.data, self.tolerance, problem.com
+        pm, data, tol, target_com, strict = self.pm, self.data, self.tolerance, problem.com, self.strict
         i = 0
         try:
             for i in range(1, self.cap + 1):
@@ -397,11 +427,18 @@ class PinkRunner:
                 velocity = solve_ik(configuration, self.tasks, PINK_DT, solver=self.qp_solver,
                                     damping=PINK_DAMPING, limits=self.limits, constraints=self.constraints)
                 configuration.integrate_inplace(velocity, PINK_DT)
-                if np.linalg.norm(pin.centerOfMass(pm, data, configuration.q, False) - target_com) <= tol:
+                if self.trace is not None:
+                    self.trace.append(self.posture())
+                if np.linalg.norm(pin.centerOfMass(pm, data, configuration.q, False) - target_com) <= tol \
+                        and (strict is None or constraints_met(self._pose, self.links, problem.d, rotation, strict)):
                     return Outcome(i, True)
         except Exception as exc:  # NoSolutionFound, NotWithinConfigurationLimits, ...
             return Outcome(i, False, f"{type(exc).__name__}: {str(exc).splitlines()[0][:120]}")
         return Outcome(self.cap, False)
+
+    def _pose(self, frame: str) -> tuple[np.ndarray, np.ndarray]:
+        t = self.configuration.get_transform_frame_to_world(frame)
+        return t.rotation, t.translation
 
     def posture(self) -> Posture:
         return self.layout.posture(np.array(self.configuration.q))
@@ -468,23 +505,65 @@ def print_rows(rows: list[Row], count: int) -> None:
               f"{e['hyp'].max():>7.1e} {max(e['limit'].max(), 0.0):>7.1e}")
 
 
-def unreachable_case(runners: list, model: NaoModel, ours: Optional[OursRunner]) -> None:
+def unreachable_case(runners: list, model: NaoModel) -> None:
     com, rpy, d = paper_to_w(PAPER_CASES["E"])
     problem = Problem(np.array(com), tuple(rpy), d, list(com), list(rpy))
-    print(f"\nunreachable target: the paper's case E in W: com {tuple(round(c, 4) for c in com)} m, "
-          f"rpy {tuple(round(a, 3) for a in rpy)} rad, d {d} m (iteration cap as above)")
+    print(f"\nunreachable target, the paper's case E in W: COM {tuple(round(c, 4) for c in com)} m, "
+          f"rpy {tuple(round(a, 3) for a in rpy)} rad, d {d} m; the full iteration budget; drift = the "
+          f"worse ankle's distance from its place (mm), final and the largest over the iterates")
     for runner in runners:
+        if isinstance(runner, OursRunner):
+            runner.solve(problem)
+            r = runner.result
+            e = evaluate(model, problem, runner.posture())
+            print(f"  {runner.label:<30} {r.iterations:>2} it: COM error {e['com'] * 1e3:6.2f} mm, drift "
+                  f"{e['ankle'] * 1e3:.1e} mm, sole tilt {e['tilt']:.0e} rad, torso {e['torso']:.0e} rad")
+            print(f"  {'':<30} status {r.status}: {r.reason}")
+            continue
+        runner.trace = []
         outcome = runner.solve(problem)
-        e = evaluate(model, problem, runner.posture())
+        trace, runner.trace = runner.trace, None
+        final = evaluate(model, problem, runner.posture())
+        history = [evaluate(model, problem, posture) for posture in trace] or [final]
         status = "converged" if outcome.converged else (outcome.error or "not converged")
-        extra = ""
-        if runner is ours:
-            r = ours.result
-            status = f"{r.status}: {r.reason}"
-        print(f"  {runner.label:<30} after {outcome.iterations:>2} it: COM error {e['com'] * 1e3:7.2f} mm, "
-              f"ankles off by {e['ankle'] * 1e3:8.3f} mm, sole tilt {e['tilt']:.2e} rad, "
-              f"torso off by {e['torso']:.2e} rad, limit excess {max(e['limit'], 0.0):.1e} rad{extra}")
-        print(f"  {'':<30} {status}")
+        print(f"  {runner.label:<30} {outcome.iterations:>2} it: COM error {final['com'] * 1e3:6.2f} mm "
+              f"(best iterate {min(h['com'] for h in history) * 1e3:6.2f}), drift {final['ankle'] * 1e3:7.2f} "
+              f"mm (max {max(h['ankle'] for h in history) * 1e3:7.2f}), sole tilt {final['tilt']:.1e} rad "
+              f"(max {max(h['tilt'] for h in history):.2f}), torso {final['torso']:.0e} rad; {status}")
+
+
+def build_runners(model: NaoModel, args, libraries: list[str], hyps: list[str], modes: list[str],
+                  strict: Optional[float], skipped: dict[str, str]) -> list:
+    makers: list[tuple[str, Callable[[], object]]] = []
+    if "ours" in libraries and strict is None:
+        makers.append(("ours", lambda: OursRunner(model, args.tolerance, args.max_iterations)))
+    for hyp in hyps:
+        for mode in modes:
+            if "placo" in libraries:
+                makers.append(("placo", lambda hyp=hyp, mode=mode: PlacoRunner(
+                    model, hyp, mode, args.tolerance, args.max_iterations, strict)))
+            if "pink" in libraries:
+                makers.append(("pink", lambda hyp=hyp, mode=mode: PinkRunner(
+                    model, hyp, mode, args.tolerance, args.max_iterations, args.pink_solver,
+                    args.pink_limit_gain, strict)))
+    runners = []
+    for library, make in makers:
+        if library in skipped:
+            continue
+        try:
+            runners.append(make())
+        except ImportError as exc:
+            skipped[library] = str(exc)
+            print(f"{library}: not available ({exc}); skipped")
+    return runners
+
+
+def report_failures(rows: list[Row]) -> None:
+    for row in rows:
+        if row.failures:
+            kinds = sorted(set(f.split(":")[0] for f in row.failures))
+            print(f"  {row.label}: {len(row.failures)} solves raised ({', '.join(kinds)}), e.g. "
+                  f"{row.failures[0]}")
 
 
 def main(argv: Optional[list[str]] = None) -> int:
@@ -494,9 +573,14 @@ def main(argv: Optional[list[str]] = None) -> int:
     parser.add_argument("--repeats", type=int, default=3, help="best of N runs per target")
     parser.add_argument("--max-iterations", type=int, default=50)
     parser.add_argument("--tolerance", type=float, default=5e-4, help="COM tolerance (m)")
+    parser.add_argument("--strict", type=float, default=1e-6,
+                        help="second table: peers also iterate until ankles (m), soles and torso (rad) are "
+                             "within this; 0 skips it")
     parser.add_argument("--hyp", default="fixed,tied", help="comma list of: fixed, tied")
     parser.add_argument("--modes", default="soft,hard", help="comma list of: soft, hard")
     parser.add_argument("--pink-solver", default="daqp", help="a qpsolvers backend, e.g. daqp, quadprog, proxqp")
+    parser.add_argument("--pink-limit-gain", type=float, default=1.0,
+                        help="pink ConfigurationLimit gain (pink's default 0.5; 1.0 = placo's q + dq in limits)")
     parser.add_argument("--libraries", default="ours,placo,pink", help="comma list of: ours, placo, pink")
     parser.add_argument("--save-targets", metavar="NPZ", help="write the targets to this file")
     parser.add_argument("--load-targets", metavar="NPZ", help="read the targets from this file")
@@ -530,44 +614,30 @@ def main(argv: Optional[list[str]] = None) -> int:
           f"{args.tolerance * 1e3:.2f} mm, iteration cap {args.max_iterations}, best of {args.repeats} "
           f"timed runs per target, one process")
 
-    makers: list[tuple[str, Callable[[], object]]] = []
-    if "ours" in libraries:
-        makers.append(("ours", lambda: OursRunner(model, args.tolerance, args.max_iterations)))
-    for hyp in hyps:
-        for mode in modes:
-            if "placo" in libraries:
-                makers.append((f"placo {mode} HYP {hyp}",
-                               lambda hyp=hyp, mode=mode: PlacoRunner(model, hyp, mode, args.tolerance,
-                                                                      args.max_iterations)))
-            if "pink" in libraries:
-                makers.append((f"pink {mode} HYP {hyp}",
-                               lambda hyp=hyp, mode=mode: PinkRunner(model, hyp, mode, args.tolerance,
-                                                                     args.max_iterations, args.pink_solver)))
-    runners, skipped = [], {}
-    for name, make in makers:
-        library = name.split()[0]
-        if library in skipped:
-            continue
-        try:
-            runners.append(make())
-        except ImportError as exc:
-            skipped[library] = str(exc)
-            print(f"{library}: not available ({exc}); skipped")
-    ours = next((r for r in runners if isinstance(r, OursRunner)), None)
-
+    skipped: dict[str, str] = {}
+    runners = build_runners(model, args, libraries, hyps, modes, None, skipped)
     print("\nset-ups:")
     for runner in runners:
         print(f"  {runner.label}: {runner.setup}")
     rows = [run(runner, model, problems, args.repeats) for runner in runners]
-    print(f"\n{count} reachable targets; errors of the final posture by the package's FK: COM (m), ankle "
-          f"position (m), sole tilt (rad), torso orientation (rad), |LHYP − RHYP| (rad), joint-limit excess (rad)")
+    legend = ("errors of the final posture by the package's FK: COM (m), ankle position (m), sole tilt "
+              "(rad), torso orientation (rad), |LHYP − RHYP| (rad), joint-limit excess (rad)")
+    print(f"\n{count} reachable targets, every library stopping when the COM is within "
+          f"{args.tolerance * 1e3:.2f} mm; {legend}")
     print_rows(rows, count)
-    for row in rows:
-        if row.failures:
-            kinds = sorted(set(f.split(":")[0] for f in row.failures))
-            print(f"  {row.label}: {len(row.failures)} solves raised ({', '.join(kinds)}), e.g. "
-                  f"{row.failures[0]}")
-    unreachable_case(runners, model, ours)
+    report_failures(rows)
+
+    if args.strict > 0:
+        strict_runners = build_runners(model, args, libraries, hyps, modes, args.strict, skipped)
+        if strict_runners:
+            strict_rows = [run(runner, model, problems, args.repeats) for runner in strict_runners]
+            print(f"\nthe same, the peers iterating until also both ankles within {args.strict:g} m and "
+                  f"soles and torso within {args.strict:g} rad by their own kinematics (ours unchanged: "
+                  f"exact by construction)")
+            print_rows([r for r in rows if r.label == "ours"] + strict_rows, count)
+            report_failures(strict_rows)
+
+    unreachable_case(runners, model)
     return 0
 
 

@@ -47,6 +47,7 @@ from ..model import ALL_JOINT_NAMES, LEG_JOINT_NAMES, MODEL_VERSIONS, UPPER_BODY
 OK, WARN, ERROR = 0, 1, 2
 JOINT_STATE_ERROR_HOLD = 1.0  #: s an ignored JointState stays on the status
 STALL_IMPROVEMENT = 1e-6  #: m of COM error a tick must gain, else the target is unreachable
+REFRESH_TIME_BUDGET = 0.01  #: s for the one cold solve that confirms a target is unreachable
 UPPER_BODY_RESOLUTION = 1e-4  #: rad; smaller arm/head motions do not trigger a new solve
 
 
@@ -291,8 +292,9 @@ class ComIkController:
         per-tick budget, so a target it cannot reach may come back "max_iterations" tick
         after tick; when a whole tick improves the COM error by less than STALL_IMPROVEMENT
         the target is taken as unreachable (the closest posture found so far is held). Either
-        verdict of "unreachable" is checked once by restarting from the same posture with
-        fresh solver state before it is reported.
+        verdict of "unreachable" is checked once, before it is reported, by one cold solve
+        with the solver's full budget (its restarts included, at most REFRESH_TIME_BUDGET);
+        the closer of the two postures is held.
         """
         s = self.settings
         key = self._command_key()
@@ -304,9 +306,12 @@ class ComIkController:
             # A solve that ended at a limit leaves a poor Broyden estimate behind: start the
             # new command from that posture, with fresh solver state.
             initial = dict(initial.joint_positions)
-        if self._refresh_pending and self.last_result is not None:
-            # same posture, fresh solver state (the warm start's Broyden estimate is dropped)
-            initial = dict(self.last_result.joint_positions)
+        budget, time_budget = s.max_passes_per_tick, s.time_budget_per_tick
+        refreshing = self._refresh_pending and self.last_result is not None
+        if refreshing:
+            # one full cold solve, restarts included: the solver's closest posture, not the
+            # local optimum nearest to where the robot happens to stand (bounded: ≤ 10 ticks)
+            initial, budget, time_budget = None, None, REFRESH_TIME_BUDGET
         self._refresh_pending = False
         if initial is None and s.feedback and all(n in self.measured_legs for n in LEG_JOINT_NAMES):
             initial = {n: self.measured_legs[n] for n in LEG_JOINT_NAMES}
@@ -317,7 +322,9 @@ class ComIkController:
                 result = self.solver.solve(
                     com=self.target, torso_rpy=self.torso_rpy, ankle_distance=self.ankle_distance,
                     initial=initial, upper_body=self.upper_body or None,
-                    max_iterations=s.max_passes_per_tick, time_budget=s.time_budget_per_tick)
+                    max_iterations=budget, time_budget=time_budget)
+                if refreshing and result.com_error > self.last_result.com_error:
+                    result = self.last_result  # the cold solve found nothing closer: stay
                 break
             except Exception as exc:  # noqa: BLE001  a solver error must not stop the node
                 # Orientation and ankle distance were solver-checked on arrival: a new target
@@ -345,9 +352,8 @@ class ComIkController:
         stalled = (status == "max_iterations" and previous_error is not None
                    and previous_error - float(result.com_error) < STALL_IMPROVEMENT)
         if (stalled or status == "unreachable") and not self._refreshed:
-            # Before calling a target unreachable, try once more from the same posture with
-            # fresh solver state: a Broyden estimate carried over from a very different
-            # command can stall the iteration on a reachable target.
+            # Before calling a target unreachable, solve it once cold with the full budget: the
+            # warm-started chain finds the local optimum nearest to where the robot stood.
             self._refreshed = self._refresh_pending = True
             self._previous_error = None
             status = "max_iterations"
