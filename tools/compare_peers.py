@@ -1,67 +1,77 @@
 #!/usr/bin/env python3
 """Side-by-side benchmark: our COM IK against the peer IK libraries placo and pink.
 
-Usage (``make bench-peers`` builds ``.venv-peers`` with placo 0.10.2, pin-pink 4.4.0,
-daqp and this package, then runs this)::
+Usage: ``make bench-peers`` (builds ``.venv-peers`` with placo 0.10.2, pin-pink 4.4.0 —
+both on placo's pin 3.8, so both peers run in one process on identical targets — daqp
+and this package, then runs this file; ``ARGS="..."`` passes options), or::
 
     python tools/compare_peers.py [--targets 200] [--seed 1] [--repeats 3]
-        [--max-iterations 50] [--hyp fixed,tied] [--modes soft,hard] [--pink-solver daqp]
+        [--max-iterations 50] [--tolerance 5e-4] [--strict 1e-6] [--hyp fixed,tied]
+        [--modes soft,hard] [--pink-solver daqp] [--pink-limit-gain 1.0]
         [--libraries ours,placo,pink] [--save-targets F.npz] [--load-targets F.npz]
 
-The same problem for every library, NAO V4.0 (the package's own model data, as the URDF
-of ``model.urdf_export``):
+(``--save-targets``/``--load-targets`` let peers that cannot share a virtualenv run in
+separate ones on the same targets.)
+
+The same problem for every library, NAO V4.0, the package's own model data (the URDF of
+``model.urdf_export``, root link ``torso``):
 
 * targets: ``benchmark.random_reachable_targets`` (reachable double-support postures made
-  by forward kinematics, seed 1 as in ``python -m nao_com_ik_ros bench``); W is the support
-  frame (origin at the left ankle joint centre, x forward, z up, right ankle at (0, −d, 0));
+  by forward kinematics; seed 1 as in ``python -m nao_com_ik_ros bench``), in the support
+  frame W (origin at the left ankle joint centre, x forward, z up, right ankle at (0, −d, 0));
 * constraints: both ankle frames (``LAnkleRoll_link``/``RAnkleRoll_link``, origin at the
-  ankle joint centre) at their W positions, soles flat (the foot's z axis along W's z,
-  yaw free), torso orientation R = Rz(yaw)·Ry(pitch)·Rx(roll) of the target, COM at the
+  ankle joint centre) at their W positions, soles flat (the foot's z axis along W's z, yaw
+  free), torso orientation R = Rz(yaw)·Ry(pitch)·Rx(roll) of the target, the COM at the
   target within ``--tolerance`` (0.5 mm), joint limits on;
-* head and arms at 0 rad, as our solver counts them (the peers get them as fixed joints
-  of the URDF: the same masses, no limits to fight, since 0 is 2° outside the elbow-roll
-  limits);
-* ``HipYawPitch`` (one motor on NAO driving both LHipYawPitch and RHipYawPitch):
-  ``--hyp fixed`` freezes both at 0 rad, exactly as our solver (``hip_yaw_pitch=0``): the
-  identical 16-DOF problem; ``--hyp tied`` gives the peers the joint as an extra DOF with
-  L = R as a hard equality (placo: a GearTask configured "hard"; pink: a
-  JointCouplingTask passed in ``constraints=``), a redundancy ours does not use;
+* head and arms at 0 rad, as our solver counts them: the peers get them as fixed joints of
+  the URDF (the same masses; no limits to fight, 0 is 2° outside the elbow-roll limits);
+* ``HipYawPitch`` is one motor on NAO (LHipYawPitch = RHipYawPitch). ``--hyp fixed``
+  freezes both at 0 rad as our solver does (``hip_yaw_pitch=0``): the identical 16-DOF
+  problem. ``--hyp tied`` gives the peers the joint as one more DOF with L = R as a hard
+  equality — both libraries can tie it exactly (placo: a GearTask configured "hard";
+  pink: a JointCouplingTask passed in ``constraints=``); ours cannot use that freedom;
 * every peer solve starts from one bent-knee pose: hip pitch −0.45, knee 0.9, ankle pitch
-  −0.45 rad (all other leg joints 0), the torso at the target orientation with the hips'
+  −0.45 rad, the other leg joints 0, the torso at the target orientation with the hips'
   midpoint above the ankles' midpoint (0, −d/2) at the bent-knee height. Ours starts from
-  the same bent-knee legs (``initial=None``), its torso placed by its own first eq. 8 step.
+  the same bent-knee legs (``initial=None``), its torso placed by its own eq. 8 first guess.
 
 Peer set-ups (``--modes``):
 
-* ``soft``: every constraint is a weighted task. Pink costs (inside the squared norm):
-  ankle position 100 /m, sole tilt 100 /rad (rotation about the foot's own z costs 0,
-  the target yaw is re-set to the foot's current yaw before each step), torso orientation
-  100 /rad (position cost 0), COM 1 /m. Placo weights multiply the squared error, so the
-  same balance is 10⁴ / 10⁴ / 10⁴ / 1 (PositionTask, AxisAlignTask foot z → W z,
-  OrientationTask, CoMTask).
-* ``hard``: ankle position, sole flatness and torso orientation are hard equalities of
-  each QP (placo: tasks configured "hard"; pink: the same rows passed in
-  ``constraints=``), the COM the only cost (weight 1).
-* placo: ``KinematicsSolver`` with the floating base free, joint limits on, velocity limits
-  off, its default regularisation (1e-8) and QP (eiquadprog); one iteration is
-  ``solver.solve(True)`` + ``robot.update_kinematics()``.
-* pink: ``solve_ik(configuration, tasks, dt=1, solver=--pink-solver, damping=1e-12)`` +
-  ``configuration.integrate_inplace(v, 1)``; limits ``[ConfigurationLimit(model)]``
-  (pink's default gain 0.5: a step may close at most half the gap to a joint limit; the
-  velocity limit is left out, at dt = 1 s it could not bind).
+* ``soft``: every constraint a weighted task. Pink costs (inside the squared norm): ankle
+  position 100 /m, ankle orientation [100, 100, 0] /rad about the foot's own x, y, z (so
+  the yaw is free; target yaw 0), torso orientation 100 /rad (position cost 0), COM 1 /m.
+  Placo weights multiply the squared error, so the same balance is 10⁴ / 10⁴ / 10⁴ / 1
+  (PositionTask, AxisAlignTask foot z → W z, OrientationTask, CoMTask).
+* ``hard``: ankle positions, sole flatness and torso orientation are equalities of each QP
+  (placo: those tasks configured "hard"; pink: the same rows of FrameTasks passed in
+  ``constraints=``), the COM the only cost. A hard task of a differential IK holds for the
+  linearised step only: each iterate still misses it by the step's second-order error.
+* placo: ``KinematicsSolver`` with the floating base free, joint limits on (q + Δq within
+  the limits), velocity limits off, its default regularisation (1e-8) and QP (eiquadprog).
+  One iteration: ``solver.solve(True)`` + ``robot.update_kinematics()`` + the COM check.
+* pink: ``solve_ik(configuration, tasks, dt=1, solver="daqp", damping=1e-12)`` +
+  ``configuration.integrate_inplace(v, 1)`` + the COM check; limits
+  ``[ConfigurationLimit(model, config_limit_gain=1.0)]``, the same as placo's. Pink's own
+  default gain 0.5 lets a step close only half the gap to a limit: the hard mode then has
+  no feasible first step on many targets (``--pink-limit-gain 0.5`` shows it). The
+  velocity limit is left out (at dt = 1 s it cannot bind). quadprog fails on the
+  redundant "tied" problems (its Hessian is only semidefinite at damping 1e-12).
 
-Each solve is timed with ``time.perf_counter`` around everything per target (start pose,
-targets, the iterations, the COM check after each); the robot models, solvers and tasks
-are built once, before timing. Best of ``--repeats`` runs per target, for every library.
-Iterations stop when the COM is within the tolerance, or at ``--max-iterations``.
+Each solve is timed with ``time.perf_counter`` around everything per target (the start
+pose, the targets, the iterations, the COM check after each); the robot models, solvers
+and tasks are built once, before timing. Best of ``--repeats`` runs per target, for every
+library; iterations stop when the COM is within the tolerance, or at ``--max-iterations``.
+A second table (``--strict``) makes the peers iterate until, by their own kinematics, both
+ankles are also within 1 µm and soles and torso within 1 µrad: output of the quality ours
+gives by construction (its ankles and soles are exact, to rounding).
 
-The final postures of every library are judged by the package's own forward kinematics
-(``kinematics.forward_kinematics``), not by each library's: COM error, ankle position
+Every final posture is judged by the package's own forward kinematics
+(``kinematics.forward_kinematics``), the same judge for all: COM error, ankle position
 error, sole tilt, torso orientation error, |LHipYawPitch − RHipYawPitch| and joint-limit
-excess. Then the paper's unreachable case E goes to each library with the full iteration
-budget: how far the feet drift, and our status and reason.
+excess. Last, the paper's unreachable case E goes to each library with the whole
+iteration budget: how far the feet drift, and our status and reason.
 
-A library that does not import is reported and skipped. Prints figures; asserts nothing.
+A library that does not load is reported and skipped. Prints figures; asserts nothing.
 """
 from __future__ import annotations
 
@@ -157,11 +167,6 @@ def peer_urdf(model: NaoModel, hyp: str) -> str:
                 if child.tag in ("axis", "limit"):
                     joint.remove(child)
     return ET.tostring(root, encoding="unicode")
-
-
-def _rz(yaw: float) -> np.ndarray:
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 # --------------------------------------------------------------------------- evaluation
@@ -396,7 +401,7 @@ class PinkRunner:
                     "cost: ComTask 1")
         else:
             what = (f"soft: FrameTask ankles position {COST_FOOT:g}, orientation "
-                    f"[{COST_FOOT:g}, {COST_FOOT:g}, 0] (target yaw = current yaw each step), torso "
+                    f"[{COST_FOOT:g}, {COST_FOOT:g}, 0] (body-frame x, y, z; target yaw 0), torso "
                     f"FrameTask position 0 / orientation {COST_TORSO:g}, ComTask {COST_COM:g}")
         self.setup = (f"{what}{'; JointCouplingTask LHYP−RHYP=0 in constraints=' if hyp == 'tied' else ''}; "
                       f"solve_ik(dt={PINK_DT:g}, damping={PINK_DAMPING:g}, solver={qp_solver}), "
@@ -420,10 +425,6 @@ class PinkRunner:
         i = 0
         try:
             for i in range(1, self.cap + 1):
-                if not self.hard:  # the sole's yaw is free: aim at the foot's current yaw
-                    for task, link, target in zip(self.ankle_tasks, self.links, targets):
-                        r = configuration.get_transform_frame_to_world(link).rotation
-                        task.set_target(pin.SE3(_rz(math.atan2(r[1, 0], r[0, 0])), target))
                 velocity = solve_ik(configuration, self.tasks, PINK_DT, solver=self.qp_solver,
                                     damping=PINK_DAMPING, limits=self.limits, constraints=self.constraints)
                 configuration.integrate_inplace(velocity, PINK_DT)
@@ -552,9 +553,9 @@ def build_runners(model: NaoModel, args, libraries: list[str], hyps: list[str], 
             continue
         try:
             runners.append(make())
-        except ImportError as exc:
+        except Exception as exc:  # not installed, or does not load here (ImportError, OSError, ...)
             skipped[library] = str(exc)
-            print(f"{library}: not available ({exc}); skipped")
+            print(f"{library}: not available ({type(exc).__name__}: {exc}); skipped")
     return runners
 
 
