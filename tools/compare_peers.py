@@ -53,14 +53,16 @@ Peer set-ups (``--modes``):
   ``configuration.integrate_inplace(v, 1)`` + the COM check; limits
   ``[ConfigurationLimit(model, config_limit_gain=1.0)]``, the same as placo's. Pink's own
   default gain 0.5 lets a step close only half the gap to a limit: the hard mode then has
-  no feasible first step on many targets (``--pink-limit-gain 0.5`` shows it). The
-  velocity limit is left out (at dt = 1 s it cannot bind). quadprog fails on the
-  redundant "tied" problems (its Hessian is only semidefinite at damping 1e-12).
+  no feasible first step on many targets (``--pink-limit-gain 0.5`` shows it), while on
+  unreachable targets the soft mode then keeps its feet far closer to their places. The
+  velocity limit is left out (at dt = 1 s it cannot bind). quadprog can fail on the
+  redundant "tied" problems (their Hessian is only semidefinite at damping 1e-12).
 
 Each solve is timed with ``time.perf_counter`` around everything per target (the start
 pose, the targets, the iterations, the COM check after each); the robot models, solvers
-and tasks are built once, before timing. Best of ``--repeats`` runs per target, for every
-library; iterations stop when the COM is within the tolerance, or at ``--max-iterations``.
+and tasks are built once, before timing. Best of ``--repeats`` runs per target for every
+library, the libraries interleaved target by target (a change of the machine's load hits
+all alike); iterations stop when the COM is within the tolerance, or at ``--max-iterations``.
 A second table (``--strict``) makes the peers iterate until, by their own kinematics, both
 ankles are also within 1 µm and soles and torso within 1 µrad: output of the quality ours
 gives by construction (its ankles and soles are exact, to rounding).
@@ -291,9 +293,8 @@ class PlacoRunner:
         self.layout = _PinocchioLayout(names, pm.nq)
         self.nominal = np.array([NOMINAL.get(n, 0.0) for n in names])
         self.q = np.zeros(pm.nq)
-        w = weight
         self.setup = (f"{mode}: PositionTask + AxisAlignTask (foot z → W z) per ankle "
-                      f"{'hard' if mode == 'hard' else f'w={w:g}'}, OrientationTask torso "
+                      f"{'hard' if mode == 'hard' else f'w={weight:g}'}, OrientationTask torso "
                       f"{'hard' if mode == 'hard' else f'w={COST_TORSO ** 2:g}'}, CoMTask soft w=1"
                       f"{', GearTask RHYP=LHYP hard' if hyp == 'tied' else ''}; floating base free, "
                       f"joint limits on, velocity limits off, regularization "
@@ -395,7 +396,6 @@ class PinkRunner:
         self.layout = _PinocchioLayout(names, pm.nq)
         self.nominal = np.array([NOMINAL.get(n, 0.0) for n in names])
         self.q = np.zeros(pm.nq)
-        self.ankle_targets = (np.zeros(3), np.zeros(3))
         if self.hard:
             what = ("hard (constraints=): ankle position + sole tilt rows, torso orientation rows; "
                     "cost: ComTask 1")
@@ -467,26 +467,30 @@ class Row:
     failures: list[str]
 
 
-def run(runner, model: NaoModel, problems: list[Problem], repeats: int) -> Row:
+def run_all(runners: list, model: NaoModel, problems: list[Problem], repeats: int) -> list[Row]:
+    """Every runner on every target, interleaved target by target (so that a change of the
+    machine's load hits all libraries alike); best of ``repeats`` timed runs each."""
     clock = time.perf_counter
-    runner.solve(problems[0])  # warm-up (first-call costs: imports, allocations)
-    iterations, seconds, converged, failures = [], [], [], []
-    errors: dict[str, list[float]] = {}
+    for runner in runners:
+        runner.solve(problems[0])  # warm-up (first-call costs: allocations, caches)
+    data = [{"iterations": [], "seconds": [], "converged": [], "failures": [], "errors": {}} for _ in runners]
     for problem in problems:
-        best = math.inf
-        for _ in range(repeats):
-            start = clock()
-            outcome = runner.solve(problem)
-            best = min(best, clock() - start)
-        iterations.append(outcome.iterations)
-        seconds.append(best)
-        converged.append(outcome.converged)
-        if outcome.error:
-            failures.append(outcome.error)
-        for key, value in evaluate(model, problem, runner.posture()).items():
-            errors.setdefault(key, []).append(value)
-    return Row(runner.label, runner.setup, np.array(iterations), np.array(seconds), np.array(converged),
-               {k: np.array(v) for k, v in errors.items()}, failures)
+        for runner, d in zip(runners, data):
+            best = math.inf
+            for _ in range(repeats):
+                start = clock()
+                outcome = runner.solve(problem)
+                best = min(best, clock() - start)
+            d["iterations"].append(outcome.iterations)
+            d["seconds"].append(best)
+            d["converged"].append(outcome.converged)
+            if outcome.error:
+                d["failures"].append(outcome.error)
+            for key, value in evaluate(model, problem, runner.posture()).items():
+                d["errors"].setdefault(key, []).append(value)
+    return [Row(runner.label, runner.setup, np.array(d["iterations"]), np.array(d["seconds"]),
+                np.array(d["converged"]), {k: np.array(v) for k, v in d["errors"].items()}, d["failures"])
+            for runner, d in zip(runners, data)]
 
 
 def print_rows(rows: list[Row], count: int) -> None:
@@ -620,7 +624,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     print("\nset-ups:")
     for runner in runners:
         print(f"  {runner.label}: {runner.setup}")
-    rows = [run(runner, model, problems, args.repeats) for runner in runners]
+    rows = run_all(runners, model, problems, args.repeats)
     legend = ("errors of the final posture by the package's FK: COM (m), ankle position (m), sole tilt "
               "(rad), torso orientation (rad), |LHYP − RHYP| (rad), joint-limit excess (rad)")
     print(f"\n{count} reachable targets, every library stopping when the COM is within "
@@ -631,7 +635,7 @@ def main(argv: Optional[list[str]] = None) -> int:
     if args.strict > 0:
         strict_runners = build_runners(model, args, libraries, hyps, modes, args.strict, skipped)
         if strict_runners:
-            strict_rows = [run(runner, model, problems, args.repeats) for runner in strict_runners]
+            strict_rows = run_all(strict_runners, model, problems, args.repeats)
             print(f"\nthe same, the peers iterating until also both ankles within {args.strict:g} m and "
                   f"soles and torso within {args.strict:g} rad by their own kinematics (ours unchanged: "
                   f"exact by construction)")
