@@ -70,17 +70,22 @@ def machine_description() -> str:
 
 
 def _pass_time(solver: ComIkSolver, targets: Targets, repeats: int) -> np.ndarray:
-    """Seconds per bare pass (both legs in closed form + COM + torso update)."""
-    from .solver.com_ik_solver import _Run  # the pass itself, timed without solve()'s set-up
+    """Seconds per bare pass: both legs in closed form, the COM, the Broyden update and the
+    eq. 8 step, timed without solve()'s set-up (alternating between two torso positions so
+    every pass has a real secant to apply)."""
+    from .solver.com_ik_solver import _Run
+    from .solver.torso_update import torso_shift
 
     times = []
     for com, rpy, d in zip(targets.coms, targets.torso_rpys, targets.ankle_distances):
-        stance = solver._stance(com, rpy, d, solver._fixed_moment(None))
+        stance = solver._stance(com.tolist(), rpy.tolist(), float(d), solver._fixed_moment(None))
         run = _Run(solver, stance, 10 ** 9, float("inf"), solver._initial_inverse_jacobian)
-        p = tuple((com - stance.rotation @ solver._nominal_com_t).tolist())
+        p, _ = solver._initial_position(stance, None, float(d))
+        points = (p, (p[0] + 1e-4, p[1], p[2] - 1e-4))
         start = time.perf_counter()
-        for _ in range(repeats):
-            run._pass(solver._evaluate(stance, p))
+        for i in range(repeats):
+            error, _ = run._pass(solver._evaluate(stance, points[i & 1]))
+            torso_shift(run.h, error)
         times.append((time.perf_counter() - start) / repeats)
     return np.array(times)
 

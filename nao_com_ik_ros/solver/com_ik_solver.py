@@ -106,6 +106,8 @@ Vector = tuple[float, float, float]
 # --------------------------------------------------------------------------- validation
 
 def _finite_vector(field_name: str, value: Any, size: int) -> tuple[float, ...]:
+    if type(value) is np.ndarray and value.shape == (size,) and value.dtype == np.float64:
+        value = value.tolist()  # a float array is as good as a list of floats
     if type(value) in (tuple, list) and len(value) == size and all(
             type(v) in (float, int) and math.isfinite(v) for v in value):
         return tuple(float(v) for v in value)  # the common case, without numpy's checks
@@ -514,18 +516,21 @@ class ComIkSolver:
             model=self.model.version,
             # a warm start inherits H only from a free descent: secants taken along a clamped
             # boundary describe the boundary, not the COM's response to the torso
-            inverse_jacobian=run.h if run.free else self._initial_inverse_jacobian)
+            inverse_jacobian=run._h if run.free else self._initial_inverse_jacobian)
 
     def _bindings(self, ev: _Evaluation, at_least_one: bool = False) -> list[str]:
         """Names of the constraints binding at a feasible point (slack below tolerance),
         tightest first: joints, or "LLeg"/"RLeg" for a leg at full stretch (reach slack in m
         counts as rad over a 0.1 m lever). ``at_least_one``: the tightest even if slack."""
-        slack = []
-        for leg, sol in zip(self._legs, ev.legs):
-            slack.append((-sol.reach_excess / 0.1, leg.side + "Leg"))
-            for j in range(5):
-                slack.append((min(leg.upper[j] - sol[j], sol[j] - leg.lower[j]), leg.names[j]))
-        slack.sort()
+        left, right = ev.legs
+        angles = left[:5] + right[:5]
+        lo, hi = self._lower, self._upper
+        rooms = [min(hi[j] - a, a - lo[j]) for j, a in enumerate(angles)]
+        reach = (-left.reach_excess / 0.1, -right.reach_excess / 0.1)
+        if not at_least_one and min(rooms) >= _BINDING_TOLERANCE and min(reach) >= _BINDING_TOLERANCE:
+            return []  # the common case: nothing near a limit
+        slack = sorted(list(zip(rooms, self._legs[0].names + self._legs[1].names))
+                       + [(reach[0], "LLeg"), (reach[1], "RLeg")])
         binding = [name for room, name in slack if room < _BINDING_TOLERANCE]
         return binding or ([slack[0][1]] if at_least_one else [])
 
@@ -555,7 +560,8 @@ class _Run:
     def __init__(self, solver: ComIkSolver, stance: _Stance, budget: int, deadline: float,
                  h0: tuple[float, ...]) -> None:
         self.solver, self.stance, self.budget, self.deadline = solver, stance, budget, deadline
-        self.h = h0
+        self._h = h0
+        self._secant: Optional[tuple[tuple[Vector, Vector], tuple[Vector, Vector]]] = None
         self.passes = 0
         self.best: Optional[_Evaluation] = None
         self.best_error = math.inf
@@ -581,15 +587,28 @@ class _Run:
         # that has not yet beaten the earlier optimum, leaves it as it was
         self.history.append(self._best_com if self.best_error <= self._held_error else self._held_com)
         if self._last is not None:
-            (p0, c0), p1 = self._last, ev.p
-            dp = (p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2])
-            if dp != (0.0, 0.0, 0.0):
-                h = broyden_update(self.h, dp, (com[0] - c0[0], com[1] - c0[1], com[2] - c0[2]), SCALAR)
-                # NAO's ∂X_c/∂p is near 0.8·I: an estimate far off that came from a nearly
-                # degenerate secant, so start over from the model's
-                self.h = h if max(abs(v) for v in h) < _MAX_INVERSE_JACOBIAN else self.solver._initial_inverse_jacobian
+            if self._secant is not None:
+                self._apply_secant()
+            self._secant = (self._last, (ev.p, com))  # applied when the next step needs H
         self._last = (ev.p, com)
         return error, norm
+
+    @property
+    def h(self) -> tuple[float, ...]:
+        """H ≈ (∂X_c/∂p)⁻¹, with the Broyden update of the latest secant applied."""
+        if self._secant is not None:
+            self._apply_secant()
+        return self._h
+
+    def _apply_secant(self) -> None:
+        ((p0, c0), (p1, c1)), self._secant = self._secant, None
+        dp = (p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2])
+        if dp == (0.0, 0.0, 0.0):
+            return
+        h = broyden_update(self._h, dp, (c1[0] - c0[0], c1[1] - c0[1], c1[2] - c0[2]), SCALAR)
+        # NAO's ∂X_c/∂p is near 0.8·I: an estimate far off came from a nearly degenerate
+        # secant, so start over from the model's
+        self._h = h if max(abs(v) for v in h) < _MAX_INVERSE_JACOBIAN else self.solver._initial_inverse_jacobian
 
     def _out_of_budget(self) -> bool:
         return self.passes >= self.budget or (
@@ -611,6 +630,7 @@ class _Run:
         damped LM clamped onto the feasible set."""
         solver, stance, tol = self.solver, self.stance, self.solver.tolerance
         self._last = None  # a restart's first pass is no secant step from the previous one
+        self._secant = None
         error, norm = self._pass(ev)
         while norm > tol and not self._out_of_budget():
             dx, dy, dz = torso_shift(self.h, error)

@@ -83,9 +83,11 @@ def leg_frame(torso_rotation: tuple[float, ...], ankle_w: tuple[float, float, fl
 
     ``torso_rotation`` is T→W (9 entries, row-major), ``ankle_w`` the ankle in W,
     ``hyp_t`` the HipYawPitch rotation T→P (9 entries), ``hip_p`` the hip in P."""
-    r, h = torso_rotation, hyp_t
-    m = tuple(h[3 * i] * r[3 * j] + h[3 * i + 1] * r[3 * j + 1] + h[3 * i + 2] * r[3 * j + 2]
-              for i in range(3) for j in range(3))  # Rhypᵀ·Rᵀ: W→P
+    r0, r1, r2, r3, r4, r5, r6, r7, r8 = torso_rotation
+    h0, h1, h2, h3, h4, h5, h6, h7, h8 = hyp_t
+    m = (h0 * r0 + h1 * r1 + h2 * r2, h0 * r3 + h1 * r4 + h2 * r5, h0 * r6 + h1 * r7 + h2 * r8,
+         h3 * r0 + h4 * r1 + h5 * r2, h3 * r3 + h4 * r4 + h5 * r5, h3 * r6 + h4 * r7 + h5 * r8,
+         h6 * r0 + h7 * r1 + h8 * r2, h6 * r3 + h7 * r4 + h8 * r5, h6 * r6 + h7 * r7 + h8 * r8)  # Rhypᵀ·Rᵀ: W→P
     ax, ay, az = ankle_w
     q = (m[0] * ax + m[1] * ay + m[2] * az - hip_p[0], m[3] * ax + m[4] * ay + m[5] * az - hip_p[1],
          m[6] * ax + m[7] * ay + m[8] * az - hip_p[2])
