@@ -16,7 +16,7 @@ code path serves a single solve (floats) and the batch solver (arrays of N targe
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -43,11 +43,23 @@ class LegBodies:
     pelvis_com: np.ndarray
     masses: tuple[float, ...]  #: hip-roll body, thigh, tibia, ankle-pitch body, foot
     coms: tuple[tuple[float, float, float], ...]  #: same order, each in its own frame
+    # derived in __post_init__: first moments m·c (kg·m) and the sums the closed form reuses
+    first_moments: tuple[tuple[float, float, float], ...] = field(init=False)
+    tibia_mass: float = field(init=False)
+    ankle_mass: float = field(init=False)  #: ankle-pitch body + foot, both hung at the ankle centre
+    fixed_y_moment: float = field(init=False)  #: Σ m·c_y of the bodies the foot roll does not turn
 
     @property
     def moving_mass(self) -> float:
         """Mass below the hip-roll joint (kg)."""
         return sum(self.masses)
+
+    def __post_init__(self) -> None:
+        mc = tuple(tuple(m * c for c in com) for m, com in zip(self.masses, self.coms))
+        object.__setattr__(self, "first_moments", mc)  # frozen: set once, here
+        object.__setattr__(self, "tibia_mass", self.masses[2])
+        object.__setattr__(self, "ankle_mass", self.masses[3] + self.masses[4])
+        object.__setattr__(self, "fixed_y_moment", mc[0][1] + mc[1][1] + mc[2][1] + mc[3][1])
 
     @classmethod
     def from_model(cls, model: NaoModel, side: str) -> "LegBodies":
@@ -144,30 +156,22 @@ def solve_leg(b: LegBodies, f: LegFrame, px: Any, py: Any, pz: Any, ops: Any) ->
     phi = ops.atan2(nx, nz)
     ankle_pitch = phi - pitch - knee
 
-    # mass moment about the hip in the hip-roll frame H: Σ m (origin + R·c)
-    (m_roll, m_thigh, m_tibia, m_ankle, m_foot) = b.masses
-    (c_roll, c_thigh, c_tibia, c_ankle, c_foot) = b.coms
+    # mass moment about the hip in the hip-roll frame H: Σ m·(origin + R·c) = Σ (m·origin + R·(m·c))
+    roll_mc, thigh_mc, tibia_mc, ankle_mc, foot_mc = b.first_moments
     sb, cb = ops.sin(pitch), ops.cos(pitch)
     sbk, cbk = ops.sin(pitch + knee), ops.cos(pitch + knee)
     sp, cp = ops.sin(phi), ops.cos(phi)
     sr, cr = -ny, ops.cos(ankle_roll)
-    foot_y = cr * c_foot[1] - sr * c_foot[2]  # Rx(r)·c_foot
-    foot_z = sr * c_foot[1] + cr * c_foot[2]
-    ankle_mass = m_ankle + m_foot
-    hx = (m_roll * c_roll[0]
-          + m_thigh * (cb * c_thigh[0] + sb * c_thigh[2])
-          + m_tibia * (-l1 * sb + cbk * c_tibia[0] + sbk * c_tibia[2])
-          + ankle_mass * x
-          + m_ankle * (cp * c_ankle[0] + sp * c_ankle[2])
-          + m_foot * (cp * c_foot[0] + sp * foot_z))
-    hy = (m_roll * c_roll[1] + m_thigh * c_thigh[1] + m_tibia * c_tibia[1]
-          + m_ankle * c_ankle[1] + m_foot * foot_y)
-    hz = (m_roll * c_roll[2]
-          + m_thigh * (-sb * c_thigh[0] + cb * c_thigh[2])
-          + m_tibia * (-l1 * cb - sbk * c_tibia[0] + cbk * c_tibia[2])
-          - ankle_mass * rho
-          + m_ankle * (-sp * c_ankle[0] + cp * c_ankle[2])
-          + m_foot * (-sp * c_foot[0] + cp * foot_z))
+    foot_y = cr * foot_mc[1] - sr * foot_mc[2]  # Rx(r)·(m·c) of the foot
+    foot_z = sr * foot_mc[1] + cr * foot_mc[2]
+    l1_tibia = l1 * b.tibia_mass  # the knee's origin carries the tibia's mass
+    hx = (roll_mc[0] + cb * thigh_mc[0] + sb * thigh_mc[2]
+          - l1_tibia * sb + cbk * tibia_mc[0] + sbk * tibia_mc[2]
+          + b.ankle_mass * x + cp * (ankle_mc[0] + foot_mc[0]) + sp * (ankle_mc[2] + foot_z))
+    hy = b.fixed_y_moment + foot_y
+    hz = (roll_mc[2] - sb * thigh_mc[0] + cb * thigh_mc[2]
+          - l1_tibia * cb - sbk * tibia_mc[0] + cbk * tibia_mc[2]
+          - b.ankle_mass * rho - sp * (ankle_mc[0] + foot_mc[0]) + cp * (ankle_mc[2] + foot_z))
     # to P (Rx(roll)·h), then to W axes (Mᵀ)
     py_ = ca * hy - sa * hz
     pz_ = sa * hy + ca * hz
