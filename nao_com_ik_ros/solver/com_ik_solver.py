@@ -203,6 +203,8 @@ class ComIkSolver:
         self._max_ankle_distance = 2.0 * (legs.hip_offset_y + legs.thigh_length + legs.tibia_length)
         self._lower = self._legs[0].lower + self._legs[1].lower
         self._upper = self._legs[0].upper + self._legs[1].upper
+        self._lower_slack = tuple(v + _BINDING_TOLERANCE for v in self._lower)
+        self._upper_slack = tuple(v - _BINDING_TOLERANCE for v in self._upper)
         self._upper_cache: dict[tuple[float, ...], np.ndarray] = {}
         self._fixed_moment_cache: dict[tuple[float, ...], np.ndarray] = {}
         self._zero_pose_moment: Optional[np.ndarray] = None
@@ -293,10 +295,12 @@ class ComIkSolver:
         r = rpy_entries(*rpy)
         frames = (leg_frame(r, (0.0, 0.0, 0.0), self._hyp_transposed[0], self._hips_in_pelvis[0]),
                   leg_frame(r, (0.0, -d, 0.0), self._hyp_transposed[1], self._hips_in_pelvis[1]))
-        fx, fy, fz = (float(v) * self._inverse_mass for v in fixed_moment)
+        fx, fy, fz = fixed_moment.tolist()
+        k = self._inverse_mass
+        fx, fy, fz = fx * k, fy * k, fz * k
         offset = (r[0] * fx + r[1] * fy + r[2] * fz, r[3] * fx + r[4] * fy + r[5] * fz,
                   r[6] * fx + r[7] * fy + r[8] * fz)
-        return _Stance(r, frames, offset, tuple(float(v) for v in target))
+        return _Stance(r, frames, offset, tuple(target))
 
     def _nominal_com_in_torso(self) -> np.ndarray:
         from ..kinematics.forward_kinematics import com_in_torso
@@ -494,11 +498,9 @@ class ComIkSolver:
     def _result(self, run: "_Run", stance: _Stance, rpy: tuple[float, float, float],
                 d: float, target: Vector) -> ComIkResult:
         best = run.best
-        q = {"LHipYawPitch": self.hip_yaw_pitch, "RHipYawPitch": self.hip_yaw_pitch}
-        for leg, sol in zip(self._legs, best.legs):
-            for name, angle in zip(leg.names, sol[:5]):
-                q[name] = float(angle)
-        joint_positions = {n: q[n] for n in LEG_JOINT_NAMES}
+        left, right = best.legs
+        hyp = self.hip_yaw_pitch
+        joint_positions = dict(zip(LEG_JOINT_NAMES, (hyp, *left[:5], hyp, *right[:5])))
         com = self._com(stance, best)
         tx, ty, tz = target
         error = math.hypot(tx - com[0], ty - com[1], tz - com[2])
@@ -524,11 +526,12 @@ class ComIkSolver:
         counts as rad over a 0.1 m lever). ``at_least_one``: the tightest even if slack."""
         left, right = ev.legs
         angles = left[:5] + right[:5]
+        reach = (-left.reach_excess / 0.1, -right.reach_excess / 0.1)
+        if not at_least_one and min(reach) >= _BINDING_TOLERANCE and all(
+                lo <= a <= hi for lo, a, hi in zip(self._lower_slack, angles, self._upper_slack)):
+            return []  # the common case: nothing near a limit
         lo, hi = self._lower, self._upper
         rooms = [min(hi[j] - a, a - lo[j]) for j, a in enumerate(angles)]
-        reach = (-left.reach_excess / 0.1, -right.reach_excess / 0.1)
-        if not at_least_one and min(rooms) >= _BINDING_TOLERANCE and min(reach) >= _BINDING_TOLERANCE:
-            return []  # the common case: nothing near a limit
         slack = sorted(list(zip(rooms, self._legs[0].names + self._legs[1].names))
                        + [(reach[0], "LLeg"), (reach[1], "RLeg")])
         binding = [name for room, name in slack if room < _BINDING_TOLERANCE]
