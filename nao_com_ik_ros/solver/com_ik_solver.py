@@ -60,7 +60,7 @@ class SolveStatus(str, enum.Enum):
         return self.value
 
 
-@dataclass
+@dataclass(slots=True)
 class ComIkResult:
     """One solve. Positions in W (m), angles in rad."""
 
@@ -139,7 +139,7 @@ def _positive(field_name: str, value: Any) -> float:
 
 # --------------------------------------------------------------------------- the solver
 
-@dataclass
+@dataclass(slots=True)
 class _Stance:
     """Everything fixed during one solve: the two legs' frames and the COM's constant part."""
 
@@ -153,7 +153,7 @@ class _Stance:
         return np.array(self.r).reshape(3, 3)
 
 
-@dataclass
+@dataclass(slots=True)
 class _Evaluation:
     """The legs solved at one torso position, and their constraint violations."""
 

@@ -76,7 +76,7 @@ class LegBodies:
         )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class LegFrame:
     """One leg's constants for one solve (torso orientation, ankle place, HipYawPitch).
 
