@@ -21,7 +21,7 @@ from nao_com_ik_ros.kinematics.forward_kinematics import body_poses, frame_pose 
 from nao_com_ik_ros.kinematics.rotations import rpy_to_matrix  # noqa: E402
 from nao_com_ik_ros.solver.paper_cases import PAPER_CASES, paper_to_w  # noqa: E402
 from nao_com_ik_ros.visualization import (  # noqa: E402
-    ClosedLoopRecording, plot_closed_loop, plot_convergence, plot_posture, record_closed_loop)
+    plot_closed_loop, plot_convergence, plot_posture, record_closed_loop)
 from nao_com_ik_ros.visualization.posture_figure import CHAINS, figure_size  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]

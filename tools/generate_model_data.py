@@ -39,7 +39,6 @@ def extract(urdf: pathlib.Path) -> dict:
     joints = root.findall("joint")
     parent_of = {j.find("child").get("link"): j for j in joints}
     revolute = [j for j in joints if j.get("type") == "revolute"]
-    body_of_link: dict[str, str] = {}  # link -> name of the revolute joint moving it ("" = torso)
 
     def owner(link: str) -> tuple[str, np.ndarray, np.ndarray]:
         """Movable body owning ``link`` and the link frame's pose in that body's frame."""
