@@ -106,11 +106,14 @@ Vector = tuple[float, float, float]
 # --------------------------------------------------------------------------- validation
 
 def _finite_vector(field_name: str, value: Any, size: int) -> tuple[float, ...]:
-    if type(value) is np.ndarray and value.shape == (size,) and value.dtype == np.float64:
-        value = value.tolist()  # a float array is as good as a list of floats
-    if type(value) in (tuple, list) and len(value) == size and all(
-            type(v) in (float, int) and math.isfinite(v) for v in value):
-        return tuple(float(v) for v in value)  # the common case, without numpy's checks
+    kind = type(value)
+    if kind is np.ndarray and value.shape == (size,) and value.dtype == np.float64:
+        value, kind = value.tolist(), list  # a float array is as good as a list of floats
+    if (kind is tuple or kind is list) and len(value) == 3 == size:
+        x, y, z = value  # the common case, checked without numpy or generators
+        if (type(x) is float or type(x) is int) and (type(y) is float or type(y) is int) \
+                and (type(z) is float or type(z) is int) and math.isfinite(x + y + z):
+            return (float(x), float(y), float(z))
     if isinstance(value, (str, bytes)) or any(isinstance(v, (str, bytes, bool)) for v in np.ravel(
             np.asarray(value, dtype=object))):
         raise InvalidInputError(field_name, f"expected {size} numbers, got {value!r}")
@@ -527,9 +530,14 @@ class ComIkSolver:
         left, right = ev.legs
         angles = left[:5] + right[:5]
         reach = (-left.reach_excess / 0.1, -right.reach_excess / 0.1)
-        if not at_least_one and min(reach) >= _BINDING_TOLERANCE and all(
-                lo <= a <= hi for lo, a, hi in zip(self._lower_slack, angles, self._upper_slack)):
-            return []  # the common case: nothing near a limit
+        lo, hi = self._lower_slack, self._upper_slack
+        if (not at_least_one and reach[0] >= _BINDING_TOLERANCE and reach[1] >= _BINDING_TOLERANCE
+                and lo[0] <= angles[0] <= hi[0] and lo[1] <= angles[1] <= hi[1]
+                and lo[2] <= angles[2] <= hi[2] and lo[3] <= angles[3] <= hi[3]
+                and lo[4] <= angles[4] <= hi[4] and lo[5] <= angles[5] <= hi[5]
+                and lo[6] <= angles[6] <= hi[6] and lo[7] <= angles[7] <= hi[7]
+                and lo[8] <= angles[8] <= hi[8] and lo[9] <= angles[9] <= hi[9]):
+            return []  # the common case: nothing near a limit, checked flat
         lo, hi = self._lower, self._upper
         rooms = [min(hi[j] - a, a - lo[j]) for j, a in enumerate(angles)]
         slack = sorted(list(zip(rooms, self._legs[0].names + self._legs[1].names))
