@@ -1,8 +1,19 @@
+import os
 from glob import glob
 
 from setuptools import find_packages, setup
 
 package_name = "nao_com_ik_ros"
+
+# Without ROS, pip installs these (cyclonedds for the DDS backend). Under colcon, with a ROS 2
+# environment sourced (AMENT_PREFIX_PATH set), rosdep provides the package.xml keys and rclpy
+# replaces the DDS backend; the console scripts setuptools writes there check
+# install_requires at start-up, so only what such an install has is declared.
+if os.environ.get("AMENT_PREFIX_PATH"):
+    INSTALL_REQUIRES = ["setuptools"]
+else:
+    INSTALL_REQUIRES = ["setuptools", "numpy>=1.26", "scipy>=1.11", "PyYAML>=6.0",
+                        "cyclonedds>=11.0.1"]
 
 setup(
     name=package_name,
@@ -15,8 +26,7 @@ setup(
         ("share/" + package_name + "/config", glob("config/*")),
     ],
     python_requires=">=3.10",
-    # Without ROS these come from pip; under colcon, rosdep installs the package.xml keys instead.
-    install_requires=["setuptools", "numpy>=1.26", "scipy>=1.11", "PyYAML>=6.0", "cyclonedds>=11.0.1"],
+    install_requires=INSTALL_REQUIRES,
     extras_require={
         "plot": ["matplotlib>=3.6"],
         "test": ["pytest>=7", "hypothesis>=6.80", "pin>=2.7", "matplotlib>=3.6"],
