@@ -197,7 +197,8 @@ class ComIkSolver:
         self.hip_yaw_pitch = hyp
         self._legs = (LegBodies.from_model(self.model, "L"), LegBodies.from_model(self.model, "R"))
         self._hyp_rotations = tuple(axis_angle_matrix(leg.hip_yaw_pitch_axis, hyp) for leg in self._legs)
-        self._hyp_transposed = tuple(tuple(h.T.ravel().tolist()) for h in self._hyp_rotations)
+        self._hyp_transposed = tuple(None if hyp == 0.0 else tuple(h.T.ravel().tolist())
+                                     for h in self._hyp_rotations)
         self._hips_in_pelvis = tuple(tuple((h.T @ leg.hip_origin).tolist())
                                      for h, leg in zip(self._hyp_rotations, self._legs))
         self._mass = self.model.total_mass

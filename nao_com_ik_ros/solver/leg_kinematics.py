@@ -17,7 +17,7 @@ code path serves a single solve (floats) and the batch solver (arrays of N targe
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, Optional
 
 import numpy as np
 
@@ -90,16 +90,19 @@ class LegFrame:
 
 
 def leg_frame(torso_rotation: tuple[float, ...], ankle_w: tuple[float, float, float],
-              hyp_t: tuple[float, ...], hip_p: tuple[float, float, float]) -> LegFrame:
+              hyp_t: Optional[tuple[float, ...]], hip_p: tuple[float, float, float]) -> LegFrame:
     """Constants of one leg for one target, in plain floats (numpy is slower on one number).
 
     ``torso_rotation`` is T→W (9 entries, row-major), ``ankle_w`` the ankle in W,
-    ``hyp_t`` the HipYawPitch rotation T→P (9 entries), ``hip_p`` the hip in P."""
+    ``hyp_t`` the HipYawPitch rotation T→P (9 entries; None at 0 rad), ``hip_p`` the hip in P."""
     r0, r1, r2, r3, r4, r5, r6, r7, r8 = torso_rotation
-    h0, h1, h2, h3, h4, h5, h6, h7, h8 = hyp_t
-    m = (h0 * r0 + h1 * r1 + h2 * r2, h0 * r3 + h1 * r4 + h2 * r5, h0 * r6 + h1 * r7 + h2 * r8,
-         h3 * r0 + h4 * r1 + h5 * r2, h3 * r3 + h4 * r4 + h5 * r5, h3 * r6 + h4 * r7 + h5 * r8,
-         h6 * r0 + h7 * r1 + h8 * r2, h6 * r3 + h7 * r4 + h8 * r5, h6 * r6 + h7 * r7 + h8 * r8)  # Rhypᵀ·Rᵀ: W→P
+    if hyp_t is None:  # HipYawPitch at 0: P is the torso frame turned by nothing
+        m = (r0, r3, r6, r1, r4, r7, r2, r5, r8)  # Rᵀ: W→P
+    else:
+        h0, h1, h2, h3, h4, h5, h6, h7, h8 = hyp_t
+        m = (h0 * r0 + h1 * r1 + h2 * r2, h0 * r3 + h1 * r4 + h2 * r5, h0 * r6 + h1 * r7 + h2 * r8,
+             h3 * r0 + h4 * r1 + h5 * r2, h3 * r3 + h4 * r4 + h5 * r5, h3 * r6 + h4 * r7 + h5 * r8,
+             h6 * r0 + h7 * r1 + h8 * r2, h6 * r3 + h7 * r4 + h8 * r5, h6 * r6 + h7 * r7 + h8 * r8)  # Rhypᵀ·Rᵀ
     ax, ay, az = ankle_w
     q = (m[0] * ax + m[1] * ay + m[2] * az - hip_p[0], m[3] * ax + m[4] * ay + m[5] * az - hip_p[1],
          m[6] * ax + m[7] * ay + m[8] * az - hip_p[2])
