@@ -21,7 +21,7 @@ import enum
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Optional, Sequence, Union
+from typing import Any, Callable, Mapping, NamedTuple, Optional, Sequence, Union
 
 import numpy as np
 from scipy.linalg import null_space
@@ -62,28 +62,62 @@ class SolveStatus(str, enum.Enum):
 
 @dataclass(slots=True)
 class ComIkResult:
-    """One solve. Positions in W (m), angles in rad."""
+    """One solve. Positions in W (m), angles in rad.
+
+    ``reason``, ``foot_yaw``, ``binding_joint`` and ``error_history`` are worked out on
+    first access: a controller at 100 Hz that reads only the joints does not pay for them.
+    """
 
     status: SolveStatus
-    reason: str
     joint_positions: dict[str, float]  #: the 12 leg joints
     com_error: float  #: ‖target − COM‖ of the returned posture (m)
     com: np.ndarray  #: COM of the returned posture in W
     iterations: int  #: passes (each one leg solution + COM)
-    error_history: list[float]  #: COM error of the posture held after each pass (m), non-increasing
     torso_position: np.ndarray  #: torso origin in W
-    foot_yaw: tuple[float, float]  #: (left, right) yaw of each sole about W's z
-    binding_joint: Optional[str]  #: joint (or "LLeg"/"RLeg" reach) that binds, if any
     target: np.ndarray
     torso_rpy: tuple[float, float, float]
     ankle_distance: float
     model: str
     solve_time: float = 0.0  #: wall time of the solve (s)
     inverse_jacobian: tuple[float, ...] = field(default=IDENTITY, repr=False)  #: warm-start state
+    _explain: Optional[Callable[[], "_Explanation"]] = field(default=None, repr=False, compare=False)
+    _explanation: Optional["_Explanation"] = field(default=None, repr=False, compare=False)
+
+    def _explained(self) -> "_Explanation":
+        if self._explanation is None:
+            self._explanation, self._explain = self._explain(), None
+        return self._explanation
+
+    @property
+    def reason(self) -> str:
+        """Human-readable outcome; names the binding joint or leg when unreachable."""
+        return self._explained().reason
+
+    @property
+    def foot_yaw(self) -> tuple[float, float]:
+        """(left, right) yaw of each sole about W's z (rad)."""
+        return self._explained().foot_yaw
+
+    @property
+    def binding_joint(self) -> Optional[str]:
+        """The joint (or "LLeg"/"RLeg" at full stretch) that binds, if any."""
+        return self._explained().binding_joint
+
+    @property
+    def error_history(self) -> list[float]:
+        """COM error of the posture held after each pass (m), non-increasing."""
+        return self._explained().error_history
 
     @property
     def converged(self) -> bool:
         return self.status is SolveStatus.CONVERGED
+
+
+class _Explanation(NamedTuple):
+    reason: str
+    foot_yaw: tuple[float, float]
+    binding_joint: Optional[str]
+    error_history: list[float]
 
 
 @dataclass
@@ -508,18 +542,21 @@ class ComIkSolver:
         com = self._com(stance, best)
         tx, ty, tz = target
         error = math.hypot(tx - com[0], ty - com[1], tz - com[2])
-        history = [math.hypot(tx - c[0], ty - c[1], tz - c[2]) for c in run.history]
-        bindings = self._bindings(best, at_least_one=error > self.tolerance and run.stalled)
-        yaw = (self._foot_yaw(stance.frames[0], best.legs[0]),
-               self._foot_yaw(stance.frames[1], best.legs[1]))
-        status, reason = run.outcome(error, bindings)
+        status = (SolveStatus.CONVERGED if error <= self.tolerance else
+                  SolveStatus.UNREACHABLE if run.stalled else SolveStatus.MAX_ITERATIONS)
+
+        def explain() -> _Explanation:
+            bindings = self._bindings(best, at_least_one=status is SolveStatus.UNREACHABLE)
+            return _Explanation(
+                reason=run.reason(status, error, bindings),
+                foot_yaw=(self._foot_yaw(stance.frames[0], left), self._foot_yaw(stance.frames[1], right)),
+                binding_joint=bindings[0] if bindings else None,
+                error_history=[math.hypot(tx - c[0], ty - c[1], tz - c[2]) for c in run.history])
+
         return ComIkResult(
-            status=status, reason=reason, joint_positions=joint_positions, com_error=error,
-            com=np.array(com), iterations=run.passes,
-            error_history=history, torso_position=np.array(best.p), foot_yaw=yaw,
-            binding_joint=bindings[0] if bindings else None,
-            target=np.array(target), torso_rpy=rpy, ankle_distance=d,
-            model=self.model.version,
+            status=status, joint_positions=joint_positions, com_error=error, com=np.array(com),
+            iterations=run.passes, torso_position=np.array(best.p), target=np.array(target),
+            torso_rpy=rpy, ankle_distance=d, model=self.model.version, _explain=explain,
             # a warm start inherits H only from a free descent: secants taken along a clamped
             # boundary describe the boundary, not the COM's response to the torso
             inverse_jacobian=run._h if run.free else self._initial_inverse_jacobian)
@@ -732,22 +769,21 @@ class _Run:
             residual_tolerance=solver.tolerance, improvement_tolerance=_IMPROVEMENT_TOLERANCE, should_stop=self._out_of_budget)
         self.stalled = result.stalled
 
-    def outcome(self, error: float, bindings: list[str]) -> tuple[SolveStatus, str]:
+    def reason(self, status: SolveStatus, error: float, bindings: list[str]) -> str:
+        """The human-readable outcome of a solve ending in ``status``."""
+        if status is SolveStatus.CONVERGED:
+            return f"COM within {error * 1e3:.3f} mm after {self.passes} passes"
         solver = self.solver
-        if error <= solver.tolerance:
-            return SolveStatus.CONVERGED, f"COM within {error * 1e3:.3f} mm after {self.passes} passes"
         angles = {}
         for leg, sol in zip(solver._legs, self.best.legs):
             angles.update(zip(leg.names, sol[:5]))
         binding = "; ".join(solver.describe_binding(b, angles) for b in bindings)
-        if self.stalled:
-            return SolveStatus.UNREACHABLE, (
-                f"target COM unreachable: {binding or 'the feasible set ends here'}; the closest "
-                f"feasible COM is {error * 1e3:.2f} mm from the target")
+        if status is SolveStatus.UNREACHABLE:
+            return (f"target COM unreachable: {binding or 'the feasible set ends here'}; the closest "
+                    f"feasible COM is {error * 1e3:.2f} mm from the target")
         why = f" ({binding})" if binding else ""
-        return SolveStatus.MAX_ITERATIONS, (
-            f"pass or time budget used up after {self.passes} passes with the COM "
-            f"{error * 1e3:.2f} mm from the target{why}")
+        return (f"pass or time budget used up after {self.passes} passes with the COM "
+                f"{error * 1e3:.2f} mm from the target{why}")
 
 
 def _within_reach_of_numbers(target: Vector) -> Vector:
