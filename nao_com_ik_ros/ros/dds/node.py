@@ -403,20 +403,18 @@ class Node:
         return timer
 
     def destroy_publisher(self, publisher: Publisher) -> bool:
-        with self._lock:
-            if publisher not in self._publishers:
-                return False
-            self._publishers.remove(publisher)
-        publisher._release()
-        self._context.graph_changed()
-        return True
+        return self._destroy_endpoint(publisher, self._publishers)
 
     def destroy_subscription(self, subscription: Subscription) -> bool:
+        return self._destroy_endpoint(subscription, self._subscriptions)
+
+    def _destroy_endpoint(self, endpoint: Any, endpoints: list) -> bool:
+        """Remove a publisher or subscription of this node and tell the graph (False if not ours)."""
         with self._lock:
-            if subscription not in self._subscriptions:
+            if endpoint not in endpoints:
                 return False
-            self._subscriptions.remove(subscription)
-        subscription._release()
+            endpoints.remove(endpoint)
+        endpoint._release()
         self._context.graph_changed()
         return True
 
