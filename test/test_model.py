@@ -299,3 +299,126 @@ def test_open_hands_move_the_com_by_less_than_a_micrometre(version):
     for _ in range(10):
         q = random_configuration(model, rng, hands_closed=False)
         assert np.linalg.norm(com_in_torso(model, q) - urdf.com_in("torso", q)) < 1e-6
+
+
+# --------------------------------------------------------------------------- inertia tensors
+
+@lru_cache(maxsize=None)
+def _urdf_inertias(path) -> dict:
+    """link -> (mass, com, 3×3 inertia about the com in the link frame), read straight from
+    the URDF's ``<inertial>`` (its origin's rpy applied)."""
+    out = {}
+    for link in ET.parse(path).getroot().findall("link"):
+        inertial = link.find("inertial")
+        if inertial is None:
+            continue
+        origin = inertial.find("origin")
+        rot = _rpy(*_vec(origin.get("rpy") if origin is not None else None))
+        g = {k: float(inertial.find("inertia").get(k, 0.0))
+             for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
+        tensor = np.array([[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]],
+                           [g["ixz"], g["iyz"], g["izz"]]])
+        out[link.get("name")] = (float(inertial.find("mass").get("value")),
+                                 _vec(origin.get("xyz") if origin is not None else None),
+                                 rot @ tensor @ rot.T)
+    return out
+
+
+def _composite_inertia(parts) -> np.ndarray:
+    """Inertia of (mass, com, inertia-about-com) parts about their common COM (all in one frame)."""
+    total_mass = sum(m for m, _, _ in parts)
+    com = sum(m * c for m, c, _ in parts) / total_mass
+    total = np.zeros((3, 3))
+    for m, c, inertia in parts:
+        d = c - com
+        total += inertia + m * (np.dot(d, d) * np.eye(3) - np.outer(d, d))
+    return total
+
+
+def _urdf_whole_body_inertia(version, q) -> np.ndarray:
+    urdf = urdf_of(version)
+    poses = urdf.poses_in("torso", q)
+    parts = []
+    for name, (m, c, inertia) in _urdf_inertias(str(reference_urdf(version))).items():
+        r, p = poses[name]
+        parts.append((m, p + r @ c, r @ inertia @ r.T))
+    return _composite_inertia(parts)
+
+
+def _model_whole_body_inertia(model, q) -> np.ndarray:
+    from nao_com_ik_ros.model import inertia_matrix
+
+    poses = body_poses(model, q)
+    parts = [(model.torso_mass, np.asarray(model.torso_com), inertia_matrix(model.torso_inertia))]
+    for name, joint in model.joints.items():
+        r, p = poses[name]
+        parts.append((joint.mass, p + r @ np.asarray(joint.com), r @ inertia_matrix(joint.inertia) @ r.T))
+    return _composite_inertia(parts)
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_inertia_tensors_are_physical(version):
+    from nao_com_ik_ros.model import inertia_matrix
+
+    model = load_model(version)
+    #: the V3.3 URDF's own hip-roll tensors break the triangle inequality (the MuJoCo model
+    #: balances them, sim/mujoco_model.py); every other tensor is a physical one
+    unbalanced = {"LHipRoll", "RHipRoll"} if version == "v33" else set()
+    tensors = [("", model.torso_inertia)] + [(n, j.inertia) for n, j in model.joints.items()]
+    for name, t in tensors:
+        assert len(t) == 6 and all(math.isfinite(v) for v in t)
+        eig = np.linalg.eigvalsh(inertia_matrix(t))
+        assert eig[0] > 0.0, name
+        balanced = eig[0] + eig[1] >= eig[2] * (1 - 1e-9)  # triangle inequality of principal moments
+        assert balanced == (name not in unbalanced), name
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_inertia_tensors_equal_the_urdf(version):
+    """The lumped body tensors (rotated fixed/finger links, parallel axes) reproduce the URDF's
+    whole-body inertia about the whole-body COM at the zero pose and at random postures;
+    a body without lumped links (the knee) carries its URDF tensor unchanged."""
+    urdf, model = urdf_of(version), load_model(version)
+    inertias = _urdf_inertias(str(reference_urdf(version)))
+    knee = inertias[urdf.joints["LKneePitch"].child]
+    np.testing.assert_allclose(model.joints["LKneePitch"].inertia,
+                               [knee[2][0, 0], knee[2][0, 1], knee[2][0, 2], knee[2][1, 1],
+                                knee[2][1, 2], knee[2][2, 2]], rtol=1e-9, atol=1e-15)
+    # body by body at the zero pose (every body frame has the torso's axes there): the URDF
+    # links each body owns (its revolute joint's child and everything below it on fixed or
+    # finger joints), composed independently of the generator
+    zero = urdf.poses_in("torso", {})
+    owned = {"": ["torso"]}
+    for name in ALL_JOINT_NAMES:
+        stack, links = [urdf.joints[name].child], []
+        while stack:
+            link = stack.pop()
+            links.append(link)
+            stack += [j.child for j in urdf.children.get(link, ()) if j.type != "revolute"]
+        owned[name] = links
+    owned[""] += [link for link in inertias if link not in sum(owned.values(), [])]
+    for body, links in owned.items():
+        parts = [(inertias[k][0], zero[k][1] + zero[k][0] @ inertias[k][1],
+                  zero[k][0] @ inertias[k][2] @ zero[k][0].T) for k in links if k in inertias]
+        expected = _composite_inertia(parts)
+        tensor = model.torso_inertia if body == "" else model.joints[body].inertia
+        got = np.array([[tensor[0], tensor[1], tensor[2]], [tensor[1], tensor[3], tensor[4]],
+                        [tensor[2], tensor[4], tensor[5]]])
+        np.testing.assert_allclose(got, expected, rtol=0, atol=1e-9 * np.abs(expected).max() + 1e-15,
+                                   err_msg=body or "torso")
+    # whole body at random postures (lumped COMs are rounded to 1e-9 m: ~1e-9 kg·m² here)
+    rng = np.random.default_rng(31 + VERSIONS.index(version))
+    for q in [random_configuration(model, rng) for _ in range(20)]:
+        expected = _urdf_whole_body_inertia(version, q)
+        np.testing.assert_allclose(_model_whole_body_inertia(model, q), expected, rtol=0, atol=2e-8)
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_wrist_inertia_includes_the_rotated_finger_links(version):
+    """The wrist body lumps the hand's finger links (joints with rpy origins): its tensor is not
+    the bare wrist link's."""
+    urdf, model = urdf_of(version), load_model(version)
+    bare = _urdf_inertias(str(reference_urdf(version)))[urdf.joints["LWristYaw"].child][2]
+    from nao_com_ik_ros.model import inertia_matrix
+
+    assert not np.allclose(inertia_matrix(model.joints["LWristYaw"].inertia), bare, rtol=1e-6, atol=0)

@@ -41,7 +41,9 @@ class Joint:
     """One revolute joint and the body it moves.
 
     ``origin`` is the joint position in the parent body's frame (m), ``axis`` a unit
-    vector in that frame, ``com`` the moved body's centre of mass in its own frame (m).
+    vector in that frame, ``com`` the moved body's centre of mass in its own frame (m),
+    ``inertia`` its inertia tensor about that COM in its own axes, as the URDF's
+    (ixx, ixy, ixz, iyy, iyz, izz) in kg·m² (see :func:`inertia_matrix`).
     """
 
     name: str
@@ -54,6 +56,13 @@ class Joint:
     effort: float
     mass: float
     com: tuple[float, float, float]
+    inertia: tuple[float, float, float, float, float, float] = (0.0,) * 6
+
+
+def inertia_matrix(inertia: tuple[float, ...]) -> np.ndarray:
+    """The symmetric 3×3 matrix of (ixx, ixy, ixz, iyy, iyz, izz)."""
+    ixx, ixy, ixz, iyy, iyz, izz = inertia
+    return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]], dtype=float)
 
 
 @dataclass(frozen=True)
@@ -77,6 +86,8 @@ class NaoModel:
     joints: Mapping[str, Joint]
     frames: Mapping[str, tuple[str, tuple[float, float, float]]]
     legs: LegDimensions
+    #: torso inertia (ixx, ixy, ixz, iyy, iyz, izz) about ``torso_com``, torso axes (kg·m²)
+    torso_inertia: tuple[float, float, float, float, float, float] = (0.0,) * 6
 
     @property
     def total_mass(self) -> float:
@@ -107,9 +118,10 @@ def load_model(version: str = "v50") -> NaoModel:
             "model", f"unknown NAO model {version!r}; expected one of {', '.join(MODEL_VERSIONS)}")
     data = MODEL_DATA[version]
     joints = {}
-    for (name, parent, origin, axis, lower, upper, velocity, effort, mass, com) in data["joints"]:
+    for (name, parent, origin, axis, lower, upper, velocity, effort, mass, com,
+         inertia) in data["joints"]:
         joints[name] = Joint(name, parent, origin, _normalised(axis), lower, upper, velocity,
-                             effort, mass, com)
+                             effort, mass, com, inertia)
     joints = {n: joints[n] for n in ALL_JOINT_NAMES}
     hip = joints["LHipYawPitch"].origin
     legs = LegDimensions(
@@ -119,4 +131,4 @@ def load_model(version: str = "v50") -> NaoModel:
         foot_height=-data["frames"]["l_sole"][1][2],
     )
     return NaoModel(version, data["torso_mass"], data["torso_com"], MappingProxyType(joints),
-                    MappingProxyType(dict(data["frames"])), legs)
+                    MappingProxyType(dict(data["frames"])), legs, data["torso_inertia"])

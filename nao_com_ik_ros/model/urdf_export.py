@@ -2,17 +2,14 @@
 
 One link per movable body: ``torso`` (the root) and ``<joint name>_link`` for the body each
 revolute joint moves, with the lumped mass and COM the package carries; the named fixed
-frames (``l_sole``, the FSRs, ...) become massless links on fixed joints. Inertias are a
-small diagonal placeholder: only masses and COMs matter for the COM.
+frames (``l_sole``, the FSRs, ...) become massless links on fixed joints. Inertia tensors
+are the lumped ones of the model data (about the body COM, body axes).
 """
 from __future__ import annotations
 
 from xml.sax.saxutils import quoteattr
 
 from .nao_model import NaoModel
-
-_INERTIA = 1e-6  # kg·m², placeholder diagonal inertia (irrelevant to the COM)
-
 
 def _xyz(v) -> str:
     return " ".join(repr(float(c)) for c in v)
@@ -23,22 +20,23 @@ def link_name(body: str) -> str:
     return "torso" if body == "" else f"{body}_link"
 
 
-def _inertial(mass: float, com) -> str:
+def _inertial(mass: float, com, inertia) -> str:
+    values = " ".join(f'{key}="{float(v)!r}"'
+                      for key, v in zip(("ixx", "ixy", "ixz", "iyy", "iyz", "izz"), inertia))
     return (f'    <inertial>\n'
             f'      <origin xyz="{_xyz(com)}" rpy="0 0 0"/>\n'
             f'      <mass value="{float(mass)!r}"/>\n'
-            f'      <inertia ixx="{_INERTIA!r}" ixy="0" ixz="0" iyy="{_INERTIA!r}" iyz="0" '
-            f'izz="{_INERTIA!r}"/>\n'
+            f'      <inertia {values}/>\n'
             f'    </inertial>\n')
 
 
 def urdf_from_model(model: NaoModel) -> str:
     """The URDF text of ``model``."""
     parts = ['<?xml version="1.0"?>\n', f'<robot name={quoteattr("nao_" + model.version)}>\n']
-    parts.append('  <link name="torso">\n' + _inertial(model.torso_mass, model.torso_com) + '  </link>\n')
+    parts.append('  <link name="torso">\n' + _inertial(model.torso_mass, model.torso_com, model.torso_inertia) + '  </link>\n')
     for joint in model.joints.values():
         child = link_name(joint.name)
-        parts.append(f'  <link name="{child}">\n' + _inertial(joint.mass, joint.com) + '  </link>\n')
+        parts.append(f'  <link name="{child}">\n' + _inertial(joint.mass, joint.com, joint.inertia) + '  </link>\n')
         parts.append(
             f'  <joint name="{joint.name}" type="revolute">\n'
             f'    <parent link="{link_name(joint.parent)}"/>\n'
