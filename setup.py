@@ -5,15 +5,24 @@ from setuptools import find_packages, setup
 
 package_name = "nao_com_ik_ros"
 
-# Without ROS, pip installs these (cyclonedds for the DDS backend). Under colcon, with a ROS 2
-# environment sourced (AMENT_PREFIX_PATH set), rosdep provides the package.xml keys and rclpy
-# replaces the DDS backend; the console scripts setuptools writes there check
-# install_requires at start-up, so only what such an install has is declared.
+# In a plain virtualenv pip installs everything, rclpy and the messages as the ROS 2 Jazzy
+# wheels (CPython 3.10-3.12, x86_64 Linux). Under colcon, with a ROS 2 environment sourced
+# (AMENT_PREFIX_PATH set), rosdep provides the package.xml keys and nothing comes from the
+# index: the console scripts setuptools writes there check install_requires at start-up, so
+# only what such an install has is declared.
+ROS_WHEELS = [
+    "ros-jazzy-rclpy[fastrtps]>=7.1",
+    "ros-jazzy-std-msgs>=5.3",
+    "ros-jazzy-geometry-msgs>=5.3",
+    "ros-jazzy-sensor-msgs>=5.3",
+    "ros-jazzy-diagnostic-msgs>=5.3",
+    "ros-jazzy-rcl-interfaces>=2.0",
+    "ros-jazzy-std-srvs>=5.3",
+]
 if os.environ.get("AMENT_PREFIX_PATH"):
     INSTALL_REQUIRES = ["setuptools"]
 else:
-    INSTALL_REQUIRES = ["setuptools", "numpy>=1.26", "scipy>=1.11", "PyYAML>=6.0",
-                        "cyclonedds>=11.0.1"]
+    INSTALL_REQUIRES = ["setuptools", "numpy>=1.26", "scipy>=1.11", "PyYAML>=6.0", *ROS_WHEELS]
 
 setup(
     name=package_name,

@@ -11,14 +11,11 @@ Publishes:
   ``~/com``               geometry_msgs/PointStamped       COM of the commanded posture (``support``)
   ``~/status``            diagnostic_msgs/DiagnosticArray  one status ``<node>: solver``
 
-Commands are reliable, volatile, keep-last-10 (rclpy's default QoS); ``joint_states`` is
-read best effort so both reliable and best-effort publishers connect. Behaviour on bad
-input, feedback and status levels: see :mod:`nao_com_ik_ros.nodes.com_ik_controller`.
-Parameters (``config/com_ik.yaml``) are read once at start-up; an invalid value stops the
-node with a message naming the parameter (exit status 2).
+QoS: :mod:`nao_com_ik_ros.ros.qos`. Parameters: :class:`ComIkSettings` (``config/com_ik.yaml``),
+declared with descriptors; the ones not read-only may be set while the node runs. Behaviour
+on bad input, feedback and status levels: :mod:`nao_com_ik_ros.nodes.com_ik_controller`.
 
-Run: ``ros2 run nao_com_ik_ros com_ik_node`` or, without ROS, ``python -m
-nao_com_ik_ros.com_ik_node [--ros-args ...]``.
+Run: ``ros2 run nao_com_ik_ros com_ik_node`` or ``python -m nao_com_ik_ros.com_ik_node``.
 """
 from __future__ import annotations
 
@@ -26,42 +23,24 @@ import collections
 import sys
 import time
 
-from . import ros as rclpy
-from .nodes.com_ik_controller import ERROR, ComIkController, ComIkSettings, Rejection, TickOutput
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PointStamped, QuaternionStamped
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
 from .exceptions import InvalidInputError
 from .model import LEG_JOINT_NAMES
+from .nodes.com_ik_controller import ERROR, ComIkController, ComIkSettings, Rejection, TickOutput
 from .nodes.node_support import LogThrottle, call_guarded
-from .ros import ExternalShutdownException, Node, QoSProfile, conversions, qos_profile_sensor_data
-from .ros.messages import DiagnosticArray, Float64, JointState, PointStamped, QuaternionStamped
+from .ros import conversions
+from .ros.parameters import SettingsParameters
+from .ros.qos import command_qos, measurement_qos
 
 NODE_NAME = "com_ik"
 SUPPORT_FRAME = "support"
-
-
-def command_qos() -> QoSProfile:
-    """Reliable, volatile, keep last 10: rclpy's default profile, stated explicitly."""
-    return QoSProfile(depth=10)
-
-
-def declare_settings(node: Node, settings_class):
-    """Declare every field of ``settings_class`` as a parameter and build the settings.
-
-    Any failure (wrong type from YAML/--ros-args, bad value) raises InvalidInputError
-    naming the parameter.
-    """
-    values = {}
-    for name, default in settings_class.parameter_defaults().items():
-        try:
-            node.declare_parameter(name, default)
-            value = node.get_parameter(name).value
-        except Exception as exc:  # rclpy raises its own parameter exceptions here
-            raise InvalidInputError(name, f"{type(exc).__name__}: {exc}") from exc
-        if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
-            value = float(value)
-        values[name] = value
-    settings = settings_class(**values)
-    settings.validate()
-    return settings
 
 
 class ComIkNode(Node):
@@ -70,17 +49,17 @@ class ComIkNode(Node):
     def __init__(self, node_name: str = NODE_NAME, **kwargs) -> None:
         super().__init__(node_name, **kwargs)
         try:
-            self.settings = declare_settings(self, ComIkSettings)
-            self.controller = ComIkController(self.settings)
+            self.parameters = SettingsParameters(self, ComIkSettings, check=self._check_settings,
+                                                 apply=self._apply_settings)
+            self.controller = ComIkController(self.parameters.settings)
         except InvalidInputError as exc:
             self.get_logger().error(f"invalid parameter {exc}; not starting")
             raise
-        s = self.settings
+        s = self.parameters.settings
         self._throttle = LogThrottle(1.0)
         self._status_name = f"{self.get_name()}: solver"
         self._last_status_key = None
         self._last_status_time = -float("inf")
-        self._status_period = 1.0 / s.status_rate
         self._previous_solver_status = None
         #: Duration (s) of the last ticks' work (solve + publish), for the benchmark.
         self.tick_durations: collections.deque[float] = collections.deque(maxlen=10000)
@@ -88,6 +67,7 @@ class ComIkNode(Node):
         self.solve_durations: collections.deque[float] = collections.deque(maxlen=10000)
 
         qos = command_qos()
+        self._joints = conversions.JointStateWriter(LEG_JOINT_NAMES)
         self._joint_pub = self.create_publisher(JointState, "joint_commands", qos)
         self._com_pub = self.create_publisher(PointStamped, "~/com", qos)
         self._status_pub = self.create_publisher(DiagnosticArray, "~/status", qos)
@@ -99,7 +79,7 @@ class ComIkNode(Node):
                                  lambda m: self._guarded("ankle_distance", self._on_ankle_distance, m), qos)
         self.create_subscription(JointState, "joint_states",
                                  lambda m: self._guarded("joint_states", self._on_joint_states, m),
-                                 qos_profile_sensor_data)
+                                 measurement_qos())
         self._timer = self.create_timer(1.0 / s.rate, lambda: self._guarded("tick", self._on_tick))
         t = self.controller.target
         self.get_logger().info(
@@ -109,21 +89,37 @@ class ComIkNode(Node):
             f"ankle distance {self.controller.ankle_distance:g} m, feedback "
             f"{'on' if s.feedback else 'off'}")
 
+    @property
+    def settings(self) -> ComIkSettings:
+        """The parameters in force (changed by ``ros2 param set`` at run time)."""
+        return self.parameters.settings
+
     def _guarded(self, what: str, function, *args) -> None:
         call_guarded(self.get_logger(), self._throttle, what, function, *args)
 
+    # --- parameters set at run time --------------------------------------------------------
+
+    def _check_settings(self, settings: ComIkSettings) -> None:
+        self.controller.check_settings(settings)
+
+    def _apply_settings(self, settings: ComIkSettings) -> None:
+        changed = self.controller.apply_settings(settings)
+        if changed:
+            self.get_logger().info("parameters now in force: " + ", ".join(
+                f"{name}={getattr(settings, name)}" for name in changed))
+
     # --- inputs ----------------------------------------------------------------------------
 
-    def _on_target(self, msg) -> None:
+    def _on_target(self, msg: PointStamped) -> None:
         self._rejected(self.controller.command_target(*conversions.read_point_stamped(msg)))
 
-    def _on_orientation(self, msg) -> None:
+    def _on_orientation(self, msg: QuaternionStamped) -> None:
         self._rejected(self.controller.command_orientation(*conversions.read_quaternion_stamped(msg)))
 
-    def _on_ankle_distance(self, msg) -> None:
+    def _on_ankle_distance(self, msg: Float64) -> None:
         self._rejected(self.controller.command_ankle_distance(conversions.read_float64(msg)))
 
-    def _on_joint_states(self, msg) -> None:
+    def _on_joint_states(self, msg: JointState) -> None:
         rejection, unknown = self.controller.measured_joint_state(*conversions.read_joint_state(msg))
         if rejection is not None:
             self._rejected(rejection)
@@ -137,8 +133,7 @@ class ComIkNode(Node):
         if self._throttle.ready(key):
             dropped = self._throttle.take_suppressed(key)
             more = f" ({dropped} more since the last report)" if dropped else ""
-            self.get_logger().warning(
-                f"{rejection.text}; keeping the previous command{more}")
+            self.get_logger().warning(f"{rejection.text}; keeping the previous command{more}")
         self._publish_status(self.controller.status(), self._stamp(), force=True)
 
     # --- the tick --------------------------------------------------------------------------
@@ -159,8 +154,8 @@ class ComIkNode(Node):
     def _publish_command(self, out: TickOutput, stamp) -> None:
         if out.joint_positions is None:
             return
-        self._joint_pub.publish(conversions.joint_state(
-            stamp, LEG_JOINT_NAMES, [out.joint_positions[n] for n in LEG_JOINT_NAMES]))
+        positions = [out.joint_positions[n] for n in LEG_JOINT_NAMES]
+        self._joint_pub.publish(self._joints.fill(stamp, positions))
         if out.com is not None:
             self._com_pub.publish(conversions.point_stamped(stamp, SUPPORT_FRAME, out.com))
 
@@ -168,7 +163,8 @@ class ComIkNode(Node):
         now = time.monotonic()
         key = (report.level, self.controller.solver_status,
                self.controller.input_error, self.controller.joint_state_error)
-        if not force and key == self._last_status_key and now - self._last_status_time < self._status_period:
+        period = 1.0 / self.controller.settings.status_rate
+        if not force and key == self._last_status_key and now - self._last_status_time < period:
             return
         self._last_status_key, self._last_status_time = key, now
         status = conversions.diagnostic_status(report.level, self._status_name, report.message,

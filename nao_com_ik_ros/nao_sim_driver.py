@@ -19,13 +19,19 @@ from __future__ import annotations
 import sys
 import time
 
-from . import ros as rclpy
-from .com_ik_node import command_qos, declare_settings
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PointStamped
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
 from .exceptions import InvalidInputError
 from .nodes.node_support import LogThrottle, call_guarded
-from .ros import ExternalShutdownException, Node, conversions
-from .ros.messages import DiagnosticArray, JointState, PointStamped
 from .nodes.simulated_nao import CommandProblem, SimSettings, SimulatedNao
+from .ros import conversions
+from .ros.parameters import SettingsParameters
+from .ros.qos import command_qos
 
 NODE_NAME = "nao_sim"
 SUPPORT_FRAME = "support"
@@ -37,20 +43,20 @@ class NaoSimDriver(Node):
     def __init__(self, node_name: str = NODE_NAME, **kwargs) -> None:
         super().__init__(node_name, **kwargs)
         try:
-            self.settings = declare_settings(self, SimSettings)
-            self.sim = SimulatedNao(self.settings)
+            self.parameters = SettingsParameters(self, SimSettings,
+                                                 apply=lambda s: self.sim.apply_settings(s))
+            self.sim = SimulatedNao(self.parameters.settings)
         except InvalidInputError as exc:
             self.get_logger().error(f"invalid parameter {exc}; not starting")
             raise
-        s = self.settings
+        s = self.parameters.settings
         self._throttle = LogThrottle(1.0)
         self._period = 1.0 / s.rate
         self._last_step = None
         self._status_name = f"{self.get_name()}: servos"
-        self._status_period = 1.0 / s.status_rate
         self._last_status = None
         self._last_status_time = -float("inf")
-        self._names = list(self.sim.joint_names())
+        self._joints = conversions.JointStateWriter(self.sim.joint_names())
 
         qos = command_qos()
         self._state_pub = self.create_publisher(JointState, "joint_states", qos)
@@ -60,14 +66,19 @@ class NaoSimDriver(Node):
                                  lambda m: self._guarded("joint_commands", self._on_command, m), qos)
         self._timer = self.create_timer(self._period, lambda: self._guarded("tick", self._on_tick))
         self.get_logger().info(
-            f"simulated NAO {s.model}: {len(self._names)} joints, {s.rate:g} Hz, servo time "
-            f"constant {s.time_constant:g} s, velocity limits x{s.velocity_scale:g}, initial "
+            f"simulated NAO {s.model}: {len(self.sim.joint_names())} joints, {s.rate:g} Hz, servo "
+            f"time constant {s.time_constant:g} s, velocity limits x{s.velocity_scale:g}, initial "
             f"posture '{s.initial_posture}'")
+
+    @property
+    def settings(self) -> SimSettings:
+        """The parameters in force (changed by ``ros2 param set`` at run time)."""
+        return self.parameters.settings
 
     def _guarded(self, what: str, function, *args) -> None:
         call_guarded(self.get_logger(), self._throttle, what, function, *args)
 
-    def _on_command(self, msg) -> None:
+    def _on_command(self, msg: JointState) -> None:
         problem = self.sim.command(*conversions.read_joint_state(msg))
         if problem is not None:
             self._report(problem)
@@ -88,17 +99,16 @@ class NaoSimDriver(Node):
         self._last_step = now
         self.sim.step(dt)
         stamp = self.get_clock().now().to_msg()
-        self._state_pub.publish(conversions.joint_state(
-            stamp, self._names, self.sim.servos.positions.tolist(),
-            self.sim.servos.velocities.tolist()))
+        servos = self.sim.servos
+        self._state_pub.publish(self._joints.fill(stamp, servos.positions, servos.velocities))
         self._com_pub.publish(conversions.point_stamped(stamp, SUPPORT_FRAME, self.sim.measured_com()))
         self._publish_status()
 
     def _publish_status(self, force: bool = False) -> None:
         level, message, values = self.sim.status()
         now = time.monotonic()
-        if not force and (level, message) == self._last_status \
-                and now - self._last_status_time < self._status_period:
+        period = 1.0 / self.sim.settings.status_rate
+        if not force and (level, message) == self._last_status and now - self._last_status_time < period:
             return
         self._last_status, self._last_status_time = (level, message), now
         status = conversions.diagnostic_status(level, self._status_name, message,

@@ -1,7 +1,8 @@
-"""Shared helpers of the node tests on the DDS backend: domains, a recording test node, spinning.
+"""Shared helpers of the node tests on rclpy: domains, a recording test node, spinning.
 
-Every test (or module fixture) gets its own ROS domain id (≤ 101) and the loopback-only
-Cyclone config, so runs in parallel never hear each other.
+Every test (or module fixture) gets its own ROS domain id (<= 101) and discovery limited to
+this host (conftest.py sets ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST), so runs in parallel
+never hear each other and nothing goes on the network.
 """
 from __future__ import annotations
 
@@ -14,19 +15,20 @@ import time
 from typing import Any, Callable, Optional
 
 import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PointStamped, QuaternionStamped
+from rclpy.context import Context
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+
+from nao_com_ik_ros.model import LEG_JOINT_NAMES, load_model
+from nao_com_ik_ros.ros import conversions
+from nao_com_ik_ros.ros.local_network import keep_traffic_local
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-LOOPBACK_CONFIG = ROOT / "config" / "cyclonedds_loopback.xml"
-
-# In-process participants discover over loopback only (the backend itself is left to the
-# environment: DDS here, where rclpy is not installed; subprocesses get NAO_COM_IK_BACKEND=dds).
-os.environ.setdefault("CYCLONEDDS_URI", LOOPBACK_CONFIG.as_uri())
-
-from nao_com_ik_ros import ros as rclpy  # noqa: E402
-from nao_com_ik_ros.model import LEG_JOINT_NAMES, load_model  # noqa: E402
-from nao_com_ik_ros.ros import Node, QoSProfile, conversions  # noqa: E402
-from nao_com_ik_ros.ros.messages import (DiagnosticArray, Float64, JointState,  # noqa: E402
-                                         PointStamped, QuaternionStamped)
 
 # Domain ids 1..101, starting at a random offset per test process, never reused in a process.
 _domains = itertools.count(random.randrange(101))
@@ -36,13 +38,20 @@ def next_domain_id() -> int:
     return next(_domains) % 101 + 1
 
 
-def dds_env(domain_id: int) -> dict:
-    """Environment for a subprocess node on ``domain_id``."""
-    env = dict(os.environ)
-    env.update({"ROS_DOMAIN_ID": str(domain_id), "CYCLONEDDS_URI": LOOPBACK_CONFIG.as_uri(),
-                "NAO_COM_IK_BACKEND": "dds", "PYTHONUNBUFFERED": "1"})
+def node_env(domain_id: int) -> dict:
+    """Environment for a subprocess node on ``domain_id``, discovery on this host only."""
+    env = keep_traffic_local(domain_id, dict(os.environ))
+    env["PYTHONUNBUFFERED"] = "1"
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), env.get("PYTHONPATH", "")]))
     return env
+
+
+def new_context(args=(), domain_id: Optional[int] = None) -> Context:
+    """An initialised context of its own (own domain unless given)."""
+    context = Context()
+    rclpy.init(args=["test", *args], context=context,
+               domain_id=next_domain_id() if domain_id is None else domain_id)
+    return context
 
 
 def qos() -> QoSProfile:

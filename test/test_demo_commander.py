@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from helpers_node_ros import LOOPBACK_CONFIG, next_domain_id
+from helpers_node_ros import next_domain_id
 from nao_com_ik_ros import demo_commander
 from nao_com_ik_ros.demo_commander import demo_targets
 from nao_com_ik_ros.visualization import ClosedLoopRecording, plot_closed_loop
@@ -19,8 +19,9 @@ def test_targets_include_the_paper_cases_mapped_into_w():
 
 
 def test_once_run_exits_zero_and_plots(tmp_path, monkeypatch, capsys):
-    monkeypatch.setenv("CYCLONEDDS_URI", LOOPBACK_CONFIG.as_uri())
-    monkeypatch.setenv("ROS_DOMAIN_ID", "0")  # restored afterwards; the demo sets its own
+    # restored afterwards; the demo sets its own domain and the localhost discovery range
+    monkeypatch.setenv("ROS_DOMAIN_ID", "0")
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     plot = tmp_path / "run.png"
     code = demo_commander.main(["--once", "--only", "stand,paper C,paper D", "--dwell", "0.1",
                                 "--domain-id", str(next_domain_id()), "--plot", str(plot)])
@@ -28,13 +29,14 @@ def test_once_run_exits_zero_and_plots(tmp_path, monkeypatch, capsys):
     assert code == 0, out
     lines = [line for line in out.splitlines() if line.startswith("[")]
     assert len(lines) == 4  # "stand" opens and closes the sequence
+    assert "discovery on this host only" in out and "ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST" in out
     assert "reached" in lines[1] and "unreachable as expected" in lines[2]
     assert plot.stat().st_size > 10_000
 
 
 def test_unknown_target_name_is_an_error(monkeypatch, capsys):
-    monkeypatch.setenv("CYCLONEDDS_URI", LOOPBACK_CONFIG.as_uri())
     monkeypatch.setenv("ROS_DOMAIN_ID", "0")
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     assert demo_commander.main(["--once", "--only", "moonwalk", "--domain-id",
                                 str(next_domain_id())]) == 2
 

@@ -1,4 +1,4 @@
-"""com_ik + nao_sim in one SingleThreadedExecutor on the DDS backend (real Cyclone, loopback)."""
+"""com_ik + nao_sim in one SingleThreadedExecutor on rclpy (Fast DDS, discovery on this host)."""
 from __future__ import annotations
 
 import math
@@ -6,12 +6,14 @@ import math
 import numpy as np
 import pytest
 
-from helpers_node_ros import Probe, next_domain_id, rclpy, shutdown_nodes
+import rclpy
+from rclpy.executors import SingleThreadedExecutor
+
+from helpers_node_ros import Probe, new_context, next_domain_id, shutdown_nodes
 from nao_com_ik_ros.com_ik_node import ComIkNode
 from nao_com_ik_ros.kinematics.rotations import rpy_to_quaternion
 from nao_com_ik_ros.model import LEG_JOINT_NAMES
 from nao_com_ik_ros.nao_sim_driver import NaoSimDriver
-from nao_com_ik_ros.ros import SingleThreadedExecutor
 from nao_com_ik_ros.solver.paper_cases import PAPER_CASES, paper_to_w
 
 OK, WARN, ERROR = 0, 1, 2
@@ -21,8 +23,7 @@ REACHED = 0.5e-3
 class System:
     def __init__(self, args=(), ik_kwargs=None, sim_kwargs=None, probe_kwargs=None):
         # A context of its own, so several systems (and node mains) can coexist in the process.
-        self.context = rclpy.Context()
-        rclpy.init(args=["test", *args], context=self.context, domain_id=next_domain_id())
+        self.context = new_context(args)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.ik = ComIkNode(context=self.context, **(ik_kwargs or {}))
         self.sim = NaoSimDriver(context=self.context, **(sim_kwargs or {}))
@@ -242,9 +243,7 @@ def test_invalid_sim_parameter_stops_the_sim():
     from nao_com_ik_ros import nao_sim_driver
     from nao_com_ik_ros.exceptions import InvalidInputError
 
-    context = rclpy.Context()
-    rclpy.init(args=["test", "--ros-args", "-p", "initial_posture:=sit"], context=context,
-               domain_id=next_domain_id())
+    context = new_context(["--ros-args", "-p", "initial_posture:=sit"])
     try:
         with pytest.raises(InvalidInputError) as info:
             nao_sim_driver.NaoSimDriver(context=context)

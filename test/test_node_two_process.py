@@ -1,4 +1,4 @@
-"""Both nodes as subprocesses (``python -m ...``, DDS backend), commanded from this process."""
+"""Both nodes as subprocesses (``python -m ...`` on rclpy), commanded from this process."""
 from __future__ import annotations
 
 import math
@@ -6,8 +6,9 @@ import signal
 import subprocess
 import sys
 
-from helpers_node_ros import Probe, ROOT, dds_env, next_domain_id, rclpy, shutdown_nodes
-from nao_com_ik_ros.ros import SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
+
+from helpers_node_ros import Probe, ROOT, new_context, next_domain_id, node_env, shutdown_nodes
 
 OK, WARN, ERROR = 0, 1, 2
 
@@ -34,11 +35,10 @@ def stop(process):
 
 def test_two_processes_closed_loop():
     domain = next_domain_id()
-    env = dds_env(domain)
+    env = node_env(domain)
     ik = start("nao_com_ik_ros.com_ik_node", env, "--params-file", str(ROOT / "config" / "com_ik.yaml"))
     sim = start("nao_com_ik_ros.nao_sim_driver", env, "--params-file", str(ROOT / "config" / "nao_sim.yaml"))
-    context = rclpy.Context()
-    rclpy.init(args=[], context=context, domain_id=domain)
+    context = new_context(domain_id=domain)
     executor = SingleThreadedExecutor(context=context)
     probe = Probe(executor, context=context)
     try:

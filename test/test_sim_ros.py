@@ -1,4 +1,4 @@
-"""nao_sim on the DDS backend: joint_states, measured COM, and what it does with bad commands."""
+"""nao_sim on rclpy: joint_states, measured COM, and what it does with bad commands."""
 from __future__ import annotations
 
 import math
@@ -6,11 +6,12 @@ import math
 import numpy as np
 import pytest
 
-from helpers_node_ros import Probe, next_domain_id, rclpy, shutdown_nodes
+from rclpy.executors import SingleThreadedExecutor
+
+from helpers_node_ros import Probe, new_context, shutdown_nodes
 from nao_com_ik_ros.kinematics.forward_kinematics import com_in_support
 from nao_com_ik_ros.model import ALL_JOINT_NAMES, load_model
 from nao_com_ik_ros.nao_sim_driver import NaoSimDriver
-from nao_com_ik_ros.ros import SingleThreadedExecutor
 from nao_com_ik_ros.nodes.servo_model import STAND_POSTURE
 
 MODEL = load_model("v50")
@@ -19,9 +20,7 @@ OK, WARN, ERROR = 0, 1, 2
 
 @pytest.fixture(scope="module")
 def sim():
-    context = rclpy.Context()
-    rclpy.init(args=["test", "--ros-args", "-p", "time_constant:=0.0", "-p", "velocity_scale:=100.0"],
-               context=context, domain_id=next_domain_id())
+    context = new_context(["--ros-args", "-p", "time_constant:=0.0", "-p", "velocity_scale:=100.0"])
     executor = SingleThreadedExecutor(context=context)
     node = NaoSimDriver(context=context)
     executor.add_node(node)

@@ -42,6 +42,7 @@ from .command_validation import (DEFAULT_QUATERNION_TOLERANCE, SUPPORT_FRAME, fi
                                  validate_ankle_distance)
 from ..exceptions import InvalidInputError
 from ..model import ALL_JOINT_NAMES, LEG_JOINT_NAMES, MODEL_VERSIONS, UPPER_BODY_JOINT_NAMES
+from .parameter_spec import parameter
 
 # diagnostic_msgs/DiagnosticStatus levels
 OK, WARN, ERROR = 0, 1, 2
@@ -53,26 +54,51 @@ UPPER_BODY_RESOLUTION = 1e-4  #: rad; smaller arm/head motions do not trigger a 
 
 @dataclass(frozen=True)
 class ComIkSettings:
-    """The node's parameters (names as in ``config/com_ik.yaml``) and their defaults."""
+    """The node's parameters (names as in ``config/com_ik.yaml``), defaults and specs.
 
-    rate: float = 100.0  #: Hz, solver ticks and joint_commands
-    model: str = "v50"  #: NAO version: v33, v40, v50 (V6 = v50)
-    tolerance: float = 0.0001  #: m, COM error counted as converged (well inside 0.5 mm)
-    max_passes_per_tick: int = 10  #: solver passes per tick at most
-    time_budget_per_tick: float = 0.001  #: s, no further pass starts after this
-    hip_yaw_pitch: float = 0.0  #: rad, the fixed shared HipYawPitch
-    ankle_distance: float = 0.1  #: m, initial distance between the ankle centres
-    body_roll: float = 0.0  #: rad, initial torso orientation in W (R = Rz·Ry·Rx)
-    body_pitch: float = 0.0
-    body_yaw: float = 0.0
-    target_com_x: float = 0.01  #: m, initial COM target in W (support frame)
-    target_com_y: float = -0.05  #: above the ankle midpoint for the default ankle distance
-    target_com_z: float = 0.22
-    feedback: bool = True  #: use measured leg angles (see the module docstring)
-    quaternion_tolerance: float = DEFAULT_QUATERNION_TOLERANCE  #: max |‖q‖² − 1| accepted
-    min_ankle_distance: float = 0.08  #: m, commands below are rejected (the soles would overlap)
-    max_ankle_distance: float = 0.30  #: m, commands above are rejected
-    status_rate: float = 10.0  #: Hz, ~/status (also sent at once when the level changes)
+    ``read_only`` ones are fixed at start-up; the others may be set while the node runs
+    and take effect at the next tick. Setting ``ankle_distance``, ``body_*`` or
+    ``target_com_*`` at run time commands that stance / orientation / target, as the
+    command topics do.
+    """
+
+    rate: float = parameter(100.0, "Hz: solver ticks, joint_commands and ~/com",
+                            minimum=1.0, maximum=1000.0, read_only=True)
+    model: str = parameter("v50", "NAO version (V6 uses v50)", read_only=True,
+                           constraints="one of: " + ", ".join(MODEL_VERSIONS))
+    tolerance: float = parameter(0.0001, "m: COM error counted as converged",
+                                 minimum=1e-7, maximum=0.01)
+    max_passes_per_tick: int = parameter(10, "solver passes per tick at most", minimum=1, maximum=1000)
+    time_budget_per_tick: float = parameter(0.001, "s: no further solver pass starts after this "
+                                                   "much of a tick", minimum=1e-5, maximum=1.0)
+    hip_yaw_pitch: float = parameter(0.0, "rad: the fixed shared LHipYawPitch/RHipYawPitch",
+                                     minimum=-1.14529, maximum=0.740718, read_only=True)
+    ankle_distance: float = parameter(0.1, "m: ankle distance d, the right ankle at (0, -d, 0) in W "
+                                           "(also set by ~/ankle_distance)", minimum=0.0, maximum=1.0,
+                                      constraints="inside [min_ankle_distance, max_ankle_distance]")
+    body_roll: float = parameter(0.0, "rad: torso roll in W, R = Rz(yaw) Ry(pitch) Rx(roll) "
+                                      "(also set by ~/body_orientation)", minimum=-3.141593, maximum=3.141593)
+    body_pitch: float = parameter(0.0, "rad: torso pitch in W", minimum=-3.141593, maximum=3.141593)
+    body_yaw: float = parameter(0.0, "rad: torso yaw in W", minimum=-3.141593, maximum=3.141593)
+    target_com_x: float = parameter(0.01, "m: COM target x in W, frame support "
+                                          "(also set by ~/target_com)", minimum=-10.0, maximum=10.0)
+    target_com_y: float = parameter(-0.05, "m: COM target y in W (-d/2: above the ankle midpoint)",
+                                    minimum=-10.0, maximum=10.0)
+    target_com_z: float = parameter(0.22, "m: COM target z in W", minimum=-10.0, maximum=10.0)
+    feedback: bool = parameter(True, "true: the first solve starts from the measured leg angles "
+                                     "and ~/status reports the tracking error")
+    quaternion_tolerance: float = parameter(DEFAULT_QUATERNION_TOLERANCE,
+                                            "|q|^2 - 1 beyond this: ~/body_orientation rejected "
+                                            "(smaller deviations are normalised)",
+                                            minimum=1e-9, maximum=0.5)
+    min_ankle_distance: float = parameter(0.08, "m: ~/ankle_distance below is rejected "
+                                                "(NAO's ~9 cm wide soles would overlap)",
+                                          minimum=1e-3, maximum=1.0,
+                                          constraints="<= max_ankle_distance")
+    max_ankle_distance: float = parameter(0.30, "m: ~/ankle_distance above is rejected",
+                                          minimum=1e-3, maximum=1.0)
+    status_rate: float = parameter(10.0, "Hz: ~/status (also sent at once when it changes)",
+                                   minimum=0.01, maximum=1000.0)
 
     def validate(self) -> None:
         """Raise InvalidInputError naming the first bad parameter."""
@@ -194,6 +220,64 @@ class ComIkController:
             param = {"com": "target_com_x/y/z", "torso_rpy": "body_roll/pitch/yaw"}.get(
                 exc.field.split(".")[0], "ankle_distance / body_roll/pitch/yaw")
             raise InvalidInputError(param, f"the default command is refused by the solver: {exc}") from exc
+
+    # --- parameters set at run time -------------------------------------------------------
+
+    #: Parameters that command the stance, orientation or target when set at run time.
+    _COMMAND_PARAMETERS = {"ankle_distance": "ankle_distance",
+                           "body_roll": "torso_rpy", "body_pitch": "torso_rpy", "body_yaw": "torso_rpy",
+                           "target_com_x": "com", "target_com_y": "com", "target_com_z": "com"}
+
+    def _changed(self, settings: ComIkSettings) -> list[str]:
+        old = self.settings
+        return [f.name for f in fields(settings) if getattr(settings, f.name) != getattr(old, f.name)]
+
+    def check_settings(self, settings: ComIkSettings) -> None:
+        """Raise InvalidInputError (naming the parameter) if ``settings`` cannot be taken on now.
+
+        Read-only parameters must not change; a changed stance or orientation must admit a
+        double-support posture (one trial pass, as for the command topics).
+        """
+        settings.validate()
+        changed = self._changed(settings)
+        for name in changed:
+            spec = next(f for f in fields(settings) if f.name == name).metadata.get("parameter")
+            if spec is not None and spec.read_only:
+                raise InvalidInputError(name, "is read-only: set it at start-up")
+        stance = {"ankle_distance", "body_roll", "body_pitch", "body_yaw"}
+        if stance.intersection(changed):
+            rpy = (float(settings.body_roll), float(settings.body_pitch), float(settings.body_yaw))
+            try:
+                self._trial(self._accepted_target, rpy, float(settings.ankle_distance))
+            except InvalidInputError as exc:
+                names = [n for n in changed if self._COMMAND_PARAMETERS.get(n) == exc.field.split(".")[0]]
+                raise InvalidInputError(names[0] if names else sorted(stance.intersection(changed))[0],
+                                        f"refused by the solver: {exc}") from exc
+
+    def apply_settings(self, settings: ComIkSettings) -> list[str]:
+        """Take on ``settings`` (checked by :meth:`check_settings`) from the next tick on.
+
+        Returns the names of the parameters that changed. A changed tolerance rebuilds the
+        solver; changed ``ankle_distance`` / ``body_*`` / ``target_com_*`` are commanded.
+        """
+        from ..solver import ComIkSolver  # noqa: PLC0415
+
+        changed = self._changed(settings)
+        old, self.settings = self.settings, settings
+        if settings.tolerance != old.tolerance:
+            self.solver = ComIkSolver(model=settings.model, tolerance=settings.tolerance,
+                                      max_iterations=settings.max_passes_per_tick,
+                                      hip_yaw_pitch=settings.hip_yaw_pitch)
+        if {"body_roll", "body_pitch", "body_yaw"}.intersection(changed):
+            self.torso_rpy = (float(settings.body_roll), float(settings.body_pitch),
+                              float(settings.body_yaw))
+        if "ankle_distance" in changed:
+            self.ankle_distance = float(settings.ankle_distance)
+        if {"target_com_x", "target_com_y", "target_com_z"}.intersection(changed):
+            self.target = np.array([settings.target_com_x, settings.target_com_y,
+                                    settings.target_com_z], dtype=float)
+        self._final_key = None  # the next tick solves again under the new settings
+        return changed
 
     # --- commands -------------------------------------------------------------------------
 

@@ -25,6 +25,7 @@ from ..exceptions import InvalidInputError
 from ..kinematics.forward_kinematics import com_in_support
 from ..model import ALL_JOINT_NAMES, MODEL_VERSIONS, load_model
 from .servo_model import POSTURES, ServoModel
+from .parameter_spec import parameter
 
 OK, WARN, ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
 PROBLEM_HOLD = 2.0  #: s a rejected or partly ignored command stays on the status
@@ -34,12 +35,19 @@ PROBLEM_HOLD = 2.0  #: s a rejected or partly ignored command stays on the statu
 class SimSettings:
     """``nao_sim`` parameters (as in ``config/nao_sim.yaml``) and their defaults."""
 
-    rate: float = 100.0  #: Hz, servo steps and joint_states
-    model: str = "v50"
-    time_constant: float = 0.03  #: s, first-order servo lag (0: no lag, rate limit only)
-    velocity_scale: float = 1.0  #: × the model's joint velocity limits
-    initial_posture: str = "stand"  #: "stand" (bent knees, arms down) or "zero"
-    status_rate: float = 1.0  #: Hz, ~/status (also sent at once when it changes)
+    rate: float = parameter(100.0, "Hz: simulation steps, joint_states and ~/com",
+                            minimum=1.0, maximum=1000.0, read_only=True)
+    model: str = parameter("v50", "NAO version (V6 uses v50)", read_only=True,
+                           constraints="one of: " + ", ".join(MODEL_VERSIONS))
+    time_constant: float = parameter(0.03, "s: first-order servo lag (0.0: rate limit only)",
+                                     minimum=0.0, maximum=10.0)
+    velocity_scale: float = parameter(1.0, "x the model's joint velocity limits (the servo speed cap)",
+                                      minimum=1e-3, maximum=1000.0, read_only=True)
+    initial_posture: str = parameter("stand", "posture at start-up: stand (bent knees, soles flat, "
+                                              "arms down) or zero", read_only=True,
+                                     constraints="one of: " + ", ".join(POSTURES))
+    status_rate: float = parameter(1.0, "Hz: ~/status (also sent at once when it changes)",
+                                   minimum=0.01, maximum=1000.0)
 
     def validate(self) -> None:
         for name in ("rate", "velocity_scale", "status_rate"):
@@ -123,6 +131,13 @@ class SimulatedNao:
         if problem is not None:
             self.problem = problem
         return problem
+
+    def apply_settings(self, settings: SimSettings) -> None:
+        """Take on parameters set at run time (read-only ones are refused before this):
+        the servo time constant from the next step on."""
+        settings.validate()
+        self.settings = settings
+        self.servos.time_constant = float(settings.time_constant)
 
     def step(self, dt: float) -> None:
         self.servos.step(dt)

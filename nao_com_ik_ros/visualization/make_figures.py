@@ -51,11 +51,7 @@ def demo_recording(model: str = "v50"):
     if code != 0:
         print(f"make_figures: the demo exited with {code}; plotting what it recorded",
               file=sys.stderr)
-    try:
-        from ..ros.backend import BACKEND
-    except Exception:  # noqa: BLE001
-        BACKEND = "?"
-    return recording, f"make run (demo_commander --once): com_ik + nao_sim nodes, backend {BACKEND}"
+    return recording, "make run (demo_commander --once): com_ik + nao_sim nodes on rclpy"
 
 
 def offline_recording(model: str = "v50"):
