@@ -1,0 +1,11 @@
+"""The simulated NAO's dynamics, without ROS.
+
+* :mod:`.servo_model` — kinematic position servos (rate-limited first-order lag);
+* :mod:`.mujoco_model` — the MJCF text of a NAO built from the package's model data;
+* :mod:`.physics_nao` — :class:`~.physics_nao.PhysicsNao`, a MuJoCo rigid-body simulation
+  with ground contact, centre of pressure, slips and falls (needs ``mujoco``);
+* :mod:`.benchmark` — its real-time factor (``python -m nao_com_ik_ros.sim.benchmark``).
+
+``mujoco`` is imported only by :func:`~.mujoco_model.compile_model` and ``physics_nao``, so
+this package imports without it.
+"""

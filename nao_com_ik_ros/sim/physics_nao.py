@@ -1,0 +1,559 @@
+"""A NAO with physics: MuJoCo rigid-body dynamics, ground contact, centre of pressure, falls.
+
+:class:`PhysicsNao` stands the model of :mod:`.mujoco_model` on a floor and drives its 25
+motors like NAO's position servos:
+
+* the commanded positions go through :class:`~.servo_model.ServoModel` (clamped to the
+  limits, ``HipYawPitch`` one motor, rate-limited to the joint velocity limits, first-order
+  lag ``time_constant``); its output is the servo reference;
+* each motor is a MuJoCo position actuator (stiffness ``kp``, damping ``kv``, torque
+  saturation at ±``torque_scale`` × the URDF effort), with a slow integral term
+  (``integral_gain``) that removes the static sag a finite stiffness leaves under gravity —
+  the joints settle on their reference, as NAO's position-controlled servos do;
+* MuJoCo integrates the whole body (free-floating torso, contacts, friction) at
+  ``timestep``; :meth:`PhysicsNao.step` advances by any ``dt`` in whole timesteps.
+
+What it measures (all SI; "W" is the support foot's frame):
+
+* W: origin at the support ankle joint centre (the left ankle in double and left support,
+  the right ankle in right support), axes those of the support foot (x forward along the
+  sole, y to the left, z along the sole normal). With the foot flat on the floor z is
+  vertical and W is DESIGN §1's support frame; unlike the kinematic simulator it is not
+  recovered from the posture, it is where the foot really is;
+* :meth:`measured_com` — the true whole-body COM in W;
+* :meth:`cop` — the centre of pressure of the sole contact forces on the floor, in W;
+  :meth:`foot_forces` the normal force under each sole (N);
+* :meth:`support_polygon` / :meth:`com_margin` / :meth:`cop_margin` — the convex hull of the
+  loaded soles and the signed distance (m, positive inside) of the COM's ground projection
+  and of the CoP to its edge;
+* :meth:`status` — ERROR ``fallen`` (latched until :meth:`reset`) when the torso tilts
+  past ``fall_tilt`` or anything but a sole touches the floor; WARN when a loaded foot slips
+  (its ankle moves ``slip_distance`` or turns ``slip_yaw`` on the floor) or a foot that
+  should bear weight lifts (normal force below ``lift_fraction`` of the weight for
+  ``lift_time``); OK otherwise.
+
+Needs the ``mujoco`` package (``pip install 'mujoco>=4.0,<5'``); :func:`mujoco_available`
+tells whether it is there.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Mapping, Optional
+
+import numpy as np
+
+from ..exceptions import InvalidInputError
+from ..kinematics.forward_kinematics import body_poses
+from ..model import ALL_JOINT_NAMES, MODEL_VERSIONS, load_model
+from .mujoco_model import (FLOOR_GEOM, GRAVITY, HIP_YAW_PITCH_FOLLOWER, LEFT_SOLE_GEOM,
+                           RIGHT_SOLE_GEOM, ROOT_BODY, MujocoSettings, actuator_joint_names,
+                           mjcf_xml, sole_corners)
+from .servo_model import POSTURES, CommandOutcome, ServoModel
+
+OK, WARN, ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
+SUPPORTS = ("double", "left", "right")
+SLIP_HOLD = 2.0  #: s a slip stays on the status after it happened
+
+
+def mujoco_available() -> bool:
+    """True when the ``mujoco`` module imports."""
+    try:
+        import mujoco  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+@dataclass(frozen=True)
+class PhysicsSettings(MujocoSettings):
+    """Settings of :class:`PhysicsNao` (SI units) and their defaults.
+
+    Inherits the model's physical parameters from :class:`~.mujoco_model.MujocoSettings`:
+    ``timestep`` (0.001 s), ``kp`` (400 N·m/rad), ``kv`` (4 N·m·s/rad), ``torque_scale``
+    (1.0 × URDF effort), ``friction`` (1.0), ``armature_scale`` (1.0).
+    """
+
+    model: str = "v50"  #: "v33" | "v40" | "v50"
+    time_constant: float = 0.03  #: s, servo reference lag (as the kinematic servo model)
+    velocity_scale: float = 1.0  #: × the joints' velocity limits (reference rate limit)
+    initial_posture: str = "stand"  #: a name of ``servo_model.POSTURES``
+    integral_gain: float = 5.0  #: 1/s, servo integral action (0: pure PD)
+    integral_limit: float = 0.01  #: rad, bound of the integral correction
+    support: str = "double"  #: "double" | "left" | "right": which feet should bear weight
+    fall_tilt: float = math.radians(45.0)  #: rad, torso tilt from vertical that is a fall
+    slip_distance: float = 0.002  #: m, loaded ankle travel on the floor that is a slip
+    slip_yaw: float = math.radians(1.0)  #: rad, loaded foot turn on the floor that is a slip
+    lift_fraction: float = 0.03  #: × body weight: below it a foot is off the ground
+    lift_time: float = 0.05  #: s, a weight-bearing foot off the ground that long has lifted
+
+    def validate(self) -> None:
+        super().validate()
+        if self.model not in MODEL_VERSIONS:
+            raise InvalidInputError("model", f"unknown NAO model {self.model!r}; expected one of "
+                                             f"{', '.join(MODEL_VERSIONS)}")
+        if self.initial_posture not in POSTURES:
+            raise InvalidInputError("initial_posture", f"unknown posture {self.initial_posture!r}; "
+                                                       f"expected one of {', '.join(POSTURES)}")
+        if self.support not in SUPPORTS:
+            raise InvalidInputError("support", f"unknown support {self.support!r}; expected one of "
+                                               f"{', '.join(SUPPORTS)}")
+        for name in ("time_constant", "integral_gain", "integral_limit", "slip_distance",
+                     "slip_yaw", "lift_fraction", "lift_time"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise InvalidInputError(name, f"must be a finite number >= 0, got {value!r}")
+        if not (isinstance(self.velocity_scale, (int, float)) and math.isfinite(self.velocity_scale)
+                and self.velocity_scale > 0):
+            raise InvalidInputError("velocity_scale", f"must be > 0, got {self.velocity_scale!r}")
+        if not 0.0 < self.fall_tilt < math.pi:
+            raise InvalidInputError("fall_tilt", f"must be in (0, pi) rad, got {self.fall_tilt!r}")
+
+    @classmethod
+    def parameter_defaults(cls) -> dict[str, object]:
+        return {f.name: f.default for f in fields(cls)}
+
+
+@dataclass(frozen=True)
+class FootContact:
+    """One sole's contact with the floor at the last step (world frame)."""
+
+    normal_force: float  #: N, sum of the normal contact forces
+    cop: Optional[np.ndarray]  #: (3,) m, the sole's centre of pressure, None without contact
+
+
+@dataclass(frozen=True)
+class SlipEvent:
+    foot: str  #: "left" | "right"
+    distance: float  #: m, ankle travel on the floor since the foot was placed
+    yaw: float  #: rad, turn since the foot was placed
+    time: float  #: s, sim time
+
+
+def convex_hull(points: np.ndarray) -> np.ndarray:
+    """Convex hull (k×2, counter-clockwise) of 2-D points (Andrew's monotone chain)."""
+    pts = sorted(set(map(tuple, np.round(np.asarray(points, dtype=float), 12))))
+    if len(pts) <= 2:
+        return np.array(pts, dtype=float).reshape(-1, 2)
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list = []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    upper: list = []
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
+    return np.array(lower[:-1] + upper[:-1], dtype=float)
+
+
+def polygon_margin(polygon: np.ndarray, point) -> float:
+    """Signed distance (m) from ``point`` (x, y) to the edge of a convex counter-clockwise
+    ``polygon``: positive inside, negative outside; −inf for an empty polygon."""
+    poly = np.asarray(polygon, dtype=float)
+    p = np.asarray(point, dtype=float)[:2]
+    if len(poly) == 0:
+        return -math.inf
+    if len(poly) == 1:
+        return -float(np.linalg.norm(p - poly[0]))
+    inside = len(poly) >= 3
+    best_out = math.inf
+    best_in = math.inf
+    for a, b in zip(poly, np.roll(poly, -1, axis=0)):
+        edge = b - a
+        length = float(np.linalg.norm(edge))
+        if length == 0.0:
+            continue
+        signed = (edge[0] * (p[1] - a[1]) - edge[1] * (p[0] - a[0])) / length  # > 0: left of edge
+        if signed < 0:
+            inside = False
+        t = min(1.0, max(0.0, float(np.dot(p - a, edge)) / length ** 2))
+        best_out = min(best_out, float(np.linalg.norm(p - (a + t * edge))))
+        best_in = min(best_in, signed)
+    return best_in if inside else -best_out
+
+
+def _yaw_of(rot: np.ndarray) -> float:
+    return math.atan2(rot[1, 0], rot[0, 0])
+
+
+def _wrap(angle: float) -> float:
+    return math.atan2(math.sin(angle), math.cos(angle))
+
+
+class PhysicsNao:
+    """A simulated NAO with MuJoCo physics (26 joints, 25 motors, two box soles on a floor).
+
+    Construct, :meth:`set_targets` (or the JointState-shaped :meth:`command`), :meth:`step`,
+    read :meth:`joint_positions`, :meth:`measured_com`, :meth:`cop`, :meth:`status`.
+    """
+
+    def __init__(self, settings: PhysicsSettings | None = None) -> None:
+        import mujoco
+
+        self._mj = mujoco
+        self.settings = settings = settings or PhysicsSettings()
+        settings.validate()
+        self.model = load_model(settings.model)
+        self.hardware_id = f"nao_{settings.model}_mujoco"
+        self.mj_model = mujoco.MjModel.from_xml_string(mjcf_xml(self.model, settings))
+        self.mj_data = mujoco.MjData(self.mj_model)
+        m = self.mj_model
+        obj = mujoco.mjtObj
+        self.names: tuple[str, ...] = ALL_JOINT_NAMES
+        self._qadr = np.array([m.jnt_qposadr[mujoco.mj_name2id(m, obj.mjOBJ_JOINT, n)]
+                               for n in self.names])
+        self._vadr = np.array([m.jnt_dofadr[mujoco.mj_name2id(m, obj.mjOBJ_JOINT, n)]
+                               for n in self.names])
+        motors = actuator_joint_names(self.model)
+        self._act = np.array([mujoco.mj_name2id(m, obj.mjOBJ_ACTUATOR, n) for n in motors])
+        index = {n: i for i, n in enumerate(self.names)}
+        self._motor_joint = np.array([index[n] for n in motors])  # joint index of each motor
+        self._root = mujoco.mj_name2id(m, obj.mjOBJ_BODY, ROOT_BODY)
+        self._ankle = {"left": mujoco.mj_name2id(m, obj.mjOBJ_BODY, "LAnkleRoll"),
+                       "right": mujoco.mj_name2id(m, obj.mjOBJ_BODY, "RAnkleRoll")}
+        self._sole_geom = {mujoco.mj_name2id(m, obj.mjOBJ_GEOM, LEFT_SOLE_GEOM): "left",
+                           mujoco.mj_name2id(m, obj.mjOBJ_GEOM, RIGHT_SOLE_GEOM): "right"}
+        self._floor = mujoco.mj_name2id(m, obj.mjOBJ_GEOM, FLOOR_GEOM)
+        self._corners = {"left": sole_corners(self.model, "L"), "right": sole_corners(self.model, "R")}
+        self.weight = self.model.total_mass * GRAVITY
+        self.servos = ServoModel(self.model, settings.time_constant, settings.velocity_scale)
+        self._integral = np.zeros(len(motors))
+        self._force6 = np.zeros(6)
+        self._time_offset = 0.0
+        self.support = settings.support
+        self.reset(POSTURES[settings.initial_posture])
+
+    # ----------------------------------------------------------------- state and commands
+
+    def reset(self, posture: Mapping[str, float] | None = None) -> None:
+        """Stand the robot back up at rest in ``posture`` (default: the initial posture),
+        both soles flat on the floor, the left foot's x axis along the world's x, the ankles'
+        midpoint above the world origin. Clears falls, slips and the servo integrators.
+        Sim time keeps running (it never goes back)."""
+        mj = self._mj
+        posture = POSTURES[self.settings.initial_posture] if posture is None else posture
+        self._time_offset += self.mj_data.time
+        mj.mj_resetData(self.mj_model, self.mj_data)
+        self.servos.reset(posture)
+        q = self.servos.position_dict()
+        poses = body_poses(self.model, q)
+        rot_tl, pos_tl = poses["LAnkleRoll"]
+        pos_tr = poses["RAnkleRoll"][1]
+        rot_wt = rot_tl.T  # the left foot flat and facing +x
+        mid = rot_wt @ (0.5 * (pos_tl + pos_tr))
+        ankle_height = self.model.legs.foot_height
+        pos_wt = np.array([-mid[0], -mid[1], ankle_height - (rot_wt @ pos_tl)[2]])
+        data = self.mj_data
+        data.qpos[:3] = pos_wt
+        quat = np.zeros(4)
+        mj.mju_mat2Quat(quat, rot_wt.reshape(-1))
+        data.qpos[3:7] = quat
+        data.qpos[self._qadr] = self.servos.positions
+        data.qvel[:] = 0.0
+        self._integral[:] = 0.0
+        data.ctrl[self._act] = self.servos.positions[self._motor_joint]
+        mj.mj_forward(self.mj_model, data)
+        self.fallen: Optional[str] = None
+        self.slips: list[SlipEvent] = []
+        self._slip_totals = {"left": 0.0, "right": 0.0}
+        self._low_since: dict[str, Optional[float]] = {"left": None, "right": None}
+        self._contacts = self._read_contacts()
+        self._anchors = {side: self._foot_placement(side) for side in ("left", "right")}
+        self._initial_foot_yaw = {side: self._anchors[side][1] for side in ("left", "right")}
+        self._check_events()
+
+    def set_targets(self, targets: Mapping[str, float]) -> CommandOutcome:
+        """New position targets (rad) for the named joints (known names, finite values);
+        clamped to the limits, ``HipYawPitch`` one motor (see :class:`ServoModel`)."""
+        return self.servos.command(targets)
+
+    def command(self, names, positions, velocities=(), efforts=()):
+        """A JointState-shaped command, validated as the kinematic simulator does (the node
+        layer's :class:`~nao_com_ik_ros.nodes.simulated_nao.SimulatedNao` handling);
+        returns ``(outcome, unknown_names)`` or raises InvalidInputError."""
+        from ..nodes.command_validation import read_joint_state  # ROS-free validation
+
+        reading = read_joint_state(names, positions, velocities, efforts, self.names,
+                                   field="joint_commands")
+        return self.set_targets(reading.positions), tuple(reading.unknown_names)
+
+    def set_support(self, support: str) -> None:
+        """Which feet should bear weight ("double", "left", "right"); also picks W's foot."""
+        if support not in SUPPORTS:
+            raise InvalidInputError("support", f"unknown support {support!r}; expected one of "
+                                               f"{', '.join(SUPPORTS)}")
+        self.support = support
+        self._low_since = {"left": None, "right": None}
+
+    @property
+    def sim_time(self) -> float:
+        """Simulated seconds since construction (monotonic across :meth:`reset`)."""
+        return self._time_offset + self.mj_data.time
+
+    def step(self, dt: float) -> None:
+        """Advance the simulation by ``dt`` seconds (rounded to whole timesteps; the rest
+        is carried over to the next call)."""
+        if not dt > 0.0:
+            return
+        mj, m, data, s = self._mj, self.mj_model, self.mj_data, self.settings
+        h = m.opt.timestep
+        self._debt = getattr(self, "_debt", 0.0) + dt
+        n = int(self._debt / h + 1e-9)
+        self._debt -= n * h
+        ki = s.integral_gain
+        limit = s.integral_limit
+        for _ in range(n):
+            self.servos.step(h)
+            ref = self.servos.positions[self._motor_joint]
+            if ki > 0.0:
+                self._integral += ki * h * (ref - data.qpos[self._qadr[self._motor_joint]])
+                np.clip(self._integral, -limit, limit, out=self._integral)
+                data.ctrl[self._act] = ref + self._integral
+            else:
+                data.ctrl[self._act] = ref
+            mj.mj_step(m, data)
+        if n:
+            self._contacts = self._read_contacts()
+            self._check_events()
+
+    # ----------------------------------------------------------------- joints
+
+    def joint_names(self) -> tuple[str, ...]:
+        return self.names
+
+    def joint_positions(self) -> np.ndarray:
+        """Measured positions (rad) of the 26 joints, in ``joint_names()`` order."""
+        return self.mj_data.qpos[self._qadr].copy()
+
+    def joint_velocities(self) -> np.ndarray:
+        """Measured velocities (rad/s) of the 26 joints."""
+        return self.mj_data.qvel[self._vadr].copy()
+
+    def joint_efforts(self) -> np.ndarray:
+        """Motor torques (N·m) of the 26 joints (``RHipYawPitch``: 0, it has no motor)."""
+        out = np.zeros(len(self.names))
+        out[self._motor_joint] = self.mj_data.actuator_force[self._act]
+        return out
+
+    def position_dict(self) -> dict[str, float]:
+        return dict(zip(self.names, self.joint_positions().tolist()))
+
+    # ----------------------------------------------------------------- frames and COM
+
+    def support_foot(self) -> str:
+        """The foot W is attached to: "right" in right support, else "left"."""
+        return "right" if self.support == "right" else "left"
+
+    def support_frame(self) -> tuple[np.ndarray, np.ndarray]:
+        """W's axes (3×3, columns) and origin (3,) in the world frame."""
+        body = self._ankle[self.support_foot()]
+        return self.mj_data.xmat[body].reshape(3, 3).copy(), self.mj_data.xpos[body].copy()
+
+    def to_support(self, world_point) -> np.ndarray:
+        rot, origin = self.support_frame()
+        return rot.T @ (np.asarray(world_point, dtype=float) - origin)
+
+    def com_world(self) -> np.ndarray:
+        """Whole-body COM (m) in the world frame."""
+        return self.mj_data.subtree_com[self._root].copy()
+
+    def measured_com(self) -> np.ndarray:
+        """Whole-body COM (m) in W (the support foot's frame)."""
+        return self.to_support(self.com_world())
+
+    def com_projection(self) -> np.ndarray:
+        """The COM's vertical projection on the floor, in W (m)."""
+        c = self.com_world()
+        c[2] = 0.0
+        return self.to_support(c)
+
+    def torso_rpy(self) -> tuple[float, float, float]:
+        """Torso roll, pitch, yaw (rad) in W (R = Rz·Ry·Rx)."""
+        from ..kinematics.rotations import matrix_to_rpy
+
+        rot_w, _ = self.support_frame()
+        return matrix_to_rpy(rot_w.T @ self.mj_data.xmat[self._root].reshape(3, 3))
+
+    def torso_tilt(self) -> float:
+        """Angle (rad) between the torso's z axis and the world vertical."""
+        return math.acos(max(-1.0, min(1.0, float(self.mj_data.xmat[self._root][8]))))
+
+    def foot_yaw(self) -> dict[str, float]:
+        """Each foot's yaw on the floor (rad) since the last reset."""
+        return {side: _wrap(_yaw_of(self.mj_data.xmat[self._ankle[side]].reshape(3, 3))
+                            - self._initial_foot_yaw[side]) for side in ("left", "right")}
+
+    # ----------------------------------------------------------------- contact
+
+    def _read_contacts(self) -> dict[str, FootContact]:
+        mj, m, data = self._mj, self.mj_model, self.mj_data
+        force = {"left": 0.0, "right": 0.0}
+        moment = {"left": np.zeros(3), "right": np.zeros(3)}
+        self._bumps: set[str] = set()
+        ncon = data.ncon
+        if ncon:
+            geoms = data.contact.geom
+            for i in range(ncon):
+                g1, g2 = int(geoms[i][0]), int(geoms[i][1])
+                other = g2 if g1 == self._floor else g1 if g2 == self._floor else None
+                if other is None:
+                    continue
+                side = self._sole_geom.get(other)
+                if side is None:
+                    self._bumps.add(mj.mj_id2name(m, mj.mjtObj.mjOBJ_GEOM, other) or str(other))
+                    continue
+                mj.mj_contactForce(m, data, i, self._force6)
+                fn = float(self._force6[0])
+                if fn > 0.0:
+                    force[side] += fn
+                    moment[side] += fn * data.contact.pos[i]
+        out = {}
+        for side in ("left", "right"):
+            cop = moment[side] / force[side] if force[side] > 0.0 else None
+            if cop is not None:
+                cop[2] = 0.0
+            out[side] = FootContact(force[side], cop)
+        return out
+
+    def foot_forces(self) -> tuple[float, float]:
+        """Normal forces (N) under the left and the right sole."""
+        return self._contacts["left"].normal_force, self._contacts["right"].normal_force
+
+    def cop(self) -> Optional[np.ndarray]:
+        """Centre of pressure of both soles' contact forces on the floor, in W (m); None
+        when no sole touches the floor."""
+        total = sum(c.normal_force for c in self._contacts.values())
+        if total <= 0.0:
+            return None
+        point = sum(c.normal_force * c.cop for c in self._contacts.values() if c.cop is not None)
+        return self.to_support(point / total)
+
+    def foot_cop(self, side: str) -> Optional[np.ndarray]:
+        """One sole's centre of pressure in W (m), None without contact."""
+        c = self._contacts[side].cop
+        return None if c is None else self.to_support(c)
+
+    def loaded_feet(self) -> tuple[str, ...]:
+        limit = self.settings.lift_fraction * self.weight
+        return tuple(side for side in ("left", "right") if self._contacts[side].normal_force > limit)
+
+    def support_polygon(self, feet: tuple[str, ...] | None = None) -> np.ndarray:
+        """Convex hull (k×2, m, W's x–y, counter-clockwise) of the loaded soles (or of
+        ``feet``) projected on the floor."""
+        feet = self.loaded_feet() if feet is None else feet
+        points = []
+        for side in feet:
+            body = self._ankle[side]
+            rot = self.mj_data.xmat[body].reshape(3, 3)
+            for corner in self._corners[side]:
+                p = self.mj_data.xpos[body] + rot @ corner
+                p[2] = 0.0
+                points.append(self.to_support(p)[:2])
+        return convex_hull(np.array(points).reshape(-1, 2))
+
+    def com_margin(self) -> float:
+        """Signed distance (m) of the COM's ground projection to the support polygon's edge."""
+        return polygon_margin(self.support_polygon(), self.com_projection()[:2])
+
+    def cop_margin(self) -> float:
+        """Signed distance (m) of the CoP to the support polygon's edge (−inf: no contact)."""
+        c = self.cop()
+        return -math.inf if c is None else polygon_margin(self.support_polygon(), c[:2])
+
+    # ----------------------------------------------------------------- events
+
+    def _foot_placement(self, side: str) -> tuple[np.ndarray, float]:
+        body = self._ankle[side]
+        return self.mj_data.xpos[body][:2].copy(), _yaw_of(self.mj_data.xmat[body].reshape(3, 3))
+
+    def _expected_feet(self) -> tuple[str, ...]:
+        return ("left", "right") if self.support == "double" else (self.support,)
+
+    def _check_events(self) -> None:
+        s, now = self.settings, self.sim_time
+        if self.fallen is None:
+            tilt = self.torso_tilt()
+            if tilt > s.fall_tilt:
+                self.fallen = f"torso tilted {math.degrees(tilt):.0f}° from vertical"
+            elif self._bumps:
+                self.fallen = f"{', '.join(sorted(self._bumps))} touching the ground"
+            if self.fallen is not None:
+                self.fallen_time = now
+        limit = s.lift_fraction * self.weight
+        for side in ("left", "right"):
+            loaded = self._contacts[side].normal_force > limit
+            position, yaw = self._foot_placement(side)
+            anchor_position, anchor_yaw = self._anchors[side]
+            if loaded:
+                self._low_since[side] = None
+                moved = float(np.linalg.norm(position - anchor_position))
+                turned = _wrap(yaw - anchor_yaw)
+                if moved > s.slip_distance or abs(turned) > s.slip_yaw:
+                    self.slips.append(SlipEvent(side, moved, turned, now))
+                    self._slip_totals[side] += moved
+                    self._anchors[side] = (position, yaw)
+            else:
+                self._anchors[side] = (position, yaw)  # in the air: placed where it lands
+                if self._low_since[side] is None:
+                    self._low_since[side] = now
+
+    def lifted_feet(self) -> tuple[str, ...]:
+        """Feet that should bear weight but have been off the ground for ``lift_time``."""
+        now = self.sim_time
+        return tuple(side for side in self._expected_feet()
+                     if self._low_since[side] is not None
+                     and now - self._low_since[side] >= self.settings.lift_time)
+
+    def recent_slips(self) -> list[SlipEvent]:
+        now = self.sim_time
+        return [e for e in self.slips if now - e.time <= SLIP_HOLD]
+
+    def status(self) -> tuple[int, str, tuple[tuple[str, str], ...]]:
+        """(level, message, key-values) of the physical robot (for ``~/status``)."""
+        left, right = self.foot_forces()
+        cop = self.cop()
+        com = self.measured_com()
+        rpy = self.torso_rpy()
+        yaw = self.foot_yaw()
+        values = [
+            ("physics", "mujoco"),
+            ("sim_time_s", f"{self.sim_time:.3f}"),
+            ("support", self.support),
+            ("left_normal_force_n", f"{left:.2f}"),
+            ("right_normal_force_n", f"{right:.2f}"),
+            ("cop_x_m", "nan" if cop is None else f"{cop[0]:.5f}"),
+            ("cop_y_m", "nan" if cop is None else f"{cop[1]:.5f}"),
+            ("com_x_m", f"{com[0]:.5f}"), ("com_y_m", f"{com[1]:.5f}"), ("com_z_m", f"{com[2]:.5f}"),
+            ("com_margin_m", f"{self.com_margin():.4f}"),
+            ("cop_margin_m", f"{self.cop_margin():.4f}"),
+            ("torso_tilt_deg", f"{math.degrees(self.torso_tilt()):.2f}"),
+            ("torso_yaw_deg", f"{math.degrees(rpy[2]):.2f}"),
+            ("left_foot_yaw_deg", f"{math.degrees(yaw['left']):.2f}"),
+            ("right_foot_yaw_deg", f"{math.degrees(yaw['right']):.2f}"),
+            ("left_slip_m", f"{self._slip_totals['left']:.4f}"),
+            ("right_slip_m", f"{self._slip_totals['right']:.4f}"),
+            ("slips", str(len(self.slips))),
+            ("fallen", "true" if self.fallen else "false"),
+        ]
+        values = tuple(values)
+        if self.fallen:
+            return ERROR, f"fallen: {self.fallen}", values
+        problems = []
+        recent = self.recent_slips()
+        for side in ("left", "right"):
+            events = [e for e in recent if e.foot == side]
+            if events:
+                last = events[-1]
+                problems.append(f"{side} foot slipped ({last.distance * 1e3:.1f} mm, "
+                                f"{math.degrees(last.yaw):.1f}°)")
+        for side in self.lifted_feet():
+            problems.append(f"{side} foot lifted unexpectedly")
+        if problems:
+            return WARN, "; ".join(problems), values
+        return OK, "standing", values
