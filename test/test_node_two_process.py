@@ -6,6 +6,9 @@ import signal
 import subprocess
 import sys
 
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+
 from rclpy.executors import SingleThreadedExecutor
 
 from helpers_node_ros import Probe, ROOT, new_context, next_domain_id, node_env, shutdown_nodes
@@ -21,10 +24,10 @@ def start(module, env, *ros_args):
                             text=True)
 
 
-def stop(process):
-    """Ctrl-C, as a user would; returns (exit code, output)."""
+def stop(process, sig=signal.SIGINT):
+    """Ctrl-C (or ``sig``), as a user would; returns (exit code, output)."""
     if process.poll() is None:
-        process.send_signal(signal.SIGINT)
+        process.send_signal(sig)
     try:
         out, _ = process.communicate(timeout=10)
     except subprocess.TimeoutExpired:
@@ -56,10 +59,34 @@ def test_two_processes_closed_loop():
         probe.spin(0.2)
         probe.check_commands_valid()
         assert probe.measured_error(target) < 0.5e-3
+
+        # ros2 param's services, across processes: a refusal with its reason, then a change
+        params = AsyncParameterClient(probe.node, "com_ik")
+        assert probe.spin_until(params.services_are_ready, 10.0)
+
+        def set_parameter(name, value):
+            future = params.set_parameters([Parameter(name, value=value)])
+            assert probe.spin_until(future.done, 5.0)
+            return future.result().results[0]
+
+        refused = set_parameter("tolerance", 0.5)
+        assert not refused.successful and "tolerance" in refused.reason
+        assert set_parameter("target_com_z", 0.21).successful
+        moved = (0.01, -0.035, 0.21)  # x, y from the last topic command, z from the parameter
+        assert probe.spin_until(lambda: probe.measured_error(moved) < 0.5e-3, 10.0)
         assert ik.poll() is None and sim.poll() is None
     finally:
         shutdown_nodes(probe, context=context)
-        codes = [stop(ik), stop(sim)]
+        codes = [stop(ik), stop(sim, signal.SIGTERM)]
     for code, out in codes:
         assert code == 0, out
     assert "rejected target_com.point.x" in codes[0][1]  # the throttled log line
+
+
+def test_invalid_parameter_at_start_up_exits_2_naming_it(tmp_path):
+    params = tmp_path / "bad.yaml"
+    params.write_text("/**:\n  ros__parameters:\n    max_passes_per_tick: 0\n")
+    ik = start("nao_com_ik_ros.com_ik_node", node_env(next_domain_id()), "--params-file", str(params))
+    out, _ = ik.communicate(timeout=30)
+    assert ik.returncode == 2, out
+    assert "invalid parameter" in out and "max_passes_per_tick" in out

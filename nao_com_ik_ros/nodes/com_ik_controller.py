@@ -246,9 +246,12 @@ class ComIkController:
                 raise InvalidInputError(name, "is read-only: set it at start-up")
         stance = {"ankle_distance", "body_roll", "body_pitch", "body_yaw"}
         if stance.intersection(changed):
-            rpy = (float(settings.body_roll), float(settings.body_pitch), float(settings.body_yaw))
+            rpy = tuple(float(getattr(settings, n)) if n in changed else self.torso_rpy[i]
+                        for i, n in enumerate(("body_roll", "body_pitch", "body_yaw")))
+            distance = (float(settings.ankle_distance) if "ankle_distance" in changed
+                        else self.ankle_distance)
             try:
-                self._trial(self._accepted_target, rpy, float(settings.ankle_distance))
+                self._trial(self._accepted_target, rpy, distance)
             except InvalidInputError as exc:
                 names = [n for n in changed if self._COMMAND_PARAMETERS.get(n) == exc.field.split(".")[0]]
                 raise InvalidInputError(names[0] if names else sorted(stance.intersection(changed))[0],
@@ -258,7 +261,8 @@ class ComIkController:
         """Take on ``settings`` (checked by :meth:`check_settings`) from the next tick on.
 
         Returns the names of the parameters that changed. A changed tolerance rebuilds the
-        solver; changed ``ankle_distance`` / ``body_*`` / ``target_com_*`` are commanded.
+        solver; a changed ``ankle_distance``, ``body_*`` or ``target_com_*`` replaces that
+        value (that coordinate) of the command in force.
         """
         from ..solver import ComIkSolver  # noqa: PLC0415
 
@@ -268,14 +272,20 @@ class ComIkController:
             self.solver = ComIkSolver(model=settings.model, tolerance=settings.tolerance,
                                       max_iterations=settings.max_passes_per_tick,
                                       hip_yaw_pitch=settings.hip_yaw_pitch)
-        if {"body_roll", "body_pitch", "body_yaw"}.intersection(changed):
-            self.torso_rpy = (float(settings.body_roll), float(settings.body_pitch),
-                              float(settings.body_yaw))
+        # Each parameter set replaces its own coordinate of the command in force (which the
+        # command topics may have changed since), not the whole command.
+        rpy = list(self.torso_rpy)
+        for i, name in enumerate(("body_roll", "body_pitch", "body_yaw")):
+            if name in changed:
+                rpy[i] = float(getattr(settings, name))
+        self.torso_rpy = tuple(rpy)
         if "ankle_distance" in changed:
             self.ankle_distance = float(settings.ankle_distance)
-        if {"target_com_x", "target_com_y", "target_com_z"}.intersection(changed):
-            self.target = np.array([settings.target_com_x, settings.target_com_y,
-                                    settings.target_com_z], dtype=float)
+        target = self.target.copy()
+        for i, name in enumerate(("target_com_x", "target_com_y", "target_com_z")):
+            if name in changed:
+                target[i] = float(getattr(settings, name))
+        self.target = target
         self._final_key = None  # the next tick solves again under the new settings
         return changed
 
