@@ -81,6 +81,9 @@ class PhysicsSettings(MujocoSettings):
     integral_gain: float = 5.0  #: 1/s, servo integral action (0: pure PD)
     integral_limit: float = 0.01  #: rad, bound of the integral correction
     support: str = "double"  #: "double" | "left" | "right": which feet should bear weight
+    #: W for the COM, CoP and polygons: "foot" (the support sole's frame) or "ankles" (in
+    #: double support DESIGN §1's frame of the two ankles; the support sole's otherwise)
+    com_frame: str = "foot"
     fall_tilt: float = math.radians(45.0)  #: rad, torso tilt from vertical that is a fall
     slip_distance: float = 0.002  #: m, loaded ankle travel on the floor that is a slip
     slip_yaw: float = math.radians(1.0)  #: rad, loaded foot turn on the floor that is a slip
@@ -95,6 +98,9 @@ class PhysicsSettings(MujocoSettings):
         if self.initial_posture not in POSTURES:
             raise InvalidInputError("initial_posture", f"unknown posture {self.initial_posture!r}; "
                                                        f"expected one of {', '.join(POSTURES)}")
+        if self.com_frame not in ("foot", "ankles"):
+            raise InvalidInputError("com_frame", f"unknown frame {self.com_frame!r}; expected "
+                                                 "foot or ankles")
         if self.support not in SUPPORTS:
             raise InvalidInputError("support", f"unknown support {self.support!r}; expected one of "
                                                f"{', '.join(SUPPORTS)}")
@@ -355,17 +361,40 @@ class PhysicsNao:
         body = self._ankle[self.support_foot()]
         return self.mj_data.xmat[body].reshape(3, 3).copy(), self.mj_data.xpos[body].copy()
 
-    def to_support(self, world_point) -> np.ndarray:
-        rot, origin = self.support_frame()
+    def ankle_frame(self) -> tuple[np.ndarray, np.ndarray]:
+        """DESIGN §1's W recovered from the two ankles (axes and origin in the world): z the
+        mean sole normal, y the horizontal unit vector from the right ankle to the left one,
+        x = y × z, origin the left ankle. Independent of how the feet are turned."""
+        data = self.mj_data
+        left, right = self._ankle["left"], self._ankle["right"]
+        z = data.xmat[left].reshape(3, 3)[:, 2] + data.xmat[right].reshape(3, 3)[:, 2]
+        z /= np.linalg.norm(z)
+        y = data.xpos[left] - data.xpos[right]
+        y -= np.dot(y, z) * z
+        y /= np.linalg.norm(y)
+        return np.column_stack((np.cross(y, z), y, z)), data.xpos[left].copy()
+
+    def _frame(self, frame: Optional[str]) -> tuple[np.ndarray, np.ndarray]:
+        frame = frame or self.settings.com_frame
+        if frame == "ankles" and self.support == "double":
+            return self.ankle_frame()
+        if frame not in ("foot", "ankles"):
+            raise InvalidInputError("frame", f"unknown frame {frame!r}; expected foot or ankles")
+        return self.support_frame()
+
+    def to_support(self, world_point, frame: Optional[str] = None) -> np.ndarray:
+        """A world point in W (``frame``: "foot" or "ankles", default ``com_frame``)."""
+        rot, origin = self._frame(frame)
         return rot.T @ (np.asarray(world_point, dtype=float) - origin)
 
     def com_world(self) -> np.ndarray:
         """Whole-body COM (m) in the world frame."""
         return self.mj_data.subtree_com[self._root].copy()
 
-    def measured_com(self) -> np.ndarray:
-        """Whole-body COM (m) in W (the support foot's frame)."""
-        return self.to_support(self.com_world())
+    def measured_com(self, frame: Optional[str] = None) -> np.ndarray:
+        """Whole-body COM (m) in W: the support foot's frame (``frame="foot"``, the default
+        ``com_frame``) or, in double support, the frame of the two ankles (``"ankles"``)."""
+        return self.to_support(self.com_world(), frame)
 
     def com_projection(self) -> np.ndarray:
         """The COM's vertical projection on the floor, in W (m)."""
@@ -377,7 +406,7 @@ class PhysicsNao:
         """Torso roll, pitch, yaw (rad) in W (R = Rz·Ry·Rx)."""
         from ..kinematics.rotations import matrix_to_rpy
 
-        rot_w, _ = self.support_frame()
+        rot_w, _ = self._frame(None)
         return matrix_to_rpy(rot_w.T @ self.mj_data.xmat[self._root].reshape(3, 3))
 
     def torso_tilt(self) -> float:
