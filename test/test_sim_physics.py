@@ -107,7 +107,8 @@ def test_standing_still_for_ten_seconds(version):
     assert cop[2] == pytest.approx(-sim.model.legs.foot_height, abs=1e-3)  # on the floor
     assert sim.com_margin() > 0.03
     # the joints hold their posture
-    np.testing.assert_allclose(sim.joint_positions(), sim.servos.positions, atol=2e-3)
+    np.testing.assert_allclose(sim.joint_positions(), sim.reference.positions, atol=2e-3)
+    np.testing.assert_array_equal(sim.servos.positions, sim.joint_positions())
     assert np.abs(sim.joint_velocities()).max() < 0.01
 
 

@@ -192,11 +192,52 @@ def _wrap(angle: float) -> float:
     return math.atan2(math.sin(angle), math.cos(angle))
 
 
+class MeasuredServos:
+    """The :class:`ServoModel` attributes a node reads, for a :class:`PhysicsNao`: ``names``,
+    ``positions`` / ``velocities`` measured (rad, rad/s), ``targets`` the commanded ones,
+    ``command`` / ``position_dict`` / ``time_constant`` as on the kinematic servo model."""
+
+    def __init__(self, sim: "PhysicsNao") -> None:
+        self._sim = sim
+        self.names = sim.names
+        self.index = {n: i for i, n in enumerate(self.names)}
+
+    @property
+    def positions(self) -> np.ndarray:
+        return self._sim.joint_positions()
+
+    @property
+    def velocities(self) -> np.ndarray:
+        return self._sim.joint_velocities()
+
+    @property
+    def targets(self) -> np.ndarray:
+        return self._sim.reference.targets
+
+    @property
+    def time_constant(self) -> float:
+        return self._sim.reference.time_constant
+
+    @time_constant.setter
+    def time_constant(self, value: float) -> None:
+        if not (math.isfinite(value) and value >= 0.0):
+            raise InvalidInputError("time_constant", f"must be >= 0 s, got {value}")
+        self._sim.reference.time_constant = float(value)
+
+    def command(self, targets: Mapping[str, float]) -> CommandOutcome:
+        return self._sim.set_targets(targets)
+
+    def position_dict(self) -> dict[str, float]:
+        return self._sim.position_dict()
+
+
 class PhysicsNao:
     """A simulated NAO with MuJoCo physics (26 joints, 25 motors, two box soles on a floor).
 
-    Construct, :meth:`set_targets` (or the JointState-shaped :meth:`command`), :meth:`step`,
-    read :meth:`joint_positions`, :meth:`measured_com`, :meth:`cop`, :meth:`status`.
+    Construct, :meth:`set_targets`, :meth:`step`, read :meth:`joint_positions`,
+    :meth:`measured_com`, :meth:`cop`, :meth:`status`. JointState-shaped commands, their
+    validation and problem reporting are the node layer's:
+    :class:`~nao_com_ik_ros.nodes.simulated_nao_physics.PhysicsSimulatedNao`.
     """
 
     def __init__(self, settings: PhysicsSettings | None = None) -> None:
@@ -228,7 +269,10 @@ class PhysicsNao:
         self._floor = mujoco.mj_name2id(m, obj.mjOBJ_GEOM, FLOOR_GEOM)
         self._corners = {"left": sole_corners(self.model, "L"), "right": sole_corners(self.model, "R")}
         self.weight = self.model.total_mass * GRAVITY
-        self.servos = ServoModel(self.model, settings.time_constant, settings.velocity_scale)
+        #: the servo reference generator (commanded targets → rate-limited, lagged reference)
+        self.reference = ServoModel(self.model, settings.time_constant, settings.velocity_scale)
+        #: a ServoModel-shaped view whose positions/velocities are the measured ones
+        self.servos = MeasuredServos(self)
         self._integral = np.zeros(len(motors))
         self._force6 = np.zeros(6)
         self._time_offset = 0.0
@@ -246,8 +290,8 @@ class PhysicsNao:
         posture = POSTURES[self.settings.initial_posture] if posture is None else posture
         self._time_offset += self.mj_data.time
         mj.mj_resetData(self.mj_model, self.mj_data)
-        self.servos.reset(posture)
-        q = self.servos.position_dict()
+        self.reference.reset(posture)
+        q = self.reference.position_dict()
         poses = body_poses(self.model, q)
         rot_tl, pos_tl = poses["LAnkleRoll"]
         pos_tr = poses["RAnkleRoll"][1]
@@ -260,10 +304,10 @@ class PhysicsNao:
         quat = np.zeros(4)
         mj.mju_mat2Quat(quat, rot_wt.reshape(-1))
         data.qpos[3:7] = quat
-        data.qpos[self._qadr] = self.servos.positions
+        data.qpos[self._qadr] = self.reference.positions
         data.qvel[:] = 0.0
         self._integral[:] = 0.0
-        data.ctrl[self._act] = self.servos.positions[self._motor_joint]
+        data.ctrl[self._act] = self.reference.positions[self._motor_joint]
         mj.mj_forward(self.mj_model, data)
         self.fallen: Optional[str] = None
         self.slips: list[SlipEvent] = []
@@ -277,17 +321,7 @@ class PhysicsNao:
     def set_targets(self, targets: Mapping[str, float]) -> CommandOutcome:
         """New position targets (rad) for the named joints (known names, finite values);
         clamped to the limits, ``HipYawPitch`` one motor (see :class:`ServoModel`)."""
-        return self.servos.command(targets)
-
-    def command(self, names, positions, velocities=(), efforts=()):
-        """A JointState-shaped command, validated as the kinematic simulator does (the node
-        layer's :class:`~nao_com_ik_ros.nodes.simulated_nao.SimulatedNao` handling);
-        returns ``(outcome, unknown_names)`` or raises InvalidInputError."""
-        from ..nodes.command_validation import read_joint_state  # ROS-free validation
-
-        reading = read_joint_state(names, positions, velocities, efforts, self.names,
-                                   field="joint_commands")
-        return self.set_targets(reading.positions), tuple(reading.unknown_names)
+        return self.reference.command(targets)
 
     def set_support(self, support: str) -> None:
         """Which feet should bear weight ("double", "left", "right"); also picks W's foot."""
@@ -315,8 +349,8 @@ class PhysicsNao:
         ki = s.integral_gain
         limit = s.integral_limit
         for _ in range(n):
-            self.servos.step(h)
-            ref = self.servos.positions[self._motor_joint]
+            self.reference.step(h)
+            ref = self.reference.positions[self._motor_joint]
             if ki > 0.0:
                 self._integral += ki * h * (ref - data.qpos[self._qadr[self._motor_joint]])
                 np.clip(self._integral, -limit, limit, out=self._integral)
