@@ -69,6 +69,7 @@ class ComIkNode(Node):
         qos = command_qos()
         self._joints = conversions.JointStateWriter(LEG_JOINT_NAMES)
         self._joint_pub = self.create_publisher(JointState, "joint_commands", qos)
+        self._com = conversions.PointStampedWriter(SUPPORT_FRAME)
         self._com_pub = self.create_publisher(PointStamped, "~/com", qos)
         self._status_pub = self.create_publisher(DiagnosticArray, "~/status", qos)
         self.create_subscription(PointStamped, "~/target_com",
@@ -157,7 +158,7 @@ class ComIkNode(Node):
         positions = [out.joint_positions[n] for n in LEG_JOINT_NAMES]
         self._joint_pub.publish(self._joints.fill(stamp, positions))
         if out.com is not None:
-            self._com_pub.publish(conversions.point_stamped(stamp, SUPPORT_FRAME, out.com))
+            self._com_pub.publish(self._com.fill(stamp, out.com))
 
     def _publish_status(self, report, stamp, force: bool = False) -> None:
         now = time.monotonic()

@@ -60,6 +60,7 @@ class NaoSimDriver(Node):
 
         qos = command_qos()
         self._state_pub = self.create_publisher(JointState, "joint_states", qos)
+        self._com = conversions.PointStampedWriter(SUPPORT_FRAME)
         self._com_pub = self.create_publisher(PointStamped, "~/com", qos)
         self._status_pub = self.create_publisher(DiagnosticArray, "~/status", qos)
         self.create_subscription(JointState, "joint_commands",
@@ -101,7 +102,7 @@ class NaoSimDriver(Node):
         stamp = self.get_clock().now().to_msg()
         servos = self.sim.servos
         self._state_pub.publish(self._joints.fill(stamp, servos.positions, servos.velocities))
-        self._com_pub.publish(conversions.point_stamped(stamp, SUPPORT_FRAME, self.sim.measured_com()))
+        self._com_pub.publish(self._com.fill(stamp, self.sim.measured_com()))
         self._publish_status()
 
     def _publish_status(self, force: bool = False) -> None:

@@ -84,3 +84,11 @@ def test_diagnostics_round_trip():
     with pytest.raises(ValueError):
         cv.diagnostic_status(300, "x", "y")
     assert cv.LEVEL_NAMES[cv.STALE] == "STALE"
+
+
+def test_point_stamped_writer_reuses_one_message():
+    writer = cv.PointStampedWriter("support")
+    first = writer.fill(Time(sec=1), np.array([0.1, 0.2, 0.3]))
+    second = writer.fill(Time(sec=2), (0.4, 0.5, 0.6))
+    assert first is second and cv.read_point_stamped(second) == ("support", (0.4, 0.5, 0.6))
+    assert second.header.stamp.sec == 2

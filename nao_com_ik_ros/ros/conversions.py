@@ -5,8 +5,8 @@ Builders make rclpy messages (``sensor_msgs``, ``geometry_msgs``, ``std_msgs``,
 and lists. Units are SI as in ROS: metres, radians, seconds. A ``stamp`` is a
 ``builtin_interfaces/Time`` (``node.get_clock().now().to_msg()``), or None for zero.
 
-For the 100 Hz publishers, :class:`JointStateWriter` refills one preallocated message
-instead of building a new one per tick (rclpy checks every element of a float64[] it is
+For the 100 Hz publishers, :class:`JointStateWriter` and :class:`PointStampedWriter`
+refill one preallocated message instead of building a new one per tick (rclpy checks every element of a float64[] it is
 given as a list; a numpy float64 array is taken as it is).
 """
 from __future__ import annotations
@@ -89,6 +89,19 @@ def point_stamped(stamp: Optional[Time], frame_id: str, xyz: Sequence[float]) ->
     """A geometry_msgs/PointStamped at ``xyz`` [m] in ``frame_id``."""
     x, y, z = (float(v) for v in xyz)
     return PointStamped(header=header(stamp, frame_id), point=Point(x=x, y=y, z=z))
+
+
+class PointStampedWriter:
+    """One PointStamped in a fixed frame, refilled and published every tick."""
+
+    def __init__(self, frame_id: str) -> None:
+        self.message = PointStamped(header=header(None, frame_id))
+
+    def fill(self, stamp: Time, xyz: Sequence[float]) -> PointStamped:
+        point = self.message.point
+        point.x, point.y, point.z = (float(v) for v in xyz)
+        self.message.header.stamp = stamp
+        return self.message
 
 
 def read_point_stamped(msg: PointStamped) -> Tuple[str, Tuple[float, float, float]]:
