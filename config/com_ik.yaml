@@ -1,4 +1,6 @@
-# Parameters of the com_ik node (nao_com_ik_ros com_ik_node). Read once at start-up.
+# Parameters of the com_ik node (nao_com_ik_ros com_ik_node), read at start-up. rate, model and
+# hip_yaw_pitch are read-only; the others may be changed while it runs (ros2 param set) and
+# take effect at the next tick. `ros2 param describe /com_ik <name>` gives each one's range.
 # Units: m, rad, s, Hz. Frame W ("support"): origin at the left ankle joint centre,
 # x forward, y left, z up; the right ankle is at (0, -ankle_distance, 0).
 # Write floating-point values with a decimal point (ROS parameter types are strict).

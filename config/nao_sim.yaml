@@ -1,4 +1,5 @@
-# Parameters of the simulated NAO (nao_com_ik_ros nao_sim_driver). Read once at start-up.
+# Parameters of the simulated NAO (nao_com_ik_ros nao_sim_driver), read at start-up.
+# time_constant and status_rate may be changed while it runs (ros2 param set); the others are read-only.
 nao_sim:
   ros__parameters:
     rate: 100.0                # Hz: servo steps, joint_states and ~/com
