@@ -32,9 +32,10 @@ def _min_jerk(s: float) -> float:
     return 10 * s ** 3 - 15 * s ** 4 + 6 * s ** 5
 
 
-def _move_com(sim, solver, start, target, duration=1.0, rpy=(0.0, 0.0, 0.0), d=0.1, initial=None):
+def _move_com(sim, solver, start, target, duration=1.0, rpy=(0.0, 0.0, 0.0), d=0.1, initial=None,
+              watch=None):
     """Command a smooth (minimum-jerk) COM move through the solver at 100 Hz, as com_ik does
-    for a ramped target; returns the last result."""
+    for a ramped target; returns the last result. ``watch(sim)`` runs after every tick."""
     start, target = np.asarray(start, float), np.asarray(target, float)
     result = initial
     n = int(round(duration / TICK))
@@ -44,6 +45,8 @@ def _move_com(sim, solver, start, target, duration=1.0, rpy=(0.0, 0.0, 0.0), d=0
                               initial=result)
         sim.set_targets(result.joint_positions)
         sim.step(TICK)
+        if watch is not None:
+            watch(sim)
     return result
 
 
@@ -121,8 +124,10 @@ def test_tracking_com_steps(solver):
     targets = [start + (0.015, 0.0, 0.0), start + (0.015, 0.025, -0.01),
                start + (-0.01, -0.025, -0.02), np.array((0.02, -0.05, 0.21))]
     result = None
+    cop_margins = []
     for target in targets:
-        result = _move_com(sim, solver, start, target, initial=result)
+        result = _move_com(sim, solver, start, target, initial=result,
+                           watch=lambda s: cop_margins.append(s.cop_margin()))
         assert result.converged
         _run(sim, 1.0)
         error = np.linalg.norm(sim.measured_com() - target)
@@ -133,6 +138,7 @@ def test_tracking_com_steps(solver):
         assert sim.cop_margin() > 0.0
         start = target
     assert not sim.slips
+    assert min(cop_margins) > 0.01  # the CoP stays inside the support polygon while moving
 
 
 def test_com_outside_the_support_polygon_falls_and_reset_stands_it_up(solver):
@@ -255,3 +261,19 @@ def test_joint_velocity_limit_and_hip_yaw_pitch_one_motor():
     assert efforts[ALL_JOINT_NAMES.index("RHipYawPitch")] == 0.0
     for name, tau in zip(ALL_JOINT_NAMES, efforts):
         assert abs(tau) <= sim.model.joints[name].effort + 1e-9, name
+
+
+def test_deterministic_and_step_sizes_add_up():
+    """Same commands, same trajectory (for sim-time tests); 10 ms ticks and one 1 s step
+    reach the same state; nonsense dt does nothing."""
+    a, b, c = (PhysicsNao(PhysicsSettings(model="v40")) for _ in range(3))
+    for sim in (a, b, c):
+        sim.set_targets({"HeadYaw": 0.5, "LShoulderPitch": 1.0})
+    _run(a, 1.0)
+    _run(b, 1.0)
+    c.step(1.0)
+    np.testing.assert_array_equal(a.joint_positions(), b.joint_positions())
+    np.testing.assert_allclose(c.joint_positions(), a.joint_positions(), atol=1e-9)
+    for bad in (0.0, -1.0, math.nan, math.inf):
+        c.step(bad)
+    assert c.sim_time == pytest.approx(1.0)

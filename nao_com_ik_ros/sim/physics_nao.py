@@ -338,8 +338,8 @@ class PhysicsNao:
 
     def step(self, dt: float) -> None:
         """Advance the simulation by ``dt`` seconds (rounded to whole timesteps; the rest
-        is carried over to the next call)."""
-        if not dt > 0.0:
+        is carried over to the next call); a dt ≤ 0 or not finite does nothing."""
+        if not (dt > 0.0 and math.isfinite(dt)):
             return
         mj, m, data, s = self._mj, self.mj_model, self.mj_data, self.settings
         h = m.opt.timestep
