@@ -277,3 +277,26 @@ def test_deterministic_and_step_sizes_add_up():
     for bad in (0.0, -1.0, math.nan, math.inf):
         c.step(bad)
     assert c.sim_time == pytest.approx(1.0)
+
+
+def test_support_frames():
+    """W is the left sole's frame in double and left support, the right sole's in right
+    support; "ankles" is DESIGN §1's frame of the two ankles (the same while the feet are
+    parallel)."""
+    sim = PhysicsNao(PhysicsSettings(model="v50"))
+    _run(sim, 0.3)
+    left = sim.measured_com()
+    np.testing.assert_allclose(sim.measured_com(frame="ankles"), left, atol=1e-4)  # soft contacts: µrad tilts
+    sim.set_support("right")
+    np.testing.assert_allclose(sim.measured_com(), left + (0.0, 0.1, 0.0), atol=1e-4)
+    _, origin = sim.support_frame()
+    np.testing.assert_allclose(origin, sim.mj_data.xpos[sim._ankle["right"]])
+    sim.set_support("left")
+    np.testing.assert_allclose(sim.measured_com(), left, atol=1e-12)
+    with pytest.raises(InvalidInputError):
+        sim.set_support("both")
+    with pytest.raises(InvalidInputError):
+        sim.measured_com(frame="world")
+    assert PhysicsSettings(com_frame="ankles").com_frame == "ankles"
+    with pytest.raises(InvalidInputError):
+        PhysicsSettings(com_frame="torso").validate()

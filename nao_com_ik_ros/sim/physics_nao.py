@@ -46,7 +46,7 @@ import numpy as np
 from ..exceptions import InvalidInputError
 from ..kinematics.forward_kinematics import body_poses
 from ..model import ALL_JOINT_NAMES, MODEL_VERSIONS, load_model
-from .mujoco_model import (FLOOR_GEOM, GRAVITY, HIP_YAW_PITCH_FOLLOWER, LEFT_SOLE_GEOM,
+from .mujoco_model import (FLOOR_GEOM, GRAVITY, LEFT_SOLE_GEOM,
                            RIGHT_SOLE_GEOM, ROOT_BODY, MujocoSettings, actuator_joint_names,
                            mjcf_xml, sole_corners)
 from .servo_model import POSTURES, CommandOutcome, ServoModel
