@@ -300,3 +300,30 @@ def test_support_frames():
     assert PhysicsSettings(com_frame="ankles").com_frame == "ankles"
     with pytest.raises(InvalidInputError):
         PhysicsSettings(com_frame="torso").validate()
+
+
+@pytest.mark.parametrize("time_constant", [0.03, 0.06])
+def test_servos_respond_like_the_kinematic_model(time_constant):
+    """A small step (no rate limit): 63 % reached after about the kinematic servo's time
+    constant (the reference lag plus the PD's own kv/kp)."""
+    from nao_com_ik_ros.model import load_model
+    from nao_com_ik_ros.sim.servo_model import ServoModel
+
+    sim = PhysicsNao(PhysicsSettings(model="v50", time_constant=time_constant))
+    kinematic = ServoModel(load_model("v50"), time_constant, initial=STAND_POSTURE)
+    i = ALL_JOINT_NAMES.index("LShoulderPitch")
+    q0 = sim.joint_positions()[i]
+    sim.set_targets({"LShoulderPitch": q0 + 0.05})
+    kinematic.command({"LShoulderPitch": q0 + 0.05})
+    reached = {}
+    for k in range(1, 400):
+        sim.step(0.001)
+        kinematic.step(0.001)
+        for key, q in (("physics", sim.joint_positions()[i]), ("kinematic", kinematic.positions[i])):
+            if key not in reached and q - q0 >= 0.632 * 0.05:
+                reached[key] = k * 1e-3
+    assert reached["kinematic"] == pytest.approx(time_constant, abs=1.5e-3)
+    assert reached["physics"] == pytest.approx(reached["kinematic"], rel=0.2)
+    sim.servos.time_constant = 0.1  # as SimulatedNao.apply_settings does
+    assert sim.time_constant == 0.1
+    assert sim.reference.time_constant == pytest.approx(0.1 - sim.settings.kv / sim.settings.kp)

@@ -216,13 +216,11 @@ class MeasuredServos:
 
     @property
     def time_constant(self) -> float:
-        return self._sim.reference.time_constant
+        return self._sim.time_constant
 
     @time_constant.setter
     def time_constant(self, value: float) -> None:
-        if not (math.isfinite(value) and value >= 0.0):
-            raise InvalidInputError("time_constant", f"must be >= 0 s, got {value}")
-        self._sim.reference.time_constant = float(value)
+        self._sim.set_time_constant(value)
 
     def command(self, targets: Mapping[str, float]) -> CommandOutcome:
         return self._sim.set_targets(targets)
@@ -269,8 +267,11 @@ class PhysicsNao:
         self._floor = mujoco.mj_name2id(m, obj.mjOBJ_GEOM, FLOOR_GEOM)
         self._corners = {"left": sole_corners(self.model, "L"), "right": sole_corners(self.model, "R")}
         self.weight = self.model.total_mass * GRAVITY
-        #: the servo reference generator (commanded targets → rate-limited, lagged reference)
-        self.reference = ServoModel(self.model, settings.time_constant, settings.velocity_scale)
+        #: the servo reference generator (commanded targets → rate-limited, lagged reference);
+        #: its lag leaves out the PD's own (kv/kp) so that the joints respond with about
+        #: ``time_constant`` overall, like the kinematic servo model
+        self.reference = ServoModel(self.model, self.reference_time_constant(settings.time_constant),
+                                    settings.velocity_scale)
         #: a ServoModel-shaped view whose positions/velocities are the measured ones
         self.servos = MeasuredServos(self)
         self._integral = np.zeros(len(motors))
@@ -317,6 +318,22 @@ class PhysicsNao:
         self._anchors = {side: self._foot_placement(side) for side in ("left", "right")}
         self._initial_foot_yaw = {side: self._anchors[side][1] for side in ("left", "right")}
         self._check_events()
+
+    def reference_time_constant(self, time_constant: float) -> float:
+        """The reference lag (s) that makes the joints' overall lag ``time_constant``."""
+        return max(0.0, float(time_constant) - self.settings.kv / self.settings.kp)
+
+    def set_time_constant(self, time_constant: float) -> None:
+        """Change the servos' overall time constant (s) from the next step on."""
+        if not (math.isfinite(time_constant) and time_constant >= 0.0):
+            raise InvalidInputError("time_constant", f"must be >= 0 s, got {time_constant}")
+        self._time_constant = float(time_constant)
+        self.reference.time_constant = self.reference_time_constant(time_constant)
+
+    @property
+    def time_constant(self) -> float:
+        """The servos' overall time constant (s): reference lag plus the PD's kv/kp."""
+        return getattr(self, "_time_constant", self.settings.time_constant)
 
     def set_targets(self, targets: Mapping[str, float]) -> CommandOutcome:
         """New position targets (rad) for the named joints (known names, finite values);
