@@ -6,6 +6,9 @@
   with ground contact, centre of pressure, slips and falls (needs ``mujoco``);
 * :mod:`.benchmark` — its real-time factor (``python -m nao_com_ik_ros.sim.benchmark``).
 
+The node logic on top (JointState commands, problem reporting, the kinematic fallback) is
+:mod:`nao_com_ik_ros.nodes.simulated_nao_physics`.
+
 ``mujoco`` is imported only by :func:`~.mujoco_model.compile_model` and ``physics_nao``, so
 this package imports without it.
 """

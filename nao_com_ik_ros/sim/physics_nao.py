@@ -5,7 +5,8 @@ motors like NAO's position servos:
 
 * the commanded positions go through :class:`~.servo_model.ServoModel` (clamped to the
   limits, ``HipYawPitch`` one motor, rate-limited to the joint velocity limits, first-order
-  lag ``time_constant``); its output is the servo reference;
+  lag ``time_constant`` − kv/kp); its output is the servo reference, which the joints follow
+  with the PD's own lag kv/kp — about ``time_constant`` overall, as the kinematic model;
 * each motor is a MuJoCo position actuator (stiffness ``kp``, damping ``kv``, torque
   saturation at ±``torque_scale`` × the URDF effort), with a slow integral term
   (``integral_gain``) that removes the static sag a finite stiffness leaves under gravity —
