@@ -115,10 +115,12 @@ def test_standing_still_for_ten_seconds(version):
     assert np.abs(sim.joint_velocities()).max() < 0.01
 
 
-def test_tracking_com_steps(solver):
+@pytest.mark.parametrize("version", MODEL_VERSIONS)
+def test_tracking_com_steps(version):
     """Ramped COM steps (forward, sideways, down, back): after 1 s of settling the measured
     (true) COM is within 0.5 mm of each target, the CoP on its projection."""
-    sim = PhysicsNao(PhysicsSettings(model="v50"))
+    solver = ComIkSolver(model=version, tolerance=1e-5)
+    sim = PhysicsNao(PhysicsSettings(model=version))
     _run(sim, 0.5)
     start = sim.measured_com()
     targets = [start + (0.015, 0.0, 0.0), start + (0.015, 0.025, -0.01),
