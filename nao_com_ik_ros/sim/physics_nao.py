@@ -76,7 +76,7 @@ class PhysicsSettings(MujocoSettings):
     """
 
     model: str = "v50"  #: "v33" | "v40" | "v50"
-    time_constant: float = 0.03  #: s, servo reference lag (as the kinematic servo model)
+    time_constant: float = 0.03  #: s, the joints' overall first-order lag (as the kinematic servos)
     velocity_scale: float = 1.0  #: × the joints' velocity limits (reference rate limit)
     initial_posture: str = "stand"  #: a name of ``servo_model.POSTURES``
     integral_gain: float = 5.0  #: 1/s, servo integral action (0: pure PD)
