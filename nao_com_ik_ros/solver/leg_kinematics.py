@@ -182,3 +182,22 @@ def solve_leg(b: LegBodies, f: LegFrame, px: Any, py: Any, pz: Any, ops: Any) ->
               m01 * hx + m11 * py_ + m21 * pz_,
               m02 * hx + m12 * py_ + m22 * pz_)
     return LegSolution(roll, pitch, knee, ankle_pitch, ankle_roll, reach_excess, moment)
+
+
+def leg_angles(b: LegBodies, f: LegFrame, px: Any, py: Any, pz: Any, ops: Any) -> tuple[Any, ...]:
+    """The five angles and the reach excess of :func:`solve_leg` without the mass moment:
+    the same closed form, for feasibility checks on many torso positions at once."""
+    m00, m01, m02, m10, m11, m12, m20, m21, m22 = f.m
+    x = f.q[0] - (m00 * px + m01 * py + m02 * pz)
+    y = f.q[1] - (m10 * px + m11 * py + m12 * pz)
+    z = f.q[2] - (m20 * px + m21 * py + m22 * pz)
+    l1, l2 = b.thigh, b.tibia
+    s2 = x * x + y * y + z * z
+    ck = ops.clip((s2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0, 1.0)
+    knee = ops.acos(ck)
+    roll = ops.atan2(y, -z)
+    ca, sa = ops.cos(roll), ops.sin(roll)
+    pitch = ops.atan2(-x, ca * -z + sa * y) - ops.atan2(l2 * ops.sqrt(1.0 - ck * ck), l1 + l2 * ck)
+    ny = ca * f.n[1] + sa * f.n[2]
+    ankle_pitch = ops.atan2(f.n[0], -sa * f.n[1] + ca * f.n[2]) - pitch - knee
+    return roll, pitch, knee, ankle_pitch, -ops.asin(ops.clip(ny, -1.0, 1.0)), ops.sqrt(s2) - (l1 + l2)

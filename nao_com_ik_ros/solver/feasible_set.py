@@ -1,0 +1,307 @@
+"""The solver's unknown, the torso position p in W, and the set of p the legs allow.
+
+For a fixed torso orientation and ankle distance (a :class:`Stance`), every p gives one
+double-support posture by the closed-form legs (``leg_kinematics``, eq. 9–14): soles flat
+and ankles in place by construction. The posture is *feasible* when each leg reaches its
+ankle and its ten joint angles are inside their limits; these are the 22 constraints
+g(p) ≤ 0, in this order:
+
+    g[0:10]  = angle − upper   (left leg's five joints, then the right's; rad)
+    g[10:20] = lower − angle   (rad)
+    g[20:22] = reach excess    (hip–ankle distance − thigh − tibia; m)
+
+The whole-body COM is X_c(p) = p + R·(fixed moment)/M + Σ leg moments/M, nearly affine in
+p (∂X_c/∂p ≈ 0.8·I on NAO). :class:`TorsoSpace` evaluates postures, COMs and constraints
+at a p, linearises them, and brings points back into the feasible set.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple, Optional, Sequence
+
+import numpy as np
+
+from .array_ops import SCALAR
+from .leg_kinematics import LegBodies, LegFrame, LegSolution, leg_frame, solve_leg
+
+Vector = tuple[float, float, float]
+
+CONSTRAINT_COUNT = 22
+LIMIT_MARGIN = 1e-9  #: rad kept inside a bound after a correction, so outputs never touch it
+REACH_MARGIN = 1e-10  #: m kept inside full stretch after a correction
+BINDING_TOLERANCE = 1e-4  #: rad (or 0.1 mm of reach) within which a constraint binds in a result
+PROBE_STEP = 1e-6  #: m, forward-difference step of :meth:`TorsoSpace.linearise`
+_FAR_OUT = 1e-4  #: m out of reach beyond which a correction restores the reach alone
+
+
+@dataclass(slots=True)
+class Stance:
+    """Everything fixed during one solve: the two legs' frames and the COM's constant part."""
+
+    r: tuple[float, ...]  #: torso orientation T→W, row-major
+    frames: tuple[LegFrame, LegFrame]
+    com_offset: Vector  #: R·(moment of bodies fixed to the torso)/M
+    target: Vector
+
+    @property
+    def rotation(self) -> np.ndarray:
+        return np.array(self.r).reshape(3, 3)
+
+
+@dataclass(slots=True)
+class Evaluation:
+    """The legs solved at one torso position, and their largest constraint violation."""
+
+    p: Vector
+    legs: tuple[LegSolution, LegSolution]
+    violation: float  #: largest violation (rad, or m of reach); ≤ 0 when feasible
+    binding: tuple[int, int, int]  #: (leg, joint index or -1 for reach, +1 upper / −1 lower)
+
+    @property
+    def feasible(self) -> bool:
+        return self.violation <= 0.0
+
+
+class Linearisation(NamedTuple):
+    """First-order model at a feasible p: X_c(p + δ) ≈ com + J·δ, g(p + δ) ≈ g + G·δ."""
+
+    com: np.ndarray  #: (3,) m
+    jacobian: np.ndarray  #: (3, 3) ∂X_c/∂p
+    values: np.ndarray  #: (22,) g(p)
+    gradients: np.ndarray  #: (22, 3) ∂g/∂p
+
+
+class TorsoSpace:
+    """Postures, COM and constraints as functions of the torso position, for one model."""
+
+    def __init__(self, legs: tuple[LegBodies, LegBodies], hyp_transposed: tuple, hips_in_pelvis: tuple,
+                 total_mass: float) -> None:
+        self.legs = legs
+        self._hyp_transposed = hyp_transposed
+        self._hips_in_pelvis = hips_in_pelvis
+        self.inverse_mass = 1.0 / total_mass
+        self.lower = legs[0].lower + legs[1].lower
+        self.upper = legs[0].upper + legs[1].upper
+        self.names = legs[0].names + legs[1].names
+        self._lower_slack = tuple(v + BINDING_TOLERANCE for v in self.lower)
+        self._upper_slack = tuple(v - BINDING_TOLERANCE for v in self.upper)
+        self._margins = np.array([LIMIT_MARGIN] * 20 + [REACH_MARGIN] * 2)
+
+    # ------------------------------------------------------------------ one posture
+
+    def stance(self, target: Sequence[float], r: tuple[float, ...], d: float,
+               fixed_moment: Sequence[float]) -> Stance:
+        """The constants of one solve: torso rotation ``r`` (T→W, 9 entries), right ankle at
+        (0, −d, 0), ``fixed_moment`` Σ m·r of the bodies moving with the torso (kg·m, T)."""
+        frames = (leg_frame(r, (0.0, 0.0, 0.0), self._hyp_transposed[0], self._hips_in_pelvis[0]),
+                  leg_frame(r, (0.0, -d, 0.0), self._hyp_transposed[1], self._hips_in_pelvis[1]))
+        k = self.inverse_mass
+        fx, fy, fz = (float(v) * k for v in fixed_moment)
+        offset = (r[0] * fx + r[1] * fy + r[2] * fz, r[3] * fx + r[4] * fy + r[5] * fz,
+                  r[6] * fx + r[7] * fy + r[8] * fz)
+        return Stance(r, frames, offset, tuple(target))
+
+    def legs_at(self, stance: Stance, p: Vector) -> tuple[LegSolution, LegSolution]:
+        px, py, pz = p
+        return (solve_leg(self.legs[0], stance.frames[0], px, py, pz, SCALAR),
+                solve_leg(self.legs[1], stance.frames[1], px, py, pz, SCALAR))
+
+    def com(self, stance: Stance, ev: Evaluation) -> Vector:
+        """Whole-body COM in W: X_c = p + R·(fixed moment)/M + Σ leg moments/M."""
+        (lx, ly, lz), (rx, ry, rz) = ev.legs[0].moment, ev.legs[1].moment
+        (px, py, pz), (ox, oy, oz), k = ev.p, stance.com_offset, self.inverse_mass
+        return (px + ox + (lx + rx) * k, py + oy + (ly + ry) * k, pz + oz + (lz + rz) * k)
+
+    def evaluate(self, stance: Stance, p: Vector) -> Evaluation:
+        legs = self.legs_at(stance, p)
+        left, right = legs
+        lo, hi = self.lower, self.upper
+        if (left.reach_excess <= 0.0 and right.reach_excess <= 0.0
+                and lo[0] <= left[0] <= hi[0] and lo[1] <= left[1] <= hi[1]
+                and lo[2] <= left[2] <= hi[2] and lo[3] <= left[3] <= hi[3]
+                and lo[4] <= left[4] <= hi[4] and lo[5] <= right[0] <= hi[5]
+                and lo[6] <= right[1] <= hi[6] and lo[7] <= right[2] <= hi[7]
+                and lo[8] <= right[3] <= hi[8] and lo[9] <= right[4] <= hi[9]):
+            return Evaluation(p, legs, -1.0, (0, 0, 0))  # the common case, checked flat
+        worst, binding = -math.inf, (0, 0, 0)
+        for i, (leg, sol) in enumerate(zip(self.legs, legs)):
+            if sol.reach_excess > 0.0:  # out of reach: the angles mean nothing, reach first
+                return Evaluation(p, legs, sol.reach_excess, (i, -1, 1))
+            for j in range(5):
+                over = sol[j] - leg.upper[j]
+                if over > worst:
+                    worst, binding = over, (i, j, 1)
+                under = leg.lower[j] - sol[j]
+                if under > worst:
+                    worst, binding = under, (i, j, -1)
+        return Evaluation(p, legs, worst, binding)
+
+    def values(self, ev: Evaluation) -> list[float]:
+        """g(p) of the module doc, > 0 where violated, in a form that stays smooth at full
+        stretch (what :meth:`linearise` differentiates).
+
+        Hip pitch is θ − β and ankle pitch φ − θ − γ, with θ the hip–ankle line's pitch and
+        β, γ the thigh–line and tibia–line angles of the leg's triangle: β and γ grow like
+        √(stretch left), so the pitch limits curve infinitely sharply onto the reach sphere.
+        Their constraints are kept in the equivalent form u·|u| ≶ β² (u = θ − bound, and
+        likewise for the ankle), which is smooth there: same sign, same zero set, units rad².
+        """
+        out_upper, out_lower, reach = [], [], []
+        for leg, sol in zip(self.legs, ev.legs):
+            l1, l2 = leg.thigh, leg.tibia
+            lo, hi = leg.lower, leg.upper
+            s = min(l1 + l2 + sol.reach_excess, l1 + l2)
+            beta = math.acos(max(-1.0, min(1.0, (l1 * l1 + s * s - l2 * l2) / (2.0 * l1 * s))))
+            gamma = math.acos(max(-1.0, min(1.0, (l2 * l2 + s * s - l1 * l1) / (2.0 * l2 * s))))
+            theta = sol.pitch + beta
+            phi = sol.pitch + sol.knee + sol.ankle_pitch
+            u_hi, u_lo = theta - hi[1], theta - lo[1]
+            a_hi, a_lo = phi - theta - hi[3], phi - theta - lo[3]
+            out_upper += [sol.roll - hi[0], u_hi * abs(u_hi) - beta * beta, sol.knee - hi[2],
+                          a_hi * abs(a_hi) - gamma * gamma, sol.ankle_roll - hi[4]]
+            out_lower += [lo[0] - sol.roll, beta * beta - u_lo * abs(u_lo), lo[2] - sol.knee,
+                          gamma * gamma - a_lo * abs(a_lo), lo[4] - sol.ankle_roll]
+            reach.append(sol.reach_excess)
+        return out_upper + out_lower + reach
+
+    # ------------------------------------------------------------------ first-order model
+
+    def linearise(self, stance: Stance, ev: Evaluation) -> Linearisation:
+        """COM, constraints and their gradients at a feasible p by forward differences:
+        three more leg solutions. A probe that would put a leg out of reach (where the
+        angles stop meaning anything) is taken backwards instead."""
+        com0 = self.com(stance, ev)
+        g0 = self.values(ev)
+        p = ev.p
+        jac = np.empty((3, 3))
+        grads = np.empty((CONSTRAINT_COUNT, 3))
+        for k in range(3):
+            step = PROBE_STEP
+            for _ in range(2):
+                q = list(p)
+                q[k] += step
+                probe = Evaluation(tuple(q), self.legs_at(stance, tuple(q)), 0.0, (0, 0, 0))
+                if probe.legs[0].reach_excess <= 0.0 and probe.legs[1].reach_excess <= 0.0:
+                    break
+                step = -step
+            c = self.com(stance, probe)
+            jac[:, k] = ((c[0] - com0[0]) / step, (c[1] - com0[1]) / step, (c[2] - com0[2]) / step)
+            grads[:, k] = [(a - b) / step for a, b in zip(self.values(probe), g0)]
+        return Linearisation(np.array(com0), jac, np.array(g0), grads)
+
+    def correct(self, stance: Stance, ev: Evaluation, gradients: np.ndarray,
+                steps: int = 5) -> Optional[Evaluation]:
+        """Bring a point just outside the feasible set back in: least-norm Newton steps
+        along the given constraint ``gradients`` (those of a nearby point: a chord method;
+        the reach spheres' exact normals) onto g = −margin for every violated or binding
+        constraint; None if that fails."""
+        for _ in range(steps):
+            if ev.feasible:
+                return ev
+            g = np.array(self.values(ev))
+            if g[20:].max() > _FAR_OUT:  # far out of reach the angles mean nothing: reach first
+                rows = np.flatnonzero(g[20:] > 0.0) + 20
+            else:
+                rows = np.flatnonzero(g > -2.0 * self._margins)
+            a = gradients[rows]
+            for k, i in enumerate(rows):
+                if i >= 20:  # the reach limit is a sphere about the ankle: its exact normal
+                    a[k] = self._reach_normal(stance, ev.p, i - 20)
+            if len(rows) > 3:  # at most three planes meet in a point: the most violated
+                keep = np.argsort(-g[rows])[:3]
+                rows, a = rows[keep], a[keep]
+            gram = a @ a.T
+            if len(rows) > 1 and np.linalg.det(gram) < 1e-8 * np.prod(np.diag(gram)):
+                # nearly parallel normals (a pitch limit meeting the reach sphere at full
+                # stretch): one constraint at a time
+                worst = int(np.argmax(g[rows]))
+                rows, a, gram = rows[[worst]], a[[worst]], gram[[worst]][:, [worst]]
+            try:
+                step = a.T @ np.linalg.solve(gram, g[rows] + self._margins[rows])
+            except np.linalg.LinAlgError:
+                return None
+            if not np.all(np.isfinite(step)):
+                return None
+            ev = self.evaluate(stance, tuple((np.array(ev.p) - step).tolist()))
+        return ev if ev.feasible else None
+
+    @staticmethod
+    def _reach_normal(stance: Stance, p: Vector, leg: int) -> list[float]:
+        """∂(reach excess)/∂p: the hip–ankle distance is ‖p − c‖, c = Mᵀ·q the torso
+        position that would put the hip on the ankle."""
+        m, q = stance.frames[leg].m, stance.frames[leg].q
+        u = [p[k] - (m[k] * q[0] + m[3 + k] * q[1] + m[6 + k] * q[2]) for k in range(3)]
+        length = math.sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]) or 1.0
+        return [u[0] / length, u[1] / length, u[2] / length]
+
+    def project(self, stance: Stance, p: Vector, steps: int = 12) -> Optional[Evaluation]:
+        """Clamp any torso position onto the feasible set: Newton steps along the gradients
+        of the violated constraints, taken afresh at every step; None if that fails.
+        A leg out of reach is brought back first."""
+        ev = self.evaluate(stance, p)
+        for _ in range(steps):
+            if ev.feasible:
+                return ev
+            base = np.array(ev.p)
+            g = np.array(self.values(ev))
+            grads = np.empty((CONSTRAINT_COUNT, 3))
+            for k in range(3):
+                q = base.copy()
+                q[k] += PROBE_STEP
+                probe = Evaluation(tuple(q.tolist()), self.legs_at(stance, tuple(q.tolist())), 0.0, (0, 0, 0))
+                grads[:, k] = (np.array(self.values(probe)) - g) / PROBE_STEP
+            violated = g > 0.0
+            if violated[20:].any():
+                violated[:20] = False
+            a, c = grads[violated], g[violated] + self._margins[violated]
+            gram = a @ a.T
+            if not np.all(np.isfinite(gram)) or np.linalg.matrix_rank(gram) < len(c):
+                worst = int(np.argmax(c))
+                a, c = a[[worst]], c[[worst]]
+                gram = a @ a.T
+                if gram[0, 0] < 1e-12:
+                    return None
+            ev = self.evaluate(stance, tuple((base - a.T @ np.linalg.solve(gram, c)).tolist()))
+        return ev if ev.feasible else None
+
+    def retract(self, stance: Stance, anchor: Evaluation, p: Vector) -> Evaluation:
+        """p if feasible, else the last feasible point on the segment from the feasible
+        ``anchor`` to p (bisection to a nanometre)."""
+        ev = self.evaluate(stance, p)
+        if ev.feasible:
+            return ev
+        a, step = anchor.p, (p[0] - anchor.p[0], p[1] - anchor.p[1], p[2] - anchor.p[2])
+        length = math.sqrt(step[0] ** 2 + step[1] ** 2 + step[2] ** 2)
+        inside, outside, best = 0.0, 1.0, anchor
+        while (outside - inside) * length > 1e-9:
+            mid = 0.5 * (inside + outside)
+            ev = self.evaluate(stance, (a[0] + mid * step[0], a[1] + mid * step[1], a[2] + mid * step[2]))
+            if ev.feasible:
+                inside, best = mid, ev
+            else:
+                outside = mid
+        return best
+
+    # ------------------------------------------------------------------ naming
+
+    def binding_name(self, binding: tuple[int, int, int]) -> str:
+        leg, joint, _ = binding
+        return self.legs[leg].side + "Leg" if joint < 0 else self.legs[leg].names[joint]
+
+    def bindings(self, ev: Evaluation, at_least_one: bool = False) -> list[str]:
+        """Names of the constraints binding at a feasible point (slack below tolerance),
+        tightest first: joints, or "LLeg"/"RLeg" for a leg at full stretch (reach slack in m
+        counts as rad over a 0.1 m lever). ``at_least_one``: the tightest even if slack."""
+        left, right = ev.legs
+        angles = left[:5] + right[:5]
+        reach = (-left.reach_excess / 0.1, -right.reach_excess / 0.1)
+        lo, hi = self._lower_slack, self._upper_slack
+        if (not at_least_one and reach[0] >= BINDING_TOLERANCE and reach[1] >= BINDING_TOLERANCE
+                and all(lo[j] <= angles[j] <= hi[j] for j in range(10))):
+            return []  # the common case: nothing near a limit
+        lo, hi = self.lower, self.upper
+        rooms = [min(hi[j] - a, a - lo[j]) for j, a in enumerate(angles)]
+        slack = sorted(list(zip(rooms, self.names)) + [(reach[0], "LLeg"), (reach[1], "RLeg")])
+        binding = [name for room, name in slack if room < BINDING_TOLERANCE]
+        return binding or ([slack[0][1]] if at_least_one else [])

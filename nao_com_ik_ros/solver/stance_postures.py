@@ -1,0 +1,298 @@
+"""Postures of a general stance as functions of the torso pose and ``HipYawPitch``.
+
+The paper's solver (``feasible_set``) fixes the torso orientation, ``HipYawPitch`` and
+the right ankle at (0, −d, 0). The stance modes (``stance_spec``) need more freedom:
+
+- any two ankle positions in W (step stances; a swing foot above the ground), each sole
+  parallel to the ground;
+- in planted mode the torso yaw ψ and ``HipYawPitch`` h as unknowns beside the torso
+  position p, so that each foot's yaw can be held.
+
+The unknown is u = (p_x, p_y, p_z) or, planted, u = (p_x, p_y, p_z, ψ, h). For every u the
+two legs come from the same closed form as the paper's (``leg_kinematics.solve_leg``,
+eq. 9–14): soles parallel to W's ground and ankles in place by construction, whatever u.
+:meth:`StancePostures.evaluate` returns that posture, its whole-body COM, each foot's yaw
+and its constraint values g(u) (joint limits, leg reach and, planted, h's limits):
+
+    g[0:10]  = angle − upper,  g[10:20] = lower − angle   (rad)
+    g[20:22] = reach excess (m)
+    g[22:24] = h − upper, lower − h   (rad; planted only)
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping, Optional, Sequence
+
+import numpy as np
+
+from ..kinematics.forward_kinematics import body_poses, com_in_torso
+from ..kinematics.rotations import rpy_entries
+from ..model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES, NaoModel
+from .array_ops import SCALAR
+from .leg_kinematics import LegBodies, LegFrame, LegSolution, leg_frame, solve_leg
+
+#: The nominal bent-knee stance (rad), as the paper's solver's.
+NOMINAL_HIP_PITCH, NOMINAL_KNEE, NOMINAL_ANKLE_PITCH = -0.45, 0.9, -0.45
+
+
+def _axis_rotation(axis: Sequence[float], angle: float) -> tuple[float, ...]:
+    """Rodrigues (eq. 3) as 9 floats, row-major: rotation by ``angle`` about unit ``axis``."""
+    x, y, z = axis
+    c, s = math.cos(angle), math.sin(angle)
+    v = 1.0 - c
+    return (x * x * v + c, x * y * v - z * s, x * z * v + y * s,
+            y * x * v + z * s, y * y * v + c, y * z * v - x * s,
+            z * x * v - y * s, z * y * v + x * s, z * z * v + c)
+
+
+def foot_yaw(frame: LegFrame, sol: LegSolution) -> float:
+    """Yaw of the sole about W's z: the foot's x axis Mᵀ·Rx(roll)·Ry(φ)·e_x in W."""
+    phi = sol.pitch + sol.knee + sol.ankle_pitch
+    ca, sa, cp, sp = math.cos(sol.roll), math.sin(sol.roll), math.cos(phi), math.sin(phi)
+    m = frame.m
+    v0, v1, v2 = cp, sa * sp, -ca * sp
+    return math.atan2(m[1] * v0 + m[4] * v1 + m[7] * v2, m[0] * v0 + m[3] * v1 + m[6] * v2)
+
+
+def wrap(a: float) -> float:
+    """``a`` wrapped into (−π, π]."""
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+@dataclass(slots=True)
+class StanceEvaluation:
+    """The posture at one u."""
+
+    u: tuple[float, ...]
+    psi: float  #: torso yaw (rad)
+    hyp: float  #: HipYawPitch (rad)
+    legs: tuple[LegSolution, LegSolution]
+    frames: tuple[LegFrame, LegFrame]
+    com: tuple[float, float, float]
+    yaw: tuple[float, float]  #: (left, right) foot yaw about W's z (rad)
+    violation: float  #: largest constraint violation (≤ 0: feasible)
+    binding: str  #: the constraint of largest value
+
+    @property
+    def feasible(self) -> bool:
+        return self.violation <= 0.0
+
+    @property
+    def p(self) -> tuple[float, float, float]:
+        return self.u[0], self.u[1], self.u[2]
+
+
+class StanceModel:
+    """What a stance solve needs of one NAO model, built once per solver."""
+
+    def __init__(self, model: NaoModel) -> None:
+        self.model = model
+        self.legs = (LegBodies.from_model(model, "L"), LegBodies.from_model(model, "R"))
+        self.mass = model.total_mass
+        hyp = model.joints["LHipYawPitch"]
+        self.hyp_lower, self.hyp_upper = hyp.lower, hyp.upper
+        self.names = self.legs[0].names + self.legs[1].names
+        self.lower = self.legs[0].lower + self.legs[1].lower
+        self.upper = self.legs[0].upper + self.legs[1].upper
+        self._moments: dict[tuple[float, ...], tuple[float, float, float]] = {}
+        self.hip_origins = tuple(tuple(float(v) for v in leg.hip_origin) for leg in self.legs)
+        self.pelvis_coms = tuple(tuple(float(v) for v in leg.pelvis_com) for leg in self.legs)
+        # rotation by h about a leg's HipYawPitch axis n: R·x = e + a·cos h + b·sin h with
+        # e = n(n·x), a = x − e, b = n × x (Rodrigues, eq. 3); its transpose turns by −h
+        self.axis_terms, self.hip_terms = [], []
+        pelvis = np.zeros((3, 3))
+        for leg, o, c in zip(self.legs, self.hip_origins, self.pelvis_coms):
+            n = np.array(leg.hip_yaw_pitch_axis)
+            nn = tuple(np.outer(n, n).ravel().tolist())
+            # entries of −[n]× above and below the diagonal, row-major: (0,1) (0,2) (1,0) (1,2) (2,0) (2,1)
+            cross = (n[2], -n[1], -n[2], n[0], n[1], -n[0])
+            self.axis_terms.append((nn, tuple(float(x) for x in cross)))
+            o_, c_ = np.array(o), np.array(c)
+            e_o = n * (n @ o_)
+            self.hip_terms.append((tuple(e_o.tolist()), tuple((o_ - e_o).tolist()), tuple(np.cross(n, o_).tolist())))
+            e_c = n * (n @ c_)
+            pelvis += leg.pelvis_mass * np.array([o_ + e_c, c_ - e_c, np.cross(n, c_)])
+        self.pelvis_terms = tuple(tuple(row.tolist()) for row in pelvis)
+        zero_moment = tuple((pelvis[0] + pelvis[1]).tolist())
+        self.pelvis_at_zero = ([(None, o) for o in self.hip_origins], zero_moment)
+        q = {}
+        for side in "LR":
+            q[side + "HipPitch"] = NOMINAL_HIP_PITCH
+            q[side + "KneePitch"] = NOMINAL_KNEE
+            q[side + "AnklePitch"] = NOMINAL_ANKLE_PITCH
+        self.nominal_com_in_torso = tuple(com_in_torso(model, q).tolist())
+        legs = model.legs
+        self.nominal_hip_height = (legs.thigh_length * math.cos(NOMINAL_HIP_PITCH)
+                                   + legs.tibia_length * math.cos(NOMINAL_HIP_PITCH + NOMINAL_KNEE))
+
+    def fixed_moment(self, upper_body: Optional[Mapping[str, float]]) -> tuple[float, float, float]:
+        """Σ m·r (torso frame) of the torso, head and arms at ``upper_body`` angles, and of the
+        legs' moving mass at the hips — everything but the pelvis bodies, which turn with h."""
+        angles = tuple(float((upper_body or {}).get(n, 0.0)) for n in UPPER_BODY_JOINT_NAMES)
+        cached = self._moments.get(angles)
+        if cached is not None:
+            return cached
+        model = self.model
+        poses = body_poses(model, dict(zip(UPPER_BODY_JOINT_NAMES, angles)))
+        moment = model.torso_mass * np.asarray(model.torso_com)
+        for name in UPPER_BODY_JOINT_NAMES:
+            rot, pos = poses[name]
+            moment = moment + model.joints[name].mass * (pos + rot @ np.asarray(model.joints[name].com))
+        for leg in self.legs:
+            moment = moment + leg.moving_mass * leg.hip_origin
+        if len(self._moments) > 64:
+            self._moments.clear()
+        result = tuple(float(v) for v in moment)
+        self._moments[angles] = result
+        return result
+
+
+class StancePostures:
+    """Postures, COM, foot yaws and constraints of one stance, as functions of u."""
+
+    def __init__(self, sm: StanceModel, roll: float, pitch: float, ankles: tuple[Sequence[float], Sequence[float]],
+                 planted: bool, yaw: float, hyp: float, yaw_targets: tuple[float, float],
+                 fixed_moment: tuple[float, float, float], target: Sequence[float]) -> None:
+        self.sm = sm
+        self.roll, self.pitch = roll, pitch
+        self.ankles = tuple(tuple(float(v) for v in a) for a in ankles)
+        self.planted = planted
+        self.fixed_yaw, self.fixed_hyp = yaw, hyp
+        self.yaw_targets = yaw_targets
+        self.fixed_moment = fixed_moment
+        self.target = tuple(float(v) for v in target)
+        self.size = 5 if planted else 3
+        self.constraint_count = 24 if planted else 22
+
+    def _pelvis(self, h: float) -> tuple:
+        """Per leg (HipYawPitch T→P as 9 floats or None, hip in P), and the pelvis bodies'
+        moment (torso frame) at h."""
+        if h == 0.0:
+            return self.sm.pelvis_at_zero
+        c, s = math.cos(h), math.sin(h)
+        v = 1.0 - c
+        per_leg = []
+        for (nn, cross), (e_o, a_o, b_o) in zip(self.sm.axis_terms, self.sm.hip_terms):
+            # Rᵀ = R(−h) = c·I − s·[n]× + (1 − c)·n·nᵀ, row-major
+            rt = (c + v * nn[0], s * cross[0] + v * nn[1], s * cross[1] + v * nn[2],
+                  s * cross[2] + v * nn[3], c + v * nn[4], s * cross[3] + v * nn[5],
+                  s * cross[4] + v * nn[6], s * cross[5] + v * nn[7], c + v * nn[8])
+            per_leg.append((rt, (e_o[0] + c * a_o[0] - s * b_o[0], e_o[1] + c * a_o[1] - s * b_o[1],
+                                 e_o[2] + c * a_o[2] - s * b_o[2])))
+        e, a, b = self.sm.pelvis_terms
+        moment = (e[0] + c * a[0] + s * b[0], e[1] + c * a[1] + s * b[1], e[2] + c * a[2] + s * b[2])
+        return per_leg, moment
+
+    def unknowns(self, p: Sequence[float], psi: float, hyp: float) -> tuple[float, ...]:
+        return (float(p[0]), float(p[1]), float(p[2]), float(psi), float(hyp)) if self.planted else \
+            (float(p[0]), float(p[1]), float(p[2]))
+
+    def evaluate(self, u: Sequence[float]) -> StanceEvaluation:
+        px, py, pz = u[0], u[1], u[2]
+        if self.planted:
+            psi, h = u[3], u[4]
+        else:
+            psi, h = self.fixed_yaw, self.fixed_hyp
+        r = rpy_entries(self.roll, self.pitch, psi)
+        per_leg, (qx, qy, qz) = self._pelvis(h)
+        legs = self.sm.legs
+        frames = (leg_frame(r, self.ankles[0], per_leg[0][0], per_leg[0][1]),
+                  leg_frame(r, self.ankles[1], per_leg[1][0], per_leg[1][1]))
+        left = solve_leg(legs[0], frames[0], px, py, pz, SCALAR)
+        right = solve_leg(legs[1], frames[1], px, py, pz, SCALAR)
+        fx, fy, fz = self.fixed_moment
+        fx, fy, fz = fx + qx, fy + qy, fz + qz
+        k = 1.0 / self.sm.mass
+        (lx, ly, lz), (rx, ry, rz) = left.moment, right.moment
+        com = (px + (r[0] * fx + r[1] * fy + r[2] * fz + lx + rx) * k,
+               py + (r[3] * fx + r[4] * fy + r[5] * fz + ly + ry) * k,
+               pz + (r[6] * fx + r[7] * fy + r[8] * fz + lz + rz) * k)
+        yaw = (foot_yaw(frames[0], left), foot_yaw(frames[1], right))
+        violation, binding = self._violation(left, right, h)
+        return StanceEvaluation(tuple(u), psi, h, (left, right), frames, com, yaw, violation, binding)
+
+    def yaws(self, u: Sequence[float]) -> tuple[float, float]:
+        """The two feet's yaws at u (planted), without the rest of the legs: hip roll from the
+        ankle's place and the sole's total pitch φ are all a foot's yaw depends on."""
+        px, py, pz, psi, h = u
+        r = rpy_entries(self.roll, self.pitch, psi)
+        per_leg, _ = self._pelvis(h)
+        out = []
+        for (hyp_t, hip), ankle in zip(per_leg, self.ankles):
+            f = leg_frame(r, ankle, hyp_t, hip)
+            m = f.m
+            y = f.q[1] - (m[3] * px + m[4] * py + m[5] * pz)
+            z = f.q[2] - (m[6] * px + m[7] * py + m[8] * pz)
+            roll = math.atan2(y, -z)
+            ca, sa = math.cos(roll), math.sin(roll)
+            phi = math.atan2(f.n[0], -sa * f.n[1] + ca * f.n[2])
+            cp, sp = math.cos(phi), math.sin(phi)
+            v0, v1, v2 = cp, sa * sp, -ca * sp
+            out.append(math.atan2(m[1] * v0 + m[4] * v1 + m[7] * v2, m[0] * v0 + m[3] * v1 + m[6] * v2))
+        return out[0], out[1]
+
+    def _violation(self, left: LegSolution, right: LegSolution, h: float) -> tuple[float, str]:
+        lo, hi = self.sm.lower, self.sm.upper
+        if (left.reach_excess <= 0.0 and right.reach_excess <= 0.0
+                and lo[0] <= left[0] <= hi[0] and lo[1] <= left[1] <= hi[1]
+                and lo[2] <= left[2] <= hi[2] and lo[3] <= left[3] <= hi[3]
+                and lo[4] <= left[4] <= hi[4] and lo[5] <= right[0] <= hi[5]
+                and lo[6] <= right[1] <= hi[6] and lo[7] <= right[2] <= hi[7]
+                and lo[8] <= right[3] <= hi[8] and lo[9] <= right[4] <= hi[9]
+                and (not self.planted or self.sm.hyp_lower <= h <= self.sm.hyp_upper)):
+            return -1.0, ""  # the common case, checked flat
+        worst, binding = -math.inf, ""
+        for side, sol in (("L", left), ("R", right)):
+            if sol.reach_excess > 0.0:
+                return sol.reach_excess, side + "Leg"
+        names = self.sm.names
+        angles = left[:5] + right[:5]
+        for j in range(10):
+            a = angles[j]
+            v = a - hi[j] if a - hi[j] > lo[j] - a else lo[j] - a
+            if v > worst:
+                worst, binding = v, names[j]
+        if self.planted:
+            v = max(h - self.sm.hyp_upper, self.sm.hyp_lower - h)
+            if v > worst:
+                worst, binding = v, "LHipYawPitch"
+        return worst, binding
+
+    def values(self, ev: StanceEvaluation) -> list[float]:
+        """g(u) of the module doc."""
+        left, right = ev.legs
+        angles = left[:5] + right[:5]
+        g = ([a - u for a, u in zip(angles, self.sm.upper)] + [lo - a for a, lo in zip(angles, self.sm.lower)]
+             + [left.reach_excess, right.reach_excess])
+        if self.planted:
+            g += [ev.hyp - self.sm.hyp_upper, self.sm.hyp_lower - ev.hyp]
+        return g
+
+    def constraint_names(self) -> list[str]:
+        names = list(self.sm.names) * 2 + ["LLeg", "RLeg"]
+        return names + ["LHipYawPitch", "LHipYawPitch"] if self.planted else names
+
+    def yaw_error(self, ev: StanceEvaluation) -> tuple[float, float]:
+        """Each foot's yaw less the one the planted stance holds (rad)."""
+        return (wrap(ev.yaw[0] - self.yaw_targets[0]), wrap(ev.yaw[1] - self.yaw_targets[1]))
+
+    def residual(self, ev: StanceEvaluation) -> list[float]:
+        """F(u): COM − target (m) and, planted, the foot-yaw errors (rad)."""
+        t = self.target
+        r = [ev.com[0] - t[0], ev.com[1] - t[1], ev.com[2] - t[2]]
+        if self.planted:
+            r += list(self.yaw_error(ev))
+        return r
+
+    def com_error(self, ev: StanceEvaluation) -> float:
+        t = self.target
+        return math.sqrt((ev.com[0] - t[0]) ** 2 + (ev.com[1] - t[1]) ** 2 + (ev.com[2] - t[2]) ** 2)
+
+    def joint_positions(self, ev: StanceEvaluation) -> dict[str, float]:
+        left, right = ev.legs
+        h = ev.hyp
+        return dict(zip(LEG_JOINT_NAMES, (h, *left[:5], h, *right[:5])))
+
+    def rotation(self, psi: float) -> np.ndarray:
+        return np.array(rpy_entries(self.roll, self.pitch, psi)).reshape(3, 3)
