@@ -22,7 +22,9 @@ ROS_WHEELS = [
 if os.environ.get("AMENT_PREFIX_PATH"):
     INSTALL_REQUIRES = ["setuptools"]
 else:
-    INSTALL_REQUIRES = ["setuptools", "numpy>=1.26", "scipy>=1.11", "PyYAML>=6.0", *ROS_WHEELS]
+    # mujoco 4.x: wheels for CPython 3.11-3.13 (this machine's 3.11, Jazzy's 3.12).
+    INSTALL_REQUIRES = ["setuptools", "numpy>=1.26", "scipy>=1.11", "PyYAML>=6.0",
+                        "mujoco>=4.0,<5", *ROS_WHEELS]
 
 setup(
     name=package_name,

@@ -2,9 +2,10 @@
 # time_constant and status_rate may be changed while it runs (ros2 param set); the others are read-only.
 nao_sim:
   ros__parameters:
-    rate: 100.0                # Hz: servo steps, joint_states and ~/com
+    rate: 100.0                # Hz: simulation steps, joint_states, ~/com and ~/cop
     model: "v50"               # NAO version: v33, v40 or v50
     time_constant: 0.03        # s: first-order servo lag (0.0: rate limit only)
     velocity_scale: 1.0        # x the model's joint velocity limits (the servo speed cap)
     initial_posture: "stand"   # "stand" (bent knees, soles flat, arms down) or "zero"
     status_rate: 1.0           # Hz: ~/status (also sent at once when it changes)
+    physics: true              # MuJoCo rigid-body physics (false: kinematic servo model)

@@ -63,6 +63,21 @@ def demo_targets() -> list[DemoTarget]:
     return steps
 
 
+def minimum_jerk(tau: float) -> float:
+    """0 -> 1 over tau in [0, 1] with zero velocity and acceleration at both ends."""
+    t = min(max(tau, 0.0), 1.0)
+    return t * t * t * (10.0 + t * (-15.0 + 6.0 * t))
+
+
+def interpolate(a: DemoTarget, b: DemoTarget, s: float) -> DemoTarget:
+    """The command a fraction ``s`` of the way from ``a`` to ``b`` (COM, angles, distance)."""
+    def mix(u, v):
+        return tuple(x + s * (y - x) for x, y in zip(u, v))
+
+    return DemoTarget(b.name, mix(a.com, b.com), mix(a.rpy, b.rpy),
+                      a.ankle_distance + s * (b.ankle_distance - a.ankle_distance))
+
+
 @dataclass
 class StepOutcome:
     target: DemoTarget
@@ -98,6 +113,10 @@ class Demo:
         self.node.create_subscription(PointStamped, "nao_sim/com", self._on_measured, qos)
         self.node.create_subscription(PointStamped, "com_ik/com", self._on_commanded, qos)
         self.node.create_subscription(DiagnosticArray, "com_ik/status", self._on_status, qos)
+        self.node.create_subscription(DiagnosticArray, "nao_sim/status", self._on_sim_status, qos)
+        self.node.create_subscription(PointStamped, "nao_sim/cop", self._on_cop, qos)
+        from std_srvs.srv import Trigger
+        self.reset_client = self.node.create_client(Trigger, "nao_sim/reset")
         executor.add_node(self.node)
         self.t0 = time.monotonic()
         self.measured: Optional[tuple[float, float, float]] = None
@@ -108,6 +127,10 @@ class Demo:
         self.status_message = ""
         self.status_time = -math.inf
         self.current: Optional[DemoTarget] = None
+        self.commanded_target: Optional[DemoTarget] = None  #: the last one sent in full
+        self.fell = False
+        self.physics = False  #: the simulator has physics (it publishes nao_sim/cop)
+        self.sim_level, self.sim_message = 0, ""
 
     # --- subscriptions
     def _on_measured(self, msg) -> None:
@@ -117,6 +140,7 @@ class Demo:
             self.rec.t.append(self.measured_time - self.t0)
             self.rec.target.append(self.current.com)
             self.rec.measured.append(self.measured)
+            self.rec.ankle_distance.append(self.current.ankle_distance)
 
     def _on_commanded(self, msg) -> None:
         self.commanded = self._conversions.read_point_stamped(msg)[1]
@@ -144,16 +168,43 @@ class Demo:
         """Until both nodes are heard from (measured COM and solver status)."""
         return self.spin(timeout, lambda: self.measured is not None and self.status is not None)
 
-    def send(self, target: DemoTarget) -> None:
+    def send(self, target: DemoTarget, settle: bool = True) -> None:
+        """Publish ``target``'s ankle distance, orientation and COM (in that order)."""
         from .kinematics.rotations import rpy_to_quaternion
 
         conv = self._conversions
         stamp = self.node.get_clock().now().to_msg()
         self.pub_distance.publish(conv.float64(target.ankle_distance))
-        self.spin(0.02)  # let the stance arrive first: an orientation is checked against it
+        if settle:
+            self.spin(0.02)  # let the stance arrive first: an orientation is checked against it
         self.pub_orientation.publish(conv.quaternion_stamped(stamp, "support", rpy_to_quaternion(*target.rpy)))
-        self.spin(0.02)
+        if settle:
+            self.spin(0.02)
         self.pub_target.publish(conv.point_stamped(stamp, "support", target.com))
+
+    def _on_sim_status(self, msg) -> None:
+        statuses = self._conversions.read_diagnostic_array(msg)
+        if statuses:
+            self.sim_level, _name, self.sim_message, _hw, values = statuses[0]
+            if statuses[0][0] >= 2 and "fallen" in self.sim_message:
+                self.fell = True
+
+    def _on_cop(self, msg) -> None:
+        self.physics = True  # only a physics simulator publishes a centre of pressure
+        if self.current is not None:
+            self.rec.cop_t.append(time.monotonic() - self.t0)
+            self.rec.cop.append(self._conversions.read_point_stamped(msg)[1])
+
+    def reset_robot(self) -> None:
+        """Call ``nao_sim/reset`` (std_srvs/Trigger) and wait for the answer."""
+        from std_srvs.srv import Trigger
+
+        if not self.reset_client.wait_for_service(timeout_sec=1.0):
+            return
+        future = self.reset_client.call_async(Trigger.Request())
+        self.spin(5.0, future.done)
+        self.commanded_target = None
+        self.spin(1.0)
 
     def _status_matches(self, target: DemoTarget) -> bool:
         """The status describes this target (not the previous one still in flight)."""
@@ -178,25 +229,39 @@ class Demo:
         self.current = target
         start = time.monotonic()
         self.rec.steps.append((start - self.t0, target.name))
-        self.send(target)
+        self.fell = False
+        # A smooth transition: a step in the commanded posture jerks a physical robot (the
+        # servos' 30 ms lag, their torque limits) and can make its feet slip or it fall.
+        origin = self.commanded_target
+        ramp = self.args.ramp if origin is not None else 0.0
         samples: list[tuple[float, float]] = []
         pending = list(self.SAMPLE_TIMES)
         settled_since = None
-        last_send = start
+        last_send = -math.inf
         result = None
         while True:
             now = time.monotonic()
             elapsed = now - start
-            if now - last_send > 0.25:  # repeat the command: volatile topics drop what arrives
+            if elapsed < ramp:
+                self.send(interpolate(origin, target, minimum_jerk(elapsed / ramp)), settle=False)
+            elif now - last_send > 0.25:  # repeat the command: volatile topics drop what arrives
                 self.send(target)  # before discovery completes, and it is idempotent
+                self.commanded_target = target
                 last_send = now
             matched = self._status_matches(target)
             status = self.status.get("status", "") if (self.status and matched) else ""
             error = self.error_mm(target.com)
             while pending and elapsed >= pending[0]:
                 samples.append((pending.pop(0), error))
+            if self.fell:
+                result = False
+                break
             if target.reachable:
                 done = matched and status == "converged" and error <= REACHED_MM
+            elif self.physics:
+                # The verdict held; the feet may have slid on the way (a real NAO would step),
+                # so the measured COM need not sit exactly on the posture's.
+                done = matched and status == "unreachable" and elapsed >= ramp + 1.0
             else:
                 # settled on the closest feasible posture the solver reports
                 done = matched and status == "unreachable" and self.error_mm(self.commanded) <= REACHED_MM
@@ -221,7 +286,10 @@ class Demo:
                 f"d {1000 * target.ankle_distance:.0f} mm")
         if target.note:
             head += f" [{target.note}]"
-        if target.reachable:
+        if self.fell:
+            verdict = f"the robot FELL ({self.sim_message}); reset"
+            self.reset_robot()
+        elif target.reachable:
             verdict = (f"reached: measured COM {final_error:.3f} mm from target" if result
                        else f"NOT reached within {self.args.timeout:g} s ({final_error:.3f} mm)")
         else:
@@ -249,6 +317,8 @@ def parse_args(argv: Optional[Sequence[str]]) -> argparse.Namespace:
     parser.add_argument("--model", default="v50", help="NAO model for the started nodes (v33/v40/v50)")
     parser.add_argument("--timeout", type=float, default=10.0, help="s allowed per target")
     parser.add_argument("--dwell", type=float, default=0.3, help="s to hold a reached target")
+    parser.add_argument("--ramp", type=float, default=1.5,
+                        help="s of minimum-jerk transition from one target to the next (0: step)")
     parser.add_argument("--only", metavar="NAMES",
                         help="comma-separated subset of the targets, e.g. 'stand,paper A,paper D'")
     return parser.parse_args(argv)

@@ -6,11 +6,18 @@ throttled warning, malformed messages (mismatched arrays, duplicates, NaN/inf) r
 whole. LHipYawPitch/RHipYawPitch are one motor: commanding either moves both
 (LHipYawPitch wins a conflict).
 Publishes at ``rate``: ``joint_states`` (all 26 joints, position + velocity), ``~/com``
-(geometry_msgs/PointStamped, frame ``support``: the measured whole-body COM in the support
-frame recovered from the posture) and, at ``status_rate`` or on change, ``~/status``
-(diagnostic_msgs/DiagnosticArray, ``<node>: servos``).
-Servo model and parameters: :mod:`nao_com_ik_ros.nodes.servo_model`,
-:class:`nao_com_ik_ros.nodes.simulated_nao.SimSettings` (``config/nao_sim.yaml``).
+(geometry_msgs/PointStamped, frame ``support``: the measured whole-body COM), with physics
+``~/cop`` (geometry_msgs/PointStamped, frame ``support``: the centre of pressure of the
+sole contact forces, on the floor), and, at ``status_rate`` or on change, ``~/status``
+(diagnostic_msgs/DiagnosticArray, ``<node>: servos``; with physics also the normal force
+under each sole, slips, lifts and falls). Serves ``~/reset`` (std_srvs/Trigger): the robot
+stands again in its initial posture.
+With ``physics`` (the default) the robot is simulated by MuJoCo
+(:mod:`nao_com_ik_ros.sim.physics_nao`) and ``~/com`` is the true COM in the support foot's
+frame; without it, or without the ``mujoco`` module (said once at start-up), by the
+kinematic servo model (:mod:`nao_com_ik_ros.sim.servo_model`) with W recovered from the
+posture. Parameters: :class:`nao_com_ik_ros.nodes.simulated_nao.SimSettings`
+(``config/nao_sim.yaml``).
 
 Run: ``ros2 run nao_com_ik_ros nao_sim_driver`` or ``python -m nao_com_ik_ros.nao_sim_driver``.
 """
@@ -25,10 +32,12 @@ from geometry_msgs.msg import PointStamped
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
 
 from .exceptions import InvalidInputError
 from .nodes.node_support import LogThrottle, call_guarded
 from .nodes.simulated_nao import CommandProblem, SimSettings, SimulatedNao
+from .nodes.simulated_nao_physics import make_simulated_nao
 from .ros import conversions
 from .ros.parameters import SettingsParameters
 from .ros.qos import command_qos
@@ -45,10 +54,13 @@ class NaoSimDriver(Node):
         try:
             self.parameters = SettingsParameters(self, SimSettings,
                                                  apply=lambda s: self.sim.apply_settings(s))
-            self.sim = SimulatedNao(self.parameters.settings)
+            self.sim, note = make_simulated_nao(self.parameters.settings,
+                                                self.parameters.settings.physics)
         except InvalidInputError as exc:
             self.get_logger().error(f"invalid parameter {exc}; not starting")
             raise
+        if note:
+            self.get_logger().warning(note)
         s = self.parameters.settings
         self._throttle = LogThrottle(1.0)
         self._period = 1.0 / s.rate
@@ -63,11 +75,17 @@ class NaoSimDriver(Node):
         self._com = conversions.PointStampedWriter(SUPPORT_FRAME)
         self._com_pub = self.create_publisher(PointStamped, "~/com", qos)
         self._status_pub = self.create_publisher(DiagnosticArray, "~/status", qos)
+        self._cop, self._cop_pub = None, None
+        if hasattr(self.sim, "cop"):
+            self._cop = conversions.PointStampedWriter(SUPPORT_FRAME)
+            self._cop_pub = self.create_publisher(PointStamped, "~/cop", qos)
         self.create_subscription(JointState, "joint_commands",
                                  lambda m: self._guarded("joint_commands", self._on_command, m), qos)
+        self.create_service(Trigger, "~/reset", self._on_reset)
         self._timer = self.create_timer(self._period, lambda: self._guarded("tick", self._on_tick))
         self.get_logger().info(
-            f"simulated NAO {s.model}: {len(self.sim.joint_names())} joints, {s.rate:g} Hz, servo "
+            f"simulated NAO {s.model} ({'MuJoCo physics' if self.physics else 'kinematic servos'}): "
+            f"{len(self.sim.joint_names())} joints, {s.rate:g} Hz, servo "
             f"time constant {s.time_constant:g} s, velocity limits x{s.velocity_scale:g}, initial "
             f"posture '{s.initial_posture}'")
 
@@ -76,6 +94,11 @@ class NaoSimDriver(Node):
         """The parameters in force (changed by ``ros2 param set`` at run time)."""
         return self.parameters.settings
 
+    @property
+    def physics(self) -> bool:
+        """True when the robot is simulated with physics (MuJoCo)."""
+        return self._cop_pub is not None
+
     def _guarded(self, what: str, function, *args) -> None:
         call_guarded(self.get_logger(), self._throttle, what, function, *args)
 
@@ -83,6 +106,18 @@ class NaoSimDriver(Node):
         problem = self.sim.command(*conversions.read_joint_state(msg))
         if problem is not None:
             self._report(problem)
+
+    def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        try:
+            self.sim.reset()
+        except Exception as exc:  # noqa: BLE001  a failed reset must not stop the node
+            response.success, response.message = False, f"reset failed: {type(exc).__name__}: {exc}"
+            return response
+        self._last_step = None
+        self.get_logger().info("reset: standing in the initial posture")
+        self._publish_status(force=True)
+        response.success, response.message = True, "standing in the initial posture"
+        return response
 
     def _report(self, problem: CommandProblem) -> None:
         key = f"{problem.rejected}:{problem.field}"
@@ -103,6 +138,10 @@ class NaoSimDriver(Node):
         servos = self.sim.servos
         self._state_pub.publish(self._joints.fill(stamp, servos.positions, servos.velocities))
         self._com_pub.publish(self._com.fill(stamp, self.sim.measured_com()))
+        if self._cop_pub is not None:
+            cop = self.sim.cop()
+            if cop is not None:  # no sole on the floor: no centre of pressure
+                self._cop_pub.publish(self._cop.fill(stamp, cop))
         self._publish_status()
 
     def _publish_status(self, force: bool = False) -> None:

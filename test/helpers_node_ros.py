@@ -137,6 +137,18 @@ class Probe:
         return predicate()
 
     # --- commands
+    def ramp_target(self, start, end, seconds: float = 1.5) -> None:
+        """Publish COM targets from ``start`` to ``end`` along a minimum-jerk ramp (50 Hz), as
+        make run does: a step would jerk the physically simulated robot."""
+        from nao_com_ik_ros.demo_commander import minimum_jerk
+
+        a, b = np.asarray(start, dtype=float), np.asarray(end, dtype=float)
+        steps = max(1, int(seconds / 0.02))
+        for k in range(1, steps + 1):
+            self.pub_target.publish(self.target(a + minimum_jerk(k / steps) * (b - a)))
+            self.spin(0.02)
+        self.pub_target.publish(self.target(b))
+
     def target(self, xyz, frame: str = "support") -> PointStamped:
         msg = PointStamped()
         msg.header.frame_id = frame

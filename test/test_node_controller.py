@@ -9,7 +9,7 @@ from nao_com_ik_ros.exceptions import InvalidInputError
 from nao_com_ik_ros.kinematics.forward_kinematics import com_in_support
 from nao_com_ik_ros.kinematics.rotations import rpy_to_quaternion
 from nao_com_ik_ros.model import LEG_JOINT_NAMES, load_model
-from nao_com_ik_ros.nodes.servo_model import STAND_POSTURE, ServoModel
+from nao_com_ik_ros.sim.servo_model import STAND_POSTURE, ServoModel
 from nao_com_ik_ros.solver.paper_cases import PAPER_CASES, paper_to_w
 
 MODEL = load_model("v50")

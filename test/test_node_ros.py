@@ -8,6 +8,7 @@ import pytest
 
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
 
 from helpers_node_ros import Probe, new_context, next_domain_id, shutdown_nodes
 from nao_com_ik_ros.com_ik_node import ComIkNode
@@ -26,7 +27,10 @@ class System:
         self.context = new_context(args)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.ik = ComIkNode(context=self.context, **(ik_kwargs or {}))
-        self.sim = NaoSimDriver(context=self.context, **(sim_kwargs or {}))
+        # The kinematic servo model: these tests are about the nodes, not physics
+        # (test_sim_physics_ros.py closes the loop through MuJoCo).
+        sim_kwargs = {"parameter_overrides": [Parameter("physics", value=False)], **(sim_kwargs or {})}
+        self.sim = NaoSimDriver(context=self.context, **sim_kwargs)
         for n in (self.ik, self.sim):
             self.executor.add_node(n)
         self.probe = Probe(self.executor, context=self.context, **(probe_kwargs or {}))

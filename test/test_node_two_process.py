@@ -48,6 +48,7 @@ def test_two_processes_closed_loop():
         assert probe.spin_until(lambda: probe.measured and probe.ik_status and probe.commands, 20.0), \
             (ik.poll(), sim.poll())
         target = (0.01, -0.035, 0.205)
+        probe.ramp_target((0.01, -0.05, 0.22), target)  # from the configured stand
         assert probe.spin_until(lambda: probe.measured_error(target) < 0.5e-3, 10.0,
                                 repeat=lambda: probe.pub_target.publish(probe.target(target)))
         assert probe.last_ik_status().level == OK

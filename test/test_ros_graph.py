@@ -24,6 +24,7 @@ ENDPOINTS = [
     ("/joint_states", "nao_sim", "pub", "sensor_msgs/msg/JointState", RELIABLE),
     ("/nao_sim/com", "nao_sim", "pub", "geometry_msgs/msg/PointStamped", RELIABLE),
     ("/nao_sim/status", "nao_sim", "pub", "diagnostic_msgs/msg/DiagnosticArray", RELIABLE),
+    ("/nao_sim/cop", "nao_sim", "pub", "geometry_msgs/msg/PointStamped", RELIABLE),
     ("/joint_commands", "nao_sim", "sub", "sensor_msgs/msg/JointState", RELIABLE),
 ]
 
@@ -65,3 +66,5 @@ def test_parameter_services_offered(graph):
     services = dict(graph.node.get_service_names_and_types_by_node("com_ik", "/"))
     for name in ("describe_parameters", "get_parameters", "list_parameters", "set_parameters"):
         assert f"/com_ik/{name}" in services
+    sim_services = dict(graph.node.get_service_names_and_types_by_node("nao_sim", "/"))
+    assert sim_services["/nao_sim/reset"] == ["std_srvs/srv/Trigger"]

@@ -1,4 +1,4 @@
-"""nao_sim on rclpy: joint_states, measured COM, and what it does with bad commands."""
+"""nao_sim on rclpy with the kinematic servo model (physics:=false): joint_states, measured COM, and what it does with bad commands."""
 from __future__ import annotations
 
 import math
@@ -12,7 +12,7 @@ from helpers_node_ros import Probe, new_context, shutdown_nodes
 from nao_com_ik_ros.kinematics.forward_kinematics import com_in_support
 from nao_com_ik_ros.model import ALL_JOINT_NAMES, load_model
 from nao_com_ik_ros.nao_sim_driver import NaoSimDriver
-from nao_com_ik_ros.nodes.servo_model import STAND_POSTURE
+from nao_com_ik_ros.sim.servo_model import STAND_POSTURE
 
 MODEL = load_model("v50")
 OK, WARN, ERROR = 0, 1, 2
@@ -20,7 +20,8 @@ OK, WARN, ERROR = 0, 1, 2
 
 @pytest.fixture(scope="module")
 def sim():
-    context = new_context(["--ros-args", "-p", "time_constant:=0.0", "-p", "velocity_scale:=100.0"])
+    context = new_context(["--ros-args", "-p", "time_constant:=0.0", "-p", "velocity_scale:=100.0",
+                           "-p", "physics:=false"])
     executor = SingleThreadedExecutor(context=context)
     node = NaoSimDriver(context=context)
     executor.add_node(node)

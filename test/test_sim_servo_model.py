@@ -7,7 +7,7 @@ import pytest
 from nao_com_ik_ros.exceptions import InvalidInputError
 from nao_com_ik_ros.kinematics.forward_kinematics import com_in_support
 from nao_com_ik_ros.model import ALL_JOINT_NAMES, load_model
-from nao_com_ik_ros.nodes.servo_model import STAND_POSTURE, ServoModel
+from nao_com_ik_ros.sim.servo_model import STAND_POSTURE, ServoModel
 from nao_com_ik_ros.nodes.simulated_nao import ERROR, OK, WARN, SimSettings, SimulatedNao
 
 MODEL = load_model("v50")

@@ -2,7 +2,7 @@
 
 :class:`SimulatedNao` takes JointState-shaped commands (checked by
 :func:`~nao_com_ik_ros.command_validation.read_joint_state`), drives a
-:class:`~nao_com_ik_ros.servo_model.ServoModel` of all 26 joints, and reports the
+:class:`~nao_com_ik_ros.sim.servo_model.ServoModel` of all 26 joints, and reports the
 measured whole-body COM in the support frame W recovered from the posture itself
 (:func:`~nao_com_ik_ros.kinematics.forward_kinematics.com_in_support`).
 
@@ -24,7 +24,7 @@ from .command_validation import read_joint_state
 from ..exceptions import InvalidInputError
 from ..kinematics.forward_kinematics import com_in_support
 from ..model import ALL_JOINT_NAMES, MODEL_VERSIONS, load_model
-from .servo_model import POSTURES, ServoModel
+from ..sim.servo_model import POSTURES, ServoModel
 from .parameter_spec import parameter
 
 OK, WARN, ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
@@ -48,6 +48,9 @@ class SimSettings:
                                      constraints="one of: " + ", ".join(POSTURES))
     status_rate: float = parameter(1.0, "Hz: ~/status (also sent at once when it changes)",
                                    minimum=0.01, maximum=1000.0)
+    physics: bool = parameter(True, "true: rigid-body physics with MuJoCo (ground contact, centre "
+                                    "of pressure, falls); false, or mujoco not installed: the "
+                                    "kinematic servo model", read_only=True)
 
     def validate(self) -> None:
         for name in ("rate", "velocity_scale", "status_rate"):
@@ -131,6 +134,12 @@ class SimulatedNao:
         if problem is not None:
             self.problem = problem
         return problem
+
+    def reset(self) -> None:
+        """Back to the initial posture, at rest (``~/reset``)."""
+        s = self.settings
+        self.servos = ServoModel(self.model, s.time_constant, s.velocity_scale,
+                                 initial=POSTURES[s.initial_posture])
 
     def apply_settings(self, settings: SimSettings) -> None:
         """Take on parameters set at run time (read-only ones are refused before this):

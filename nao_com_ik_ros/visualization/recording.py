@@ -32,6 +32,9 @@ class ClosedLoopRecording:
     status_level: list[int] = field(default_factory=list)
     status_text: list[str] = field(default_factory=list)
     steps: list[tuple[float, str]] = field(default_factory=list)
+    cop_t: list[float] = field(default_factory=list)
+    cop: list[Vector] = field(default_factory=list)
+    ankle_distance: list[float] = field(default_factory=list)
     model: str = ""  #: NAO version, for the title
     source: str = ""  #: how it was recorded, for the title (e.g. "com_ik + nao_sim over DDS")
 
