@@ -17,23 +17,24 @@ the system is square and has exact solutions (|h| ≲ 0.03 rad for ordinary stan
 θ = 0 the foot yaw equals ψ for any hip roll, so parallel planted feet are the paper's
 posture with ψ = 0 and h = 0.
 
-A solve:
+A solve iterates on the torso position p only, as the paper's does; in planted mode each
+posture looked at is completed by the (ψ, h) that hold the feet's yaws
+(``planted_surface``), so the planted postures are a 3-D surface over p like the paper's:
 
-1. a feasible start: the torso placed by eq. 8 from the nominal bent-knee posture (ψ the
-   mean foot yaw, h the solver's); if a joint or a leg's reach is violated there, Newton
-   steps along the violated constraints' gradients (and, planted, the yaw conditions)
-   bring it inside, else :class:`InfeasibleStanceError`;
-2. the free descent: quasi-Newton u ← u − H·F(u), H ≈ (∂F/∂u)⁻¹ from forward differences
-   at the start (the last one for the same stance is reused) and refined by Broyden's
-   update after every pass — the paper's eq. 8 generalised to the extra unknowns;
+1. a feasible start: the torso placed by eq. 8 from the nominal bent-knee posture; if a
+   joint or a leg's reach is violated there (or at the nominal torso position and a few
+   heights), Newton steps along the violated constraints' gradients bring it inside, else
+   :class:`InfeasibleStanceError` names the field (``other_ankle``, ``other_foot_yaw`` or
+   ``torso_rpy``);
+2. the free descent: p ← p + H·(X_tc − X_c) (eq. 8), H ≈ (∂X_c/∂p)⁻¹ from the model at a
+   nominal stance, refined by Broyden's update after every pass;
 3. where a step would leave the feasible set or stops lowering the error, the constrained
-   search: linearise F and the constraints g(u) ≤ 0 (forward differences), take the damped
-   least-squares step of section 2 on the COM error within the linearised limits and on
-   the yaw conditions' tangent space (a small active-set QP), restore the yaw conditions
-   and the limits along the linearised constraints (the paper's clamp, generalised), and
-   keep the step only if the error falls (λ halved; else the step is halved). It ends at
-   the tolerance (converged) or at a constrained optimum (unreachable: the closest
-   feasible planted posture, with the binding joints named).
+   search: linearise the COM and the constraints g(p) ≤ 0 (forward differences), take
+   section 2's damped least-squares step within the linearised limits (a small
+   active-set QP), pull the result back onto the limits along the linearised constraints
+   (the paper's clamp, generalised), and keep it only if the error falls (else halve it).
+   It ends at the tolerance (converged) or at a constrained optimum (unreachable: the
+   closest feasible posture, with the binding joints named).
 
 Every returned posture comes out of the closed form at a u inside every limit, with (in
 planted mode) both foot yaws within ``YAW_TOLERANCE`` of theirs.
@@ -42,31 +43,30 @@ from __future__ import annotations
 
 import math
 import time
+import weakref
 from typing import TYPE_CHECKING, Any, Mapping, Optional, Sequence
 
 import numpy as np
 
 from ..exceptions import InfeasibleStanceError, InvalidInputError
 from ..kinematics.forward_kinematics import body_poses
-from ..kinematics.rotations import rpy_to_matrix
 from ..model import LEG_JOINT_NAMES
+from .planted_surface import YAW_TOLERANCE, PostureSurface
 from .results import ComIkResult, Explanation, SolveStatus
 from .stance_postures import StanceEvaluation, StanceModel, StancePostures
-from .stance_results import StanceResult
-from .stance_spec import StanceSpec
-from .validation import finite_vector
+from .stance_results import StanceResult, as_paper_result
+from .stance_spec import StanceSpec, stance_spec
+from .validation import finite_vector, positive
 
 if TYPE_CHECKING:
     from .com_ik_solver import ComIkSolver
 
-YAW_TOLERANCE = 1e-7  #: rad: a planted foot's yaw in every returned posture (10 nm at the toe)
 LIMIT_MARGIN = 1e-9  #: rad (m for reach) kept inside a bound by a correction
 BINDING_TOLERANCE = 1e-4  #: rad (or 0.1 mm of reach) within which a constraint binds
 PROBE = 1e-6  #: forward-difference step (m, rad)
 STEP_TOLERANCE = 1e-7  #: a constrained step shorter than this: an optimum
 GAIN_TOLERANCE = 1e-6  #: m: a kept constrained step gaining less than this ends the search
 DAMPING = 1e-6  #: λ of section 2's step, relative to tr(AᵀA)/3
-YAW_WEIGHT = 0.1  #: m per rad: weight of yaw errors in the free descent's merit
 _FAR = 1e3
 _HALVINGS = 5
 
@@ -74,61 +74,51 @@ _HALVINGS = 5
 class _Run:
     """Iteration state of one stance solve."""
 
-    def __init__(self, ps: StancePostures, tolerance: float, budget: int, deadline: float) -> None:
-        self.ps, self.tolerance, self.budget, self.deadline = ps, tolerance, budget, deadline
+    def __init__(self, surface: PostureSurface, tolerance: float, budget: int, deadline: float) -> None:
+        self.surface, self.ps = surface, surface.ps
+        self.tolerance, self.budget, self.deadline = tolerance, budget, deadline
         self.passes = 0
-        self.best: Optional[StanceEvaluation] = None  #: best planted (yaws within tolerance) posture
+        self.best: Optional[StanceEvaluation] = None
         self.best_error = math.inf
         self.history: list[float] = []
         self.stalled = False
+        self.h: Optional[tuple[float, ...]] = None
 
     def out_of_budget(self) -> bool:
         return self.passes >= self.budget or (self.deadline != math.inf and time.perf_counter() > self.deadline)
 
-    def planted_ok(self, ev: StanceEvaluation) -> bool:
-        if not self.ps.planted:
-            return True
-        ey, ez = self.ps.yaw_error(ev)
-        return abs(ey) <= YAW_TOLERANCE and abs(ez) <= YAW_TOLERANCE
-
     def record(self, ev: StanceEvaluation) -> float:
-        """Count a pass at a feasible evaluation; returns its COM error."""
+        """Count a pass at a feasible posture; returns its COM error."""
         self.passes += 1
         error = self.ps.com_error(ev)
-        if self.planted_ok(ev) and error < self.best_error:
+        if error < self.best_error:
             self.best, self.best_error = ev, error
-        self.history.append(self.best_error if self.best is not None else error)
+        self.history.append(self.best_error)
         return error
-
-    def merit(self, ev: StanceEvaluation) -> float:
-        f = self.ps.residual(ev)
-        if self.ps.planted:
-            f[3] *= YAW_WEIGHT
-            f[4] *= YAW_WEIGHT
-        return math.sqrt(sum(v * v for v in f))
 
 
 class _Linearisation:
-    """F and g and their Jacobians at one u (forward differences)."""
+    """COM and constraints and their gradients in p at one posture (forward differences)."""
 
-    def __init__(self, ps: StancePostures, ev: StanceEvaluation) -> None:
-        n = ps.size
-        f0 = np.array(ps.residual(ev))
+    def __init__(self, surface: PostureSurface, ev: StanceEvaluation) -> None:
+        ps = surface.ps
+        c0 = np.array(ev.com)
         g0 = np.array(ps.values(ev))
-        jf = np.empty((len(f0), n))
-        jg = np.empty((len(g0), n))
-        for k in range(n):
+        jc = np.empty((3, 3))
+        jg = np.empty((len(g0), 3))
+        for k in range(3):
             step = PROBE
             for _ in range(2):
-                u = list(ev.u)
-                u[k] += step
-                probe = ps.evaluate(u)
-                if probe.legs[0].reach_excess <= 0.0 and probe.legs[1].reach_excess <= 0.0:
+                p = list(ev.p)
+                p[k] += step
+                probe = surface.at(p, near=ev)
+                if probe.legs[0].reach_excess <= 0.0 and probe.legs[1].reach_excess <= 0.0 \
+                        and probe.violation != math.inf:
                     break
                 step = -step
-            jf[:, k] = (np.array(ps.residual(probe)) - f0) / step
+            jc[:, k] = (np.array(probe.com) - c0) / step
             jg[:, k] = (np.array(ps.values(probe)) - g0) / step
-        self.ev, self.f, self.g, self.jf, self.jg = ev, f0, g0, jf, jg
+        self.ev, self.com, self.g, self.jc, self.jg = ev, c0, g0, jc, jg
 
 
 def _qp_step(a: np.ndarray, r: np.ndarray, b: np.ndarray, bg: np.ndarray, damping: float) -> np.ndarray:
@@ -169,14 +159,32 @@ def _qp_step(a: np.ndarray, r: np.ndarray, b: np.ndarray, bg: np.ndarray, dampin
     return free * max(0.0, min(1.0, float(limits.min())))
 
 
+def _matvec(h: tuple[float, ...], v: Sequence[float]) -> tuple[float, float, float]:
+    return (h[0] * v[0] + h[1] * v[1] + h[2] * v[2], h[3] * v[0] + h[4] * v[1] + h[5] * v[2],
+            h[6] * v[0] + h[7] * v[1] + h[8] * v[2])
+
+
+def _broyden(h: tuple[float, ...], dp: Sequence[float], dc: Sequence[float]) -> tuple[float, ...]:
+    """Broyden's good update of H ≈ (∂X_c/∂p)⁻¹ (as ``torso_update``), skipped when degenerate."""
+    hdc = _matvec(h, dc)
+    u = (dp[0] - hdc[0], dp[1] - hdc[1], dp[2] - hdc[2])
+    w = (dp[0] * h[0] + dp[1] * h[3] + dp[2] * h[6], dp[0] * h[1] + dp[1] * h[4] + dp[2] * h[7],
+         dp[0] * h[2] + dp[1] * h[5] + dp[2] * h[8])
+    denom = dp[0] * hdc[0] + dp[1] * hdc[1] + dp[2] * hdc[2]
+    if not abs(denom) > 1e-3 * (dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]):
+        return h
+    k = 1.0 / denom
+    out = tuple(h[3 * i + j] + u[i] * w[j] * k for i in range(3) for j in range(3))
+    return out if max(abs(v) for v in out) < 5.0 else h
+
+
 class StanceModes:
     """The stance-mode solves of one :class:`ComIkSolver` (its model, tolerance, budget)."""
 
     def __init__(self, solver: "ComIkSolver") -> None:
         self.solver = solver
         self.sm = StanceModel(solver.model)
-        self._nominal: dict[tuple, np.ndarray] = {}  # H₀ per (planted, roll, pitch) grid point
-        self._nominal_h3 = self._nominal_inverse_jacobian(False, 0.0, 0.0)
+        self._nominal_h = self._nominal_inverse_jacobian()
 
     # ------------------------------------------------------------------ public
 
@@ -184,30 +192,30 @@ class StanceModes:
               initial: Any = None, upper_body: Optional[Mapping[str, float]] = None,
               max_iterations: Optional[int] = None, time_budget: Optional[float] = None,
               started: Optional[float] = None) -> StanceResult:
+        """One solve of the stance ``spec`` (see :meth:`ComIkSolver.solve`)."""
         started = time.perf_counter() if started is None else started
         solver = self.solver
         target = finite_vector("com", com, 3)
         planted = spec.feet == "planted"
-        rpy = self._rpy(torso_rpy, planted)
+        rpy, yaw_given = self._rpy(torso_rpy, planted)
         budget = solver.max_iterations if max_iterations is None else _budget(max_iterations)
-        deadline = math.inf if time_budget is None else started + _positive("time_budget", time_budget)
+        deadline = math.inf if time_budget is None else started + positive("time_budget", time_budget)
         if upper_body:
             solver._fixed_moment(upper_body)  # the paper's solver's checks of the names and values
         norm = math.hypot(*target)
         goal = target if norm <= _FAR else tuple(v / norm * _FAR for v in target)
         yaw_targets = spec.foot_yaw_targets
-        psi0 = rpy[2] if (not planted or len(torso_rpy) == 3) else 0.5 * (yaw_targets[0] + yaw_targets[1])
+        psi0 = rpy[2] if (not planted or yaw_given) else 0.5 * (yaw_targets[0] + yaw_targets[1])
         hyp0 = solver.hip_yaw_pitch
-        ps = StancePostures(self.sm, rpy[0], rpy[1], spec.ankles, planted, rpy[2], hyp0, yaw_targets,
-                            self.sm.fixed_moment(upper_body), goal)
-        key = (planted, rpy[0], rpy[1], None if planted else rpy[2], spec.ankles, yaw_targets)
-        u0, h0 = self._start(ps, goal, psi0, hyp0, initial, key)
-        run = _Run(ps, solver.tolerance, budget, deadline)
-        ev = self._feasible_start(ps, u0, spec, rpy)
-        self._descend(run, ev, h0, key)
-        if run.best is None:  # the budget ended before the yaws were held: hold them now
-            run.best = self._replant(ps, ev if run.best is None else run.best)
-            run.best_error = ps.com_error(run.best)
+        ps = StancePostures(self.sm, rpy[0], rpy[1], spec.ankles, planted, rpy[2] if not planted else psi0,
+                            hyp0 if not planted else 0.0, yaw_targets, self.sm.fixed_moment(upper_body), goal)
+        surface = PostureSurface(ps)
+        p0, guess, h0 = self._start(ps, goal, psi0, initial)
+        if planted:
+            guess = surface.calibrate(p0, *guess)
+        run = _Run(surface, solver.tolerance, budget, deadline)
+        ev = self._feasible_start(surface, p0, guess, spec, rpy)
+        self._descend(run, ev, h0)
         result = self._result(run, ps, spec, rpy, target)
         result.solve_time = time.perf_counter() - started
         return result
@@ -215,7 +223,9 @@ class StanceModes:
     # ------------------------------------------------------------------ set-up
 
     @staticmethod
-    def _rpy(torso_rpy: Any, planted: bool) -> tuple[float, float, float]:
+    def _rpy(torso_rpy: Any, planted: bool) -> tuple[tuple[float, float, float], bool]:
+        """(roll, pitch, yaw) and whether a yaw was given: planted mode takes (roll, pitch),
+        or three values whose yaw is only the starting guess."""
         if planted:
             try:
                 size = len(torso_rpy)
@@ -223,64 +233,42 @@ class StanceModes:
                 size = 0
             if size == 2:
                 roll, pitch = finite_vector("torso_rpy", list(torso_rpy) + [0.0], 3)[:2]
-                return roll, pitch, 0.0
-        return finite_vector("torso_rpy", torso_rpy, 3)
+                return (roll, pitch, 0.0), False
+        return finite_vector("torso_rpy", torso_rpy, 3), True
 
-    def _nominal_inverse_jacobian(self, planted: bool, roll: float, pitch: float) -> np.ndarray:
-        """H₀ = (∂F/∂u)⁻¹ by forward differences at the nominal stance (ankles 0.1 m apart,
-        feet at yaw 0, the torso at the nominal height) with the torso's roll and pitch
-        rounded to the 0.1 rad grid: the entries that vary between stances (∂yaw/∂p ∝ sin
-        pitch) follow the stance; Broyden's update does the rest."""
-        key = (planted, round(roll * 10.0), round(pitch * 10.0))
-        h = self._nominal.get(key)
-        if h is None:
-            ps = StancePostures(self.sm, key[1] / 10.0, key[2] / 10.0, ((0.0, 0.0, 0.0), (0.0, -0.1, 0.0)),
-                                planted, 0.0, self.solver.hip_yaw_pitch, (0.0, 0.0), self.sm.fixed_moment(None),
-                                (0.0, -0.05, 0.2))
-            ev = ps.evaluate(self._nominal_position(ps, 0.0, 0.0))
-            h = np.linalg.inv(_Linearisation(ps, ev).jf)
-            self._nominal[key] = h
-        return h
+    def _nominal_inverse_jacobian(self) -> tuple[float, ...]:
+        """(∂X_c/∂p)⁻¹ by central differences at the nominal upright stance."""
+        ps = StancePostures(self.sm, 0.0, 0.0, ((0.0, 0.0, 0.0), (0.0, -0.1, 0.0)), False, 0.0,
+                            self.solver.hip_yaw_pitch, (0.0, 0.0), self.sm.fixed_moment(None), (0.0, -0.05, 0.2))
+        p = np.array(self._nominal_position(ps, 0.0))
+        jac = np.empty((3, 3))
+        for k in range(3):
+            dp = np.zeros(3)
+            dp[k] = 1e-5
+            jac[:, k] = (np.array(ps.evaluate(tuple(p + dp)).com) - np.array(ps.evaluate(tuple(p - dp)).com)) / 2e-5
+        return tuple(np.linalg.inv(jac).ravel().tolist())
 
-    def _start_inverse_jacobian(self, ps: StancePostures, ev: StanceEvaluation) -> np.ndarray:
-        """H₀: the nominal COM rows (:meth:`_nominal_inverse_jacobian`) and, planted, the yaw
-        rows by forward differences at the start (five probes of the yaws alone)."""
-        h = self._nominal_inverse_jacobian(ps.planted, ps.roll, ps.pitch)
-        if not ps.planted:
-            return h
-        jac = np.linalg.inv(h)
-        y0 = ev.yaw
-        for k in range(5):
-            u = list(ev.u)
-            u[k] += PROBE
-            y = ps.yaws(u)
-            jac[3, k] = (y[0] - y0[0]) / PROBE
-            jac[4, k] = (y[1] - y0[1]) / PROBE
-        try:
-            return np.linalg.inv(jac)
-        except np.linalg.LinAlgError:
-            return h
-
-    def _nominal_position(self, ps: StancePostures, psi: float, hyp: float) -> tuple[float, ...]:
+    def _nominal_position(self, ps: StancePostures, psi: float) -> tuple[float, float, float]:
         """The torso with the hips' midpoint above the ankles' at the nominal height."""
         r = ps.rotation(psi)
         hip_mid = r @ np.array([0.0, 0.0, self.solver.model.legs.hip_offset_z])
         mid = 0.5 * (np.array(ps.ankles[0]) + np.array(ps.ankles[1]))
-        p = mid + np.array([0.0, 0.0, self.sm.nominal_hip_height]) - hip_mid
-        return ps.unknowns(p, psi, hyp)
+        return tuple((mid + np.array([0.0, 0.0, self.sm.nominal_hip_height]) - hip_mid).tolist())
 
-    def _start(self, ps: StancePostures, goal: Sequence[float], psi0: float, hyp0: float, initial: Any,
-               key: tuple) -> tuple[tuple[float, ...], Optional[np.ndarray]]:
+    def _start(self, ps: StancePostures, goal: Sequence[float], psi0: float,
+               initial: Any) -> tuple[tuple[float, float, float], tuple[float, float], Optional[tuple]]:
+        """Starting torso position, (ψ, h) guess and H (None: the nominal one)."""
+        hyp0 = ps.fixed_hyp if not ps.planted else 0.0
         if initial is None:
             r = ps.rotation(psi0)
             p = np.array(goal) - r @ np.array(self.sm.nominal_com_in_torso)  # eq. 8 from the nominal posture
-            return ps.unknowns(p, psi0, hyp0), None
+            return tuple(p.tolist()), (psi0, hyp0), None
         if isinstance(initial, ComIkResult):
             psi = float(initial.torso_rpy[2]) if ps.planted else ps.fixed_yaw
             hyp = float(initial.joint_positions["LHipYawPitch"]) if ps.planted else ps.fixed_hyp
             state = getattr(initial, "stance_state", None)
-            h = state[1] if state is not None and state[0] == key else None
-            return ps.unknowns(initial.torso_position, psi, hyp), h
+            h = state if state is not None and len(state) == 9 else None
+            return tuple(float(v) for v in initial.torso_position), (psi, hyp), h
         if not isinstance(initial, Mapping):
             raise InvalidInputError("initial", "expected None, a ComIkResult or a mapping of joint angles")
         q = {}
@@ -296,152 +284,138 @@ class StanceModes:
         side = "R" if ps.ankles[1] == (0.0, 0.0, 0.0) and ps.ankles[0] != (0.0, 0.0, 0.0) else "L"
         ankle = body_poses(self.solver.model, q)[side + "AnkleRoll"][1]
         support = np.array(ps.ankles[0 if side == "L" else 1])
-        return ps.unknowns(support - ps.rotation(psi0) @ ankle, psi0, hyp), None
+        return tuple((support - ps.rotation(psi0) @ ankle).tolist()), (psi0, hyp), None
 
-    def _feasible_start(self, ps: StancePostures, u0: tuple[float, ...], spec: StanceSpec,
-                        rpy: tuple[float, float, float]) -> StanceEvaluation:
-        ev = ps.evaluate(u0)
+    def _feasible_start(self, surface: PostureSurface, p0: tuple[float, float, float], guess: tuple[float, float],
+                        spec: StanceSpec, rpy: tuple[float, float, float]) -> StanceEvaluation:
+        ev = surface.at(p0, guess=guess)
         if ev.feasible:
             return ev
-        tries = [u0, self._nominal_position(ps, u0[3] if ps.planted else ps.fixed_yaw,
-                                            u0[4] if ps.planted else ps.fixed_hyp)]
-        for dz in (-0.02, -0.04, 0.015):
-            u = list(tries[1])
-            u[2] += dz
-            tries.append(tuple(u))
         binding = ev.binding
-        for u in tries:
-            found = self._project(ps, ps.evaluate(u))
+        nominal = self._nominal_position(surface.ps, guess[0])
+        tries = [ev, surface.at(nominal, guess=guess)]
+        for dz in (-0.02, -0.04, 0.015):
+            tries.append(surface.at((nominal[0], nominal[1], nominal[2] + dz), guess=guess))
+        for start in tries:
+            found = self._project(surface, start)
             if found is not None:
                 return found
-        what = "the other ankle's place" if not spec.is_paper or spec.support != "double" else "the stance"
-        field = "other_ankle" if spec.other_ankle[0] != 0.0 or spec.other_ankle[2] != 0.0 or \
-            spec.support != "double" else "torso_rpy"
-        if spec.feet == "planted" and spec.other_foot_yaw != 0.0:
-            field = "other_foot_yaw"
+        field = self._blame(surface.ps, spec, rpy)
         raise InfeasibleStanceError(
             field, f"no {spec.feet}-feet {spec.support}-support posture exists with the torso at roll/pitch "
-            f"{[round(v, 4) for v in rpy[:2]]} rad and {what} {list(spec.other_ankle)} "
-            f"(binding: {binding})")
+            f"{[round(v, 4) for v in rpy[:2]]} rad and the other ankle at {list(spec.other_ankle)}"
+            + (f", the other foot's yaw {spec.other_foot_yaw} rad" if spec.feet == "planted" else "")
+            + f" (binding: {binding})")
 
-    def _project(self, ps: StancePostures, ev: StanceEvaluation, steps: int = 12) -> Optional[StanceEvaluation]:
-        """Newton steps (least norm) onto g ≤ −margin for the violated constraints and,
-        planted, onto the yaw conditions; the gradients taken afresh at every step."""
+    def _blame(self, ps: StancePostures, spec: StanceSpec, rpy: tuple[float, float, float]) -> str:
+        """Which input makes the stance impossible: the other ankle's place (or the ankle
+        distance) if it is impossible even with the torso upright, else the other foot's
+        yaw if a planted stance with parallel feet exists, else the torso orientation."""
+        def possible(roll: float, pitch: float, yaws: tuple[float, float]) -> bool:
+            trial = StancePostures(self.sm, roll, pitch, spec.ankles, ps.planted, 0.0, ps.fixed_hyp, yaws,
+                                   ps.fixed_moment, ps.target)
+            surface = PostureSurface(trial)
+            nominal = self._nominal_position(trial, 0.5 * (yaws[0] + yaws[1]))
+            guess = surface.calibrate(nominal, 0.5 * (yaws[0] + yaws[1]), 0.0) if ps.planted else (0.0, 0.0)
+            for dz in (0.0, -0.02, -0.04):
+                start = surface.at((nominal[0], nominal[1], nominal[2] + dz), guess=guess)
+                if start.violation != math.inf and self._project(surface, start) is not None:
+                    return True
+            return False
+
+        ankle_field = ("ankle_distance" if spec.support == "double" and spec.other_ankle[0] == 0.0
+                       else "other_ankle")
+        if not possible(0.0, 0.0, (0.0, 0.0) if ps.planted else ps.yaw_targets):
+            return ankle_field
+        if ps.planted and spec.other_foot_yaw != 0.0 and possible(rpy[0], rpy[1], (0.0, 0.0)):
+            return "other_foot_yaw"
+        return "torso_rpy"
+
+    def _project(self, surface: PostureSurface, ev: StanceEvaluation, steps: int = 12) -> Optional[StanceEvaluation]:
+        """Newton steps (least norm) onto g ≤ −margin for the violated constraints, the
+        gradients taken afresh at every step; None if that fails."""
         for _ in range(steps):
-            yaw_ok = not ps.planted or max(abs(v) for v in ps.yaw_error(ev)) <= YAW_TOLERANCE
-            if ev.feasible and yaw_ok:
+            if ev.feasible:
                 return ev
-            if not all(math.isfinite(v) for v in ev.u):
+            if ev.violation == math.inf or not all(math.isfinite(v) for v in ev.u):
                 return None
-            lin = _Linearisation(ps, ev)
-            ev = self._restore_step(ps, ev, lin)
+            ev = self._restore_step(surface, ev, _Linearisation(surface, ev))
             if ev is None:
                 return None
-        yaw_ok = not ps.planted or max(abs(v) for v in ps.yaw_error(ev)) <= YAW_TOLERANCE
-        return ev if ev.feasible and yaw_ok else None
+        return ev if ev.feasible else None
 
     @staticmethod
-    def _restore_step(ps: StancePostures, ev: StanceEvaluation, lin: _Linearisation) -> Optional[StanceEvaluation]:
-        """One least-norm step from ``ev`` onto the violated constraints (and the yaw
-        conditions), along ``lin``'s gradients."""
+    def _restore_step(surface: PostureSurface, ev: StanceEvaluation,
+                      lin: _Linearisation) -> Optional[StanceEvaluation]:
+        """One least-norm step from ``ev`` onto the violated constraints along ``lin``'s
+        gradients (the paper's clamp, on the torso position)."""
+        ps = surface.ps
         g = np.array(ps.values(ev))
         reach = g[20:22] > 0.0
         violated = np.flatnonzero(g > 0.0) if not reach.any() else np.flatnonzero(reach) + 20
-        rows = [lin.jg[violated]]
-        rhs = [g[violated] + LIMIT_MARGIN]
-        if ps.planted:
-            rows.append(lin.jf[3:5])
-            rhs.append(np.array(ps.yaw_error(ev)))
-        a = np.concatenate(rows)
-        c = np.concatenate(rhs)
-        if not len(c):
+        if not len(violated):
             return ev
+        a = lin.jg[violated]
+        c = g[violated] + LIMIT_MARGIN
         try:
             step = a.T @ np.linalg.solve(a @ a.T + 1e-18 * np.eye(len(c)), c)
         except np.linalg.LinAlgError:
             step = np.linalg.lstsq(a, c, rcond=None)[0]
         if not np.all(np.isfinite(step)):
             return None
-        return ps.evaluate(tuple((np.array(ev.u) - step).tolist()))
-
-    def _replant(self, ps: StancePostures, ev: StanceEvaluation) -> StanceEvaluation:
-        """A planted posture near ``ev`` (the yaws held, every limit kept)."""
-        found = self._project(ps, ev, steps=20)
-        if found is None:
-            raise InfeasibleStanceError("torso_rpy", "no planted posture found near the iterate "
-                                                     "(the feet's yaws cannot be held)")
-        return found
+        return surface.at(tuple((np.array(ev.p) - step).tolist()), near=ev)
 
     # ------------------------------------------------------------------ the search
 
-    def _descend(self, run: _Run, ev: StanceEvaluation, h0: Optional[np.ndarray], key: tuple) -> None:
-        ps = run.ps
-        h = h0 if h0 is not None else self._start_inverse_jacobian(ps, ev)
+    def _descend(self, run: _Run, ev: StanceEvaluation, h0: Optional[tuple]) -> None:
+        """Eq. 8 with Broyden's correction while the steps stay feasible and the error falls;
+        then the constrained search."""
+        surface, ps = run.surface, run.ps
+        h = h0 if h0 is not None else self._nominal_h
         error = run.record(ev)
-        f = np.array(ps.residual(ev))
-        merit = run.merit(ev)
-        outcome = "boundary"
+        t = ps.target
         while True:
-            if error <= run.tolerance and run.planted_ok(ev):
-                outcome = "converged"
-                break
+            if error <= run.tolerance:
+                run.h = h
+                return
             if run.out_of_budget():
-                outcome = "budget"
-                break
-            step = -(h @ f)
-            trial = ps.evaluate(tuple((np.array(ev.u) + step).tolist()))
+                run.h = h
+                return
+            c, p = ev.com, ev.p
+            dp = _matvec(h, (t[0] - c[0], t[1] - c[1], t[2] - c[2]))
+            trial = surface.at((p[0] + dp[0], p[1] + dp[1], p[2] + dp[2]), near=ev)
             if not trial.feasible:
                 break
             new_error = run.record(trial)
-            new_f = np.array(ps.residual(trial))
-            df = new_f - f
-            denom = float(step @ (h @ df))
-            if abs(denom) > 1e-12 * float(step @ step):
-                h = h + np.outer(step - h @ df, step @ h) / denom  # Broyden's good update
-            new_merit = run.merit(trial)
-            if new_merit >= merit:
+            tc = trial.com
+            h = _broyden(h, dp, (tc[0] - c[0], tc[1] - c[1], tc[2] - c[2]))
+            if new_error >= error:
                 break
-            ev, f, merit, error = trial, new_f, new_merit, new_error
-        run.h = h if np.all(np.isfinite(h)) and np.abs(h).max() < 50.0 else None
-        if outcome == "boundary":
-            self._constrained(run, ev)
+            ev, error = trial, new_error
+        run.h = None  # secants along a boundary describe the boundary, not the COM
+        self._constrained(run, run.best)
 
     def _constrained(self, run: _Run, ev: StanceEvaluation) -> None:
-        """The damped least-squares steps within the linearised limits (module doc, 3)."""
-        ps = run.ps
-        if not run.planted_ok(ev):
-            ev = self._project(ps, ev)
-            if ev is None:
-                run.stalled = True
-                return
-            run.record(ev)
+        """Section 2's damped steps within the linearised limits (module doc, 3)."""
+        surface, ps = run.surface, run.ps
         error = ps.com_error(ev)
         target = np.array(ps.target)
         while not run.out_of_budget():
             if error <= run.tolerance:
                 return
-            lin = _Linearisation(ps, ev)
-            jc = lin.jf[:3]
-            r = np.array(ev.com) - target
-            if ps.planted:  # steps in the yaw conditions' tangent space
-                jy = lin.jf[3:5]
-                base = -np.linalg.pinv(jy) @ lin.f[3:5]
-                null = np.linalg.svd(jy)[2][2:].T  # (5, 3)
-            else:
-                base, null = np.zeros(3), np.eye(3)
-            a = jc @ null
-            z = _qp_step(a, r + jc @ base, lin.g + lin.jg @ base + 2 * LIMIT_MARGIN, lin.jg @ null, DAMPING)
-            step = base + null @ z
+            lin = _Linearisation(surface, ev)
+            step = _qp_step(lin.jc, lin.com - target, lin.g + 2 * LIMIT_MARGIN, lin.jg, DAMPING)
             if not float(np.sqrt(step @ step)) >= STEP_TOLERANCE:
                 run.stalled = True
                 return
             for _ in range(_HALVINGS):
-                trial = ps.evaluate(tuple((np.array(ev.u) + step).tolist()))
-                for _ in range(4):  # the clamp: back onto the limits and the yaw conditions
-                    if trial is None or (trial.feasible and run.planted_ok(trial)):
+                p = ev.p
+                trial = surface.at((p[0] + float(step[0]), p[1] + float(step[1]), p[2] + float(step[2])), near=ev)
+                for _ in range(4):  # the clamp: back onto the limits along the linearised constraints
+                    if trial is None or trial.feasible or trial.violation == math.inf:
                         break
-                    trial = self._restore_step(ps, trial, lin)
-                if trial is not None and trial.feasible and run.planted_ok(trial):
+                    trial = self._restore_step(surface, trial, lin)
+                if trial is not None and trial.feasible:
                     trial_error = run.record(trial)
                     if trial_error < error:
                         break
@@ -487,16 +461,14 @@ class StanceModes:
             return Explanation(reason=reason, foot_yaw=best.yaw, binding_joint=bindings[0] if bindings else None,
                                error_history=_non_increasing(history))
 
-        key = (ps.planted, rpy[0], rpy[1], None if ps.planted else rpy[2], spec.ankles, spec.foot_yaw_targets)
-        h = getattr(run, "h", None)
         return StanceResult(
             status=status, joint_positions=joints, com_error=error, com=np.array(best.com),
             iterations=run.passes, torso_position=np.array(best.p), target=np.array(target),
             torso_rpy=solved_rpy, ankle_distance=spec.ankle_distance, model=solver.model.version,
-            _explain=explain, inverse_jacobian=tuple(self._nominal_h3.ravel().tolist()),
+            _explain=explain, inverse_jacobian=self._nominal_h,
             feet=spec.feet, support=spec.support, other_ankle=spec.other_ankle,
             other_foot_yaw=spec.other_foot_yaw if spec.feet == "planted" else None,
-            ankles=spec.ankles, bearing=spec.bearing, stance_state=(key, h) if h is not None else None)
+            ankles=spec.ankles, bearing=spec.bearing, stance_state=run.h)
 
     @staticmethod
     def _bindings(ps: StancePostures, ev: StanceEvaluation, at_least_one: bool) -> list[str]:
@@ -528,12 +500,38 @@ def _budget(value: Any) -> int:
     return int(value)
 
 
-def _positive(field: str, value: Any) -> float:
-    from .validation import positive
-
-    return positive(field, value)
 
 
-def rotation_of(rpy: Sequence[float]) -> np.ndarray:
-    """R = Rz(yaw)·Ry(pitch)·Rx(roll) of a result's ``torso_rpy``."""
-    return rpy_to_matrix(*rpy)
+# ---------------------------------------------------------------------- entry points
+
+_MODES: "weakref.WeakKeyDictionary[Any, StanceModes]" = weakref.WeakKeyDictionary()
+
+
+def modes_of(solver: "ComIkSolver") -> StanceModes:
+    """The :class:`StanceModes` of ``solver`` (built on first use, then kept with it)."""
+    modes = _MODES.get(solver)
+    if modes is None or modes.solver is not solver:
+        modes = StanceModes(solver)
+        _MODES[solver] = modes
+    return modes
+
+
+def solve_stance(solver: "ComIkSolver", com: Sequence[float], torso_rpy: Sequence[float] = (0.0, 0.0, 0.0),
+                 ankle_distance: Optional[float] = None, initial: Any = None, *, feet: str = "free",
+                 support: str = "double", other_ankle: Any = None, other_foot_yaw: Optional[float] = None,
+                 upper_body: Optional[Mapping[str, float]] = None, max_iterations: Optional[int] = None,
+                 time_budget: Optional[float] = None) -> ComIkResult:
+    """:meth:`ComIkSolver.solve` for any stance (``stance_spec``). The paper's own stance
+    (free feet, double support, right ankle at (0, −d, 0)) goes to the paper's solver and
+    comes back as a :class:`PaperResult`; any other to :class:`StanceModes`. Both carry
+    ``feet, support, other_ankle, support_polygon, support_margin``."""
+    started = time.perf_counter()
+    if other_ankle is not None and ankle_distance is not None:
+        raise InvalidInputError("other_ankle", "give either ankle_distance or other_ankle, not both")
+    spec = stance_spec(feet, support, ankle_distance, other_ankle, other_foot_yaw)
+    if spec.is_paper:
+        result = solver.solve(com, torso_rpy, -spec.other_ankle[1], initial, upper_body=upper_body,
+                              max_iterations=max_iterations, time_budget=time_budget)
+        return as_paper_result(result)
+    return modes_of(solver).solve(com, torso_rpy, spec, initial, upper_body, max_iterations, time_budget,
+                                  started=started)

@@ -55,6 +55,16 @@ def foot_yaw(frame: LegFrame, sol: LegSolution) -> float:
     return math.atan2(m[1] * v0 + m[4] * v1 + m[7] * v2, m[0] * v0 + m[3] * v1 + m[6] * v2)
 
 
+def _yaw_at_roll(m: tuple, n: tuple, roll: float) -> float:
+    """Foot yaw for hip roll ``roll``: the sole's total pitch φ from the vertical n seen
+    below the hip roll (eq. 9, 14), then :func:`foot_yaw`'s formula."""
+    ca, sa = math.cos(roll), math.sin(roll)
+    phi = math.atan2(n[0], -sa * n[1] + ca * n[2])
+    cp, sp = math.cos(phi), math.sin(phi)
+    v0, v1, v2 = cp, sa * sp, -ca * sp
+    return math.atan2(m[1] * v0 + m[4] * v1 + m[7] * v2, m[0] * v0 + m[3] * v1 + m[6] * v2)
+
+
 def wrap(a: float) -> float:
     """``a`` wrapped into (−π, π]."""
     return math.atan2(math.sin(a), math.cos(a))
@@ -212,24 +222,32 @@ class StancePostures:
         violation, binding = self._violation(left, right, h)
         return StanceEvaluation(tuple(u), psi, h, (left, right), frames, com, yaw, violation, binding)
 
-    def yaws(self, u: Sequence[float]) -> tuple[float, float]:
+    def yaws(self, u: Sequence[float], sensitivity: bool = False):
         """The two feet's yaws at u (planted), without the rest of the legs: hip roll from the
-        ankle's place and the sole's total pitch φ are all a foot's yaw depends on."""
+        ankle's place and the sole's total pitch φ are all a foot's yaw depends on.
+
+        With ``sensitivity`` also ∂yaw/∂p of each foot (3 floats each): p moves the yaw only
+        through the hip roll a = atan2(y, −z) of the ankle seen from the hip, so
+        ∂yaw/∂p = ∂yaw/∂a · ∂a/∂p with ∂a/∂p = (z·M₁ − y·M₂)/(y² + z²) exactly, and ∂yaw/∂a
+        by a difference in a alone."""
         px, py, pz, psi, h = u
         r = rpy_entries(self.roll, self.pitch, psi)
         per_leg, _ = self._pelvis(h)
-        out = []
+        out, grads = [], []
         for (hyp_t, hip), ankle in zip(per_leg, self.ankles):
             f = leg_frame(r, ankle, hyp_t, hip)
             m = f.m
             y = f.q[1] - (m[3] * px + m[4] * py + m[5] * pz)
             z = f.q[2] - (m[6] * px + m[7] * py + m[8] * pz)
             roll = math.atan2(y, -z)
-            ca, sa = math.cos(roll), math.sin(roll)
-            phi = math.atan2(f.n[0], -sa * f.n[1] + ca * f.n[2])
-            cp, sp = math.cos(phi), math.sin(phi)
-            v0, v1, v2 = cp, sa * sp, -ca * sp
-            out.append(math.atan2(m[1] * v0 + m[4] * v1 + m[7] * v2, m[0] * v0 + m[3] * v1 + m[6] * v2))
+            yaw = _yaw_at_roll(m, f.n, roll)
+            out.append(yaw)
+            if sensitivity:
+                dyaw = (_yaw_at_roll(m, f.n, roll + 1e-7) - yaw) / 1e-7
+                k = dyaw / (y * y + z * z)
+                grads.append(tuple(k * (z * m[3 + j] - y * m[6 + j]) for j in range(3)))
+        if sensitivity:
+            return (out[0], out[1]), (grads[0], grads[1])
         return out[0], out[1]
 
     def _violation(self, left: LegSolution, right: LegSolution, h: float) -> tuple[float, str]:

@@ -1,0 +1,53 @@
+"""NAO's sole outline: the rectangle each foot stands on, in its ankle frame.
+
+Source: NAO's foot is about 0.16 m long and 0.088 m wide (Aldebaran's H25 documentation;
+the SimSpark NAO model uses the same box, and so does this package's MuJoCo model,
+``sim/mujoco_model.py``). Where the rectangle sits under the ankle comes from the URDF:
+it is centred under the four force-sensitive resistors (the ``*Fsr*_frame`` links of
+``nao_description``, :meth:`NaoModel.sole_outline`), i.e. 0.02 m in front of the ankle
+joint centre and 3.4 mm outwards (+y for the left foot, −y for the right, mirrored).
+So, in the ankle frame (x forward, y left), each sole spans
+
+    left:  x ∈ [−0.060, 0.100],  y ∈ [−0.0406, 0.0474]
+    right: x ∈ [−0.060, 0.100],  y ∈ [−0.0474, 0.0406]
+
+for all three model versions (their FSR positions agree). The bottom of the sole is the
+URDF's ``l_sole``/``r_sole`` plane, 0.04511 m below the ankle centre.
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from ..model import load_model
+
+#: NAO's sole (m): length along the foot's x, width along its y
+SOLE_LENGTH = 0.16
+SOLE_WIDTH = 0.088
+
+
+@lru_cache(maxsize=None)
+def _outline(version: str, side: str) -> tuple[tuple[float, float], ...]:
+    fsr = load_model(version).sole_outline(side)
+    cx, cy = 0.5 * (fsr.min(axis=0) + fsr.max(axis=0))
+    hx, hy = SOLE_LENGTH / 2.0, SOLE_WIDTH / 2.0
+    # counter-clockwise from the front left corner
+    return ((cx + hx, cy + hy), (cx - hx, cy + hy), (cx - hx, cy - hy), (cx + hx, cy - hy))
+
+
+def sole_outline(side: str, version: str = "v50") -> np.ndarray:
+    """The ``side`` ("L" or "R") sole's corners (4×2, m) in its ankle frame's x–y plane,
+    counter-clockwise from the front left corner."""
+    if side not in ("L", "R"):
+        raise ValueError(f"side must be 'L' or 'R', got {side!r}")
+    return np.array(_outline(version, side))
+
+
+def sole_in_plane(side: str, ankle_xy, yaw: float, version: str = "v50") -> np.ndarray:
+    """The sole's corners (4×2) in the ground plane for the ankle at ``ankle_xy`` and the
+    foot turned by ``yaw`` about the vertical (rad)."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    corners = sole_outline(side, version)
+    rotated = corners @ np.array([[c, s], [-s, c]])
+    return rotated + np.asarray(ankle_xy, dtype=float)[:2]

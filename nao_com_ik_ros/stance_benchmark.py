@@ -1,0 +1,163 @@
+"""Solve times of the stance modes beside the paper's mode (``python -m nao_com_ik_ros bench``).
+
+Targets are random reachable postures of each stance made by forward kinematics: a random
+torso roll and pitch (and yaw, free feet), a random stance, a random torso position near
+the nominal one; in planted mode the torso yaw and ``HipYawPitch`` that hold both feet's
+yaws are found by Newton's method; the posture is kept when every joint is inside its
+limits, and the target COM is computed from the joint angles by the independent
+whole-body FK (``kinematics.forward_kinematics``). Every solve starts from the default
+start. Prints figures; asserts nothing.
+"""
+from __future__ import annotations
+
+import math
+import time
+from typing import NamedTuple, Optional
+
+import numpy as np
+
+from .kinematics.forward_kinematics import com_in_torso
+from .kinematics.rotations import rpy_to_matrix
+from .model import LEG_JOINT_NAMES
+from .solver.stance_postures import StanceModel, StancePostures
+from .solver.stance_spec import StanceSpec, stance_spec
+
+KINDS = ("paper", "planted", "step", "single")
+
+
+class StanceTarget(NamedTuple):
+    """One reachable request and the posture that reaches it."""
+
+    com: tuple[float, float, float]  #: target COM in W (m)
+    torso_rpy: tuple[float, ...]  #: (roll, pitch) planted, (roll, pitch, yaw) free
+    spec: StanceSpec
+    joint_positions: dict  #: the 12 leg joints reaching it
+    torso_position: tuple[float, float, float]
+    torso_yaw: float
+
+
+def _random_spec(kind: str, rng: np.random.Generator) -> StanceSpec:
+    if kind == "paper":
+        return stance_spec("free", "double", ankle_distance=float(rng.uniform(0.08, 0.16)))
+    if kind == "planted":
+        return stance_spec("planted", "double", ankle_distance=float(rng.uniform(0.08, 0.16)))
+    if kind == "step":
+        other = (float(rng.uniform(-0.06, 0.06)), -float(rng.uniform(0.08, 0.14)), 0.0)
+        return stance_spec("planted", "double", other_ankle=other, other_foot_yaw=float(rng.uniform(-0.15, 0.15)))
+    support = "left" if rng.uniform() < 0.5 else "right"
+    sign = -1.0 if support == "left" else 1.0
+    other = (float(rng.uniform(-0.04, 0.04)), sign * float(rng.uniform(0.09, 0.13)), float(rng.uniform(0.0, 0.04)))
+    return stance_spec("planted", support, other_ankle=other, other_foot_yaw=float(rng.uniform(-0.1, 0.1)))
+
+
+def _plant(ps: StancePostures, p: np.ndarray) -> Optional[tuple[float, float]]:
+    """(ψ, h) holding both feet's yaws with the torso at p, by Newton's method."""
+    psi, h = 0.5 * sum(ps.yaw_targets), 0.0
+    for _ in range(12):
+        ev = ps.evaluate((*p, psi, h))
+        err = np.array(ps.yaw_error(ev))
+        if np.abs(err).max() < 1e-13:
+            return psi, h
+        jac = np.empty((2, 2))
+        for k, (dpsi, dh) in enumerate(((1e-7, 0.0), (0.0, 1e-7))):
+            probe = ps.evaluate((*p, psi + dpsi, h + dh))
+            jac[:, k] = (np.array(ps.yaw_error(probe)) - err) / 1e-7
+        try:
+            dpsi, dh = np.linalg.solve(jac, -err)
+        except np.linalg.LinAlgError:
+            return None
+        psi, h = psi + dpsi, h + dh
+    return None
+
+
+def random_stance_targets(model_name: str, kind: str, count: int, seed: int = 0) -> list[StanceTarget]:
+    """``count`` reachable targets of ``kind`` ("paper" | "planted" | "step" | "single")."""
+    from .model import load_model
+
+    model = load_model(model_name)
+    sm = StanceModel(model)
+    rng = np.random.default_rng(seed)
+    out: list[StanceTarget] = []
+    while len(out) < count:
+        spec = _random_spec(kind, rng)
+        planted = spec.feet == "planted"
+        roll, pitch = float(rng.uniform(-0.2, 0.2)), float(rng.uniform(-0.2, 0.25))
+        yaw = 0.0 if planted else float(rng.uniform(-0.3, 0.3))
+        ps = StancePostures(sm, roll, pitch, spec.ankles, planted, yaw, 0.0, spec.foot_yaw_targets,
+                            sm.fixed_moment(None), (0.0, 0.0, 0.0))
+        r = ps.rotation(yaw)
+        mid = 0.5 * (np.array(spec.ankles[0]) + np.array(spec.ankles[1]))
+        if spec.support != "double":  # over the support foot, mostly
+            mid = 0.7 * np.array(spec.ankles[0 if spec.support == "left" else 1]) + 0.3 * mid
+        p = (mid + np.array([0.0, 0.0, sm.nominal_hip_height]) - r @ np.array([0.0, 0.0, model.legs.hip_offset_z])
+             + rng.uniform([-0.03, -0.02, -0.04], [0.03, 0.02, 0.01]))
+        if planted:
+            solved = _plant(ps, p)
+            if solved is None:
+                continue
+            yaw, h = solved
+            ev = ps.evaluate((*p, yaw, h))
+        else:
+            ev = ps.evaluate(tuple(p))
+        if not ev.feasible:
+            continue
+        q = ps.joint_positions(ev)
+        com = p + rpy_to_matrix(roll, pitch, yaw) @ com_in_torso(model, q)  # the independent FK
+        rpy = (roll, pitch) if planted else (roll, pitch, yaw)
+        out.append(StanceTarget(tuple(float(v) for v in com), rpy, spec, q, tuple(float(v) for v in p), yaw))
+    return out
+
+
+def _solve_kwargs(t: StanceTarget) -> dict:
+    s = t.spec
+    if s.is_paper:
+        return {"ankle_distance": -s.other_ankle[1]}
+    kw = {"feet": s.feet, "support": s.support, "other_ankle": s.other_ankle}
+    if s.feet == "planted":
+        kw["other_foot_yaw"] = s.other_foot_yaw
+    return kw
+
+
+def run_stance_benchmark(model: str = "v40", targets: int = 200, seed: int = 1, repeats: int = 3) -> dict:
+    """Median / p99 solve time and passes per stance kind; prints one line per kind."""
+    from .solver import ComIkSolver
+    from .solver.stance_spec import stance_spec as _spec
+    from .solver.stance_modes import StanceModes
+
+    solver = ComIkSolver(model=model)
+    modes = StanceModes(solver)
+    figures = {}
+    print(f"stance modes: {targets} random reachable targets per kind by FK, tolerance "
+          f"{solver.tolerance * 1e3:.1f} mm, planted foot yaws to 1e-9 rad, best of {repeats} runs each")
+    for kind in KINDS:
+        rows = random_stance_targets(model, kind, targets, seed)
+        times, passes, converged = [], [], 0
+        for t in rows:
+            kw = _solve_kwargs(t)
+            best = math.inf
+            for _ in range(repeats):
+                start = time.perf_counter()
+                if kind == "paper":
+                    r = solver.solve(t.com, t.torso_rpy, kw["ankle_distance"])
+                else:
+                    spec = _spec(kw["feet"], kw["support"], other_ankle=kw["other_ankle"],
+                                 other_foot_yaw=kw.get("other_foot_yaw"))
+                    r = modes.solve(t.com, t.torso_rpy, spec)
+                best = min(best, time.perf_counter() - start)
+            times.append(best)
+            passes.append(r.iterations)
+            converged += r.status.value == "converged"
+        times, passes = np.array(times), np.array(passes)
+        figures[kind] = {"median_us": float(np.median(times) * 1e6), "p99_us": float(np.percentile(times, 99) * 1e6),
+                         "passes_median": float(np.median(passes)), "passes_p99": float(np.percentile(passes, 99)),
+                         "converged": converged, "targets": targets}
+        f = figures[kind]
+        label = {"paper": "paper's mode (free feet, double)", "planted": "planted, double support",
+                 "step": "planted, step stance", "single": "planted, single support"}[kind]
+        print(f"  {label:<34} median {f['median_us']:7.1f} µs, p99 {f['p99_us']:7.1f} µs; passes median "
+              f"{f['passes_median']:.0f}, p99 {f['passes_p99']:.0f}; converged {converged}/{targets}")
+    return figures
+
+
+if __name__ == "__main__":  # pragma: no cover
+    run_stance_benchmark()
