@@ -16,6 +16,8 @@ from .exceptions import InvalidInputError
 from .model import LEG_JOINT_NAMES, MODEL_VERSIONS
 from .solver import ComIkResult, ComIkSolver
 from .solver.paper_cases import PAPER_CASES, paper_to_w
+from .solver.stance_modes import solve_stance
+from .solver.stance_spec import FEET_MODES, SUPPORT_MODES
 
 PAPER_HELP = (
     "take a paper input (section 5) mapped into W: a paper (x, y, z, α, β, γ, d) in mm is the "
@@ -31,10 +33,24 @@ def _parser() -> argparse.ArgumentParser:
     solve = sub.add_parser("solve", help="solve one COM target (or the paper's cases)")
     solve.add_argument("--com", nargs=3, type=float, metavar=("X", "Y", "Z"),
                        help="target COM in W (m)")
-    solve.add_argument("--rpy", nargs=3, type=float, metavar=("ROLL", "PITCH", "YAW"),
-                       default=None, help="torso orientation in W (rad), R = Rz·Ry·Rx; default 0 0 0")
+    solve.add_argument("--rpy", nargs="+", type=float, metavar="ANGLE", default=None,
+                       help="torso orientation in W (rad), R = Rz·Ry·Rx: ROLL PITCH YAW; with --feet "
+                            "planted ROLL PITCH (the yaw is solved); default 0s")
     solve.add_argument("--ankle-distance", type=float, metavar="D", default=None,
-                       help="distance between the ankle joints (m); default 0.1")
+                       help="distance between the ankle joints (m): the other ankle at (0, -D, 0) "
+                            "((0, +D, 0) with --support right); default 0.1")
+    solve.add_argument("--feet", choices=FEET_MODES, default="free",
+                       help="free: the paper's (torso yaw given, each foot's yaw an output); planted: "
+                            "each foot's yaw fixed (support foot 0, other --other-foot-yaw), torso yaw "
+                            "and HipYawPitch solved")
+    solve.add_argument("--support", choices=SUPPORT_MODES, default="double",
+                       help="double: both soles bear weight, W at the left ankle; left/right: single "
+                            "support, W at that ankle, the other foot swings at --other-ankle")
+    solve.add_argument("--other-ankle", nargs=3, type=float, metavar=("X", "Y", "Z"), default=None,
+                       help="the other ankle in W (m) instead of --ankle-distance: a step stance "
+                            "(z = 0) or, in single support, the swing foot (z >= 0)")
+    solve.add_argument("--other-foot-yaw", type=float, metavar="A", default=None,
+                       help="planted: the other foot's yaw about W's z (rad); default 0")
     solve.add_argument("--paper", choices=[*PAPER_CASES, "all"], help=PAPER_HELP)
     solve.add_argument("--model", choices=MODEL_VERSIONS, default="v50", help="NAO version")
     solve.add_argument("--hip-yaw-pitch", type=float, default=0.0, metavar="A",
@@ -65,6 +81,12 @@ def result_to_json(result: ComIkResult) -> dict:
         "foot_yaw": list(result.foot_yaw), "model": result.model,
         "binding_joint": result.binding_joint, "target": [float(v) for v in result.target],
         "torso_rpy": list(result.torso_rpy), "ankle_distance": result.ankle_distance,
+        "feet": getattr(result, "feet", "free"), "support": getattr(result, "support", "double"),
+        "other_ankle": [float(v) for v in getattr(result, "other_ankle", (0.0, -result.ankle_distance, 0.0))],
+        "other_foot_yaw": getattr(result, "other_foot_yaw", None),
+        "support_polygon": [[float(x), float(y)] for x, y in result.support_polygon]
+        if hasattr(result, "support_polygon") else None,
+        "support_margin": float(result.support_margin) if hasattr(result, "support_margin") else None,
     }
 
 
@@ -85,6 +107,11 @@ def format_table(results: dict[str, ComIkResult]) -> str:
             f"{_degrees(r.joint_positions[key]):>{width + 2}.2f}" for r in results.values()))
     lines.append(f"{'foot yaw L/R':<14}" + "".join(
         f"{'%.1f/%.1f' % tuple(_degrees(v, 1) for v in r.foot_yaw):>{width + 2}}" for r in results.values()))
+    lines.append(f"{'torso yaw':<14}" + "".join(
+        f"{_degrees(r.torso_rpy[2]):>{width + 2}.2f}" for r in results.values()))
+    if all(hasattr(r, "support_margin") for r in results.values()):
+        lines.append(f"{'margin (mm)':<14}" + "".join(
+            f"{r.support_margin * 1e3:>{width + 2}.1f}" for r in results.values()))
     return "\n".join(lines)
 
 
@@ -94,31 +121,65 @@ def format_result(label: str, result: ComIkResult) -> str:
     return "\n".join([
         f"[{label}] target COM ({t[0]:.1f}, {t[1]:.1f}, {t[2]:.1f}) mm, torso rpy "
         f"({', '.join(f'{_degrees(a, 1):.1f}' for a in result.torso_rpy)})°, ankle distance "
-        f"{result.ankle_distance * 1e3:.1f} mm, model {result.model}",
+        f"{result.ankle_distance * 1e3:.1f} mm, model {result.model}" + _stance_text(result),
         f"[{label}] status {result.status.value}: {result.reason}",
         f"[{label}] COM error after each pass (mm): {history}",
     ])
 
 
+def _stance_text(result: ComIkResult) -> str:
+    """The stance of a result, for the summary line (nothing for the paper's own stance)."""
+    feet, support = getattr(result, "feet", "free"), getattr(result, "support", "double")
+    other = getattr(result, "other_ankle", None)
+    text = ""
+    if feet != "free" or support != "double" or (other is not None and (other[0] != 0.0 or other[2] != 0.0)):
+        o = [round(v * 1e3, 1) for v in other]
+        text = f", feet {feet}, support {support}, other ankle ({o[0]}, {o[1]}, {o[2]}) mm"
+    if hasattr(result, "support_margin"):
+        text += f", static stability margin {result.support_margin * 1e3:.1f} mm"
+    return text
+
+
 def _requests(args: argparse.Namespace) -> dict[str, tuple]:
+    """label → (com, torso_rpy, stance keywords of :func:`solve_stance`)."""
     if args.paper:
-        for flag, value in (("--com", args.com), ("--rpy", args.rpy), ("--ankle-distance", args.ankle_distance)):
+        for flag, value in (("--com", args.com), ("--rpy", args.rpy), ("--ankle-distance", args.ankle_distance),
+                            ("--other-ankle", args.other_ankle), ("--other-foot-yaw", args.other_foot_yaw)):
             if value is not None:
                 raise InvalidInputError(flag, "the paper's cases fix it: give either it or --paper")
+        if args.feet != "free" or args.support != "double":
+            raise InvalidInputError("--feet" if args.feet != "free" else "--support",
+                                    "the paper's cases are free feet in double support")
         cases = PAPER_CASES if args.paper == "all" else {args.paper: PAPER_CASES[args.paper]}
-        return {f"case {k}": paper_to_w(c) for k, c in cases.items()}
+        return {f"case {k}": (com, rpy, {"ankle_distance": d}) for k, (com, rpy, d) in
+                ((k, paper_to_w(c)) for k, c in cases.items())}
     if args.com is None:
         raise InvalidInputError("--com", "required (or use --paper)")
-    rpy = tuple(args.rpy) if args.rpy is not None else (0.0, 0.0, 0.0)
-    d = args.ankle_distance if args.ankle_distance is not None else 0.1
-    return {"target": (tuple(args.com), rpy, d)}
+    planted = args.feet == "planted"
+    if args.rpy is None:
+        rpy = (0.0, 0.0) if planted else (0.0, 0.0, 0.0)
+    elif planted and len(args.rpy) != 2:
+        raise InvalidInputError("--rpy", f"with --feet planted give ROLL PITCH (the torso yaw is solved), "
+                                         f"got {len(args.rpy)} values")
+    elif not planted and len(args.rpy) != 3:
+        raise InvalidInputError("--rpy", f"give ROLL PITCH YAW, got {len(args.rpy)} values")
+    else:
+        rpy = tuple(args.rpy)
+    if args.ankle_distance is not None and args.other_ankle is not None:
+        raise InvalidInputError("--other-ankle", "give either --ankle-distance or --other-ankle")
+    stance = {"feet": args.feet, "support": args.support, "other_foot_yaw": args.other_foot_yaw}
+    if args.other_ankle is not None:
+        stance["other_ankle"] = tuple(args.other_ankle)
+    else:
+        stance["ankle_distance"] = args.ankle_distance if args.ankle_distance is not None else 0.1
+    return {"target": (tuple(args.com), rpy, stance)}
 
 
 def _solve(args: argparse.Namespace) -> int:
     solver = ComIkSolver(model=args.model, tolerance=args.tolerance,
                          max_iterations=args.max_iterations, hip_yaw_pitch=args.hip_yaw_pitch)
-    results = {label: solver.solve(com=com, torso_rpy=rpy, ankle_distance=d)
-               for label, (com, rpy, d) in _requests(args).items()}
+    results = {label: solve_stance(solver, com, rpy, **stance)
+               for label, (com, rpy, stance) in _requests(args).items()}
     if args.json:
         if len(results) == 1:
             print(json.dumps(result_to_json(next(iter(results.values())))))

@@ -3,9 +3,12 @@
 Front (y–z, seen from the front), side (x–z, seen from the robot's right) and top
 (x–y, seen from above), all in the support frame W in mm and at one common scale.
 Drawn: both legs joint by joint (hip, knee, ankle, sole), the torso, neck and head,
-both arms (shoulder, elbow, wrist, hand), the feet flat on the ground with their yaw
-(the sole rectangle spanned by the four FSRs), the support polygon (convex hull of
-both soles), the target and the achieved COM (with their ground projections). For a
+both arms (shoulder, elbow, wrist, hand), the feet with their yaw (NAO's 0.16 m × 0.088 m
+sole, ``kinematics/sole_outline``), the support polygon (convex hull of the soles that
+bear weight: both in double support, the support sole in single support, where the swing
+foot is drawn dashed, lifted above the ground when its ankle is), the target and the
+achieved COM (with their ground projections). Step stances (one foot ahead) and the
+stance modes' solved torso yaw come out of the same FK. For a
 result that is not converged the remaining COM error is written on the figure and the
 binding joint(s) are marked (a stretched leg is drawn in red).
 
@@ -25,6 +28,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch, Polygon
 
 from ..kinematics.forward_kinematics import body_poses, frame_pose
+from ..kinematics.sole_outline import sole_outline
 from ..kinematics.rotations import rpy_to_matrix
 from ..model import LEG_JOINT_NAMES, NaoModel
 from ..solver import ComIkResult, ComIkSolver
@@ -75,13 +79,15 @@ class PostureGeometry:
     points: dict[str, np.ndarray]  #: stick-figure points (see POINTS, plus LSole/RSole/Pelvis)
     soles: dict[str, np.ndarray]  #: "L"/"R" -> 4×3 FSR corners (FL, FR, RR, RL)
     foot_forward: dict[str, np.ndarray]  #: "L"/"R" -> the sole's x axis in W (unit; its yaw)
-    support_polygon: np.ndarray  #: k×2 convex hull (x, y) of both soles, counter-clockwise
+    support_polygon: np.ndarray  #: k×2 convex hull (x, y) of the weight-bearing soles, counter-clockwise
     head_centre: np.ndarray
     com: np.ndarray  #: achieved COM (result.com)
     target: np.ndarray
     ground_z: float  #: the sole plane, −foot_height
     bindings: list[str] = field(default_factory=list)  #: binding joints / "LLeg" / "RLeg"
     joint_positions: dict[str, float] = field(default_factory=dict)  #: all joints drawn (rad)
+    bearing: tuple[str, ...] = ("L", "R")  #: the sides whose soles bear weight
+    outlines: dict[str, np.ndarray] = field(default_factory=dict)  #: "L"/"R" -> 4×3 sole outline corners
 
 
 def _convex_hull(points: np.ndarray) -> np.ndarray:
@@ -150,13 +156,19 @@ def posture_geometry(model: NaoModel, result: ComIkResult,
     for side, frame in (("L", "l_sole"), ("R", "r_sole")):
         points[f"{side}Sole"] = to_w(frame_pose(model, poses, frame)[1])
     points["Pelvis"] = 0.5 * (points["LHip"] + points["RHip"])
-    soles, forward = {}, {}
+    soles, forward, outlines = {}, {}, {}
     for side in "LR":
         rot, pos = poses[f"{side}AnkleRoll"]
         forward[side] = rotation @ rot[:, 0]
         corners = [model.frames[f"{side}Fsr{c}_frame"][1] for c in ("FL", "FR", "RR", "RL")]
         soles[side] = np.array([to_w(pos + rot @ np.asarray(c)) for c in corners])
-    hull = _convex_hull(np.vstack([soles["L"][:, :2], soles["R"][:, :2]]))
+        sole_z = model.frames[f"{side.lower()}_sole"][1][2]
+        outlines[side] = np.array([to_w(pos + rot @ np.array([x, y, sole_z]))
+                                   for x, y in sole_outline(side, model.version)])
+    bearing = tuple(getattr(result, "bearing", ("L", "R")))
+    polygon = getattr(result, "support_polygon", None)
+    hull = np.asarray(polygon) if polygon is not None else _convex_hull(
+        np.vstack([soles[side][:, :2] for side in bearing]))
     head_rot, head_pos = poses["HeadPitch"]
     head = to_w(head_pos + head_rot @ np.array([0.0, 0.0, HEAD_RADIUS]))
     return PostureGeometry(points=points, soles=soles, foot_forward=forward, support_polygon=hull,
@@ -164,7 +176,8 @@ def posture_geometry(model: NaoModel, result: ComIkResult,
                            com=np.asarray(result.com, dtype=float),
                            target=np.asarray(result.target, dtype=float),
                            ground_z=-model.legs.foot_height,
-                           bindings=binding_constraints(model, result, poses), joint_positions=q)
+                           bindings=binding_constraints(model, result, poses), joint_positions=q,
+                           bearing=bearing, outlines=outlines)
 
 
 # ---------------------------------------------------------------------------- layout
@@ -187,6 +200,7 @@ def _limits(geometries: list[PostureGeometry]) -> tuple[list[tuple[float, float]
     for g in geometries:
         pts += list(g.points.values()) + [g.com, g.target]
         pts += list(g.soles["L"]) + list(g.soles["R"])
+        pts += [c for outline in g.outlines.values() for c in outline]
         pts += [g.head_centre + d * HEAD_RADIUS for d in np.vstack([np.eye(3), -np.eye(3)])]
         pts.append(np.array([g.com[0], g.com[1], g.ground_z]))
     pts = np.array(pts) * 1000.0
@@ -278,8 +292,11 @@ def _draw_header(figure: Figure, top: float, label: str, result: ComIkResult, ge
     yaw = "/".join(fixed(math.degrees(a)) for a in result.foot_yaw)
     line1 = (f"target COM ({', '.join(fixed(v) for v in t)}) mm    achieved COM "
              f"({', '.join(fixed(v) for v in c)}) mm    after {result.iterations} passes")
-    line2 = (f"torso roll/pitch/yaw ({rpy})°    ankle distance {1000.0 * result.ankle_distance:.0f} mm"
-             f"    foot yaw L/R {yaw}°    arms, head: {arms}")
+    stance = _stance_text(result)
+    if stance.startswith("ankle distance"):
+        line2 = f"torso roll/pitch/yaw ({rpy})°    {stance}    foot yaw L/R {yaw}°    arms, head: {arms}"
+    else:  # a stance mode: no room for the arms
+        line2 = f"torso rpy ({rpy})°    {stance}    foot yaw L/R {yaw}°"
     figure.text(0.5, y - 0.30 / height, line1, ha="center", va="top", fontsize=10.5)
     figure.text(0.5, y - 0.50 / height, line2, ha="center", va="top", fontsize=10.5)
     error = f"COM error {1000.0 * result.com_error:.2f} mm"
@@ -295,6 +312,19 @@ def _draw_header(figure: Figure, top: float, label: str, result: ComIkResult, ge
         figure.text(0.5, y - (0.70 + 0.2 * k) / height, text, ha="center", va="top", fontsize=10.5,
                     color="black" if status == "converged" else colour,
                     fontweight="normal" if status == "converged" else "bold")
+
+
+def _stance_text(result: ComIkResult) -> str:
+    """"ankle distance 100 mm" for the paper's stance; the stance mode, the other ankle and
+    the static stability margin otherwise (and the margin whenever the result has one)."""
+    feet, support = getattr(result, "feet", "free"), getattr(result, "support", "double")
+    other = getattr(result, "other_ankle", (0.0, -result.ankle_distance, 0.0))
+    margin = getattr(result, "support_margin", None)
+    margin_text = f", margin {1000.0 * margin:.0f} mm" if margin is not None else ""
+    if feet == "free" and support == "double" and other[0] == 0.0 and other[2] == 0.0:
+        return f"ankle distance {1000.0 * result.ankle_distance:.0f} mm{margin_text}"
+    where = ", ".join(f"{1000.0 * v:.0f}" for v in other)
+    return f"{feet}, {support} support, other ankle ({where}) mm{margin_text}"
 
 
 def describe_binding(joints, name: str, angles: Mapping[str, float]) -> str:
@@ -321,19 +351,25 @@ def _draw_view(ax, view: str, h: int, v: int, g: PostureGeometry) -> None:
                         linestyle="--", alpha=0.9, zorder=1, label="support polygon")
         patch.set_gid("support_polygon")
         ax.add_patch(patch)
-    # feet: the sole rectangle (FSR corners) and the ankle, as one solid shape per view
+    # feet: the FSR rectangle and the ankle, as one solid shape per view
     for side in "LR":
         colour = LEFT if side == "L" else RIGHT
         corners = g.soles[side] * 1000.0
+        swing = side not in g.bearing  # single support: the swing foot, drawn dashed
+        style = dict(facecolor=colour, alpha=0.12 if swing else 0.25, edgecolor=colour,
+                     linestyle="--" if swing else "-", zorder=2)
         if view == "top":
-            sole = Polygon(corners[:, [h, v]], closed=True, facecolor=colour, alpha=0.25,
-                           edgecolor=colour, linewidth=1.8, zorder=2)
+            sole = Polygon(corners[:, [h, v]], closed=True, linewidth=1.8, **style)
         else:
             shape = np.vstack([corners[:, [h, v]], P[f"{side}Ankle"][[h, v]]])
-            sole = Polygon(_convex_hull(shape), closed=True, facecolor=colour, alpha=0.25,
-                           edgecolor=colour, linewidth=1.2, zorder=2)
+            sole = Polygon(_convex_hull(shape), closed=True, linewidth=1.2, **style)
         sole.set_gid(f"sole:{side}")
         ax.add_patch(sole)
+        if view == "top" and side in g.outlines:  # NAO's whole sole, which the support polygon spans
+            outline = Polygon(g.outlines[side][:, [h, v]] * 1000.0, closed=True, fill=False, edgecolor=colour,
+                              linewidth=1.0, linestyle="--" if swing else "-", alpha=0.8, zorder=2)
+            outline.set_gid(f"sole_outline:{side}")
+            ax.add_patch(outline)
         if view == "top":  # the foot's forward direction (its yaw), through the sole centre
             centre = corners.mean(axis=0)
             half = 0.5 * float(np.ptp(corners @ g.foot_forward[side]))
@@ -404,7 +440,7 @@ def _draw_legend(figure: Figure, with_binding: bool, height: float) -> None:
         Line2D([], [], marker="o", markersize=11, color=ACHIEVED, markeredgecolor="black",
                linestyle="none", label="achieved COM"),
         Line2D([], [], marker="v", color="0.3", linestyle=":", label="COM on the ground"),
-        Patch(facecolor="#999999", alpha=0.35, edgecolor="#555555", label="sole (FSR corners)"),
+        Patch(facecolor="#999999", alpha=0.35, edgecolor="#555555", label="FSRs / sole (dashed: swing)"),
         Patch(facecolor="#ffe9a8", edgecolor="#b8860b", linestyle="--", label="support polygon"),
     ]
     if with_binding:
