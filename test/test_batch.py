@@ -17,7 +17,7 @@ from nao_com_ik_ros.model import LEG_JOINT_NAMES  # noqa: E402
 from nao_com_ik_ros.solver.paper_cases import PAPER_CASES, paper_to_w  # noqa: E402
 
 SOLVER = ComIkSolver("v50")
-STATUSES = ("converged", "max_iterations", "unreachable")
+STATUSES = ("converged", "max_iterations", "unreachable", "infeasible_stance")
 
 
 def arrays(targets):
@@ -37,6 +37,9 @@ def assert_feasible_rows(solver, batch, coms, rpys, ds):
     for i in range(n):
         joints = {name: float(v) for name, v in zip(batch.joint_names, batch.joint_positions[i])}
         assert_feasible_joints(solver.model, joints, solver.hip_yaw_pitch)
+        if batch.status[i] == "infeasible_stance":  # the nominal posture: no stance to check it in
+            assert batch.iterations[i] == 0 and batch.reason(i)
+            continue
         w = assert_feasible_stance(solver.model, joints, batch.torso_position[i], rpys[i], ds[i])
         np.testing.assert_allclose(batch.com[i], w.com, rtol=0, atol=1e-10)
         np.testing.assert_allclose(batch.com[i], com_in_support(solver.model, joints), rtol=0, atol=1e-9)
@@ -132,17 +135,15 @@ def test_batch_invalid_input_names_the_field(which, value, fields):
 
 
 def test_batch_row_without_any_double_support_posture():
-    """A row whose stance cannot exist (ankles 0.5 m apart): a clear InvalidInputError naming
-    the ankle distance, as the single solve raises; never a crash or a NaN row."""
+    """A row whose stance cannot exist (ankles 0.5 m apart) gets status infeasible_stance and
+    the nominal posture; the other rows are solved as usual (issue 9: a batch never fails
+    as a whole for a row's sake)."""
     coms, rpys, ds = (np.array([[0.0, -0.05, 0.2], [0.0, -0.25, 0.2]]), np.zeros((2, 3)), np.array([0.1, 0.5]))
-    try:
-        batch = SOLVER.solve_batch(coms, rpys, ds)
-    except InvalidInputError as error:
-        assert error.field in ("ankle_distances", "ankle_distance")
-        return
-    # a batch that reports the row instead must still give feasible rows for the others
-    assert str(batch.status[0]) == "converged"
+    batch = SOLVER.solve_batch(coms, rpys, ds)
+    assert batch.status.tolist() == ["converged", "infeasible_stance"]
+    assert "ankle_distance" in batch.reason(1)
     assert np.all(np.isfinite(batch.joint_positions))
+    assert_feasible_rows(SOLVER, batch, coms, rpys, ds)
 
 
 @settings(max_examples=25, deadline=None, database=None)
@@ -152,10 +153,6 @@ def test_batch_row_without_any_double_support_posture():
 def test_batch_rows_are_always_feasible(rows):
     a = np.array(rows)
     coms, rpys, ds = a[:, :3], a[:, 3:6], a[:, 6]
-    try:
-        batch = SOLVER.solve_batch(coms, rpys, ds)
-    except InvalidInputError as error:  # a stance without any double-support posture
-        assert error.field in ("torso_rpy", "torso_rpys", "ankle_distance", "ankle_distances")
-        return
+    batch = SOLVER.solve_batch(coms, rpys, ds)  # never raises for a row's sake
     assert_feasible_rows(SOLVER, batch, coms, rpys, ds)
     assert all(math.isfinite(e) for e in batch.com_error)

@@ -168,3 +168,26 @@ def test_scalar_and_array_ops_agree(side, hip_yaw_pitch):
             assert batch[k][i] == pytest.approx(single[k], abs=1e-12), (i, single._fields[k])
         np.testing.assert_allclose([m[i] for m in batch.moment], single.moment, rtol=0, atol=1e-14)
         assert all(isinstance(v, float) for v in single[:6])
+
+
+def test_leg_angles_agree_with_solve_leg():
+    """``leg_angles`` (the feasibility checks' closed form) gives solve_leg's angles."""
+    from nao_com_ik_ros.solver.array_ops import ARRAY
+    from nao_com_ik_ros.solver.leg_kinematics import leg_angles
+
+    model = load_model("v50")
+    rng = np.random.default_rng(3)
+    for side in "LR":
+        bodies = LegBodies.from_model(model, side)
+        frame = leg_frame_for(bodies, _rpy_matrix(0.1, -0.2, 0.3), np.array([0.0, -0.1 if side == "R" else 0.0, 0.0]))
+        p = np.array([0.0, -0.05, 0.25]) + rng.uniform(-0.05, 0.05, (50, 3))
+        full = solve_leg(bodies, frame, p[:, 0], p[:, 1], p[:, 2], ARRAY)
+        lean = leg_angles(bodies, frame, p[:, 0], p[:, 1], p[:, 2], ARRAY)
+        for a, b in zip(lean, tuple(full[:6])):
+            np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
+
+
+def _rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    from nao_com_ik_ros.kinematics.rotations import rpy_to_matrix
+
+    return rpy_to_matrix(roll, pitch, yaw)

@@ -103,8 +103,10 @@ class ComIkSolver:
         ``time_budget`` (s) bound this call.
 
         A warm-started solve that ends ``unreachable`` returns the cold solve's answer
-        (``initial=None``, its own pass budget, the same deadline): an unreachable verdict
-        and its posture depend on the request alone, not on where the search started.
+        instead (``initial=None`` and the solver's own pass budget, not bounded by
+        ``max_iterations`` or ``time_budget``): an unreachable verdict and its posture
+        depend on the request alone, not on where the search started. Its ``iterations``
+        and ``error_history`` are the cold solve's.
 
         Raises :class:`InvalidInputError` on bad input and :class:`InfeasibleStanceError`
         when no double-support posture exists at all.
@@ -115,8 +117,8 @@ class ComIkSolver:
         d = positive("ankle_distance", ankle_distance)
         if d > self._max_ankle_distance:
             raise InfeasibleStanceError(
-                "ankle_distance", f"{d} m is more than the legs can ever span "
-                f"({self._max_ankle_distance:.4f} m: both legs straight out sideways)")
+                "ankle_distance", f"no double-support posture exists with the ankles {d} m apart: "
+                f"more than the legs can ever span ({self._max_ankle_distance:.4f} m, both straight out sideways)")
         budget = self.max_iterations if max_iterations is None else pass_budget("max_iterations", max_iterations)
         deadline = math.inf
         if time_budget is not None:
@@ -126,10 +128,9 @@ class ComIkSolver:
         p0, h0 = self._initial_position(stance, initial)
         run = self._run(stance, p0, h0, rpy, d, budget, deadline)
         if initial is not None and run.stalled:
-            cold = self._run(stance, self._initial_position(stance, None)[0], self._initial_inverse_jacobian,
-                             rpy, d, budget, deadline)
-            if cold.stalled or cold.best_error <= run.best_error:
-                run = cold
+            # the verdict of the request alone: the cold solve's, with its own full budget
+            run = self._run(stance, self._initial_position(stance, None)[0], self._initial_inverse_jacobian,
+                            rpy, d, self.max_iterations, math.inf)
         result = self._result(run, stance, rpy, d, target)
         result.solve_time = time.perf_counter() - started
         return result
@@ -166,6 +167,11 @@ class ComIkSolver:
                 raise self._infeasible_stance(rpy, d, check.binding)
             ev = check.start
         outcome = run.free_descent(ev)
+        if outcome is Outcome.BOUNDARY and run.best_error <= FAR_OUTSIDE and run.blocked is not None:
+            # the paper's clamp: eq. 8's step cut back onto the feasible set, and on from there
+            clamped = self.space.retract(stance, run.best, run.blocked, tolerance=1e-7)
+            if clamped is not run.best:
+                outcome = run.free_descent(clamped)
         if outcome is not Outcome.BOUNDARY:
             return run
         if run.best_error > FAR_OUTSIDE:

@@ -25,12 +25,14 @@ import numpy as np
 from .active_set import linearised_step_one
 from .feasible_set import CONSTRAINT_COUNT, LIMIT_MARGIN, REACH_MARGIN, Evaluation
 from .outer_iteration import Outcome, Run
+from .torso_update import torso_shift
 
 STEP_TOLERANCE = 1e-7  #: m: a requested step shorter than this means a constrained optimum
 GAIN_TOLERANCE = 2e-5  #: m: steps gaining less than this (from the best) end the search
 DAMPING = 1e-6  #: λ of eq. 1, relative to tr(JᵀJ)/3: the map is nearly linear, Gauss–Newton
 TRUST_RADIUS = 0.02  #: m, the longest first step; doubled after a full step, halved with it
 MAX_TRUST_RADIUS = 0.2  #: m, about the size of the feasible set
+_NEAR = 0.02  #: m: closer than this, a stalled search also tries eq. 8's own step
 MIN_TRUST_RADIUS = 1e-5  #: m: a step that must be shorter than this to help ends the search
 _MARGINS = [LIMIT_MARGIN * 2.0] * 20 + [REACH_MARGIN * 2.0] * 2
 assert len(_MARGINS) == CONSTRAINT_COUNT
@@ -44,35 +46,56 @@ def constrained_descent(run: Run, ev: Evaluation) -> Outcome:
     if ev is not run.best:
         run.record(ev)  # a fresh start counts as a pass
     norm = math.dist(space.com(stance, ev), stance.target)
-    radius, lin = TRUST_RADIUS, None
+    radius, lin, rescued = TRUST_RADIUS, None, False
     while not run.out_of_budget():
-        if lin is None:
-            lin = space.linearise(stance, ev)
-        delta = linearised_step_one(lin.jacobian, lin.com - target, lin.values, lin.gradients,
-                                    radius, _MARGINS)
-        length = math.sqrt(delta[0] * delta[0] + delta[1] * delta[1] + delta[2] * delta[2])
-        if not length >= STEP_TOLERANCE:  # also NaN: a KKT point, nothing left to gain
+        trial = None
+        if radius >= MIN_TRUST_RADIUS:
+            if lin is None:
+                lin = space.linearise(stance, ev)
+            # at full stretch the secant estimate (eq. 8's H) describes the COM better
+            jacobian = np.linalg.inv(np.reshape(run.h, (3, 3))) if lin.stretched else lin.jacobian
+            delta = linearised_step_one(jacobian, lin.com - target, lin.values, lin.gradients,
+                                        radius, _MARGINS)
+            length = math.sqrt(delta[0] * delta[0] + delta[1] * delta[1] + delta[2] * delta[2])
+            if length >= STEP_TOLERANCE:  # else (also NaN) a KKT point: nothing left to gain
+                p = ev.p
+                trial = space.evaluate(stance, (p[0] + delta[0], p[1] + delta[1], p[2] + delta[2]))
+                if not trial.feasible:
+                    trial = space.correct(stance, trial, lin.gradients)
+                if trial is None:  # the boundary curves more than the linearisation says
+                    radius = 0.5 * length
+                    continue
+            else:
+                radius = 0.0
+        elif norm < _NEAR and not rescued:
+            # Close to the target a leg may be nearly straight, where the COM moves like the
+            # square root of the torso's distance from full stretch and no linearisation
+            # holds: try eq. 8's own step, cut back onto the feasible set, once.
+            trial, rescued = _eq8_retracted(run, ev), True
+            length = radius = TRUST_RADIUS
+        if trial is None:
             break
-        p = ev.p
-        trial = space.evaluate(stance, (p[0] + delta[0], p[1] + delta[1], p[2] + delta[2]))
-        if not trial.feasible:
-            trial = space.correct(stance, trial, lin.gradients)
-        if trial is not None:
-            _, _, trial_norm = run.record(trial)
-            if trial_norm < norm:
-                gain, ev, norm, lin = norm - trial_norm, trial, trial_norm, None
-                if norm <= run.tolerance:
-                    return Outcome.CONVERGED
-                if gain < GAIN_TOLERANCE:
-                    break
-                if length >= 0.99 * radius:
-                    radius = min(2.0 * radius, MAX_TRUST_RADIUS)
-                continue
-        # the boundary curves more than the linearisation says: a shorter step
-        radius = 0.5 * length
-        if radius < MIN_TRUST_RADIUS:
-            break
+        _, _, trial_norm = run.record(trial)
+        if trial_norm < norm:
+            gain, ev, norm, lin = norm - trial_norm, trial, trial_norm, None
+            if norm <= run.tolerance:
+                return Outcome.CONVERGED
+            if gain < GAIN_TOLERANCE:
+                radius = 0.0  # too little to gain here: an optimum, up to the rescue above
+            elif length >= 0.99 * radius:
+                radius = min(2.0 * radius, MAX_TRUST_RADIUS)
+            continue
+        radius = 0.5 * length  # a shorter step
     else:
         return Outcome.BUDGET
     run.stalled = True
     return Outcome.STALLED
+
+
+def _eq8_retracted(run: Run, ev: Evaluation) -> Evaluation | None:
+    """The torso shifted by eq. 8 (with the model's H) from ``ev``, or the last feasible
+    point on the way there; None if that is ``ev`` itself."""
+    com = run.space.com(run.stance, ev)
+    shift = torso_shift(run.nominal_h, tuple(t - c for t, c in zip(run.stance.target, com)))
+    trial = run.space.retract(run.stance, ev, tuple(p + s for p, s in zip(ev.p, shift)))
+    return None if trial is ev else trial

@@ -70,6 +70,9 @@ class Linearisation(NamedTuple):
     jacobian: np.ndarray  #: (3, 3) ∂X_c/∂p
     values: np.ndarray  #: (22,) g(p)
     gradients: np.ndarray  #: (22, 3) ∂g/∂p
+    #: a leg is at full stretch, where the COM moves like √(distance from it) and
+    #: ``jacobian`` (a one-sided difference into the set) overstates its response
+    stretched: bool
 
 
 class TorsoSpace:
@@ -176,6 +179,7 @@ class TorsoSpace:
         p = ev.p
         jac = np.empty((3, 3))
         grads = np.empty((CONSTRAINT_COUNT, 3))
+        stretched = False
         for k in range(3):
             step = PROBE_STEP
             for _ in range(2):
@@ -184,11 +188,11 @@ class TorsoSpace:
                 probe = Evaluation(tuple(q), self.legs_at(stance, tuple(q)), 0.0, (0, 0, 0))
                 if probe.legs[0].reach_excess <= 0.0 and probe.legs[1].reach_excess <= 0.0:
                     break
-                step = -step
+                step, stretched = -step, True
             c = self.com(stance, probe)
             jac[:, k] = ((c[0] - com0[0]) / step, (c[1] - com0[1]) / step, (c[2] - com0[2]) / step)
             grads[:, k] = [(a - b) / step for a, b in zip(self.values(probe), g0)]
-        return Linearisation(np.array(com0), jac, np.array(g0), grads)
+        return Linearisation(np.array(com0), jac, np.array(g0), grads, stretched)
 
     def correct(self, stance: Stance, ev: Evaluation, gradients: np.ndarray,
                 steps: int = 5) -> Optional[Evaluation]:
@@ -265,16 +269,16 @@ class TorsoSpace:
             ev = self.evaluate(stance, tuple((base - a.T @ np.linalg.solve(gram, c)).tolist()))
         return ev if ev.feasible else None
 
-    def retract(self, stance: Stance, anchor: Evaluation, p: Vector) -> Evaluation:
+    def retract(self, stance: Stance, anchor: Evaluation, p: Vector, tolerance: float = 1e-9) -> Evaluation:
         """p if feasible, else the last feasible point on the segment from the feasible
-        ``anchor`` to p (bisection to a nanometre)."""
+        ``anchor`` to p (bisection to ``tolerance``, m)."""
         ev = self.evaluate(stance, p)
         if ev.feasible:
             return ev
         a, step = anchor.p, (p[0] - anchor.p[0], p[1] - anchor.p[1], p[2] - anchor.p[2])
         length = math.sqrt(step[0] ** 2 + step[1] ** 2 + step[2] ** 2)
         inside, outside, best = 0.0, 1.0, anchor
-        while (outside - inside) * length > 1e-9:
+        while (outside - inside) * length > tolerance:
             mid = 0.5 * (inside + outside)
             ev = self.evaluate(stance, (a[0] + mid * step[0], a[1] + mid * step[1], a[2] + mid * step[2]))
             if ev.feasible:

@@ -42,7 +42,7 @@ class Run:
                  deadline: float, h0: tuple[float, ...], nominal_h: tuple[float, ...]) -> None:
         self.space, self.stance, self.tolerance = space, stance, tolerance
         self.budget, self.deadline = budget, deadline
-        self._h, self._nominal_h = h0, nominal_h
+        self._h, self.nominal_h = h0, nominal_h
         self._secant: Optional[tuple[tuple[Vector, Vector], tuple[Vector, Vector]]] = None
         self._last: Optional[tuple[Vector, Vector]] = None  # (p, COM) of the last pass
         self.passes = 0
@@ -52,6 +52,7 @@ class Run:
         self.history: list[Vector] = []  #: COM of the posture held after each pass
         self.free = True  #: no step so far met the boundary (see ComIkResult.inverse_jacobian)
         self.stalled = False  #: ended at a constrained optimum above tolerance
+        self.blocked: Optional[Vector] = None  #: the infeasible point eq. 8 last asked for
 
     def record(self, ev: Evaluation) -> tuple[Vector, Vector, float]:
         """Count a pass at a feasible evaluation: its COM, the error X_tc − X_c and ‖·‖.
@@ -86,7 +87,7 @@ class Run:
         h = broyden_update(self._h, dp, (c1[0] - c0[0], c1[1] - c0[1], c1[2] - c0[2]), SCALAR)
         # NAO's ∂X_c/∂p is near 0.8·I: an estimate far off came from a nearly degenerate
         # secant, so start over from the model's
-        self._h = h if max(abs(v) for v in h) < _MAX_INVERSE_JACOBIAN else self._nominal_h
+        self._h = h if max(abs(v) for v in h) < _MAX_INVERSE_JACOBIAN else self.nominal_h
 
     def out_of_budget(self) -> bool:
         return self.passes >= self.budget or (
@@ -104,6 +105,7 @@ class Run:
             trial = self.space.evaluate(self.stance, (p[0] + dx, p[1] + dy, p[2] + dz))
             if not trial.feasible:
                 self.free = False
+                self.blocked = trial.p
                 return Outcome.BOUNDARY
             _, new_error, new_norm = self.record(trial)
             if new_norm >= norm:

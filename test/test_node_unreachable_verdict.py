@@ -1,0 +1,60 @@
+"""The com_ik node's unreachable verdict is the solver's: same status, same posture as a
+cold ``ComIkSolver.solve()`` of the same request, reached within a few ticks and without
+a separate confirmation solve (ROS-free: ``ComIkController`` only)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from nao_com_ik_ros import ComIkSolver
+from nao_com_ik_ros.kinematics.rotations import rpy_to_quaternion
+from nao_com_ik_ros.model import LEG_JOINT_NAMES
+from nao_com_ik_ros.nodes.com_ik_controller import WARN, ComIkController, ComIkSettings
+from nao_com_ik_ros.solver.paper_cases import PAPER_CASES, paper_to_w
+
+
+class FakeClock:
+    def __init__(self) -> None:
+        self.t = 100.0
+
+    def __call__(self) -> float:
+        return self.t
+
+
+def _requests():
+    out = [paper_to_w(PAPER_CASES[name]) for name in "DE"]
+    rng = np.random.default_rng(4)
+    for _ in range(4):  # a standing posture's COM moved 5–40 cm: unreachable, stance fine
+        rpy = tuple(rng.uniform(-0.2, 0.2, 3).tolist())
+        direction = rng.normal(size=3)
+        com = np.array([0.0, -0.05, 0.2]) + direction / np.linalg.norm(direction) * rng.uniform(0.05, 0.4)
+        out.append((tuple(com.tolist()), rpy, float(rng.uniform(0.09, 0.15))))
+    return out
+
+
+@pytest.mark.parametrize("feedback", [False, True])
+@pytest.mark.parametrize("request_index", range(6))
+def test_node_unreachable_verdict_equals_solve(request_index, feedback):
+    com, rpy, d = _requests()[request_index]
+    settings = ComIkSettings(feedback=feedback)
+    controller = ComIkController(settings, clock=FakeClock())
+    controller.tick()  # the default command first: the new one is solved warm-started
+    assert controller.command_ankle_distance(d) is None
+    assert controller.command_orientation("support", rpy_to_quaternion(*rpy)) is None
+    assert controller.command_target("support", com) is None
+    # the request as the controller holds it (the orientation came through a quaternion)
+    reference = ComIkSolver(model=settings.model, tolerance=settings.tolerance,
+                            hip_yaw_pitch=settings.hip_yaw_pitch).solve(
+        controller.target, controller.torso_rpy, controller.ankle_distance)
+    assert str(reference.status) == "unreachable", reference.reason
+    for tick in range(1, 31):
+        out = controller.tick()
+        controller._clock.t += 0.01
+        if controller.solver_status == "unreachable":
+            break
+    assert controller.solver_status == "unreachable", controller.solver_reason
+    assert out.status.level == WARN
+    assert tick <= 10, f"verdict after {tick} ticks"
+    np.testing.assert_allclose([out.joint_positions[n] for n in LEG_JOINT_NAMES],
+                               [reference.joint_positions[n] for n in LEG_JOINT_NAMES], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(out.com, reference.com, rtol=0, atol=1e-12)
