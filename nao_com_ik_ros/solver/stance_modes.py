@@ -211,8 +211,6 @@ class StanceModes:
                             hyp0 if not planted else 0.0, yaw_targets, self.sm.fixed_moment(upper_body), goal)
         surface = PostureSurface(ps)
         p0, guess, h0 = self._start(ps, goal, psi0, initial)
-        if planted:
-            guess = surface.calibrate(p0, *guess)
         run = _Run(surface, solver.tolerance, budget, deadline)
         ev = self._feasible_start(surface, p0, guess, spec, rpy)
         self._descend(run, ev, h0)
@@ -288,14 +286,21 @@ class StanceModes:
 
     def _feasible_start(self, surface: PostureSurface, p0: tuple[float, float, float], guess: tuple[float, float],
                         spec: StanceSpec, rpy: tuple[float, float, float]) -> StanceEvaluation:
-        ev = surface.at(p0, guess=guess)
+        ps = surface.ps
+        start_guess = surface.calibrate(p0, *guess) if ps.planted else guess
+        ev = surface.at(p0, guess=start_guess)
         if ev.feasible:
             return ev
         binding = ev.binding
-        nominal = self._nominal_position(surface.ps, guess[0])
-        tries = [ev, surface.at(nominal, guess=guess)]
+        # far from any posture (a leg out of reach, or the yaws not holdable there): the
+        # calibration there means nothing either; start again at the nominal torso position
+        within = ev.violation != math.inf and ev.legs[0].reach_excess <= 0.0 and ev.legs[1].reach_excess <= 0.0
+        nominal = self._nominal_position(ps, guess[0])
+        nominal_guess = surface.calibrate(nominal, *guess) if ps.planted else guess
+        tries = [ev] if within else []
+        tries.append(surface.at(nominal, guess=nominal_guess))
         for dz in (-0.02, -0.04, 0.015):
-            tries.append(surface.at((nominal[0], nominal[1], nominal[2] + dz), guess=guess))
+            tries.append(surface.at((nominal[0], nominal[1], nominal[2] + dz), guess=nominal_guess))
         for start in tries:
             found = self._project(surface, start)
             if found is not None:
