@@ -79,7 +79,7 @@ def linearised_step(jacobian: np.ndarray, residual: np.ndarray, values: np.ndarr
     return steps[np.arange(n), np.argmin(cost, axis=1)]
 
 
-def _solve_small(a: list[list[float]], b: list[float]) -> Optional[list[float]]:
+def solve_small(a: list[list[float]], b: list[float]) -> Optional[list[float]]:
     """a·x = b for k ≤ 3 by Cramer's rule; None when a is (nearly) singular."""
     k = len(b)
     if k == 1:
@@ -120,7 +120,7 @@ def linearised_step_one(jacobian: np.ndarray, residual: np.ndarray, values: Sequ
     q[1][2] = j01 * j02 + j11 * j12 + j21 * j22
     q[1][0], q[2][0], q[2][1] = q[0][1], q[0][2], q[1][2]
     c = [j00 * r0 + j10 * r1 + j20 * r2, j01 * r0 + j11 * r1 + j21 * r2, j02 * r0 + j12 * r1 + j22 * r2]
-    columns = [_solve_small(q, [1.0, 0.0, 0.0]), _solve_small(q, [0.0, 1.0, 0.0]), _solve_small(q, [0.0, 0.0, 1.0])]
+    columns = [solve_small(q, [1.0, 0.0, 0.0]), solve_small(q, [0.0, 1.0, 0.0]), solve_small(q, [0.0, 0.0, 1.0])]
     qi = [[columns[j][i] for j in range(3)] for i in range(3)]  # Q⁻¹
     free = [-(qi[i][0] * c[0] + qi[i][1] * c[1] + qi[i][2] * c[2]) for i in range(3)]  # eq. 1
     rows = gradients.tolist()
@@ -141,7 +141,7 @@ def linearised_step_one(jacobian: np.ndarray, residual: np.ndarray, values: Sequ
                  for _, row, _ in working]  # columns of Q⁻¹G_Wᵀ
             gram = [[wa[0] * rb[0] + wa[1] * rb[1] + wa[2] * rb[2] for _, rb, _ in working] for wa in w]
             rhs = [row[0] * free[0] + row[1] * free[1] + row[2] * free[2] - b for _, row, b in working]
-            mu = _solve_small(gram, rhs)
+            mu = solve_small(gram, rhs)
             if mu is None:  # dependent planes: the last one added adds nothing
                 working.pop()
                 return step

@@ -1,10 +1,12 @@
 """Many COM targets at once (trajectories, look-up tables, workspace maps, benchmarks).
 
 The same passes as the single solve — closed-form legs, COM, Broyden-corrected eq. 8 —
-run on numpy arrays of all targets still iterating (``array_ops.ARRAY``). A target whose
-step would leave the feasible set, or whose error stops falling, is finished by the
-single solver (the constrained search); so every row is what ``ComIkSolver.solve``
-guarantees: a feasible posture, converged or honestly not.
+run on numpy arrays of all targets still iterating (``array_ops.ARRAY``). A step past a
+limit is clamped back onto the feasible set on the arrays too (Newton steps along the
+most violated constraint's gradient), so reachable targets whose path touches a limit
+stay vectorised. A row whose error stops falling (an unreachable target, most likely) is
+finished by the single solver's constrained search; so every row is what
+``ComIkSolver.solve`` guarantees: a feasible posture, converged or honestly not.
 
 A batch never fails as a whole for a row's sake. A row whose stance admits no
 double-support posture gets status ``infeasible_stance``, the nominal bent-knee posture
@@ -21,7 +23,8 @@ import numpy as np
 from ..exceptions import InfeasibleStanceError, InvalidInputError
 from ..model import LEG_JOINT_NAMES
 from .array_ops import ARRAY
-from .leg_kinematics import LegFrame, leg_frames, solve_leg
+from .feasible_set import LIMIT_MARGIN, PROBE_STEP, REACH_MARGIN
+from .leg_kinematics import LegFrame, LegSolution, leg_frames, solve_leg
 from .results import BatchResult, SolveStatus
 from .torso_update import broyden_update, torso_shift
 from .validation import finite_array
@@ -29,6 +32,7 @@ from .validation import finite_array
 if TYPE_CHECKING:
     from .com_ik_solver import ComIkSolver
 
+_CLAMP_STEPS = 6  #: Newton steps of the vectorised clamp before a row goes to the single solver
 _SOLVED_COLUMNS = [i for i, name in enumerate(LEG_JOINT_NAMES) if not name.endswith("HipYawPitch")]
 
 
@@ -45,6 +49,62 @@ def rpy_matrices(rpy: np.ndarray) -> np.ndarray:
 def _take(frame: LegFrame, rows: np.ndarray) -> LegFrame:
     return LegFrame(tuple(v[rows] for v in frame.m), tuple(v[rows] for v in frame.q),
                     tuple(v[rows] for v in frame.n))
+
+
+def _legs_at(solver: "ComIkSolver", frames: list[LegFrame], p: np.ndarray) -> list[LegSolution]:
+    return [solve_leg(leg, fr, p[:, 0], p[:, 1], p[:, 2], ARRAY) for leg, fr in zip(solver._legs, frames)]
+
+
+def _feasible(solver: "ComIkSolver", legs: list[LegSolution]) -> np.ndarray:
+    angles = np.stack([a for sol in legs for a in sol[:5]], -1)
+    return ((legs[0].reach_excess <= 0) & (legs[1].reach_excess <= 0)
+            & np.all((angles >= np.array(solver._lower)) & (angles <= np.array(solver._upper)), axis=1))
+
+
+def _merge(legs: list[LegSolution], sub: list[LegSolution], rows: np.ndarray) -> list[LegSolution]:
+    """``legs`` with the entries at ``rows`` replaced by ``sub``'s."""
+    out = []
+    for sol, new in zip(legs, sub):
+        fields = []
+        for a, b in zip(tuple(sol[:6]) + tuple(sol.moment), tuple(new[:6]) + tuple(new.moment)):
+            a = a.copy()
+            a[rows] = b
+            fields.append(a)
+        out.append(LegSolution(*fields[:6], tuple(fields[6:])))
+    return out
+
+
+def _clamp(solver: "ComIkSolver", frames: list[LegFrame], p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The paper's limit clamping, generalised to the torso position and vectorised: Newton
+    steps along the gradient of each row's most violated constraint (reach first) until
+    every joint is inside its limits. Returns the clamped positions and which succeeded."""
+    space = solver.space
+    p = p.copy()
+    rows = np.arange(len(p))
+    ok = np.zeros(len(p), dtype=bool)
+    for _ in range(_CLAMP_STEPS):
+        sub = [_take(fr, rows) for fr in frames]
+        legs = _legs_at(solver, sub, p[rows])
+        inside = _feasible(solver, legs)
+        ok[rows[inside]] = True
+        rows, legs = rows[~inside], [LegSolution(*(a[~inside] for a in sol[:6]),
+                                                 tuple(m[~inside] for m in sol.moment)) for sol in legs]
+        if not len(rows):
+            break
+        sub = [_take(fr, rows) for fr in frames]
+        g = space.values_array(legs)
+        worst = np.where(g[:, 20:].max(axis=1) > 0.0, 20 + np.argmax(g[:, 20:], axis=1), np.argmax(g, axis=1))
+        value = g[np.arange(len(rows)), worst]
+        grad = np.empty((len(rows), 3))
+        for k in range(3):
+            probe = p[rows].copy()
+            probe[:, k] += PROBE_STEP
+            moved = space.values_array(_legs_at(solver, sub, probe))
+            grad[:, k] = (moved[np.arange(len(rows)), worst] - value) / PROBE_STEP
+        margin = np.where(worst < 20, LIMIT_MARGIN, REACH_MARGIN)
+        size = np.einsum("ij,ij->i", grad, grad)
+        p[rows] -= ((value + margin) / np.where(size > 0.0, size, np.inf))[:, None] * grad
+    return p, ok
 
 
 def solve_batch(solver: "ComIkSolver", coms: Any, torso_rpys: Any, ankle_distances: Any) -> BatchResult:
@@ -70,25 +130,32 @@ def solve_batch(solver: "ComIkSolver", coms: Any, torso_rpys: Any, ankle_distanc
     passes = np.zeros(n, dtype=int)
     status = np.full(n, SolveStatus.MAX_ITERATIONS.value, dtype=object)
     hand_over = np.zeros(n, dtype=bool)
-    lower, upper = np.array(solver._lower), np.array(solver._upper)
-    legs_bodies, mass = solver._legs, solver._mass
+    mass = solver._mass
 
     # the rows still iterating here, and their state
     rows, goal = np.arange(n), target
     previous_norm = np.full(n, np.inf)
     last: tuple[np.ndarray, np.ndarray] | None = None  # (p, COM) of the previous pass
     for k in range(solver.max_iterations):
-        legs = [solve_leg(leg, fr, p[:, 0], p[:, 1], p[:, 2], ARRAY) for leg, fr in zip(legs_bodies, frames)]
+        legs = _legs_at(solver, frames, p)
+        feasible = _feasible(solver, legs)
+        if not feasible.all():  # eq. 8 asked for a torso position past a limit: clamp it
+            out = np.flatnonzero(~feasible)
+            clamped, ok = _clamp(solver, [_take(fr, out) for fr in frames], p[out])
+            back = out[ok]
+            if len(back):
+                p = p.copy()
+                p[back] = clamped[ok]
+                legs = _merge(legs, _legs_at(solver, [_take(fr, back) for fr in frames], p[back]), back)
+                feasible[back] = True
         angles = np.stack([a for sol in legs for a in sol[:5]], -1)
-        feasible = ((legs[0].reach_excess <= 0) & (legs[1].reach_excess <= 0)
-                    & np.all((angles >= lower) & (angles <= upper), axis=1))
         com = p + offset + (np.stack(legs[0].moment, -1) + np.stack(legs[1].moment, -1)) / mass
         err = goal - com
         norm = np.sqrt(np.einsum("ij,ij->i", err, err))
         if last is not None:
             h = broyden_update(h, tuple((p - last[0]).T), tuple((com - last[1]).T), ARRAY)
         good = feasible & (norm < previous_norm)
-        hand_over[rows[~good]] = True  # the constrained search is needed: the single solver
+        hand_over[rows[~good]] = True  # stopped contracting: the single solver's constrained search
         kept = rows[good]
         joints[kept[:, None], _SOLVED_COLUMNS] = angles[good]
         com_out[kept], error_out[kept], torso_out[kept], passes[kept] = com[good], norm[good], p[good], k + 1

@@ -23,6 +23,7 @@ from typing import NamedTuple, Optional, Sequence
 import numpy as np
 
 from .array_ops import SCALAR
+from .active_set import solve_small as _solve_small
 from .leg_kinematics import LegBodies, LegFrame, LegSolution, leg_frame, solve_leg
 
 Vector = tuple[float, float, float]
@@ -89,7 +90,8 @@ class TorsoSpace:
         self.names = legs[0].names + legs[1].names
         self._lower_slack = tuple(v + BINDING_TOLERANCE for v in self.lower)
         self._upper_slack = tuple(v - BINDING_TOLERANCE for v in self.upper)
-        self._margins = np.array([LIMIT_MARGIN] * 20 + [REACH_MARGIN] * 2)
+        self._margin_list = [LIMIT_MARGIN] * 20 + [REACH_MARGIN] * 2
+        self._margins = np.array(self._margin_list)
 
     # ------------------------------------------------------------------ one posture
 
@@ -168,6 +170,26 @@ class TorsoSpace:
             reach.append(sol.reach_excess)
         return out_upper + out_lower + reach
 
+    def values_array(self, legs: Sequence[LegSolution]) -> np.ndarray:
+        """:meth:`values` for N torso positions at once (legs of arrays): (N, 22)."""
+        upper, lower, reach = [], [], []
+        for leg, sol in zip(self.legs, legs):
+            l1, l2 = leg.thigh, leg.tibia
+            lo, hi = leg.lower, leg.upper
+            s = np.minimum(l1 + l2 + sol.reach_excess, l1 + l2)
+            beta = np.arccos(np.clip((l1 * l1 + s * s - l2 * l2) / (2.0 * l1 * s), -1.0, 1.0))
+            gamma = np.arccos(np.clip((l2 * l2 + s * s - l1 * l1) / (2.0 * l2 * s), -1.0, 1.0))
+            theta = sol.pitch + beta
+            phi = sol.pitch + sol.knee + sol.ankle_pitch
+            u_hi, u_lo = theta - hi[1], theta - lo[1]
+            a_hi, a_lo = phi - theta - hi[3], phi - theta - lo[3]
+            upper += [sol.roll - hi[0], u_hi * np.abs(u_hi) - beta * beta, sol.knee - hi[2],
+                      a_hi * np.abs(a_hi) - gamma * gamma, sol.ankle_roll - hi[4]]
+            lower += [lo[0] - sol.roll, beta * beta - u_lo * np.abs(u_lo), lo[2] - sol.knee,
+                      gamma * gamma - a_lo * np.abs(a_lo), lo[4] - sol.ankle_roll]
+            reach.append(sol.reach_excess)
+        return np.stack(upper + lower + reach, -1)
+
     # ------------------------------------------------------------------ first-order model
 
     def linearise(self, stance: Stance, ev: Evaluation) -> Linearisation:
@@ -199,35 +221,33 @@ class TorsoSpace:
         """Bring a point just outside the feasible set back in: least-norm Newton steps
         along the given constraint ``gradients`` (those of a nearby point: a chord method;
         the reach spheres' exact normals) onto g = −margin for every violated or binding
-        constraint; None if that fails."""
+        constraint (at most the three most violated); None if that fails."""
+        rows_all = gradients.tolist()
+        margins = self._margin_list
         for _ in range(steps):
             if ev.feasible:
                 return ev
-            g = np.array(self.values(ev))
-            if g[20:].max() > _FAR_OUT:  # far out of reach the angles mean nothing: reach first
-                rows = np.flatnonzero(g[20:] > 0.0) + 20
+            g = self.values(ev)
+            if g[20] > _FAR_OUT or g[21] > _FAR_OUT:  # far out of reach the angles mean nothing
+                picked = [i for i in (20, 21) if g[i] > 0.0]
             else:
-                rows = np.flatnonzero(g > -2.0 * self._margins)
-            a = gradients[rows]
-            for k, i in enumerate(rows):
-                if i >= 20:  # the reach limit is a sphere about the ankle: its exact normal
-                    a[k] = self._reach_normal(stance, ev.p, i - 20)
-            if len(rows) > 3:  # at most three planes meet in a point: the most violated
-                keep = np.argsort(-g[rows])[:3]
-                rows, a = rows[keep], a[keep]
-            gram = a @ a.T
-            if len(rows) > 1 and np.linalg.det(gram) < 1e-8 * np.prod(np.diag(gram)):
+                picked = sorted((i for i in range(CONSTRAINT_COUNT) if g[i] > -2.0 * margins[i]),
+                                key=lambda i: -g[i])[:3]  # at most three planes meet in a point
+            a = [self._reach_normal(stance, ev.p, i - 20) if i >= 20 else rows_all[i] for i in picked]
+            gram = [[r[0] * q[0] + r[1] * q[1] + r[2] * q[2] for q in a] for r in a]
+            mu = _solve_small(gram, [g[i] + margins[i] for i in picked])
+            if mu is None:
                 # nearly parallel normals (a pitch limit meeting the reach sphere at full
-                # stretch): one constraint at a time
-                worst = int(np.argmax(g[rows]))
-                rows, a, gram = rows[[worst]], a[[worst]], gram[[worst]][:, [worst]]
-            try:
-                step = a.T @ np.linalg.solve(gram, g[rows] + self._margins[rows])
-            except np.linalg.LinAlgError:
+                # stretch): the most violated one alone
+                picked, a = picked[:1], a[:1]
+                mu = _solve_small([[a[0][0] ** 2 + a[0][1] ** 2 + a[0][2] ** 2]], [g[picked[0]] + margins[picked[0]]])
+                if mu is None:
+                    return None
+            p = ev.p
+            step = [sum(m * r[k] for m, r in zip(mu, a)) for k in range(3)]
+            if not all(math.isfinite(v) for v in step):
                 return None
-            if not np.all(np.isfinite(step)):
-                return None
-            ev = self.evaluate(stance, tuple((np.array(ev.p) - step).tolist()))
+            ev = self.evaluate(stance, (p[0] - step[0], p[1] - step[1], p[2] - step[2]))
         return ev if ev.feasible else None
 
     @staticmethod
