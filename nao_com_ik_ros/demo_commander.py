@@ -46,19 +46,24 @@ class DemoTarget:
 
 
 def demo_targets() -> list[DemoTarget]:
-    """The demo sequence: a stand, the paper's five cases, a sway, back to the stand."""
+    """The demo sequence: a stand, the paper's five cases, a sway, a crouch, the stand."""
     from .solver.paper_cases import PAPER_CASES, paper_to_w
 
-    steps = [DemoTarget("stand", (0.01, -0.05, 0.22), note="initial stand")]
+    stand = DemoTarget("stand", (0.01, -0.05, 0.22))
+    steps = [DemoTarget("stand", stand.com, note="initial stand")]
     for name, case in PAPER_CASES.items():
         com, rpy, d = paper_to_w(case)
         paper = "paper (" + ", ".join(f"{v:g}" for v in case) + ")"
+        if name == "E":
+            # back to the stand between the two unreachable cases: their closest postures bind
+            # different limits, and the way straight from one to the other jerks the robot
+            steps.append(stand)
         steps.append(DemoTarget(f"paper {name}", com, rpy, d, reachable=name in "ABC", note=paper))
     steps += [
         DemoTarget("sway left", (0.01, -0.025, 0.21)),
         DemoTarget("sway right", (0.01, -0.075, 0.21)),
         DemoTarget("crouch", (0.0, -0.05, 0.19)),
-        DemoTarget("stand", (0.01, -0.05, 0.22)),
+        stand,
     ]
     return steps
 
@@ -67,6 +72,17 @@ def minimum_jerk(tau: float) -> float:
     """0 -> 1 over tau in [0, 1] with zero velocity and acceleration at both ends."""
     t = min(max(tau, 0.0), 1.0)
     return t * t * t * (10.0 + t * (-15.0 + 6.0 * t))
+
+
+def transition_time(a: DemoTarget, b: DemoTarget, minimum: float) -> float:
+    """s to go from ``a`` to ``b``: at least ``minimum`` (0: a step), longer for big changes
+    (the COM at <= 5 cm/s, the torso at <= 0.25 rad/s, the feet apart at <= 2 cm/s: the feet
+    slide on the floor then, and a real NAO would step instead)."""
+    if minimum <= 0.0:
+        return 0.0
+    return max(minimum, math.dist(a.com, b.com) / 0.05,
+               max(abs(x - y) for x, y in zip(a.rpy, b.rpy)) / 0.25,
+               abs(a.ankle_distance - b.ankle_distance) / 0.02)
 
 
 def interpolate(a: DemoTarget, b: DemoTarget, s: float) -> DemoTarget:
@@ -196,14 +212,18 @@ class Demo:
             self.rec.cop.append(self._conversions.read_point_stamped(msg)[1])
 
     def reset_robot(self) -> None:
-        """Call ``nao_sim/reset`` (std_srvs/Trigger) and wait for the answer."""
+        """After a fall: command the stand, then ``nao_sim/reset`` (std_srvs/Trigger) puts the
+        robot back on its feet in the initial stand."""
         from std_srvs.srv import Trigger
 
+        stand = demo_targets()[0]
+        self.send(stand)
+        self.commanded_target = stand
+        self.spin(0.5)
         if not self.reset_client.wait_for_service(timeout_sec=1.0):
             return
         future = self.reset_client.call_async(Trigger.Request())
         self.spin(5.0, future.done)
-        self.commanded_target = None
         self.spin(1.0)
 
     def _status_matches(self, target: DemoTarget) -> bool:
@@ -233,7 +253,7 @@ class Demo:
         # A smooth transition: a step in the commanded posture jerks a physical robot (the
         # servos' 30 ms lag, their torque limits) and can make its feet slip or it fall.
         origin = self.commanded_target
-        ramp = self.args.ramp if origin is not None else 0.0
+        ramp = transition_time(origin, target, self.args.ramp) if origin is not None else 0.0
         samples: list[tuple[float, float]] = []
         pending = list(self.SAMPLE_TIMES)
         settled_since = None
@@ -272,7 +292,7 @@ class Demo:
                     break
             else:
                 settled_since = None
-            if elapsed > self.args.timeout:
+            if elapsed > ramp + self.args.timeout:
                 result = False
                 break
             self.spin(0.01)
@@ -286,6 +306,11 @@ class Demo:
                 f"d {1000 * target.ankle_distance:.0f} mm")
         if target.note:
             head += f" [{target.note}]"
+        if not target.reachable and self.commanded is not None:
+            # Leave an unreachable target from the COM actually held: the way from there to
+            # the next target stays in reach, so the posture changes smoothly.
+            self.commanded_target = DemoTarget(target.name, tuple(self.commanded), target.rpy,
+                                               target.ankle_distance)
         if self.fell:
             verdict = f"the robot FELL ({self.sim_message}); reset"
             self.reset_robot()
@@ -315,10 +340,12 @@ def parse_args(argv: Optional[Sequence[str]]) -> argparse.Namespace:
     parser.add_argument("--domain-id", type=int, default=None,
                         help="ROS domain id (default: a random one in 1..101; with --external, ROS_DOMAIN_ID)")
     parser.add_argument("--model", default="v50", help="NAO model for the started nodes (v33/v40/v50)")
-    parser.add_argument("--timeout", type=float, default=10.0, help="s allowed per target")
+    parser.add_argument("--timeout", type=float, default=10.0,
+                        help="s allowed per target after its transition")
     parser.add_argument("--dwell", type=float, default=0.3, help="s to hold a reached target")
     parser.add_argument("--ramp", type=float, default=1.5,
-                        help="s of minimum-jerk transition from one target to the next (0: step)")
+                        help="s of minimum-jerk transition from one target to the next, at least "
+                             "(longer for big changes; 0: a step)")
     parser.add_argument("--only", metavar="NAMES",
                         help="comma-separated subset of the targets, e.g. 'stand,paper A,paper D'")
     return parser.parse_args(argv)

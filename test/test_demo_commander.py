@@ -28,7 +28,7 @@ def test_once_run_exits_zero_and_plots(tmp_path, monkeypatch, capsys):
     out = capsys.readouterr().out
     assert code == 0, out
     lines = [line for line in out.splitlines() if line.startswith("[")]
-    assert len(lines) == 4  # "stand" opens and closes the sequence
+    assert len(lines) == 5  # "stand" opens and closes the sequence, and comes between D and E
     assert "discovery on this host only" in out and "ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST" in out
     assert "reached" in lines[1] and "unreachable as expected" in lines[2]
     assert plot.stat().st_size > 10_000

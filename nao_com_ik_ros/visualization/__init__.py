@@ -1,4 +1,4 @@
-"""Figures: COM error per pass, the solved posture, the closed loop over time.
+"""Figures: COM error per pass, the solved posture, the closed loop over time, balance.
 
     from nao_com_ik_ros.visualization import plot_convergence, plot_posture, plot_closed_loop
 
@@ -19,6 +19,7 @@ _EXPORTS = {
     "posture_geometry": ".posture_figure",
     "PostureGeometry": ".posture_figure",
     "plot_closed_loop": ".closed_loop_plot",
+    "plot_support": ".support_plot",
     "ClosedLoopRecording": ".recording",
     "record_closed_loop": ".offline_loop",
 }

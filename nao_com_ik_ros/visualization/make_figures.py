@@ -6,9 +6,11 @@ Writes into OUTDIR (``make figures`` uses ``docs/figures``):
 - ``posture_case_A.png``: case A's posture (reachable);
 - ``posture_case_D.png``: case D's posture (unreachable: NAO's ankle-roll limit binds);
 - ``closed_loop_demo.png``: one pass of the closed-loop demo (``make run --once``): the
-  com_ik and nao_sim nodes over DDS. With ``--closed-loop offline`` (or when the demo
-  cannot run, e.g. without cyclonedds) the same controller and simulated robot run in
-  one process on a simulated clock instead, and the figure says so.
+  com_ik and nao_sim nodes on rclpy, the robot simulated by MuJoCo. With ``--closed-loop
+  offline`` (or when the demo cannot run) the same controller and the kinematic simulated
+  robot run in one process on a simulated clock instead, and the figure says so;
+- ``closed_loop_support.png``: the same physics run's centre of pressure and COM
+  projection against the support polygon (only when the run recorded a CoP).
 
 Solver settings are the CLI's defaults (tolerance 0.5 mm, 50 passes, HipYawPitch 0).
 """
@@ -28,6 +30,7 @@ from ..solver.paper_cases import PAPER_CASES, paper_to_w
 CONVERGENCE = "convergence_paper_cases.png"
 POSTURES = {"A": "posture_case_A.png", "D": "posture_case_D.png"}
 CLOSED_LOOP = "closed_loop_demo.png"
+SUPPORT = "closed_loop_support.png"
 
 
 def paper_results(model: str = "v50") -> tuple[ComIkSolver, dict]:
@@ -55,7 +58,7 @@ def demo_recording(model: str = "v50"):
 
 
 def offline_recording(model: str = "v50"):
-    """The demo's targets run in-process on a simulated clock (no DDS)."""
+    """The demo's targets run in-process on a simulated clock (no middleware)."""
     from ..demo_commander import demo_targets
     from .offline_loop import record_closed_loop
 
@@ -78,14 +81,19 @@ def make_figures(outdir: os.PathLike | str, model: str = "v50", closed_loop: str
     if closed_loop == "demo":
         try:
             recording, source = demo_recording(model)
-        except Exception as exc:  # noqa: BLE001  (no DDS here: still make the figure)
-            print(f"make_figures: the DDS demo could not run ({type(exc).__name__}: {exc}); "
+        except Exception as exc:  # noqa: BLE001  (no middleware here: still make the figure)
+            print(f"make_figures: the demo could not run ({type(exc).__name__}: {exc}); "
                   "using the in-process closed loop instead", file=sys.stderr)
             recording, source = offline_recording(model)
     else:
         recording, source = offline_recording(model)
     written.append(out / CLOSED_LOOP)
     plot_closed_loop(recording, written[-1], model=model, source=source)
+    if recording.cop:
+        from .support_plot import plot_support
+
+        written.append(out / SUPPORT)
+        plot_support(recording, written[-1], model=model)
     return written
 
 
@@ -95,7 +103,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser.add_argument("outdir", nargs="?", default="docs/figures", help="output folder")
     parser.add_argument("--model", choices=MODEL_VERSIONS, default="v50")
     parser.add_argument("--closed-loop", choices=("demo", "offline"), default="demo",
-                        help="demo: run the nodes (DDS or rclpy) as make run does; "
+                        help="demo: run the nodes on rclpy as make run does; "
                              "offline: controller and simulated robot in-process")
     args = parser.parse_args(argv)
     for path in make_figures(args.outdir, args.model, args.closed_loop):
