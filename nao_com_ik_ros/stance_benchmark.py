@@ -118,17 +118,39 @@ def _solve_kwargs(t: StanceTarget) -> dict:
     return kw
 
 
-def run_stance_benchmark(model: str = "v40", targets: int = 200, seed: int = 1, repeats: int = 3) -> dict:
-    """Median / p99 solve time and passes per stance kind; prints one line per kind."""
+def _trajectory(kind: str, steps: int) -> tuple[list, tuple, dict]:
+    """A node-like COM trajectory (a slow sway) for one stance, each solve warm-started."""
+    k = np.arange(steps)
+    coms = np.stack([0.01 + 0.02 * np.sin(k / 30.0), -0.05 + 0.025 * np.cos(k / 20.0),
+                     0.2 + 0.01 * np.sin(k / 15.0)], -1)
+    if kind == "paper":
+        return coms.tolist(), (0.05, 0.1, 0.0), {"ankle_distance": 0.1}
+    if kind == "planted":
+        return coms.tolist(), (0.05, 0.1), {"feet": "planted"}
+    if kind == "step":
+        return (coms + [0.02, 0.0, 0.0]).tolist(), (0.05, 0.1), {"feet": "planted", "other_ankle": (0.04, -0.1, 0.0)}
+    single = np.stack([0.01 + 0.015 * np.sin(k / 30.0), -0.015 + 0.01 * np.cos(k / 20.0),
+                       0.205 + 0.005 * np.sin(k / 15.0)], -1)
+    return single.tolist(), (0.0, 0.05), {"feet": "planted", "support": "left", "other_ankle": (0.0, -0.1, 0.02)}
+
+
+LABELS = {"paper": "paper's mode (free feet, double)", "planted": "planted, double support",
+          "step": "planted, step stance", "single": "planted, single support (swing foot lifted)"}
+
+
+def run_stance_benchmark(model: str = "v40", targets: int = 200, seed: int = 1, repeats: int = 3,
+                         steps: int = 400) -> dict:
+    """Per stance kind: cold solves of random reachable targets (median / p99 time, passes;
+    best of ``repeats`` runs each, as the paper's benchmark) and a warm-started trajectory
+    (each solve from the previous result, as the node does). Prints one line per figure."""
     from .solver import ComIkSolver
-    from .solver.stance_spec import stance_spec as _spec
-    from .solver.stance_modes import StanceModes
+    from .solver.stance_modes import solve_stance
 
     solver = ComIkSolver(model=model)
-    modes = StanceModes(solver)
-    figures = {}
-    print(f"stance modes: {targets} random reachable targets per kind by FK, tolerance "
-          f"{solver.tolerance * 1e3:.1f} mm, planted foot yaws to 1e-9 rad, best of {repeats} runs each")
+    figures: dict = {}
+    print(f"stance modes (model {model}, tolerance {solver.tolerance * 1e3:.1f} mm, planted foot yaws to "
+          f"1e-7 rad): {targets} random reachable targets per kind by FK, default start, best of {repeats}; "
+          f"then a {steps}-step trajectory, each solve warm-started from the last")
     for kind in KINDS:
         rows = random_stance_targets(model, kind, targets, seed)
         times, passes, converged = [], [], 0
@@ -137,25 +159,35 @@ def run_stance_benchmark(model: str = "v40", targets: int = 200, seed: int = 1, 
             best = math.inf
             for _ in range(repeats):
                 start = time.perf_counter()
-                if kind == "paper":
-                    r = solver.solve(t.com, t.torso_rpy, kw["ankle_distance"])
-                else:
-                    spec = _spec(kw["feet"], kw["support"], other_ankle=kw["other_ankle"],
-                                 other_foot_yaw=kw.get("other_foot_yaw"))
-                    r = modes.solve(t.com, t.torso_rpy, spec)
+                r = solve_stance(solver, t.com, t.torso_rpy, **kw)
                 best = min(best, time.perf_counter() - start)
             times.append(best)
             passes.append(r.iterations)
             converged += r.status.value == "converged"
-        times, passes = np.array(times), np.array(passes)
-        figures[kind] = {"median_us": float(np.median(times) * 1e6), "p99_us": float(np.percentile(times, 99) * 1e6),
-                         "passes_median": float(np.median(passes)), "passes_p99": float(np.percentile(passes, 99)),
-                         "converged": converged, "targets": targets}
-        f = figures[kind]
-        label = {"paper": "paper's mode (free feet, double)", "planted": "planted, double support",
-                 "step": "planted, step stance", "single": "planted, single support"}[kind]
-        print(f"  {label:<34} median {f['median_us']:7.1f} µs, p99 {f['p99_us']:7.1f} µs; passes median "
-              f"{f['passes_median']:.0f}, p99 {f['passes_p99']:.0f}; converged {converged}/{targets}")
+        coms, rpy, kw = _trajectory(kind, steps)
+        warm, warm_passes, previous = [], [], None
+        for com in coms:
+            start = time.perf_counter()
+            previous = solve_stance(solver, com, rpy, initial=previous, **kw)
+            warm.append(time.perf_counter() - start)
+            warm_passes.append(previous.iterations)
+        times, passes, warm = np.array(times), np.array(passes), np.array(warm)
+        f = figures[kind] = {
+            "median_us": float(np.median(times) * 1e6), "p99_us": float(np.percentile(times, 99) * 1e6),
+            "passes_median": float(np.median(passes)), "passes_p99": float(np.percentile(passes, 99)),
+            "converged": converged, "targets": targets,
+            "warm_median_us": float(np.median(warm) * 1e6), "warm_p99_us": float(np.percentile(warm, 99) * 1e6),
+            "warm_passes_median": float(np.median(warm_passes))}
+        print(f"  {LABELS[kind]:<44} cold: median {f['median_us']:6.1f} µs, p99 {f['p99_us']:6.1f} µs, passes "
+              f"median {f['passes_median']:.0f} / p99 {f['passes_p99']:.0f}, converged {converged}/{targets}; "
+              f"warm: median {f['warm_median_us']:6.1f} µs, p99 {f['warm_p99_us']:6.1f} µs, passes "
+              f"{f['warm_passes_median']:.0f}")
+    base = figures["paper"]
+    for kind in KINDS[1:]:
+        figures[kind]["cold_ratio"] = figures[kind]["median_us"] / base["median_us"]
+        figures[kind]["warm_ratio"] = figures[kind]["warm_median_us"] / base["warm_median_us"]
+    print("  median time against the paper's mode (cold / warm): " + ", ".join(
+        f"{kind} {figures[kind]['cold_ratio']:.1f}× / {figures[kind]['warm_ratio']:.1f}×" for kind in KINDS[1:]))
     return figures
 
 

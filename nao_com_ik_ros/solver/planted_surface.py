@@ -40,6 +40,15 @@ class PostureSurface:
         self._jq_inv = (0.5, 0.5, -0.7, 0.7)
         self._s = (0.0,) * 6
 
+    @property
+    def chord(self) -> tuple:
+        """The chord Jacobian inverse and ∂(ψ, h)/∂p (carried to a warm-started solve)."""
+        return self._jq_inv, self._s
+
+    @chord.setter
+    def chord(self, value: tuple) -> None:
+        self._jq_inv, self._s = value
+
     def calibrate(self, p: Sequence[float], psi: float, h: float) -> tuple[float, float]:
         """The chord Jacobian ∂yaw/∂(ψ, h) by forward differences and ∂(ψ, h)/∂p at (p, ψ, h)
         (three yaw evaluations); returns (ψ, h) corrected by one chord step."""

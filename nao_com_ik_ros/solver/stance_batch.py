@@ -32,14 +32,34 @@ if TYPE_CHECKING:
 
 @dataclass
 class StanceBatchResult(BatchResult):
-    """:class:`BatchResult` with each row's stance fields."""
+    """:class:`BatchResult` with each row's stance fields: ``feet``, ``support``,
+    ``other_ankle`` (N, 3), ``torso_rpy`` (N, 3; planted: the yaw solved), ``foot_yaw``
+    (N, 2) and ``support_margin`` (N,; NaN where the stance is infeasible). For the paper's
+    stance (the vectorised path) the last two are worked out by FK when first read."""
 
     feet: str = "free"
     support: str = "double"
-    other_ankle: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  #: (N, 3) m
-    torso_rpy: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  #: (N, 3), planted: yaw solved
-    foot_yaw: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  #: (N, 2) rad
-    support_margin: np.ndarray = field(default_factory=lambda: np.zeros(0))  #: (N,) m, NaN where infeasible
+    other_ankle: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    torso_rpy: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    _foot_yaw: Optional[np.ndarray] = field(default=None, repr=False)
+    _support_margin: Optional[np.ndarray] = field(default=None, repr=False)
+    _model: Optional[NaoModel] = field(default=None, repr=False, compare=False)
+
+    def _worked_out(self) -> None:
+        if self._support_margin is None:
+            n = len(self.status)
+            self._foot_yaw, self._support_margin = np.zeros((n, 2)), np.full(n, np.nan)
+            _paper_margins(self, self.other_ankle, self._model)
+
+    @property
+    def foot_yaw(self) -> np.ndarray:
+        self._worked_out()
+        return self._foot_yaw
+
+    @property
+    def support_margin(self) -> np.ndarray:
+        self._worked_out()
+        return self._support_margin
 
 
 def _nominal_row() -> list[float]:
@@ -77,13 +97,12 @@ def solve_stance_batch(solver: "ComIkSolver", coms: Any, torso_rpys: Any, ankle_
     foot_yaw = np.zeros((n, 2))
     solved_rpy = np.zeros((n, 3))
     solved_rpy[:, :rpy.shape[1]] = rpy
-    if all(s.is_paper for s in specs):
-        b = solver.solve_batch(target, rpy, -other[:, 1])
-        out = StanceBatchResult(**{k: getattr(b, k) for k in BatchResult.__dataclass_fields__}, feet=feet,
-                                support=support, other_ankle=other, torso_rpy=solved_rpy, foot_yaw=foot_yaw,
-                                support_margin=margin)
-        _paper_margins(out, target, other, solver.model)
-        return out
+    if all(s.is_paper for s in specs):  # the paper's vectorised batch
+        from .batch import solve_batch
+
+        b = solve_batch(solver, target, rpy, -other[:, 1])
+        return StanceBatchResult(**{k: getattr(b, k) for k in BatchResult.__dataclass_fields__}, feet=feet,
+                                 support=support, other_ankle=other, torso_rpy=solved_rpy, _model=solver.model)
 
     modes = modes_of(solver)
     joints = np.zeros((n, len(LEG_JOINT_NAMES)))
@@ -108,12 +127,12 @@ def solve_stance_batch(solver: "ComIkSolver", coms: Any, torso_rpys: Any, ankle_
     return StanceBatchResult(status=status.astype(str), com_error=error, iterations=passes, joint_positions=joints,
                              joint_names=LEG_JOINT_NAMES, com=com, torso_position=torso, stance_reasons=reasons,
                              feet=feet, support=support, other_ankle=other, torso_rpy=solved_rpy,
-                             foot_yaw=foot_yaw, support_margin=margin)
+                             _foot_yaw=foot_yaw, _support_margin=margin)
 
 
-def _paper_margins(out: StanceBatchResult, target: np.ndarray, other: np.ndarray, model: NaoModel) -> None:
+def _paper_margins(out: StanceBatchResult, other: np.ndarray, model: NaoModel) -> None:
     """Foot yaws and margins of the paper's batch rows, from each row's posture by FK."""
-    for i in range(len(target)):
+    for i in range(len(out.status)):
         if out.status[i] == SolveStatus.INFEASIBLE_STANCE.value:
             continue
         poses = body_poses(model, dict(zip(out.joint_names, out.joint_positions[i])))
@@ -122,6 +141,6 @@ def _paper_margins(out: StanceBatchResult, target: np.ndarray, other: np.ndarray
         for side in "LR":
             x = r @ poses[side + "AnkleRoll"][0][:, 0]
             yaws.append(float(np.arctan2(x[1], x[0])))
-        out.foot_yaw[i] = yaws
+        out._foot_yaw[i] = yaws
         polygon = support_polygon([("L", (0.0, 0.0), yaws[0]), ("R", other[i][:2], yaws[1])], model.version)
-        out.support_margin[i] = stability_margin(out.com[i], polygon)
+        out._support_margin[i] = stability_margin(out.com[i], polygon)

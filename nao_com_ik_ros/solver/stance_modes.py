@@ -50,7 +50,8 @@ import numpy as np
 
 from ..exceptions import InfeasibleStanceError, InvalidInputError
 from ..kinematics.forward_kinematics import body_poses
-from ..model import LEG_JOINT_NAMES
+from ..kinematics.rotations import rpy_entries
+from ..model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES
 from .planted_surface import YAW_TOLERANCE, PostureSurface
 from .results import ComIkResult, Explanation, SolveStatus
 from .stance_postures import StanceEvaluation, StanceModel, StancePostures
@@ -83,6 +84,7 @@ class _Run:
         self.history: list[float] = []
         self.stalled = False
         self.h: Optional[tuple[float, ...]] = None
+        self.state: Optional[tuple] = None  #: (stance key, H, chord) for a warm start
 
     def out_of_budget(self) -> bool:
         return self.passes >= self.budget or (self.deadline != math.inf and time.perf_counter() > self.deadline)
@@ -201,7 +203,7 @@ class StanceModes:
         budget = solver.max_iterations if max_iterations is None else _budget(max_iterations)
         deadline = math.inf if time_budget is None else started + positive("time_budget", time_budget)
         if upper_body:
-            solver._fixed_moment(upper_body)  # the paper's solver's checks of the names and values
+            _check_upper_body(upper_body)
         norm = math.hypot(*target)
         goal = target if norm <= _FAR else tuple(v / norm * _FAR for v in target)
         yaw_targets = spec.foot_yaw_targets
@@ -210,10 +212,24 @@ class StanceModes:
         ps = StancePostures(self.sm, rpy[0], rpy[1], spec.ankles, planted, rpy[2] if not planted else psi0,
                             hyp0 if not planted else 0.0, yaw_targets, self.sm.fixed_moment(upper_body), goal)
         surface = PostureSurface(ps)
+        key = (planted, rpy[0], rpy[1], spec.ankles, yaw_targets)
         p0, guess, h0 = self._start(ps, goal, psi0, initial)
+        chord = None
+        if h0 is not None:  # a warm start of the same stance: its H and chord carry over
+            if h0[0] == key:
+                h0, chord = h0[1], h0[2]
+            else:
+                h0 = None
+        if chord is not None:
+            surface.chord = chord
         run = _Run(surface, solver.tolerance, budget, deadline)
-        ev = self._feasible_start(surface, p0, guess, spec, rpy)
+        ev = self._feasible_start(surface, p0, guess, spec, rpy, calibrate=chord is None)
         self._descend(run, ev, h0)
+        run.state = (key, run.h, surface.chord) if run.h is not None else None
+        if initial is not None and run.stalled:
+            # as the paper's solver: an unreachable verdict and its posture are the request's
+            # alone, the cold solve's with the full pass budget
+            return self.solve(com, torso_rpy, spec, None, upper_body, None, None, started)
         result = self._result(run, ps, spec, rpy, target)
         result.solve_time = time.perf_counter() - started
         return result
@@ -258,14 +274,17 @@ class StanceModes:
         """Starting torso position, (ψ, h) guess and H (None: the nominal one)."""
         hyp0 = ps.fixed_hyp if not ps.planted else 0.0
         if initial is None:
-            r = ps.rotation(psi0)
-            p = np.array(goal) - r @ np.array(self.sm.nominal_com_in_torso)  # eq. 8 from the nominal posture
-            return tuple(p.tolist()), (psi0, hyp0), None
+            # eq. 8 from the nominal posture: the torso where the COM would be on target were
+            # it fixed in the body
+            r = rpy_entries(ps.roll, ps.pitch, psi0)
+            cx, cy, cz = self.sm.nominal_com_in_torso
+            return ((goal[0] - (r[0] * cx + r[1] * cy + r[2] * cz), goal[1] - (r[3] * cx + r[4] * cy + r[5] * cz),
+                     goal[2] - (r[6] * cx + r[7] * cy + r[8] * cz)), (psi0, hyp0), None)
         if isinstance(initial, ComIkResult):
             psi = float(initial.torso_rpy[2]) if ps.planted else ps.fixed_yaw
             hyp = float(initial.joint_positions["LHipYawPitch"]) if ps.planted else ps.fixed_hyp
             state = getattr(initial, "stance_state", None)
-            h = state if state is not None and len(state) == 9 else None
+            h = state if isinstance(state, tuple) and len(state) == 3 else None
             return tuple(float(v) for v in initial.torso_position), (psi, hyp), h
         if not isinstance(initial, Mapping):
             raise InvalidInputError("initial", "expected None, a ComIkResult or a mapping of joint angles")
@@ -285,9 +304,9 @@ class StanceModes:
         return tuple((support - ps.rotation(psi0) @ ankle).tolist()), (psi0, hyp), None
 
     def _feasible_start(self, surface: PostureSurface, p0: tuple[float, float, float], guess: tuple[float, float],
-                        spec: StanceSpec, rpy: tuple[float, float, float]) -> StanceEvaluation:
+                        spec: StanceSpec, rpy: tuple[float, float, float], calibrate: bool = True) -> StanceEvaluation:
         ps = surface.ps
-        start_guess = surface.calibrate(p0, *guess) if ps.planted else guess
+        start_guess = surface.calibrate(p0, *guess) if ps.planted and calibrate else guess
         ev = surface.at(p0, guess=start_guess)
         if ev.feasible:
             return ev
@@ -447,11 +466,11 @@ class StanceModes:
                   SolveStatus.UNREACHABLE if run.stalled else SolveStatus.MAX_ITERATIONS)
         joints = ps.joint_positions(best)
         solved_rpy = (rpy[0], rpy[1], best.psi)
-        bindings = self._bindings(ps, best, status is SolveStatus.UNREACHABLE)
         history = list(run.history)
         solver = self.solver
 
         def explain() -> Explanation:
+            bindings = self._bindings(ps, best, status is SolveStatus.UNREACHABLE)
             if status is SolveStatus.CONVERGED:
                 reason = f"COM within {error * 1e3:.3f} mm after {run.passes} passes"
             else:
@@ -473,7 +492,7 @@ class StanceModes:
             _explain=explain, inverse_jacobian=self._nominal_h,
             feet=spec.feet, support=spec.support, other_ankle=spec.other_ankle,
             other_foot_yaw=spec.other_foot_yaw if spec.feet == "planted" else None,
-            ankles=spec.ankles, bearing=spec.bearing, stance_state=run.h)
+            ankles=spec.ankles, bearing=spec.bearing, stance_state=getattr(run, "state", None))
 
     @staticmethod
     def _bindings(ps: StancePostures, ev: StanceEvaluation, at_least_one: bool) -> list[str]:
@@ -497,6 +516,20 @@ def _non_increasing(history: list[float]) -> list[float]:
         low = min(low, v)
         out.append(low)
     return out
+
+
+def _check_upper_body(upper_body: Mapping[str, float]) -> None:
+    if not isinstance(upper_body, Mapping):
+        raise InvalidInputError("upper_body", "expected a mapping of joint names to angles (rad)")
+    unknown = set(upper_body) - set(UPPER_BODY_JOINT_NAMES) - set(LEG_JOINT_NAMES)
+    if unknown:
+        raise InvalidInputError("upper_body", f"unknown joint names {sorted(unknown)}")
+    try:
+        finite = all(math.isfinite(float(v)) for v in upper_body.values())
+    except (TypeError, ValueError):
+        finite = False
+    if not finite:
+        raise InvalidInputError("upper_body", "joint angles must be finite numbers")
 
 
 def _budget(value: Any) -> int:
