@@ -39,6 +39,7 @@ class PostureSurface:
         # chord Jacobian inverse (∂yaw/∂(ψ, h))⁻¹ and sensitivity ∂(ψ, h)/∂p, row-major
         self._jq_inv = (0.5, 0.5, -0.7, 0.7)
         self._s = (0.0,) * 6
+        self._rate = 0.01  # observed contraction of the chord iteration (error after / before a step)
 
     @property
     def chord(self) -> tuple:
@@ -96,11 +97,25 @@ class PostureSurface:
             h -= i10 * el + i11 * er
             if not (abs(h) < 3.0 and math.isfinite(psi)) or size > previous:
                 return None
-            rate = size / previous if previous != math.inf else 0.05
-            if rate * size <= 0.5 * YAW_TOLERANCE:
+            if previous != math.inf:
+                self._rate = max(1e-4, min(0.5, 0.5 * self._rate + 0.5 * size / previous))
+            if 2.0 * self._rate * size <= YAW_TOLERANCE:
                 return psi, h  # the chord step should leave the yaws within tolerance: at() checks
             previous = size
         return None
+
+    def _secant(self, a: StanceEvaluation, b: StanceEvaluation) -> None:
+        """Broyden's update of ∂(ψ, h)/∂p from two completed postures: the prediction then
+        follows the iteration's own direction to second order."""
+        dp = (b.u[0] - a.u[0], b.u[1] - a.u[1], b.u[2] - a.u[2])
+        norm2 = dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]
+        if norm2 < 1e-12:
+            return
+        s = self._s
+        rpsi = (b.psi - a.psi) - (s[0] * dp[0] + s[1] * dp[1] + s[2] * dp[2])
+        rh = (b.hyp - a.hyp) - (s[3] * dp[0] + s[4] * dp[1] + s[5] * dp[2])
+        self._s = (s[0] + rpsi * dp[0] / norm2, s[1] + rpsi * dp[1] / norm2, s[2] + rpsi * dp[2] / norm2,
+                   s[3] + rh * dp[0] / norm2, s[4] + rh * dp[1] / norm2, s[5] + rh * dp[2] / norm2)
 
     def at(self, p: Sequence[float], near: Optional[StanceEvaluation] = None,
            guess: Optional[tuple[float, float]] = None) -> StanceEvaluation:
@@ -121,6 +136,8 @@ class PostureSurface:
                 ev = ps.evaluate((p[0], p[1], p[2], solved[0], solved[1]))
                 el, er = wrap(ev.yaw[0] - tl), wrap(ev.yaw[1] - tr)
                 if abs(el) <= YAW_TOLERANCE and abs(er) <= YAW_TOLERANCE:
+                    if near is not None:
+                        self._secant(near, ev)
                     return ev
                 solved = (solved[0] - (i00 * el + i01 * er), solved[1] - (i10 * el + i11 * er))
         fallback = (near.psi, near.hyp) if near is not None else (guess or (ps.fixed_yaw, ps.fixed_hyp))
