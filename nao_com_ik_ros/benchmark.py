@@ -270,4 +270,7 @@ def run_benchmark(model: str = "v40", targets: int = 200, batch: int = 20000, se
     print(f"batch, limit-touching reachable targets found: {len(touching)} of {len(wide.coms)}")
     for name, (rate, counts) in rates.items():
         print(f"batch {name}: {rate:,.0f} solves/s {counts}")
+    from .stance_benchmark import run_stance_benchmark  # planted, step and single-support solve times
+
+    figures["stance_modes"] = run_stance_benchmark(model=model, targets=targets, seed=seed)
     return figures
