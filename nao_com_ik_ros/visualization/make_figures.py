@@ -5,6 +5,8 @@ Writes into OUTDIR (``make figures`` uses ``docs/figures``):
 - ``convergence_paper_cases.png``: COM error per pass for the paper's cases A–E (Fig. 4);
 - ``posture_case_A.png``: case A's posture (reachable);
 - ``posture_case_D.png``: case D's posture (unreachable: NAO's ankle-roll limit binds);
+- ``posture_single_support.png``: a single-support posture (planted feet, standing on the
+  left foot, the right foot lifted 20 mm) with its support polygon;
 - ``closed_loop_demo.png``: one pass of the closed-loop demo (``make run --once``): the
   com_ik and nao_sim nodes on rclpy, the robot simulated by MuJoCo. With ``--closed-loop
   offline`` (or when the demo cannot run) the same controller and the kinematic simulated
@@ -30,6 +32,7 @@ from ..solver.paper_cases import PAPER_CASES, paper_to_w
 CONVERGENCE = "convergence_paper_cases.png"
 POSTURES = {"A": "posture_case_A.png", "D": "posture_case_D.png"}
 CLOSED_LOOP = "closed_loop_demo.png"
+SINGLE_SUPPORT = "posture_single_support.png"
 SUPPORT = "closed_loop_support.png"
 
 
@@ -41,6 +44,14 @@ def paper_results(model: str = "v50") -> tuple[ComIkSolver, dict]:
         com, rpy, d = paper_to_w(case)
         results[f"case {name}"] = solver.solve(com=com, torso_rpy=rpy, ankle_distance=d)
     return solver, results
+
+
+def single_support_result(solver: ComIkSolver):
+    """Standing on the left foot, the right foot lifted 20 mm, feet planted (yaw 0)."""
+    from ..solver.stance_modes import solve_stance
+
+    return solve_stance(solver, (0.01, -0.01, 0.21), (0.0, 0.05), feet="planted", support="left",
+                        other_ankle=(0.0, -0.1, 0.02))
 
 
 def demo_recording(model: str = "v50"):
@@ -78,6 +89,9 @@ def make_figures(outdir: os.PathLike | str, model: str = "v50", closed_loop: str
     for case, name in POSTURES.items():
         written.append(out / name)
         plot_posture(solver, {f"case {case}": results[f"case {case}"]}, written[-1])
+    written.append(out / SINGLE_SUPPORT)
+    plot_posture(solver, {"single support (left), right foot lifted 20 mm": single_support_result(solver)},
+                 written[-1])
     if closed_loop == "demo":
         try:
             recording, source = demo_recording(model)
