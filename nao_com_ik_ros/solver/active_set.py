@@ -123,14 +123,11 @@ def linearised_step_one(jacobian: np.ndarray, residual: np.ndarray, values: Sequ
     columns = [solve_small(q, [1.0, 0.0, 0.0]), solve_small(q, [0.0, 1.0, 0.0]), solve_small(q, [0.0, 0.0, 1.0])]
     qi = [[columns[j][i] for j in range(3)] for i in range(3)]  # Q⁻¹
     free = [-(qi[i][0] * c[0] + qi[i][1] * c[1] + qi[i][2] * c[2]) for i in range(3)]  # eq. 1
-    rows = gradients.tolist()
     # only constraints that a step of this radius can reach matter
-    near = []
-    for i, (g, row) in enumerate(zip(values, rows)):
-        bound = -g - margins[i]
-        size = math.sqrt(row[0] * row[0] + row[1] * row[1] + row[2] * row[2])
-        if bound <= 2.0 * radius * size:
-            near.append((i, row, bound if bound > 0.0 else 0.0))  # δ = 0 feasible within a margin
+    bounds = -np.asarray(values) - np.asarray(margins)
+    reachable = np.flatnonzero(bounds <= 2.0 * radius * np.sqrt(np.einsum("ci,ci->c", gradients, gradients)))
+    near = [(int(i), row, b if b > 0.0 else 0.0)  # δ = 0 feasible within a margin
+            for i, row, b in zip(reachable.tolist(), gradients[reachable].tolist(), bounds[reachable].tolist())]
     step = [0.0, 0.0, 0.0]
     working: list[tuple[int, list[float], float]] = []
     for _ in range(12):

@@ -33,7 +33,7 @@ DAMPING = 1e-6  #: λ of eq. 1, relative to tr(JᵀJ)/3: the map is nearly linea
 TRUST_RADIUS = 0.02  #: m, the longest first step; doubled after a full step, halved with it
 MAX_TRUST_RADIUS = 0.2  #: m, about the size of the feasible set
 _NEAR = 0.02  #: m: closer than this, a stalled search also tries eq. 8's own step
-MIN_TRUST_RADIUS = 1e-5  #: m: a step that must be shorter than this to help ends the search
+MIN_TRUST_RADIUS = 1e-4  #: m: a step that must be shorter than this to help ends the search
 _MARGINS = [LIMIT_MARGIN * 2.0] * 20 + [REACH_MARGIN * 2.0] * 2
 assert len(_MARGINS) == CONSTRAINT_COUNT
 
@@ -61,7 +61,13 @@ def constrained_descent(run: Run, ev: Evaluation) -> Outcome:
                 p = ev.p
                 trial = space.evaluate(stance, (p[0] + delta[0], p[1] + delta[1], p[2] + delta[2]))
                 if not trial.feasible:
-                    trial = space.correct(stance, trial, lin.gradients)
+                    corrected = space.correct(stance, trial, lin.gradients)
+                    if corrected is None:
+                        # where the normals are nearly parallel (a pitch limit touching the reach
+                        # sphere at full stretch) Newton cannot settle: the step's feasible part
+                        corrected = space.retract(stance, ev, trial.p, tolerance=1e-3 * length)
+                        corrected = None if corrected is ev else corrected
+                    trial = corrected
                 if trial is None:  # the boundary curves more than the linearisation says
                     radius = 0.5 * length
                     continue

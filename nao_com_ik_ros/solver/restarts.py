@@ -12,21 +12,29 @@ answer — deterministic, and independent of where the first search started.
 """
 from __future__ import annotations
 
+import math
 from typing import Optional
 
 import numpy as np
 
 from .feasible_set import Stance, TorsoSpace, Vector
-from .stance_feasibility import sample_coms, sample_postures
+from .stance_feasibility import sample_postures
+
+_EXACT = 6  #: best-ranked samples whose COM is worked out exactly
 
 
 def restart_point(space: TorsoSpace, stance: Stance, error: float) -> Optional[Vector]:
     """The feasible sampled torso position whose COM is closest to the target, if closer
-    than ``error`` (m); else None."""
+    than ``error`` (m); else None. The COM is nearly p + R·(fixed moment)/M plus the legs'
+    share: the samples are ranked by that, and the few best evaluated exactly."""
     p = sample_postures(space, stance).p
     if not len(p):
         return None
-    d = sample_coms(space, stance, p) - np.array(stance.target)
-    dist = np.sqrt((d * d).sum(axis=1))
-    i = int(np.argmin(dist))
-    return tuple(p[i].tolist()) if dist[i] < error else None
+    rough = p + np.array(stance.com_offset) - np.array(stance.target)
+    best, best_error = None, error
+    for i in np.argsort(np.einsum("ij,ij->i", rough, rough))[:_EXACT].tolist():
+        ev = space.evaluate(stance, tuple(p[i].tolist()))
+        e = math.dist(space.com(stance, ev), stance.target)
+        if ev.feasible and e < best_error:
+            best, best_error = ev.p, e
+    return best
