@@ -54,6 +54,19 @@ def single_support_result(solver: ComIkSolver):
                         other_ankle=(0.0, -0.1, 0.02))
 
 
+def make_stance_figures(outdir: os.PathLike | str, model: str = "v50") -> list[Path]:
+    """Write ``posture_single_support.png`` into ``outdir`` (``main`` calls it after
+    :func:`make_figures`); returns its path."""
+    from . import plot_posture
+
+    out = Path(outdir)
+    out.mkdir(parents=True, exist_ok=True)
+    solver = ComIkSolver(model=model)
+    path = out / SINGLE_SUPPORT
+    plot_posture(solver, {"single support (left), right foot lifted 20 mm": single_support_result(solver)}, path)
+    return [path]
+
+
 def demo_recording(model: str = "v50"):
     """One pass of the closed-loop demo (``demo_commander --once``); returns its recording."""
     from .. import demo_commander
@@ -89,9 +102,6 @@ def make_figures(outdir: os.PathLike | str, model: str = "v50", closed_loop: str
     for case, name in POSTURES.items():
         written.append(out / name)
         plot_posture(solver, {f"case {case}": results[f"case {case}"]}, written[-1])
-    written.append(out / SINGLE_SUPPORT)
-    plot_posture(solver, {"single support (left), right foot lifted 20 mm": single_support_result(solver)},
-                 written[-1])
     if closed_loop == "demo":
         try:
             recording, source = demo_recording(model)
@@ -120,7 +130,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                         help="demo: run the nodes on rclpy as make run does; "
                              "offline: controller and simulated robot in-process")
     args = parser.parse_args(argv)
-    for path in make_figures(args.outdir, args.model, args.closed_loop):
+    for path in make_figures(args.outdir, args.model, args.closed_loop) + make_stance_figures(args.outdir, args.model):
         print(f"wrote {path}")
     return 0
 
