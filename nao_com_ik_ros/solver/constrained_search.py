@@ -61,15 +61,17 @@ def constrained_descent(run: Run, ev: Evaluation) -> Outcome:
                 p = ev.p
                 trial = space.evaluate(stance, (p[0] + delta[0], p[1] + delta[1], p[2] + delta[2]))
                 if not trial.feasible:
-                    corrected = space.correct(stance, trial, lin.gradients)
+                    corrected = space.correct(stance, trial, lin.gradients, steps=3)
                     if corrected is None:
                         # where the normals are nearly parallel (a pitch limit touching the reach
                         # sphere at full stretch) Newton cannot settle: the step's feasible part
-                        corrected = space.retract(stance, ev, trial.p, tolerance=1e-3 * length)
-                        corrected = None if corrected is ev else corrected
+                        corrected = space.retract(stance, ev, trial.p, tolerance=1e-2 * length)
+                        if corrected is ev:  # no feasible part at all: near a horn's tip, where
+                            radius = 0.1 * length  # only a much shorter step may still fit
+                            continue
                     trial = corrected
                 if trial is None:  # the boundary curves more than the linearisation says
-                    radius = 0.5 * length
+                    radius = 0.25 * length
                     continue
             else:
                 radius = 0.0

@@ -90,6 +90,7 @@ class TorsoSpace:
         self.names = legs[0].names + legs[1].names
         self._lower_slack = tuple(v + BINDING_TOLERANCE for v in self.lower)
         self._upper_slack = tuple(v - BINDING_TOLERANCE for v in self.upper)
+        self.sample_cache: dict = {}  #: per stance, ``stance_feasibility``'s joint-space samples
         self._margin_list = [LIMIT_MARGIN] * 20 + [REACH_MARGIN] * 2
         self._margins = np.array(self._margin_list)
 

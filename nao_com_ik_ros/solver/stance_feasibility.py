@@ -31,6 +31,7 @@ from .feasible_set import Evaluation, Stance, TorsoSpace
 from .leg_kinematics import LegBodies, LegFrame, leg_angles, solve_leg
 
 _ROLLS, _KNEES, _PITCHES = 11, 7, 4  #: samples per leg: a grid inside every limit
+_CACHED_STANCES = 32  #: stances whose samples are kept (a node or a workspace map reuses one)
 _INSET = 1e-6  #: rad kept inside each bound by the samples
 _NEAR_MISS = 0.03  #: rad: a nearest miss closer than this is looked at more closely
 _FALLBACK_STEPS = 4  #: projection steps tried from the sample closest to fitting both legs
@@ -119,7 +120,19 @@ class Samples(NamedTuple):
 
 def sample_postures(space: TorsoSpace, stance: Stance) -> Samples:
     """The samples of the module doc: each leg's joint-space grid turned into torso
-    positions, kept where the other leg fits too."""
+    positions, kept where the other leg fits too. They depend on the stance's geometry
+    alone (not the target, not the arms), so the last few stances' are kept."""
+    key = (stance.r, stance.frames[1].q)
+    cache = space.sample_cache
+    samples = cache.get(key)
+    if samples is None:
+        if len(cache) >= _CACHED_STANCES:
+            cache.pop(next(iter(cache)))
+        samples = cache[key] = _sample(space, stance)
+    return samples
+
+
+def _sample(space: TorsoSpace, stance: Stance) -> Samples:
     fitting, misses, worst = [], [], []
     legs, frames = space.legs, stance.frames
     for i in (0, 1):
