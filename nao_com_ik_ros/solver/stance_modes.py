@@ -70,6 +70,7 @@ GAIN_TOLERANCE = 1e-6  #: m: a kept constrained step gaining less than this ends
 DAMPING = 1e-6  #: λ of section 2's step, relative to tr(AᵀA)/3
 _FAR = 1e3
 _HALVINGS = 5
+_CLAMP_STEPS = 4  #: least-norm steps back onto the linearised limits per trial step
 
 
 class _Run:
@@ -435,7 +436,7 @@ class StanceModes:
             for _ in range(_HALVINGS):
                 p = ev.p
                 trial = surface.at((p[0] + float(step[0]), p[1] + float(step[1]), p[2] + float(step[2])), near=ev)
-                for _ in range(4):  # the clamp: back onto the limits along the linearised constraints
+                for _ in range(_CLAMP_STEPS):  # the clamp: back onto the limits along the linearised constraints
                     if trial is None or trial.feasible or trial.violation == math.inf:
                         break
                     trial = self._restore_step(surface, trial, lin)
