@@ -150,34 +150,42 @@ def run_stance_benchmark(model: str = "v40", targets: int = 200, seed: int = 1, 
     figures: dict = {}
     print(f"stance modes (model {model}, tolerance {solver.tolerance * 1e3:.1f} mm, planted foot yaws to "
           f"1e-7 rad): {targets} random reachable targets per kind by FK, default start, best of {repeats}; "
-          f"then a {steps}-step trajectory, each solve warm-started from the last")
-    for kind in KINDS:
-        rows = random_stance_targets(model, kind, targets, seed)
-        times, passes, converged = [], [], 0
-        for t in rows:
+          f"then a {steps}-step trajectory per kind, each solve warm-started from the last; the kinds "
+          f"interleaved target by target, so the machine's load drifts alike for all")
+    rows = {kind: random_stance_targets(model, kind, targets, seed) for kind in KINDS}
+    cold = {kind: ([], [], [0]) for kind in KINDS}  # times, passes, converged
+    for i in range(targets):
+        for kind in KINDS:
+            t = rows[kind][i]
             kw = _solve_kwargs(t)
             best = math.inf
             for _ in range(repeats):
                 start = time.perf_counter()
                 r = solve_stance(solver, t.com, t.torso_rpy, **kw)
                 best = min(best, time.perf_counter() - start)
+            times, passes, converged = cold[kind]
             times.append(best)
             passes.append(r.iterations)
-            converged += r.status.value == "converged"
-        coms, rpy, kw = _trajectory(kind, steps)
-        warm, warm_passes, previous = [], [], None
-        for com in coms:
+            converged[0] += r.status.value == "converged"
+    paths = {kind: _trajectory(kind, steps) for kind in KINDS}
+    warm = {kind: ([], [], [None]) for kind in KINDS}  # times, passes, previous result
+    for i in range(steps):
+        for kind in KINDS:
+            coms, rpy, kw = paths[kind]
+            times, passes, previous = warm[kind]
             start = time.perf_counter()
-            previous = solve_stance(solver, com, rpy, initial=previous, **kw)
-            warm.append(time.perf_counter() - start)
-            warm_passes.append(previous.iterations)
-        times, passes, warm = np.array(times), np.array(passes), np.array(warm)
+            previous[0] = solve_stance(solver, coms[i], rpy, initial=previous[0], **kw)
+            times.append(time.perf_counter() - start)
+            passes.append(previous[0].iterations)
+    for kind in KINDS:
+        times, passes, (converged,) = (np.array(cold[kind][0]), np.array(cold[kind][1]), cold[kind][2])
+        w, wp = np.array(warm[kind][0]), np.array(warm[kind][1])
         f = figures[kind] = {
             "median_us": float(np.median(times) * 1e6), "p99_us": float(np.percentile(times, 99) * 1e6),
             "passes_median": float(np.median(passes)), "passes_p99": float(np.percentile(passes, 99)),
             "converged": converged, "targets": targets,
-            "warm_median_us": float(np.median(warm) * 1e6), "warm_p99_us": float(np.percentile(warm, 99) * 1e6),
-            "warm_passes_median": float(np.median(warm_passes))}
+            "warm_median_us": float(np.median(w) * 1e6), "warm_p99_us": float(np.percentile(w, 99) * 1e6),
+            "warm_passes_median": float(np.median(wp))}
         print(f"  {LABELS[kind]:<44} cold: median {f['median_us']:6.1f} µs, p99 {f['p99_us']:6.1f} µs, passes "
               f"median {f['passes_median']:.0f} / p99 {f['passes_p99']:.0f}, converged {converged}/{targets}; "
               f"warm: median {f['warm_median_us']:6.1f} µs, p99 {f['warm_p99_us']:6.1f} µs, passes "

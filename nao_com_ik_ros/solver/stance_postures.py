@@ -67,6 +67,8 @@ def _yaw_at_roll(m: tuple, n: tuple, roll: float) -> float:
 
 def wrap(a: float) -> float:
     """``a`` wrapped into (−π, π]."""
+    if -math.pi < a <= math.pi:
+        return a
     return math.atan2(math.sin(a), math.cos(a))
 
 
@@ -230,22 +232,38 @@ class StancePostures:
         through the hip roll a = atan2(y, −z) of the ankle seen from the hip, so
         ∂yaw/∂p = ∂yaw/∂a · ∂a/∂p with ∂a/∂p = (z·M₁ − y·M₂)/(y² + z²) exactly, and ∂yaw/∂a
         by a difference in a alone."""
+        return self._yaws(u, sensitivity)
+
+    def _yaws(self, u: Sequence[float], sensitivity: bool = False):
+        """:meth:`yaws` in one flat piece (the planted completion's inner loop): M = Rhypᵀ·Rᵀ,
+        the ankle seen from the hip, the hip roll, φ and the yaw, for both legs."""
         px, py, pz, psi, h = u
-        r = rpy_entries(self.roll, self.pitch, psi)
-        per_leg, _ = self._pelvis(h)
+        r0, r1, r2, r3, r4, r5, r6, r7, r8 = rpy_entries(self.roll, self.pitch, psi)
+        c, s = math.cos(h), math.sin(h)
+        v = 1.0 - c
         out, grads = [], []
-        for (hyp_t, hip), ankle in zip(per_leg, self.ankles):
-            f = leg_frame(r, ankle, hyp_t, hip)
-            m = f.m
-            y = f.q[1] - (m[3] * px + m[4] * py + m[5] * pz)
-            z = f.q[2] - (m[6] * px + m[7] * py + m[8] * pz)
+        for (nn, cross), (e_o, a_o, b_o), (ax, ay, az) in zip(self.sm.axis_terms, self.sm.hip_terms, self.ankles):
+            h0, h1, h2 = c + v * nn[0], s * cross[0] + v * nn[1], s * cross[1] + v * nn[2]
+            h3, h4, h5 = s * cross[2] + v * nn[3], c + v * nn[4], s * cross[3] + v * nn[5]
+            h6, h7, h8 = s * cross[4] + v * nn[6], s * cross[5] + v * nn[7], c + v * nn[8]
+            m0, m1, m2 = h0 * r0 + h1 * r1 + h2 * r2, h0 * r3 + h1 * r4 + h2 * r5, h0 * r6 + h1 * r7 + h2 * r8
+            m3, m4, m5 = h3 * r0 + h4 * r1 + h5 * r2, h3 * r3 + h4 * r4 + h5 * r5, h3 * r6 + h4 * r7 + h5 * r8
+            m6, m7, m8 = h6 * r0 + h7 * r1 + h8 * r2, h6 * r3 + h7 * r4 + h8 * r5, h6 * r6 + h7 * r7 + h8 * r8
+            dx, dy, dz = ax - px, ay - py, az - pz
+            y = m3 * dx + m4 * dy + m5 * dz - (e_o[1] + c * a_o[1] - s * b_o[1])
+            z = m6 * dx + m7 * dy + m8 * dz - (e_o[2] + c * a_o[2] - s * b_o[2])
             roll = math.atan2(y, -z)
-            yaw = _yaw_at_roll(m, f.n, roll)
+            ca, sa = math.cos(roll), math.sin(roll)
+            phi = math.atan2(m2, -sa * m5 + ca * m8)
+            cp, sp = math.cos(phi), math.sin(phi)
+            w1, w2 = sa * sp, -ca * sp
+            yaw = math.atan2(m1 * cp + m4 * w1 + m7 * w2, m0 * cp + m3 * w1 + m6 * w2)
             out.append(yaw)
             if sensitivity:
-                dyaw = (_yaw_at_roll(m, f.n, roll + 1e-7) - yaw) / 1e-7
+                m = (m0, m1, m2, m3, m4, m5, m6, m7, m8)
+                dyaw = (_yaw_at_roll(m, (m2, m5, m8), roll + 1e-7) - yaw) / 1e-7
                 k = dyaw / (y * y + z * z)
-                grads.append(tuple(k * (z * m[3 + j] - y * m[6 + j]) for j in range(3)))
+                grads.append((k * (z * m3 - y * m6), k * (z * m4 - y * m7), k * (z * m5 - y * m8)))
         if sensitivity:
             return (out[0], out[1]), (grads[0], grads[1])
         return out[0], out[1]
