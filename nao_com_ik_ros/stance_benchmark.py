@@ -129,8 +129,8 @@ def _trajectory(kind: str, steps: int) -> tuple[list, tuple, dict]:
         return coms.tolist(), (0.05, 0.1), {"feet": "planted"}
     if kind == "step":
         return (coms + [0.02, 0.0, 0.0]).tolist(), (0.05, 0.1), {"feet": "planted", "other_ankle": (0.04, -0.1, 0.0)}
-    single = np.stack([0.01 + 0.015 * np.sin(k / 30.0), -0.015 + 0.01 * np.cos(k / 20.0),
-                       0.205 + 0.005 * np.sin(k / 15.0)], -1)
+    single = np.stack([0.01 + 0.015 * np.sin(k / 30.0), -0.02 + 0.008 * np.cos(k / 20.0),
+                       0.21 + 0.005 * np.sin(k / 15.0)], -1)  # reachable all along (v40, v50)
     return single.tolist(), (0.0, 0.05), {"feet": "planted", "support": "left", "other_ankle": (0.0, -0.1, 0.02)}
 
 
