@@ -356,7 +356,7 @@ class StanceModes:
             return "other_foot_yaw"
         return "torso_rpy"
 
-    def _project(self, surface: PostureSurface, ev: StanceEvaluation, steps: int = 12) -> Optional[StanceEvaluation]:
+    def _project(self, surface: PostureSurface, ev: StanceEvaluation, steps: int = 8) -> Optional[StanceEvaluation]:
         """Newton steps (least norm) onto g ≤ −margin for the violated constraints, the
         gradients taken afresh at every step; None if that fails."""
         for _ in range(steps):
