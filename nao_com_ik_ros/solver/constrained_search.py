@@ -19,11 +19,12 @@ limit), or when the budget is used up.
 from __future__ import annotations
 
 import math
+from typing import Optional
 
 import numpy as np
 
 from .active_set import linearised_step_one
-from .feasible_set import CONSTRAINT_COUNT, LIMIT_MARGIN, REACH_MARGIN, Evaluation
+from .feasible_set import CONSTRAINT_COUNT, LIMIT_MARGIN, REACH_MARGIN, Evaluation, Linearisation
 from .outer_iteration import Outcome, Run
 from .torso_update import torso_shift
 
@@ -52,35 +53,17 @@ def constrained_descent(run: Run, ev: Evaluation) -> Outcome:
         if radius >= MIN_TRUST_RADIUS:
             if lin is None:
                 lin = space.linearise(stance, ev)
-            # at full stretch the secant estimate (eq. 8's H) describes the COM better
-            jacobian = np.linalg.inv(np.reshape(run.h, (3, 3))) if lin.stretched else lin.jacobian
-            delta = linearised_step_one(jacobian, lin.com - target, lin.values, lin.gradients,
-                                        radius, _MARGINS)
-            length = math.sqrt(delta[0] * delta[0] + delta[1] * delta[1] + delta[2] * delta[2])
-            if length >= STEP_TOLERANCE:  # else (also NaN) a KKT point: nothing left to gain
-                p = ev.p
-                trial = space.evaluate(stance, (p[0] + delta[0], p[1] + delta[1], p[2] + delta[2]))
-                if not trial.feasible:
-                    corrected = space.correct(stance, trial, lin.gradients, steps=3)
-                    if corrected is None:
-                        # where the normals are nearly parallel (a pitch limit touching the reach
-                        # sphere at full stretch) Newton cannot settle: the step's feasible part
-                        corrected = space.retract(stance, ev, trial.p, tolerance=1e-2 * length)
-                        if corrected is ev:  # no feasible part at all: near a horn's tip, where
-                            radius = 0.1 * length  # only a much shorter step may still fit
-                            continue
-                    trial = corrected
-                if trial is None:  # the boundary curves more than the linearisation says
-                    radius = 0.25 * length
-                    continue
-            else:
-                radius = 0.0
+            trial, length, predicted = _step(run, ev, lin, target, radius)
+            if trial is None:
+                radius = 0.25 * length if length > 0.0 else 0.0
+                continue
         elif norm < _NEAR and not rescued:
             # Close to the target a leg may be nearly straight, where the COM moves like the
             # square root of the torso's distance from full stretch and no linearisation
             # holds: try eq. 8's own step, cut back onto the feasible set, once.
             trial, rescued = _eq8_retracted(run, ev), True
             length = radius = TRUST_RADIUS
+            predicted = math.inf
         if trial is None:
             break
         _, _, trial_norm = run.record(trial)
@@ -88,8 +71,10 @@ def constrained_descent(run: Run, ev: Evaluation) -> Outcome:
             gain, ev, norm, lin = norm - trial_norm, trial, trial_norm, None
             if norm <= run.tolerance:
                 return Outcome.CONVERGED
-            if gain < GAIN_TOLERANCE:
+            if predicted < GAIN_TOLERANCE or (gain < GAIN_TOLERANCE and length < 10.0 * MIN_TRUST_RADIUS):
                 radius = 0.0  # too little to gain here: an optimum, up to the rescue above
+            elif gain < 0.1 * predicted:  # the model promised much more: trust it less
+                radius = 0.5 * length
             elif length >= 0.99 * radius:
                 radius = min(2.0 * radius, MAX_TRUST_RADIUS)
             continue
@@ -98,6 +83,34 @@ def constrained_descent(run: Run, ev: Evaluation) -> Outcome:
         return Outcome.BUDGET
     run.stalled = True
     return Outcome.STALLED
+
+
+def _step(run: Run, ev: Evaluation, lin: Linearisation, target: np.ndarray,
+          radius: float) -> tuple[Optional[Evaluation], float, float]:
+    """The active-set step within ``radius`` (m), pulled back onto the feasible set: (the
+    feasible trial or None, the step's length in m (0 at a KKT point), the COM error gain
+    the linear model predicts for it (m))."""
+    space, stance = run.space, run.stance
+    jacobian = lin.jacobian
+    if lin.stretched:  # the secant estimate (eq. 8's H) describes the COM better
+        jacobian = np.linalg.inv(np.reshape(run.nominal_h, (3, 3)))
+    delta = linearised_step_one(jacobian, lin.com - target, lin.values, lin.gradients, radius, _MARGINS)
+    length = math.sqrt(delta[0] * delta[0] + delta[1] * delta[1] + delta[2] * delta[2])
+    if not length >= STEP_TOLERANCE:  # also NaN: a KKT point, nothing left to gain
+        return None, 0.0, 0.0
+    residual = lin.com - target
+    predicted = float(np.linalg.norm(residual) - np.linalg.norm(residual + jacobian @ np.array(delta)))
+    p = ev.p
+    trial = space.evaluate(stance, (p[0] + delta[0], p[1] + delta[1], p[2] + delta[2]))
+    if trial.feasible:
+        return trial, length, predicted
+    corrected = space.correct(stance, trial, lin.gradients, steps=3)
+    if corrected is None:
+        # where the normals are nearly parallel Newton cannot settle: the step's feasible part
+        corrected = space.retract(stance, ev, trial.p, tolerance=1e-2 * length)
+        if corrected is ev:  # no feasible part at all: only a much shorter step may fit
+            return None, 0.4 * length, predicted
+    return corrected, length, predicted
 
 
 def _eq8_retracted(run: Run, ev: Evaluation) -> Evaluation | None:

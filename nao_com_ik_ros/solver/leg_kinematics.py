@@ -16,6 +16,7 @@ code path serves a single solve (floats) and the batch solver (arrays of N targe
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple, Optional
 
@@ -201,3 +202,4 @@ def leg_angles(b: LegBodies, f: LegFrame, px: Any, py: Any, pz: Any, ops: Any) -
     ny = ca * f.n[1] + sa * f.n[2]
     ankle_pitch = ops.atan2(f.n[0], -sa * f.n[1] + ca * f.n[2]) - pitch - knee
     return roll, pitch, knee, ankle_pitch, -ops.asin(ops.clip(ny, -1.0, 1.0)), ops.sqrt(s2) - (l1 + l2)
+
