@@ -29,7 +29,7 @@ from .outer_iteration import Outcome, Run
 from .torso_update import torso_shift
 
 STEP_TOLERANCE = 1e-7  #: m: a requested step shorter than this means a constrained optimum
-GAIN_TOLERANCE = 2e-5  #: m: steps gaining less than this (from the best) end the search
+GAIN_TOLERANCE = 1e-4  #: m: steps gaining less than this (from the best) end the search
 DAMPING = 1e-6  #: λ of eq. 1, relative to tr(JᵀJ)/3: the map is nearly linear, Gauss–Newton
 TRUST_RADIUS = 0.02  #: m, the longest first step; doubled after a full step, halved with it
 MAX_TRUST_RADIUS = 0.2  #: m, about the size of the feasible set
