@@ -1,82 +1,28 @@
-"""The damped step of section 2 with the limits linearised instead of clamped afterwards.
+"""One step of the constrained search: eq. 1's step with the limits linearised.
 
-At a feasible torso position with COM residual r = X_c − X_tc, COM Jacobian J and
-constraints g + G·δ ≤ 0 (``feasible_set``), the step δ solves the small convex QP
+At a feasible torso position with COM residual r = X_c − X_tc, COM Jacobian J and the
+constraints' first-order model g + G·δ ≤ 0 (``feasible_set``), the step δ solves the
+small convex QP
 
-    min  ‖r + J·δ‖² + λ·s·‖δ‖²   s.t.   G·δ ≤ −g − margin,        s = tr(JᵀJ)/3
+    min  ‖r + J·δ‖² + λ·s·‖δ‖²   s.t.   G·δ ≤ −g − margin,   ‖δ‖ ≤ radius      (1), linearised
 
-— eq. 1's LM step δ₀ = −(JᵀJ + λsI)⁻¹·Jᵀr when no constraint stops it. With three
-unknowns at most three constraints are active at the optimum, so the step is found
-exactly by enumeration: for each set S of ≤ 3 candidate constraints, the δ₀ projected
-in the metric Q = JᵀJ + λsI onto their boundaries,
-
-    δ_S = δ₀ − Q⁻¹G_Sᵀ·μ,   (G_S Q⁻¹ G_Sᵀ)·μ = G_S·δ₀ + g_S + margin,
-
-and the feasible one of least cost wins (the zero step is always feasible). Candidates
-are the few constraints δ₀ would violate most, scaled by their gradient; one missing
-from that list only shows up as a violation of the exact step, which the caller corrects
-and the next linearisation includes.
-
-Everything is vectorised over a leading axis of N rows (the batch solver; N = 1 for a
-single solve).
+(s = tr(JᵀJ)/3, λ tiny: the map is nearly linear, this is Gauss–Newton) — eq. 1's LM
+step δ₀ = −(JᵀJ + λsI)⁻¹·Jᵀr where no constraint stops it. With three unknowns at most
+three constraints are active, and a primal active-set walk finds δ exactly in a few
+iterations: from δ = 0 (feasible) head for the least cost on the working set's
+boundaries, δ_W = δ₀ − Q⁻¹G_Wᵀ·μ with (G_W Q⁻¹ G_Wᵀ)·μ = G_W·δ₀ + g_W + margin
+(Q = JᵀJ + λsI); stop at the first constraint in the way (it joins W) or at the trust
+radius; at W's optimum release a constraint whose multiplier μ is negative, or stop
+(KKT). Plain floats: numpy costs more than it saves on three unknowns.
 """
 from __future__ import annotations
 
 import math
-from itertools import combinations
 from typing import Optional, Sequence
 
 import numpy as np
 
-MAX_CANDIDATES = 5
-_RELEVANT = 0.02  #: a constraint δ₀ leaves farther inside than this (m or rad) is no candidate
-_DAMPING = 1e-9  #: λ of eq. 1 relative to tr(JᵀJ)/3 in the single-row walk
-_FEASIBLE = 1e-10  #: slack allowed in the linearised constraints of a candidate step
-_SUBSETS = {k: [np.array(list(combinations(range(k), size))) for size in (1, 2, 3) if size <= k]
-            for k in range(1, MAX_CANDIDATES + 1)}
-
-
-def linearised_step(jacobian: np.ndarray, residual: np.ndarray, values: np.ndarray,
-                    gradients: np.ndarray, damping: np.ndarray, margins: np.ndarray) -> np.ndarray:
-    """The QP step δ (N, 3) of the module doc.
-
-    ``jacobian`` (N, 3, 3), ``residual`` r = X_c − X_tc (N, 3), ``values`` g (N, C),
-    ``gradients`` G (N, C, 3), ``damping`` λ (N,), ``margins`` (C,) kept inside each bound."""
-    n = len(residual)
-    jtj = np.einsum("nki,nkj->nij", jacobian, jacobian)
-    scale = np.trace(jtj, axis1=1, axis2=2) / 3.0
-    q = jtj + (damping * scale)[:, None, None] * np.eye(3)
-    q_inv = np.linalg.inv(q)
-    free = -np.einsum("nij,nj->ni", q_inv, np.einsum("nki,nk->ni", jacobian, residual))  # eq. 1
-    bounds = -values - margins  # G·δ ≤ bounds
-    excess = np.einsum("nci,ni->nc", gradients, free) - bounds
-    size = np.sqrt(np.einsum("nci,nci->nc", gradients, gradients)) + 1e-300
-    rank = excess / size
-    relevant = int((rank > -_RELEVANT).sum(axis=1).max())
-    if not (excess > 0.0).any():
-        return free  # no constraint stops eq. 1's step
-    k = min(MAX_CANDIDATES, max(relevant, 1))
-    chosen = np.argsort(-rank, axis=1)[:, :k]
-    g_k = np.take_along_axis(gradients, chosen[:, :, None], axis=1)  # (N, k, 3)
-    e_k = np.take_along_axis(excess, chosen, axis=1)  # (N, k)
-    w = np.einsum("nij,nkj->nik", q_inv, g_k)  # Q⁻¹G_kᵀ (N, 3, k)
-    gram = np.einsum("nki,nil->nkl", g_k, w)  # G_k Q⁻¹ G_kᵀ (N, k, k)
-    steps = [free[:, None, :], np.zeros((n, 1, 3))]
-    for subset in _SUBSETS[k]:
-        s = subset.shape[1]
-        b = gram[:, subset[:, :, None], subset[:, None, :]]  # (N, M, s, s)
-        b = b + (1e-12 * (np.trace(b, axis1=2, axis2=3) + 1e-300))[:, :, None, None] * np.eye(s)
-        mu = np.linalg.solve(b, e_k[:, subset][..., None])[..., 0]  # (N, M, s)
-        steps.append(free[:, None, :] - np.einsum("nims,nms->nmi", w[:, :, subset], mu))
-    steps = np.concatenate(steps, axis=1)  # (N, candidates, 3)
-    violation = (np.einsum("nci,nmi->nmc", gradients, steps) - bounds[:, None, :]).max(axis=2)
-    admissible = violation <= _FEASIBLE
-    admissible[:, 1] = True  # the zero step: the current point is feasible
-    predicted = residual[:, None, :] + np.einsum("nij,nmj->nmi", jacobian, steps)
-    cost = (np.einsum("nmi,nmi->nm", predicted, predicted)
-            + (damping * scale)[:, None] * np.einsum("nmi,nmi->nm", steps, steps))
-    cost = np.where(admissible & np.isfinite(cost), cost, np.inf)
-    return steps[np.arange(n), np.argmin(cost, axis=1)]
+_DAMPING = 1e-9  #: λ of eq. 1 relative to tr(JᵀJ)/3
 
 
 def solve_small(a: list[list[float]], b: list[float]) -> Optional[list[float]]:
@@ -99,15 +45,10 @@ def solve_small(a: list[list[float]], b: list[float]) -> Optional[list[float]]:
     return [(inv[i][0] * b[0] + inv[i][1] * b[1] + inv[i][2] * b[2]) / det for i in range(3)]
 
 
-def linearised_step_one(jacobian: np.ndarray, residual: np.ndarray, values: Sequence[float],
+def constrained_step(jacobian: np.ndarray, residual: np.ndarray, values: Sequence[float],
                         gradients: np.ndarray, radius: float, margins: Sequence[float]) -> list[float]:
-    """The step for one row, within ``radius`` (m), by a primal active-set walk in plain
-    floats (numpy costs more than it saves on three unknowns).
-
-    From δ = 0 (feasible: the current point is) each iteration heads for the least cost on
-    the boundaries of the working set W; it stops at the first constraint in the way
-    (which joins W) or at the trust radius; with nowhere to go, a constraint whose
-    multiplier is negative leaves W, and with none, δ is optimal (KKT)."""
+    """δ of (1) within ``radius`` (m): ``jacobian`` J (3, 3), ``residual`` r (3,),
+    ``values`` g (22,), ``gradients`` G (22, 3), ``margins`` (22,) kept inside each bound."""
     (j00, j01, j02), (j10, j11, j12), (j20, j21, j22) = jacobian.tolist()
     r0, r1, r2 = residual.tolist()
     # Q = JᵀJ (plus a trace-relative λ of eq. 1 so it is never singular), c = Jᵀr

@@ -1,20 +1,21 @@
-"""The closest feasible COM when limits bind: a sequential active-set search on the torso.
+"""The closest feasible COM when limits bind: a trust-region active-set search on the torso.
 
 Unknown: the torso position p (three numbers); objective: ‖X_c(p) − X_tc‖; constraints:
 the 22 of ``feasible_set`` (joint limits and leg reach). X_c is nearly affine in p and the
-constraints are smooth, so each pass linearises both at the current feasible point
-(three probe leg solutions) and takes the damped active-set step of ``active_set`` —
-section 2's LM step with the limits linearised instead of clamped afterwards:
+constraints are smooth (their pitch ones written to stay so at full stretch), so each
+pass linearises both at the current feasible point (three probe leg solutions) and takes
+the step of ``active_set`` — section 2's LM step with the limits linearised instead of
+clamped afterwards — within a trust radius:
 
-    δ = argmin ‖r + J·δ‖² + λ·s·‖δ‖²  s.t.  g + G·δ ≤ −margin         (1), linearised limits
-    p ← p + δ, pulled back onto g ≤ 0 along G where the boundary curves     (2), the clamp
+    δ = argmin ‖r + J·δ‖²  s.t.  g + G·δ ≤ −margin, ‖δ‖ ≤ radius     (1), linearised limits
+    p ← p + δ, pulled back onto g ≤ 0 along G where the boundary curves   (2), the clamp
 
-and the paper's damping rule: a step that lowers the error is kept and λ halved, one that
-does not is undone and λ doubled. Near a constrained optimum this is Newton's method on
-the active constraints, so it converges in a few passes; it stops when the step it asks
-for is shorter than ``STEP_TOLERANCE`` (a KKT point: no feasible direction lowers the
-error), when the error reaches the tolerance (a reachable target whose path touched a
-limit), or when the budget is used up.
+A step is kept only if it lowers the error (the paper's rule); the radius doubles after
+a full step the model predicted well, halves after one it did not, and shrinks after a
+step that had to be undone. Near a constrained optimum this is Newton's method on the
+active constraints. It stops when the model sees no more gain (a KKT point), when the
+error reaches the tolerance (a reachable target whose path touched a limit), or when the
+budget is used up.
 """
 from __future__ import annotations
 
@@ -23,14 +24,13 @@ from typing import Optional
 
 import numpy as np
 
-from .active_set import linearised_step_one
+from .active_set import constrained_step
 from .feasible_set import CONSTRAINT_COUNT, LIMIT_MARGIN, REACH_MARGIN, Evaluation, Linearisation
 from .outer_iteration import Outcome, Run
 from .torso_update import torso_shift
 
 STEP_TOLERANCE = 1e-7  #: m: a requested step shorter than this means a constrained optimum
 GAIN_TOLERANCE = 1e-4  #: m: steps gaining less than this (from the best) end the search
-DAMPING = 1e-6  #: λ of eq. 1, relative to tr(JᵀJ)/3: the map is nearly linear, Gauss–Newton
 TRUST_RADIUS = 0.02  #: m, the longest first step; doubled after a full step, halved with it
 MAX_TRUST_RADIUS = 0.2  #: m, about the size of the feasible set
 _NEAR = 0.02  #: m: closer than this, a stalled search also tries eq. 8's own step
@@ -94,7 +94,7 @@ def _step(run: Run, ev: Evaluation, lin: Linearisation, target: np.ndarray,
     jacobian = lin.jacobian
     if lin.stretched:  # the secant estimate (eq. 8's H) describes the COM better
         jacobian = np.linalg.inv(np.reshape(run.nominal_h, (3, 3)))
-    delta = linearised_step_one(jacobian, lin.com - target, lin.values, lin.gradients, radius, _MARGINS)
+    delta = constrained_step(jacobian, lin.com - target, lin.values, lin.gradients, radius, _MARGINS)
     length = math.sqrt(delta[0] * delta[0] + delta[1] * delta[1] + delta[2] * delta[2])
     if not length >= STEP_TOLERANCE:  # also NaN: a KKT point, nothing left to gain
         return None, 0.0, 0.0
