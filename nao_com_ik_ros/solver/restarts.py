@@ -2,13 +2,16 @@
 
 The feasible set of torso positions is not convex: the knee's upper limit keeps the hip
 out of a ball about each ankle, and near full stretch the hip- and ankle-pitch limits
-curve sharply towards the reach sphere, leaving thin horns and several corners. A target
-far outside sees the COM objective as nearly linear, and a linear objective over such a
-set has one local optimum per corner that sticks out in its direction; the descent from
-the nominal stance stops at the first it meets. So an unreachable answer is checked
-against the postures sampled over both legs' joint spaces (``stance_feasibility``): the
-feasible sample whose COM comes closest seeds a second descent when it beats the first
-answer — deterministic, and independent of where the first search started.
+curve sharply onto the reach sphere, leaving thin horns with corners at their tips. A
+target far outside sees the COM objective as nearly linear, and a linear objective over
+such a set has one local optimum per corner that sticks out in its direction; a descent
+stops at the first it meets. Those are the cases that need a second start, and the start
+comes from the postures sampled over both legs' joint spaces (``stance_feasibility``):
+the feasible sample whose COM comes closest. A target far outside (more than
+``com_ik_solver.FAR_OUTSIDE`` from where eq. 8 meets the boundary) starts the constrained
+search there straight away; a nearer one starts where eq. 8 met the boundary and is
+restarted from the sample only if that search stalls above tolerance and the sample is
+closer. Either way the choice depends on the request alone, not on any warm start.
 """
 from __future__ import annotations
 
