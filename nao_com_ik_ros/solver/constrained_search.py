@@ -48,11 +48,12 @@ def constrained_descent(run: Run, ev: Evaluation) -> Outcome:
         run.record(ev)  # a fresh start counts as a pass
     norm = math.dist(space.com(stance, ev), stance.target)
     radius, lin, rescued = TRUST_RADIUS, None, False
+    nominal_jacobian = np.linalg.inv(np.reshape(run.nominal_h, (3, 3)))
     while not run.out_of_budget():
         trial = None
         if radius >= MIN_TRUST_RADIUS:
             if lin is None:
-                lin = space.linearise(stance, ev)
+                lin = space.linearise(stance, ev, nominal_jacobian)
             trial, length, predicted = _step(run, ev, lin, target, radius)
             if trial is None:
                 radius = 0.25 * length if length > 0.0 else 0.0
@@ -92,8 +93,6 @@ def _step(run: Run, ev: Evaluation, lin: Linearisation, target: np.ndarray,
     the linear model predicts for it (m))."""
     space, stance = run.space, run.stance
     jacobian = lin.jacobian
-    if lin.stretched:  # the secant estimate (eq. 8's H) describes the COM better
-        jacobian = np.linalg.inv(np.reshape(run.nominal_h, (3, 3)))
     delta = constrained_step(jacobian, lin.com - target, lin.values, lin.gradients, radius, _MARGINS)
     length = math.sqrt(delta[0] * delta[0] + delta[1] * delta[1] + delta[2] * delta[2])
     if not length >= STEP_TOLERANCE:  # also NaN: a KKT point, nothing left to gain

@@ -33,6 +33,7 @@ LIMIT_MARGIN = 1e-9  #: rad kept inside a bound after a correction, so outputs n
 REACH_MARGIN = 1e-10  #: m kept inside full stretch after a correction
 BINDING_TOLERANCE = 1e-4  #: rad (or 0.1 mm of reach) within which a constraint binds in a result
 PROBE_STEP = 1e-6  #: m, forward-difference step of :meth:`TorsoSpace.linearise`
+_STRETCHED = 1e-6  #: m from full stretch within which a leg counts as straight
 _FAR_OUT = 1e-4  #: m out of reach beyond which a correction restores the reach alone
 
 
@@ -71,8 +72,7 @@ class Linearisation(NamedTuple):
     jacobian: np.ndarray  #: (3, 3) ∂X_c/∂p
     values: np.ndarray  #: (22,) g(p)
     gradients: np.ndarray  #: (22, 3) ∂g/∂p
-    #: a leg is at full stretch, where the COM moves like √(distance from it) and
-    #: ``jacobian`` (a one-sided difference into the set) overstates its response
+    #: a leg is at full stretch (see :meth:`TorsoSpace.linearise`)
     stretched: bool
 
 
@@ -193,29 +193,47 @@ class TorsoSpace:
 
     # ------------------------------------------------------------------ first-order model
 
-    def linearise(self, stance: Stance, ev: Evaluation) -> Linearisation:
+    def linearise(self, stance: Stance, ev: Evaluation,
+                  nominal_jacobian: Optional[np.ndarray] = None) -> Linearisation:
         """COM, constraints and their gradients at a feasible p by forward differences:
-        three more leg solutions. A probe that would put a leg out of reach (where the
-        angles stop meaning anything) is taken backwards instead."""
+        three more leg solutions.
+
+        With a leg at full stretch the COM moves like √(distance) inwards from the reach
+        sphere, but smoothly along it: the probes are then taken along the sphere's two
+        tangents and inwards along its normal, and the COM's response along the normal is
+        ``nominal_jacobian``'s (the model's ∂X_c/∂p; the one-sided difference otherwise).
+        Elsewhere a probe that would put a leg out of reach is taken backwards."""
         com0 = self.com(stance, ev)
         g0 = self.values(ev)
         p = ev.p
-        jac = np.empty((3, 3))
-        grads = np.empty((CONSTRAINT_COUNT, 3))
-        stretched = False
+        slack = (-ev.legs[0].reach_excess, -ev.legs[1].reach_excess)
+        straight = 0 if slack[0] <= slack[1] else 1
+        stretched = slack[straight] < _STRETCHED
+        if stretched:
+            normal = np.array(self._reach_normal(stance, p, straight))  # outwards
+            helper = np.eye(3)[int(np.argmin(np.abs(normal)))]
+            t1 = np.cross(normal, helper)
+            t1 /= np.linalg.norm(t1)
+            basis = np.column_stack([t1, np.cross(normal, t1), -normal])
+        else:
+            basis = np.eye(3)
+        jac_b = np.empty((3, 3))
+        grads_b = np.empty((CONSTRAINT_COUNT, 3))
         for k in range(3):
+            direction = basis[:, k].tolist()
             step = PROBE_STEP
             for _ in range(2):
-                q = list(p)
-                q[k] += step
-                probe = Evaluation(tuple(q), self.legs_at(stance, tuple(q)), 0.0, (0, 0, 0))
-                if probe.legs[0].reach_excess <= 0.0 and probe.legs[1].reach_excess <= 0.0:
+                q = (p[0] + step * direction[0], p[1] + step * direction[1], p[2] + step * direction[2])
+                probe = Evaluation(q, self.legs_at(stance, q), 0.0, (0, 0, 0))
+                if stretched or (probe.legs[0].reach_excess <= 0.0 and probe.legs[1].reach_excess <= 0.0):
                     break
-                step, stretched = -step, True
+                step = -step
             c = self.com(stance, probe)
-            jac[:, k] = ((c[0] - com0[0]) / step, (c[1] - com0[1]) / step, (c[2] - com0[2]) / step)
-            grads[:, k] = [(a - b) / step for a, b in zip(self.values(probe), g0)]
-        return Linearisation(np.array(com0), jac, np.array(g0), grads, stretched)
+            jac_b[:, k] = ((c[0] - com0[0]) / step, (c[1] - com0[1]) / step, (c[2] - com0[2]) / step)
+            grads_b[:, k] = [(a - b) / step for a, b in zip(self.values(probe), g0)]
+        if stretched and nominal_jacobian is not None:
+            jac_b[:, 2] = nominal_jacobian @ basis[:, 2]
+        return Linearisation(np.array(com0), jac_b @ basis.T, np.array(g0), grads_b @ basis.T, stretched)
 
     def correct(self, stance: Stance, ev: Evaluation, gradients: np.ndarray,
                 steps: int = 5) -> Optional[Evaluation]:
