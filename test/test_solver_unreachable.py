@@ -112,10 +112,10 @@ def test_unreachable_answers_are_the_closest_feasible_posture():
             assert r.binding_joint is not None
     gaps = np.array(gaps)
     print(f"\ngap to the reference: median {np.median(gaps) * 1e3:.3f} mm, max {gaps.max() * 1e3:.3f} mm")
-    # issue 9 asks for ≤ 1 mm on 99 %; the bench's 300-target figure is ~94 % (the rest are
-    # corners of the horn-shaped set near full stretch): this guards against regressions
-    assert np.mean(gaps <= 1e-3) >= 0.8, gaps
-    assert np.median(gaps) <= 1e-4 and gaps.max() <= 0.02, gaps
+    # issue 9: ≤ 1 mm worse than a thorough search on ≥ 99 % (here 10 targets; the rare
+    # misses are corners of the horn-shaped set near full stretch, a few mm off)
+    assert np.mean(gaps <= 1e-3) >= 0.9, gaps
+    assert np.median(gaps) <= 1e-4 and gaps.max() <= 0.005, gaps
 
 
 def test_random_requests_never_break_the_guarantees():

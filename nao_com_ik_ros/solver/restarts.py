@@ -30,7 +30,8 @@ def restart_point(space: TorsoSpace, stance: Stance, error: float) -> Optional[V
     """The feasible sampled torso position whose COM is closest to the target, if closer
     than ``error`` (m); else None. The COM is nearly p + R·(fixed moment)/M plus the legs'
     share: the samples are ranked by that, and the few best evaluated exactly."""
-    p = sample_postures(space, stance).p
+    samples = sample_postures(space, stance)
+    p = samples.p[samples.interior]
     if not len(p):
         return None
     rough = p + np.array(stance.com_offset) - np.array(stance.target)

@@ -30,9 +30,11 @@ from .array_ops import ARRAY
 from .feasible_set import Evaluation, Stance, TorsoSpace
 from .leg_kinematics import LegBodies, LegFrame, leg_angles, solve_leg
 
-_ROLLS, _KNEES, _PITCHES = 11, 7, 4  #: samples per leg: a grid inside every limit
+_ROLLS, _KNEES, _PITCHES = 11, 7, 4  #: samples per leg inside every limit (plus the edges)
 _CACHED_STANCES = 32  #: stances whose samples are kept (a node or a workspace map reuses one)
 _INSET = 1e-6  #: rad kept inside each bound by the samples
+_BENT = 0.05  #: rad: the straightest knee sampled inside (beside the straight leg itself)
+_EDGE = 0.05  #: fraction of each hip-pitch interval between its ends and the inner samples
 _NEAR_MISS = 0.03  #: rad: a nearest miss closer than this is looked at more closely
 _FALLBACK_STEPS = 4  #: projection steps tried from the sample closest to fitting both legs
 
@@ -50,10 +52,11 @@ class _LegGrid(NamedTuple):
     roll: np.ndarray  #: (R,) hip roll samples
     cos_roll: np.ndarray
     sin_roll: np.ndarray
-    knee: np.ndarray  #: (1, K, 1) knee samples
+    knee: np.ndarray  #: (1, K, 1) knee samples, the straight leg first
     s: np.ndarray  #: (1, K, 1) hip–ankle distance at each knee (eq. 13)
     beta: np.ndarray  #: (1, K, 1) thigh–line angle at each knee
-    t: np.ndarray  #: (P,) fractions of each hip-pitch interval
+    t: np.ndarray  #: (P,) fractions of each hip-pitch interval, its ends first and last
+    interior: np.ndarray  #: (1, K, P): the samples off those edges
 
 
 _GRIDS: dict[tuple, _LegGrid] = {}
@@ -65,17 +68,22 @@ def _grid(leg: LegBodies) -> _LegGrid:
     if grid is None:
         lo, hi, l1, l2 = leg.lower, leg.upper, leg.thigh, leg.tibia
         roll = np.linspace(lo[0] + _INSET, hi[0] - _INSET, _ROLLS)
-        knee = np.linspace(max(lo[2], 0.0) + _INSET, hi[2] - _INSET, _KNEES)[None, :, None]
+        straight = max(lo[2], 0.0) + _INSET
+        knee = np.concatenate([[straight], np.linspace(straight + _BENT, hi[2] - _INSET, _KNEES)])
+        knee = knee[None, :, None]
         s = np.sqrt(l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * np.cos(knee))
         beta = np.arctan2(l2 * np.sin(knee), l1 + l2 * np.cos(knee))
-        grid = _GRIDS[key] = _LegGrid(roll, np.cos(roll), np.sin(roll), knee, s, beta,
-                                      np.linspace(0.0, 1.0, _PITCHES))
+        t = np.concatenate([[0.0], np.linspace(_EDGE, 1.0 - _EDGE, _PITCHES), [1.0]])
+        interior = np.zeros((1, _KNEES + 1, _PITCHES + 2), dtype=bool)
+        interior[:, 1:, 1:-1] = True
+        grid = _GRIDS[key] = _LegGrid(roll, np.cos(roll), np.sin(roll), knee, s, beta, t, interior)
     return grid
 
 
-def _leg_samples(leg: LegBodies, frame: LegFrame) -> tuple[np.ndarray, str]:
+def _leg_samples(leg: LegBodies, frame: LegFrame) -> tuple[np.ndarray, np.ndarray, str]:
     """Ankle-relative-to-hip vectors v in P (K, 3) of a grid of the leg's joint space
-    inside every limit, or an empty array and the name of the joint that rules it out."""
+    inside every limit and which of them are off its edges (K,), or empty arrays and the
+    name of the joint that rules the leg out."""
     lo, hi = leg.lower, leg.upper
     n0, n1, n2 = frame.n
     grid = _grid(leg)
@@ -83,7 +91,7 @@ def _leg_samples(leg: LegBodies, frame: LegFrame) -> tuple[np.ndarray, str]:
     ankle_roll = -np.arcsin(np.clip(ca * n1 + sa * n2, -1.0, 1.0))
     fits = (ankle_roll >= lo[4] + _INSET) & (ankle_roll <= hi[4] - _INSET)
     if not fits.any():
-        return np.empty((0, 3)), leg.names[4]
+        return np.empty((0, 3)), np.empty(0, dtype=bool), leg.names[4]
     roll, ca, sa = grid.roll[fits], ca[fits], sa[fits]
     f = np.arctan2(n0, -sa * n1 + ca * n2)[:, None, None]  # the foot's total pitch b + k + a
     k = grid.knee
@@ -91,16 +99,17 @@ def _leg_samples(leg: LegBodies, frame: LegFrame) -> tuple[np.ndarray, str]:
     pitch_hi = np.minimum(hi[1] - _INSET, f - k - (lo[3] + _INSET))  # ankle pitch ≥ lower
     ok = pitch_hi >= pitch_lo  # (R, K, 1)
     if not ok.any():
-        return np.empty((0, 3)), leg.names[3]
+        return np.empty((0, 3)), np.empty(0, dtype=bool), leg.names[3]
     angle = pitch_lo + (pitch_hi - pitch_lo) * grid.t + grid.beta  # hip–ankle line: b + β
     s = np.broadcast_to(grid.s, angle.shape)
     x, rho = -s * np.sin(angle), s * np.cos(angle)
     keep = np.broadcast_to(ok, angle.shape) & (rho > 1e-6)  # the ankle below the hip
     if not keep.any():
-        return np.empty((0, 3)), leg.names[1]
+        return np.empty((0, 3)), np.empty(0, dtype=bool), leg.names[1]
     r = np.broadcast_to(roll[:, None, None], angle.shape)[keep]
     x, rho = x[keep], rho[keep]
-    return np.stack([x, rho * np.sin(r), -rho * np.cos(r)], -1), ""
+    interior = np.broadcast_to(grid.interior, angle.shape)[keep]
+    return np.stack([x, rho * np.sin(r), -rho * np.cos(r)], -1), interior, ""
 
 
 def _torso_positions(frame: LegFrame, v: np.ndarray) -> np.ndarray:
@@ -113,6 +122,10 @@ class Samples(NamedTuple):
     """Feasible torso positions sampled from both legs' joint spaces."""
 
     p: np.ndarray  #: (K, 3) torso positions in W where both legs are inside every limit
+    #: (K,) those off the grid's edges, where no leg is straight nor at a pitch limit: a
+    #: straight leg at a pitch limit is the tip of a thin horn of the set, a corner no
+    #: search started there can leave
+    interior: np.ndarray
     nearest_miss: Optional[np.ndarray]  #: (3,) the sample closest to fitting, when none fits
     miss: float  #: that sample's largest violation (rad, or 1 + m out of reach)
     binding: str  #: when no leg sample exists at all, the joint that rules the leg out
@@ -133,12 +146,12 @@ def sample_postures(space: TorsoSpace, stance: Stance) -> Samples:
 
 
 def _sample(space: TorsoSpace, stance: Stance) -> Samples:
-    fitting, misses, worst = [], [], []
+    fitting, interiors, misses, worst = [], [], [], []
     legs, frames = space.legs, stance.frames
     for i in (0, 1):
-        v, binding = _leg_samples(legs[i], frames[i])
+        v, interior, binding = _leg_samples(legs[i], frames[i])
         if not len(v):
-            return Samples(np.empty((0, 3)), None, np.inf, binding)
+            return Samples(np.empty((0, 3)), np.empty(0, dtype=bool), None, np.inf, binding)
         p = _torso_positions(frames[i], v)  # inside every limit of leg i by construction
         other, frame = legs[1 - i], frames[1 - i]
         angles = leg_angles(other, frame, p[:, 0], p[:, 1], p[:, 2], ARRAY)
@@ -146,11 +159,12 @@ def _sample(space: TorsoSpace, stance: Stance) -> Samples:
         over = np.maximum(a - np.array(other.upper), np.array(other.lower) - a).max(axis=1)
         over = np.where(angles[5] > 0.0, 1.0 + angles[5], over)
         fitting.append(p[over <= 0.0])
+        interiors.append(interior[over <= 0.0])
         misses.append(p[int(np.argmin(over))])
         worst.append(float(over.min()))
     p = np.concatenate(fitting)
     closest = int(np.argmin(worst))
-    return Samples(p, None if len(p) else misses[closest], worst[closest], "")
+    return Samples(p, np.concatenate(interiors), None if len(p) else misses[closest], worst[closest], "")
 
 
 def sample_coms(space: TorsoSpace, stance: Stance, p: np.ndarray) -> np.ndarray:
