@@ -215,12 +215,11 @@ class TorsoSpace:
             t1 = np.cross(normal, helper)
             t1 /= np.linalg.norm(t1)
             basis = np.column_stack([t1, np.cross(normal, t1), -normal])
+            directions = basis.T.tolist()
         else:
-            basis = np.eye(3)
-        jac_b = np.empty((3, 3))
-        grads_b = np.empty((CONSTRAINT_COUNT, 3))
-        for k in range(3):
-            direction = basis[:, k].tolist()
+            directions = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+        jac_columns, grad_columns = [], []
+        for direction in directions:
             step = PROBE_STEP
             for _ in range(2):
                 q = (p[0] + step * direction[0], p[1] + step * direction[1], p[2] + step * direction[2])
@@ -229,11 +228,14 @@ class TorsoSpace:
                     break
                 step = -step
             c = self.com(stance, probe)
-            jac_b[:, k] = ((c[0] - com0[0]) / step, (c[1] - com0[1]) / step, (c[2] - com0[2]) / step)
-            grads_b[:, k] = [(a - b) / step for a, b in zip(self.values(probe), g0)]
-        if stretched and nominal_jacobian is not None:
-            jac_b[:, 2] = nominal_jacobian @ basis[:, 2]
-        return Linearisation(np.array(com0), jac_b @ basis.T, np.array(g0), grads_b @ basis.T, stretched)
+            jac_columns.append(((c[0] - com0[0]) / step, (c[1] - com0[1]) / step, (c[2] - com0[2]) / step))
+            grad_columns.append([(a - b) / step for a, b in zip(self.values(probe), g0)])
+        jac, grads = np.array(jac_columns).T, np.array(grad_columns).T
+        if stretched:
+            if nominal_jacobian is not None:
+                jac[:, 2] = nominal_jacobian @ basis[:, 2]
+            jac, grads = jac @ basis.T, grads @ basis.T
+        return Linearisation(np.array(com0), jac, np.array(g0), grads, stretched)
 
     def correct(self, stance: Stance, ev: Evaluation, gradients: np.ndarray,
                 steps: int = 5) -> Optional[Evaluation]:
