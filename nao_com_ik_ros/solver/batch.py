@@ -24,7 +24,7 @@ from ..exceptions import InfeasibleStanceError, InvalidInputError
 from ..model import LEG_JOINT_NAMES
 from .array_ops import ARRAY
 from .feasible_set import LIMIT_MARGIN, PROBE_STEP, REACH_MARGIN
-from .leg_kinematics import LegFrame, LegSolution, leg_frames, solve_leg
+from .leg_kinematics import LegFrame, LegSolution, leg_angles, leg_frames, solve_leg
 from .results import BatchResult, SolveStatus
 from .torso_update import broyden_update, torso_shift
 from .validation import finite_array
@@ -74,33 +74,42 @@ def _merge(legs: list[LegSolution], sub: list[LegSolution], rows: np.ndarray) ->
     return out
 
 
+def _limit_values(solver: "ComIkSolver", frames: list[LegFrame], p: np.ndarray) -> np.ndarray:
+    """The 22 constraint values of ``feasible_set`` at N torso positions, plain (angle −
+    bound, reach excess), without the legs' mass moments: (N, 22)."""
+    angles, reach = [], []
+    for leg, fr in zip(solver._legs, frames):
+        a = leg_angles(leg, fr, p[:, 0], p[:, 1], p[:, 2], ARRAY)
+        angles += a[:5]
+        reach.append(a[5])
+    a = np.stack(angles, -1)
+    return np.concatenate([a - np.array(solver._upper), np.array(solver._lower) - a, np.stack(reach, -1)], -1)
+
+
 def _clamp(solver: "ComIkSolver", frames: list[LegFrame], p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The paper's limit clamping, generalised to the torso position and vectorised: Newton
     steps along the gradient of each row's most violated constraint (reach first) until
     every joint is inside its limits. Returns the clamped positions and which succeeded."""
-    space = solver.space
     p = p.copy()
     rows = np.arange(len(p))
     ok = np.zeros(len(p), dtype=bool)
     for _ in range(_CLAMP_STEPS):
         sub = [_take(fr, rows) for fr in frames]
-        legs = _legs_at(solver, sub, p[rows])
-        inside = _feasible(solver, legs)
+        g = _limit_values(solver, sub, p[rows])
+        inside = g.max(axis=1) <= 0.0
         ok[rows[inside]] = True
-        rows, legs = rows[~inside], [LegSolution(*(a[~inside] for a in sol[:6]),
-                                                 tuple(m[~inside] for m in sol.moment)) for sol in legs]
+        rows, g = rows[~inside], g[~inside]
         if not len(rows):
             break
         sub = [_take(fr, rows) for fr in frames]
-        g = space.values_array(legs)
         worst = np.where(g[:, 20:].max(axis=1) > 0.0, 20 + np.argmax(g[:, 20:], axis=1), np.argmax(g, axis=1))
-        value = g[np.arange(len(rows)), worst]
+        at = np.arange(len(rows))
+        value = g[at, worst]
         grad = np.empty((len(rows), 3))
         for k in range(3):
             probe = p[rows].copy()
             probe[:, k] += PROBE_STEP
-            moved = space.values_array(_legs_at(solver, sub, probe))
-            grad[:, k] = (moved[np.arange(len(rows)), worst] - value) / PROBE_STEP
+            grad[:, k] = (_limit_values(solver, sub, probe)[at, worst] - value) / PROBE_STEP
         margin = np.where(worst < 20, LIMIT_MARGIN, REACH_MARGIN)
         size = np.einsum("ij,ij->i", grad, grad)
         p[rows] -= ((value + margin) / np.where(size > 0.0, size, np.inf))[:, None] * grad
