@@ -33,6 +33,8 @@ STEP_TOLERANCE = 1e-7  #: m: a requested step shorter than this means a constrai
 GAIN_TOLERANCE = 1e-4  #: m: steps gaining less than this (from the best) end the search
 TRUST_RADIUS = 0.02  #: m, the longest first step; doubled after a full step, halved with it
 MAX_TRUST_RADIUS = 0.2  #: m, about the size of the feasible set
+CRAWL_GAIN = 2e-4  #: m: kept steps gaining less than this over _CRAWL_PASSES of them end the search
+_CRAWL_PASSES = 4
 _NEAR = 0.02  #: m: closer than this, a stalled search also tries eq. 8's own step
 MIN_TRUST_RADIUS = 1e-4  #: m: a step that must be shorter than this to help ends the search
 _MARGINS = [LIMIT_MARGIN * 2.0] * 20 + [REACH_MARGIN * 2.0] * 2
@@ -48,6 +50,7 @@ def constrained_descent(run: Run, ev: Evaluation) -> Outcome:
         run.record(ev)  # a fresh start counts as a pass
     norm = math.dist(space.com(stance, ev), stance.target)
     radius, lin, rescued = TRUST_RADIUS, None, False
+    recent = [math.inf] * _CRAWL_PASSES  # the error some kept steps ago
     nominal_jacobian = np.linalg.inv(np.reshape(run.nominal_h, (3, 3)))
     while not run.out_of_budget():
         trial = None
@@ -72,7 +75,9 @@ def constrained_descent(run: Run, ev: Evaluation) -> Outcome:
             gain, ev, norm, lin = norm - trial_norm, trial, trial_norm, None
             if norm <= run.tolerance:
                 return Outcome.CONVERGED
-            if predicted < GAIN_TOLERANCE or (gain < GAIN_TOLERANCE and length < 10.0 * MIN_TRUST_RADIUS):
+            recent = recent[1:] + [norm + gain]
+            if predicted < GAIN_TOLERANCE or (gain < GAIN_TOLERANCE and length < 10.0 * MIN_TRUST_RADIUS) \
+                    or recent[0] - norm < CRAWL_GAIN:  # a crawl along a curved edge: near its end
                 radius = 0.0  # too little to gain here: an optimum, up to the rescue above
             elif gain < 0.1 * predicted:  # the model promised much more: trust it less
                 radius = 0.5 * length
