@@ -47,8 +47,7 @@ from .parameter_spec import parameter
 # diagnostic_msgs/DiagnosticStatus levels
 OK, WARN, ERROR = 0, 1, 2
 JOINT_STATE_ERROR_HOLD = 1.0  #: s an ignored JointState stays on the status
-STALL_IMPROVEMENT = 1e-6  #: m of COM error a tick must gain, else the target is unreachable
-REFRESH_TIME_BUDGET = 0.01  #: s for the one cold solve that confirms a target is unreachable
+STALL_IMPROVEMENT = 1e-6  #: m of COM error a tick must gain, else the request is solved cold
 UPPER_BODY_RESOLUTION = 1e-4  #: rad; smaller arm/head motions do not trigger a new solve
 
 
@@ -187,8 +186,9 @@ class ComIkController:
         self.settings = settings = settings or ComIkSettings()
         settings.validate()
         self._clock = clock
+        # The solver keeps its own full pass budget for cold verdicts; each tick passes its
+        # per-tick budget explicitly.
         self.solver = ComIkSolver(model=settings.model, tolerance=settings.tolerance,
-                                  max_iterations=settings.max_passes_per_tick,
                                   hip_yaw_pitch=settings.hip_yaw_pitch)
         self.model = self.solver.model
         self.hardware_id = f"nao_{settings.model}"
@@ -210,8 +210,6 @@ class ComIkController:
         self._final_key: tuple | None = None
         self._solving_key: tuple | None = None
         self._previous_error: float | None = None
-        self._refreshed = False  # this command already got its fresh restart
-        self._refresh_pending = False
         self._accepted_target = self.target.copy()
         # The defaults must describe a stance that exists: refuse to start otherwise.
         try:
@@ -270,7 +268,6 @@ class ComIkController:
         old, self.settings = self.settings, settings
         if settings.tolerance != old.tolerance:
             self.solver = ComIkSolver(model=settings.model, tolerance=settings.tolerance,
-                                      max_iterations=settings.max_passes_per_tick,
                                       hip_yaw_pitch=settings.hip_yaw_pitch)
         # Each parameter set replaces its own coordinate of the command in force (which the
         # command topics may have changed since), not the whole command.
@@ -382,13 +379,13 @@ class ComIkController:
         """Solve the current command (warm start, per-tick budget) and report.
 
         A final answer (converged, or unreachable) is held without solving again until
-        the command or the measured arm/head angles change. The solver works within the
-        per-tick budget, so a target it cannot reach may come back "max_iterations" tick
-        after tick; when a whole tick improves the COM error by less than STALL_IMPROVEMENT
-        the target is taken as unreachable (the closest posture found so far is held). Either
-        verdict of "unreachable" is checked once, before it is reported, by one cold solve
-        with the solver's full budget (its restarts included, at most REFRESH_TIME_BUDGET);
-        the closer of the two postures is held.
+        the command, a parameter or the measured arm/head angles change. A target that
+        needs more passes than one tick allows keeps converging over the next ticks
+        ("max_iterations"). The unreachable verdict is the solver's own, and the same as
+        ``solve()`` gives for the request: a warm-started solve that ends unreachable
+        returns the cold solve's answer (the solver sees to that). Should a warm chain stop
+        gaining (less than STALL_IMPROVEMENT over a tick) without a verdict, the request is
+        solved once cold, as ``solve()`` would, within the same tick.
         """
         s = self.settings
         key = self._command_key()
@@ -400,60 +397,27 @@ class ComIkController:
             # A solve that ended at a limit leaves a poor Broyden estimate behind: start the
             # new command from that posture, with fresh solver state.
             initial = dict(initial.joint_positions)
-        budget, time_budget = s.max_passes_per_tick, s.time_budget_per_tick
-        refreshing = self._refresh_pending and self.last_result is not None
-        if refreshing:
-            # one full cold solve, restarts included: the solver's closest posture, not the
-            # local optimum nearest to where the robot happens to stand (bounded: ≤ 10 ticks)
-            initial, budget, time_budget = None, None, REFRESH_TIME_BUDGET
-        self._refresh_pending = False
         if initial is None and s.feedback and all(n in self.measured_legs for n in LEG_JOINT_NAMES):
             initial = {n: self.measured_legs[n] for n in LEG_JOINT_NAMES}
-        result = None
         self.last_solve_error = None
-        for attempt in range(2):
-            try:
-                result = self.solver.solve(
-                    com=self.target, torso_rpy=self.torso_rpy, ankle_distance=self.ankle_distance,
-                    initial=initial, upper_body=self.upper_body or None,
-                    max_iterations=budget, time_budget=time_budget)
-                if refreshing and result.com_error > self.last_result.com_error:
-                    result = self.last_result  # the cold solve found nothing closer: stay
-                break
-            except Exception as exc:  # noqa: BLE001  a solver error must not stop the node
-                # Orientation and ankle distance were solver-checked on arrival: a new target
-                # that makes the solver fail is rejected like invalid input.
-                if attempt == 0 and not np.array_equal(self.target, self._accepted_target):
-                    if not isinstance(exc, InvalidInputError):
-                        exc = self._solver_failure("target_com", exc)
-                    self._reject("target_com", exc)
-                    self.target = self._accepted_target.copy()
-                    key = self._command_key()
-                    continue
-                self.last_solve_error = f"solver failed: {type(exc).__name__}: {exc}"
-            break
+        result = self._solve(initial, s.max_passes_per_tick, s.time_budget_per_tick)
+        key = self._command_key()  # a refused new target was put back
         if result is None:
             return TickOutput(self.joint_positions, self.com, self.status(None), None)
-        status = str(getattr(result.status, "value", result.status))
-        reason = result.reason
         if key != self._solving_key:  # a new command: start counting afresh
             self._solving_key, self.passes_since_command, previous_error = key, 0, None
-            self._refreshed = False
         else:
             previous_error = self._previous_error
+        status = str(getattr(result.status, "value", result.status))
+        if (status == "max_iterations" and previous_error is not None
+                and previous_error - float(result.com_error) < STALL_IMPROVEMENT):
+            cold = self._solve(None, None, None)
+            if cold is not None:
+                self.passes_since_command += int(result.iterations)
+                result, status = cold, str(getattr(cold.status, "value", cold.status))
         self.passes_since_command += int(result.iterations)
         self._previous_error = float(result.com_error)
-        stalled = (status == "max_iterations" and previous_error is not None
-                   and previous_error - float(result.com_error) < STALL_IMPROVEMENT)
-        if (stalled or status == "unreachable") and not self._refreshed:
-            # Before calling a target unreachable, solve it once cold with the full budget: the
-            # warm-started chain finds the local optimum nearest to where the robot stood.
-            self._refreshed = self._refresh_pending = True
-            self._previous_error = None
-            status = "max_iterations"
-        elif stalled:
-            status, reason = "unreachable", self._stalled_reason(result)
-        self.solver_status, self.solver_reason = status, reason
+        self.solver_status, self.solver_reason = status, result.reason
         self._final_key = key if status in ("converged", "unreachable") else None
         self.last_result = result
         self.joint_positions = dict(result.joint_positions)
@@ -461,15 +425,28 @@ class ComIkController:
         self._accepted_target = self.target.copy()
         return TickOutput(self.joint_positions, self.com, self.status(result), result)
 
-    def _stalled_reason(self, result) -> str:
-        what = "a joint limit binds"
-        if result.binding_joint:
+    def _solve(self, initial, budget, time_budget):
+        """The solver on the current command; None (and ``last_solve_error``) if it failed.
+
+        Orientation and ankle distance were solver-checked on arrival: a new target that
+        makes the solver fail is rejected like invalid input, and the accepted one solved.
+        """
+        for attempt in range(2):
             try:
-                what = self.solver.describe_binding(result.binding_joint, result.joint_positions)
-            except Exception:  # noqa: BLE001
-                what = f"{result.binding_joint} binds"
-        return (f"target COM unreachable: {what}; the closest feasible COM is "
-                f"{1000.0 * float(result.com_error):.2f} mm from the target")
+                return self.solver.solve(
+                    com=self.target, torso_rpy=self.torso_rpy, ankle_distance=self.ankle_distance,
+                    initial=initial, upper_body=self.upper_body or None,
+                    max_iterations=budget, time_budget=time_budget)
+            except Exception as exc:  # noqa: BLE001  a solver error must not stop the node
+                if attempt == 0 and not np.array_equal(self.target, self._accepted_target):
+                    if not isinstance(exc, InvalidInputError):
+                        exc = self._solver_failure("target_com", exc)
+                    self._reject("target_com", exc)
+                    self.target = self._accepted_target.copy()
+                    continue
+                self.last_solve_error = f"solver failed: {type(exc).__name__}: {exc}"
+                return None
+        return None
 
     # --- status ---------------------------------------------------------------------------
 
