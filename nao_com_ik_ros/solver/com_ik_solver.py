@@ -82,6 +82,7 @@ class ComIkSolver:
         self._max_ankle_distance = max_ankle_distance(self.space, self.model.legs.hip_offset_y)
         self._lower, self._upper = self.space.lower, self.space.upper
         self._fixed_moment_cache: dict[tuple[float, ...], np.ndarray] = {}
+        self._upright_range: Optional[tuple[float, float]] = None  # see _upright_ankle_distances
         self._zero_pose_moment: Optional[np.ndarray] = None
         self._zero_pose_moment = self._fixed_moment(None)
         self._nominal_com_t = tuple(self._nominal_com_in_torso().tolist())
@@ -195,14 +196,32 @@ class ComIkSolver:
     def _infeasible_stance(self, rpy: tuple[float, float, float], d: float, binding: str) -> InfeasibleStanceError:
         """Which input makes double support impossible: the ankle distance if it is
         impossible even with the torso upright, else the orientation."""
-        upright = self.space.stance((0.0, 0.0, 0.0), rpy_entries(0.0, 0.0, 0.0), d, self._zero_pose_moment)
-        if feasible_start(self.space, upright, self._nominal_torso_position(upright.r, d)).start is None:
+        lowest, highest = self._upright_ankle_distances()
+        if not lowest <= d <= highest:
             return InfeasibleStanceError(
                 "ankle_distance", f"no double-support posture exists with the ankles {d:.4f} m apart "
-                f"(binding: {binding})")
+                f"(binding: {binding}; upright, the ankles can be {lowest:.4f}–{highest:.4f} m apart)")
         return InfeasibleStanceError(
             "torso_rpy", f"no double-support posture exists with the torso at roll/pitch/yaw "
             f"{[round(v, 4) for v in rpy]} rad and the ankles {d:.4f} m apart (binding: {binding})")
+
+    def _upright_ankle_distances(self) -> tuple[float, float]:
+        """The ankle distances (m) at which an upright torso admits double support, found
+        once by bisection on the stance check (an interval: the legs spread by hip roll)."""
+        if self._upright_range is None:
+            def possible(d: float) -> bool:
+                upright = self.space.stance((0.0, 0.0, 0.0), rpy_entries(0.0, 0.0, 0.0), d, self._zero_pose_moment)
+                return feasible_start(self.space, upright, self._nominal_torso_position(upright.r, d)).start is not None
+
+            def edge(inside: float, outside: float) -> float:
+                while abs(outside - inside) > 1e-5:
+                    mid = 0.5 * (inside + outside)
+                    inside, outside = (mid, outside) if possible(mid) else (inside, mid)
+                return inside
+
+            lowest = 0.0 if possible(1e-6) else edge(0.1, 1e-6)
+            self._upright_range = (lowest, edge(0.1, self._max_ankle_distance))
+        return self._upright_range
 
     # ------------------------------------------------------------------ set-up
 
