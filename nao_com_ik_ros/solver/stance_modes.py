@@ -213,6 +213,13 @@ class StanceModes:
         ps = StancePostures(self.sm, rpy[0], rpy[1], spec.ankles, planted, rpy[2] if not planted else psi0,
                             hyp0 if not planted else 0.0, yaw_targets, self.sm.fixed_moment(upper_body), goal)
         surface = PostureSurface(ps)
+        legs = solver.model.legs
+        span = 2.0 * (abs(legs.hip_offset_y) + legs.thigh_length + legs.tibia_length)
+        if math.dist(*spec.ankles) > span:  # decided from geometry alone: no torso reaches both
+            field = "ankle_distance" if spec.support == "double" and spec.other_ankle[0] == 0.0 else "other_ankle"
+            raise InfeasibleStanceError(
+                field, f"the ankles are {math.dist(*spec.ankles):.4f} m apart, more than the legs can ever "
+                f"span ({span:.4f} m: both straight out sideways)")
         key = (planted, rpy[0], rpy[1], spec.ankles, yaw_targets)
         p0, guess, h0 = self._start(ps, goal, psi0, initial)
         chord = None
