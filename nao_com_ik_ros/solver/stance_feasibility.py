@@ -56,7 +56,7 @@ class _LegGrid(NamedTuple):
     s: np.ndarray  #: (1, K, 1) hip–ankle distance at each knee (eq. 13)
     beta: np.ndarray  #: (1, K, 1) thigh–line angle at each knee
     t: np.ndarray  #: (P,) fractions of each hip-pitch interval, its ends first and last
-    interior: np.ndarray  #: (1, K, P): the samples off those edges
+    interior: np.ndarray  #: (1, K, P): all but the straight leg at an end of its pitch interval
 
 
 _GRIDS: dict[tuple, _LegGrid] = {}
@@ -74,16 +74,16 @@ def _grid(leg: LegBodies) -> _LegGrid:
         s = np.sqrt(l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * np.cos(knee))
         beta = np.arctan2(l2 * np.sin(knee), l1 + l2 * np.cos(knee))
         t = np.concatenate([[0.0], np.linspace(_EDGE, 1.0 - _EDGE, _PITCHES), [1.0]])
-        interior = np.zeros((1, _KNEES + 1, _PITCHES + 2), dtype=bool)
-        interior[:, 1:, 1:-1] = True
+        interior = np.ones((1, _KNEES + 1, _PITCHES + 2), dtype=bool)
+        interior[:, 0, 0] = interior[:, 0, -1] = False
         grid = _GRIDS[key] = _LegGrid(roll, np.cos(roll), np.sin(roll), knee, s, beta, t, interior)
     return grid
 
 
 def _leg_samples(leg: LegBodies, frame: LegFrame) -> tuple[np.ndarray, np.ndarray, str]:
     """Ankle-relative-to-hip vectors v in P (K, 3) of a grid of the leg's joint space
-    inside every limit and which of them are off its edges (K,), or empty arrays and the
-    name of the joint that rules the leg out."""
+    inside every limit and which of them are seeds (K,, see ``Samples.interior``), or empty
+    arrays and the name of the joint that rules the leg out."""
     lo, hi = leg.lower, leg.upper
     n0, n1, n2 = frame.n
     grid = _grid(leg)
@@ -122,9 +122,8 @@ class Samples(NamedTuple):
     """Feasible torso positions sampled from both legs' joint spaces."""
 
     p: np.ndarray  #: (K, 3) torso positions in W where both legs are inside every limit
-    #: (K,) those off the grid's edges, where no leg is straight nor at a pitch limit: a
-    #: straight leg at a pitch limit is the tip of a thin horn of the set, a corner no
-    #: search started there can leave
+    #: (K,) all but those with a straight leg at a pitch limit: the tip of a thin horn of
+    #: the set, a corner no search started there can leave (good seeds, these others)
     interior: np.ndarray
     nearest_miss: Optional[np.ndarray]  #: (3,) the sample closest to fitting, when none fits
     miss: float  #: that sample's largest violation (rad, or 1 + m out of reach)
