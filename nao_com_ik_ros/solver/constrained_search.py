@@ -31,7 +31,7 @@ from .torso_update import torso_shift
 
 STEP_TOLERANCE = 1e-7  #: m: a requested step shorter than this means a constrained optimum
 GAIN_TOLERANCE = 1e-4  #: m: steps gaining less than this (from the best) end the search
-TRUST_RADIUS = 0.02  #: m, the longest first step; doubled after a full step, halved with it
+TRUST_RADIUS = 0.01  #: m, the longest first step; doubled after a full step the model predicted well
 MAX_TRUST_RADIUS = 0.2  #: m, about the size of the feasible set
 CRAWL_GAIN = 2e-4  #: m: kept steps gaining less than this over _CRAWL_PASSES of them end the search
 _CRAWL_PASSES = 4

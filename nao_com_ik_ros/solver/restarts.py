@@ -23,7 +23,7 @@ import numpy as np
 from .feasible_set import Stance, TorsoSpace, Vector
 from .stance_feasibility import sample_postures
 
-_EXACT = 6  #: best-ranked samples whose COM is worked out exactly
+_EXACT = 4  #: best-ranked samples whose COM is worked out exactly
 
 
 def restart_point(space: TorsoSpace, stance: Stance, error: float) -> Optional[Vector]:
