@@ -36,6 +36,7 @@ from .outer_iteration import Outcome, Run
 from .restarts import restart_point
 from .results import BatchResult, ComIkResult, Explanation, InitialGuess, SolveStatus
 from .stance_feasibility import feasible_start, max_ankle_distance
+from .stance_results import as_paper_result
 from .validation import finite_vector, pass_budget, positive
 
 __all__ = ["BatchResult", "ComIkResult", "ComIkSolver", "NOMINAL_ANKLE_PITCH", "NOMINAL_HIP_PITCH",
@@ -43,6 +44,7 @@ __all__ = ["BatchResult", "ComIkResult", "ComIkSolver", "NOMINAL_ANKLE_PITCH", "
 
 #: The nominal bent-knee stance solves start from (rad).
 NOMINAL_HIP_PITCH, NOMINAL_KNEE, NOMINAL_ANKLE_PITCH = -0.45, 0.9, -0.45
+_DEFAULT_DISTANCE = object()  # ankle_distance not given: 0.1 m in the paper's stance
 _FAR = 1e3  # m: targets beyond are iterated on at this distance, in their direction
 _IMPROVEMENT = 1e-6  # m: a restart must beat the first optimum by this much to count
 #: m: a COM error this large where eq. 8 meets the boundary means a target far outside
@@ -91,17 +93,20 @@ class ComIkSolver:
     # ------------------------------------------------------------------ public API
 
     def solve(self, com: Sequence[float], torso_rpy: Sequence[float] = (0.0, 0.0, 0.0),
-              ankle_distance: float = 0.1, initial: InitialGuess = None, *,
+              ankle_distance: Any = _DEFAULT_DISTANCE, initial: InitialGuess = None, *,
+              feet: str = "free", support: str = "double", other_ankle: Any = None,
+              other_foot_yaw: Optional[float] = None,
               upper_body: Optional[Mapping[str, float]] = None,
               max_iterations: Optional[int] = None,
               time_budget: Optional[float] = None) -> ComIkResult:
         """Leg angles putting the whole-body COM at ``com`` (m, in W).
 
         ``torso_rpy`` is the torso orientation in W (R = Rz·Ry·Rx, rad), ``ankle_distance``
-        the distance d (m) of the right ankle at (0, −d, 0). ``initial`` warm-starts from a
-        previous result or from leg joint angles; ``upper_body`` gives head and arm
-        angles counted in the COM (0 where missing). ``max_iterations`` and
-        ``time_budget`` (s) bound this call.
+        the distance d (m, default 0.1) of the right ankle at (0, −d, 0). ``initial``
+        warm-starts from a previous result or from leg joint angles; ``upper_body`` gives
+        head and arm angles counted in the COM (0 where missing). ``max_iterations`` and
+        ``time_budget`` (s) bound this call. ``feet``, ``support``, ``other_ankle`` and
+        ``other_foot_yaw`` ask for another stance than the paper's (``stance_modes``).
 
         A warm-started solve that ends ``unreachable`` returns the cold solve's answer
         instead (``initial=None`` and the solver's own pass budget, not bounded by
@@ -112,6 +117,21 @@ class ComIkSolver:
         Raises :class:`InvalidInputError` on bad input and :class:`InfeasibleStanceError`
         when no double-support posture exists at all.
         """
+        if feet == "free" and support == "double" and other_ankle is None and other_foot_yaw is None:
+            d = 0.1 if ankle_distance is _DEFAULT_DISTANCE else ankle_distance
+            return as_paper_result(self._solve_paper(com, torso_rpy, d, initial, upper_body, max_iterations,
+                                                     time_budget))
+        from .stance_modes import solve_stance
+
+        return solve_stance(self, com, torso_rpy, None if ankle_distance is _DEFAULT_DISTANCE else ankle_distance,
+                            initial, feet=feet, support=support, other_ankle=other_ankle,
+                            other_foot_yaw=other_foot_yaw, upper_body=upper_body,
+                            max_iterations=max_iterations, time_budget=time_budget)
+
+    def _solve_paper(self, com: Sequence[float], torso_rpy: Sequence[float], ankle_distance: Any,
+                     initial: InitialGuess, upper_body: Optional[Mapping[str, float]],
+                     max_iterations: Optional[int], time_budget: Optional[float]) -> ComIkResult:
+        """:meth:`solve` in the paper's stance: free feet, double support."""
         started = time.perf_counter()
         target = finite_vector("com", com, 3)
         rpy = finite_vector("torso_rpy", torso_rpy, 3)
@@ -136,13 +156,21 @@ class ComIkSolver:
         result.solve_time = time.perf_counter() - started
         return result
 
-    def solve_batch(self, coms: Any, torso_rpys: Any, ankle_distances: Any) -> BatchResult:
+    def solve_batch(self, coms: Any, torso_rpys: Any, ankle_distances: Any = None, *, feet: str = "free",
+                    support: str = "double", other_ankle: Any = None,
+                    other_foot_yaw: Optional[float] = None) -> BatchResult:
         """Many targets at once: arrays (N, 3), (N, 3), (N,). See :mod:`.batch`. Never fails
         as a whole for a row's sake: each row gets a status, ``infeasible_stance`` where
-        no posture exists (holding the nominal posture)."""
-        from .batch import solve_batch  # the vectorised path lives in its own module
+        no posture exists (holding the nominal posture). The stance keywords are
+        :meth:`solve`'s (``stance_batch``)."""
+        if feet == "free" and support == "double" and other_ankle is None and other_foot_yaw is None:
+            from .batch import solve_batch  # the vectorised path lives in its own module
 
-        return solve_batch(self, coms, torso_rpys, ankle_distances)
+            return solve_batch(self, coms, torso_rpys, ankle_distances)
+        from .stance_batch import solve_stance_batch
+
+        return solve_stance_batch(self, coms, torso_rpys, ankle_distances, feet=feet, support=support,
+                                  other_ankle=other_ankle, other_foot_yaw=other_foot_yaw)
 
     def describe_binding(self, name: str, angles: Mapping[str, float]) -> str:
         """"LAnkleRoll at its lower limit (-22.79°)", or what a stretched leg means."""
