@@ -44,6 +44,7 @@ __all__ = ["BatchResult", "ComIkResult", "ComIkSolver", "NOMINAL_ANKLE_PITCH", "
 
 #: The nominal bent-knee stance solves start from (rad).
 NOMINAL_HIP_PITCH, NOMINAL_KNEE, NOMINAL_ANKLE_PITCH = -0.45, 0.9, -0.45
+_UPRIGHT_RANGES: dict[tuple[str, float], tuple[float, float]] = {}  # per model and HipYawPitch
 _DEFAULT_DISTANCE = object()  # ankle_distance not given: 0.1 m in the paper's stance
 _FAR = 1e3  # m: targets beyond are iterated on at this distance, in their direction
 _IMPROVEMENT = 1e-6  # m: a restart must beat the first optimum by this much to count
@@ -89,6 +90,7 @@ class ComIkSolver:
         self._zero_pose_moment = self._fixed_moment(None)
         self._nominal_com_t = tuple(self._nominal_com_in_torso().tolist())
         self._initial_inverse_jacobian = self._nominal_inverse_jacobian()
+        self._upright_ankle_distances()  # now, not in the first impossible request's time
 
     # ------------------------------------------------------------------ public API
 
@@ -235,7 +237,11 @@ class ComIkSolver:
 
     def _upright_ankle_distances(self) -> tuple[float, float]:
         """The ankle distances (m) at which an upright torso admits double support, found
-        once by bisection on the stance check (an interval: the legs spread by hip roll)."""
+        once per model by bisection on the stance check (an interval: the legs spread by
+        hip roll)."""
+        key = (self.model.version, self.hip_yaw_pitch)
+        if self._upright_range is None:
+            self._upright_range = _UPRIGHT_RANGES.get(key)
         if self._upright_range is None:
             def possible(d: float) -> bool:
                 upright = self.space.stance((0.0, 0.0, 0.0), rpy_entries(0.0, 0.0, 0.0), d, self._zero_pose_moment)
@@ -248,7 +254,7 @@ class ComIkSolver:
                 return inside
 
             lowest = 0.0 if possible(1e-6) else edge(0.1, 1e-6)
-            self._upright_range = (lowest, edge(0.1, self._max_ankle_distance))
+            self._upright_range = _UPRIGHT_RANGES[key] = (lowest, edge(0.1, self._max_ankle_distance))
         return self._upright_range
 
     # ------------------------------------------------------------------ set-up
