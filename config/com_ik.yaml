@@ -25,3 +25,8 @@ com_ik:
     min_ankle_distance: 0.08      # m: ~/ankle_distance below is rejected (NAO's ~9 cm wide soles would overlap)
     max_ankle_distance: 0.3       # m: ~/ankle_distance above is rejected
     status_rate: 10.0             # Hz: ~/status (also sent at once when it changes)
+    feet: "planted"               # planted: feet flat with fixed yaw, torso yaw solved; free: the paper's
+    support: "double"             # which feet bear weight: double, left or right (also ~/support)
+    other_foot_yaw: 0.0           # rad: planted mode, the other foot's yaw in W
+    min_support_margin: 0.0       # m: refuse postures whose COM projection is less than this inside
+                                  # the support polygon (-1.0: allow statically unstable postures)

@@ -4,7 +4,9 @@ Subscribes (names relative to the node's namespace, ``~`` = the node's own):
   ``~/target_com``        geometry_msgs/PointStamped       COM target, frame ``support`` (or
                                                            empty) or ``r_ankle_support``
   ``~/body_orientation``  geometry_msgs/QuaternionStamped  torso orientation in W
-  ``~/ankle_distance``    std_msgs/Float64                 ankle distance d (m)
+  ``~/ankle_distance``    std_msgs/Float64                 ankle distance d (m), ankles side by side
+  ``~/support``           std_msgs/String                  which feet bear weight: double, left, right
+  ``~/other_ankle``       geometry_msgs/PointStamped       the other (swing) ankle in ``support``
   ``joint_states``        sensor_msgs/JointState           measured joints (arms/head in the COM)
 Publishes:
   ``joint_commands``      sensor_msgs/JointState           the 12 leg joints, positions, every tick
@@ -29,7 +31,7 @@ from geometry_msgs.msg import PointStamped, QuaternionStamped
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, String
 
 from .exceptions import InvalidInputError
 from .model import LEG_JOINT_NAMES
@@ -78,6 +80,10 @@ class ComIkNode(Node):
                                  lambda m: self._guarded("body_orientation", self._on_orientation, m), qos)
         self.create_subscription(Float64, "~/ankle_distance",
                                  lambda m: self._guarded("ankle_distance", self._on_ankle_distance, m), qos)
+        self.create_subscription(String, "~/support",
+                                 lambda m: self._guarded("support", self._on_support, m), qos)
+        self.create_subscription(PointStamped, "~/other_ankle",
+                                 lambda m: self._guarded("other_ankle", self._on_other_ankle, m), qos)
         self.create_subscription(JointState, "joint_states",
                                  lambda m: self._guarded("joint_states", self._on_joint_states, m),
                                  measurement_qos())
@@ -87,8 +93,8 @@ class ComIkNode(Node):
             f"NAO {s.model}, {s.rate:g} Hz, <= {s.max_passes_per_tick} passes / "
             f"{1000 * s.time_budget_per_tick:g} ms per tick, tolerance {1000 * s.tolerance:g} mm; "
             f"initial target ({t[0]:.3f}, {t[1]:.3f}, {t[2]:.3f}) m in '{SUPPORT_FRAME}', "
-            f"ankle distance {self.controller.ankle_distance:g} m, feedback "
-            f"{'on' if s.feedback else 'off'}")
+            f"ankle distance {self.controller.ankle_distance:g} m, feet {s.feet}, support {s.support}, "
+            f"feedback {'on' if s.feedback else 'off'}")
 
     @property
     def settings(self) -> ComIkSettings:
@@ -119,6 +125,12 @@ class ComIkNode(Node):
 
     def _on_ankle_distance(self, msg: Float64) -> None:
         self._rejected(self.controller.command_ankle_distance(conversions.read_float64(msg)))
+
+    def _on_support(self, msg: String) -> None:
+        self._rejected(self.controller.command_support(conversions.read_string(msg)))
+
+    def _on_other_ankle(self, msg: PointStamped) -> None:
+        self._rejected(self.controller.command_other_ankle(*conversions.read_point_stamped(msg)))
 
     def _on_joint_states(self, msg: JointState) -> None:
         rejection, unknown = self.controller.measured_joint_state(*conversions.read_joint_state(msg))

@@ -11,7 +11,8 @@ Publishes at ``rate``: ``joint_states`` (all 26 joints, position + velocity), ``
 sole contact forces, on the floor), and, at ``status_rate`` or on change, ``~/status``
 (diagnostic_msgs/DiagnosticArray, ``<node>: servos``; with physics also the normal force
 under each sole, slips, lifts and falls). Serves ``~/reset`` (std_srvs/Trigger): the robot
-stands again in its initial posture.
+stands again in its initial posture. Subscribes ``com_ik/support`` (std_msgs/String, the
+command com_ik takes): which foot bears weight, so one command switches both nodes.
 With ``physics`` (the default) the robot is simulated by MuJoCo
 (:mod:`nao_com_ik_ros.sim.physics_nao`) and ``~/com`` is the true COM in the support foot's
 frame; without it, or without the ``mujoco`` module (said once at start-up), by the
@@ -32,11 +33,12 @@ from geometry_msgs.msg import PointStamped
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
+from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 from .exceptions import InvalidInputError
 from .nodes.node_support import LogThrottle, call_guarded
-from .nodes.simulated_nao import CommandProblem, SimSettings, SimulatedNao
+from .nodes.simulated_nao import CommandProblem, SimSettings
 from .nodes.simulated_nao_physics import make_simulated_nao
 from .ros import conversions
 from .ros.parameters import SettingsParameters
@@ -81,6 +83,9 @@ class NaoSimDriver(Node):
             self._cop_pub = self.create_publisher(PointStamped, "~/cop", qos)
         self.create_subscription(JointState, "joint_commands",
                                  lambda m: self._guarded("joint_commands", self._on_command, m), qos)
+        # The weight-bearing foot follows com_ik's support command: one command for both nodes.
+        self.create_subscription(String, "com_ik/support",
+                                 lambda m: self._guarded("support", self._on_support, m), qos)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self._timer = self.create_timer(self._period, lambda: self._guarded("tick", self._on_tick))
         self.get_logger().info(
@@ -104,6 +109,11 @@ class NaoSimDriver(Node):
 
     def _on_command(self, msg: JointState) -> None:
         problem = self.sim.command(*conversions.read_joint_state(msg))
+        if problem is not None:
+            self._report(problem)
+
+    def _on_support(self, msg: String) -> None:
+        problem = self.sim.set_support(conversions.read_string(msg))
         if problem is not None:
             self._report(problem)
 

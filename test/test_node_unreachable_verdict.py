@@ -32,20 +32,25 @@ def _requests():
     return out
 
 
+@pytest.mark.parametrize("feet", ["free", "planted"])
 @pytest.mark.parametrize("feedback", [False, True])
 @pytest.mark.parametrize("request_index", range(6))
-def test_node_unreachable_verdict_equals_solve(request_index, feedback):
+def test_node_unreachable_verdict_equals_solve(request_index, feedback, feet):
     com, rpy, d = _requests()[request_index]
-    settings = ComIkSettings(feedback=feedback)
+    # the margin check off: the closest postures of far targets leave the support polygon
+    settings = ComIkSettings(feedback=feedback, feet=feet, min_support_margin=-1.0)
     controller = ComIkController(settings, clock=FakeClock())
     controller.tick()  # the default command first: the new one is solved warm-started
     assert controller.command_ankle_distance(d) is None
     assert controller.command_orientation("support", rpy_to_quaternion(*rpy)) is None
     assert controller.command_target("support", com) is None
     # the request as the controller holds it (the orientation came through a quaternion)
+    stance = ({} if feet == "free" else
+              {"feet": "planted", "other_ankle": (0.0, -controller.ankle_distance, 0.0)})
     reference = ComIkSolver(model=settings.model, tolerance=settings.tolerance,
                             hip_yaw_pitch=settings.hip_yaw_pitch).solve(
-        controller.target, controller.torso_rpy, controller.ankle_distance)
+        controller.target, controller.torso_rpy if feet == "free" else controller.torso_rpy[:2],
+        controller.ankle_distance if feet == "free" else None, **stance)
     assert str(reference.status) == "unreachable", reference.reason
     for tick in range(1, 31):
         out = controller.tick()

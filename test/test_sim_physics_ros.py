@@ -90,11 +90,15 @@ def test_at_rest_the_cop_is_inside_the_soles_and_under_the_com(loop):
 
 def test_projection_outside_the_soles_falls_and_reset_stands_it_up(loop):
     p = loop.probe
+    # the margin check off (it would refuse this target: its COM projection leaves the soles)
+    from rclpy.parameter import Parameter
+    assert loop.ik.set_parameters([Parameter("min_support_margin", value=-1.0)])[0].successful
     behind_heels = (-0.075, -0.05, 0.20)  # converges in the solver, but behind the heels
     loop.move_to(behind_heels, 1.0)
     assert p.spin_until(lambda: p.sim_status[-1].level == ERROR and "fallen" in p.sim_status[-1].message, 8.0), \
         p.sim_status[-1]
     assert p.last_ik_status().values["status"] == "converged"  # kinematically fine
+    assert p.last_ik_status().message.startswith("statically unstable")
     # back to standing: first the command, then the robot
     p.pub_target.publish(p.target(STAND))
     loop.last = STAND
@@ -103,3 +107,15 @@ def test_projection_outside_the_soles_falls_and_reset_stands_it_up(loop):
     assert result.success, result.message
     assert p.spin_until(lambda: p.sim_status[-1].level == OK, 5.0), p.sim_status[-1]
     assert p.spin_until(lambda: p.measured_error(STAND) < 0.5e-3, 5.0), p.measured_error(STAND)
+    assert loop.ik.set_parameters([Parameter("min_support_margin", value=0.0)])[0].successful
+
+
+def test_margin_check_refuses_the_same_target_and_the_robot_stays_up(loop):
+    p = loop.probe
+    loop.move_to(STAND, 0.5)
+    p.spin(0.5)
+    p.pub_target.publish(p.target((-0.075, -0.05, 0.20)))
+    assert p.spin_until(lambda: p.last_ik_status().level == ERROR
+                        and "min_support_margin" in p.last_ik_status().message, 5.0), p.last_ik_status()
+    p.spin(1.0)
+    assert p.sim_status[-1].level != ERROR and p.measured_error(STAND) < 1e-3

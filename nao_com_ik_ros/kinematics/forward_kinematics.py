@@ -69,3 +69,10 @@ def com_in_support(model: NaoModel, joint_positions: Mapping[str, float]) -> np.
     """Whole-body COM (m) in the support frame W recovered from the posture itself."""
     rot_tw, origin = support_frame(model, joint_positions)
     return rot_tw.T @ (com_in_torso(model, joint_positions) - origin)
+
+
+def com_in_foot_frame(model: NaoModel, joint_positions: Mapping[str, float], side: str) -> np.ndarray:
+    """Whole-body COM (m) in one foot's frame: origin its ankle (``AnkleRoll`` origin), axes
+    the foot's (x forward, z up along its sole normal) — W in single support on that foot."""
+    rot, origin = body_poses(model, joint_positions)[f"{side}AnkleRoll"]
+    return rot.T @ (com_in_torso(model, joint_positions) - origin)

@@ -30,109 +30,24 @@ Behaviour (DESIGN §6–§7):
 """
 from __future__ import annotations
 
-import math
 import time
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass, fields, replace
 from typing import Mapping, Sequence
 
 import numpy as np
 
-from .command_validation import (DEFAULT_QUATERNION_TOLERANCE, SUPPORT_FRAME, finite_float,
-                                 orientation_to_rpy, read_joint_state, target_in_support,
-                                 validate_ankle_distance)
+from .command_validation import (SUPPORT_FRAME, orientation_to_rpy, read_joint_state,
+                                 target_in_support, validate_ankle_distance)
 from ..exceptions import InvalidInputError
-from ..model import ALL_JOINT_NAMES, LEG_JOINT_NAMES, MODEL_VERSIONS, UPPER_BODY_JOINT_NAMES
-from .parameter_spec import parameter
+from ..model import ALL_JOINT_NAMES, LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES
+from .com_ik_settings import ComIkSettings
+from .stance_command import FEET_MODES, SUPPORT_MODES, StanceCommand, choice
 
 # diagnostic_msgs/DiagnosticStatus levels
 OK, WARN, ERROR = 0, 1, 2
 JOINT_STATE_ERROR_HOLD = 1.0  #: s an ignored JointState stays on the status
 STALL_IMPROVEMENT = 1e-6  #: m of COM error a tick must gain, else the request is solved cold
 UPPER_BODY_RESOLUTION = 1e-4  #: rad; smaller arm/head motions do not trigger a new solve
-
-
-@dataclass(frozen=True)
-class ComIkSettings:
-    """The node's parameters (names as in ``config/com_ik.yaml``), defaults and specs.
-
-    ``read_only`` ones are fixed at start-up; the others may be set while the node runs
-    and take effect at the next tick. Setting ``ankle_distance``, ``body_*`` or
-    ``target_com_*`` at run time commands that stance / orientation / target, as the
-    command topics do.
-    """
-
-    rate: float = parameter(100.0, "Hz: solver ticks, joint_commands and ~/com",
-                            minimum=1.0, maximum=1000.0, read_only=True)
-    model: str = parameter("v50", "NAO version (V6 uses v50)", read_only=True,
-                           constraints="one of: " + ", ".join(MODEL_VERSIONS))
-    tolerance: float = parameter(0.0001, "m: COM error counted as converged",
-                                 minimum=1e-7, maximum=0.01)
-    max_passes_per_tick: int = parameter(10, "solver passes per tick at most", minimum=1, maximum=1000)
-    time_budget_per_tick: float = parameter(0.001, "s: no further solver pass starts after this "
-                                                   "much of a tick", minimum=1e-5, maximum=1.0)
-    hip_yaw_pitch: float = parameter(0.0, "rad: the fixed shared LHipYawPitch/RHipYawPitch",
-                                     minimum=-1.14529, maximum=0.740718, read_only=True)
-    ankle_distance: float = parameter(0.1, "m: ankle distance d, the right ankle at (0, -d, 0) in W "
-                                           "(also set by ~/ankle_distance)", minimum=0.0, maximum=1.0,
-                                      constraints="inside [min_ankle_distance, max_ankle_distance]")
-    body_roll: float = parameter(0.0, "rad: torso roll in W, R = Rz(yaw) Ry(pitch) Rx(roll) "
-                                      "(also set by ~/body_orientation)", minimum=-3.141593, maximum=3.141593)
-    body_pitch: float = parameter(0.0, "rad: torso pitch in W", minimum=-3.141593, maximum=3.141593)
-    body_yaw: float = parameter(0.0, "rad: torso yaw in W", minimum=-3.141593, maximum=3.141593)
-    target_com_x: float = parameter(0.01, "m: COM target x in W, frame support "
-                                          "(also set by ~/target_com)", minimum=-10.0, maximum=10.0)
-    target_com_y: float = parameter(-0.05, "m: COM target y in W (-d/2: above the ankle midpoint)",
-                                    minimum=-10.0, maximum=10.0)
-    target_com_z: float = parameter(0.22, "m: COM target z in W", minimum=-10.0, maximum=10.0)
-    feedback: bool = parameter(True, "true: the first solve starts from the measured leg angles "
-                                     "and ~/status reports the tracking error")
-    quaternion_tolerance: float = parameter(DEFAULT_QUATERNION_TOLERANCE,
-                                            "|q|^2 - 1 beyond this: ~/body_orientation rejected "
-                                            "(smaller deviations are normalised)",
-                                            minimum=1e-9, maximum=0.5)
-    min_ankle_distance: float = parameter(0.08, "m: ~/ankle_distance below is rejected "
-                                                "(NAO's ~9 cm wide soles would overlap)",
-                                          minimum=1e-3, maximum=1.0,
-                                          constraints="<= max_ankle_distance")
-    max_ankle_distance: float = parameter(0.30, "m: ~/ankle_distance above is rejected",
-                                          minimum=1e-3, maximum=1.0)
-    status_rate: float = parameter(10.0, "Hz: ~/status (also sent at once when it changes)",
-                                   minimum=0.01, maximum=1000.0)
-
-    def validate(self) -> None:
-        """Raise InvalidInputError naming the first bad parameter."""
-        def positive(name: str) -> None:
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise InvalidInputError(name, f"must be a finite number > 0, got {value!r}")
-
-        for name in ("rate", "tolerance", "time_budget_per_tick", "quaternion_tolerance",
-                     "min_ankle_distance", "max_ankle_distance", "status_rate"):
-            positive(name)
-        if self.model not in MODEL_VERSIONS:
-            raise InvalidInputError("model", f"unknown NAO model {self.model!r}; expected one of "
-                                             f"{', '.join(MODEL_VERSIONS)}")
-        if isinstance(self.max_passes_per_tick, bool) or not isinstance(self.max_passes_per_tick, int) \
-                or self.max_passes_per_tick < 1:
-            raise InvalidInputError("max_passes_per_tick",
-                                    f"must be an integer >= 1, got {self.max_passes_per_tick!r}")
-        for name in ("hip_yaw_pitch", "body_roll", "body_pitch", "body_yaw",
-                     "target_com_x", "target_com_y", "target_com_z"):
-            finite_float(getattr(self, name), name)
-        if self.min_ankle_distance > self.max_ankle_distance:
-            raise InvalidInputError("min_ankle_distance", "must not exceed max_ankle_distance")
-        validate_ankle_distance(self.ankle_distance, self.min_ankle_distance,
-                                self.max_ankle_distance, field="ankle_distance")
-        if not isinstance(self.feedback, bool):
-            raise InvalidInputError("feedback", f"must be true or false, got {self.feedback!r}")
-
-    @classmethod
-    def parameter_defaults(cls) -> dict[str, object]:
-        """Parameter name -> default value (its Python type is the ROS parameter type)."""
-        return {f.name: f.default for f in fields(cls)}
-
-    def as_dict(self) -> dict[str, object]:
-        return asdict(self)
 
 
 @dataclass(frozen=True)
@@ -174,7 +89,8 @@ def _fmt(values: Sequence[float], digits: int = 4) -> str:
 
 # The message field a solver-side refusal of a command is reported under.
 _TOPIC_FIELDS = {"target_com": "target_com.point", "body_orientation": "body_orientation.quaternion",
-                 "ankle_distance": "ankle_distance.data"}
+                 "ankle_distance": "ankle_distance.data", "support": "support.data",
+                 "other_ankle": "other_ankle.point"}
 
 
 class ComIkController:
@@ -194,7 +110,12 @@ class ComIkController:
         self.hardware_id = f"nao_{settings.model}"
         self.target = np.array([settings.target_com_x, settings.target_com_y, settings.target_com_z])
         self.torso_rpy = (float(settings.body_roll), float(settings.body_pitch), float(settings.body_yaw))
-        self.ankle_distance = float(settings.ankle_distance)
+        self.stance = StanceCommand.from_distance(choice(settings.feet, FEET_MODES, "feet"),
+                                                  choice(settings.support, SUPPORT_MODES, "support"),
+                                                  settings.ankle_distance, settings.other_foot_yaw)
+        self.refused_margin: float | None = None  #: the margin of the last refused posture
+        self._good_command = (self.torso_rpy, self.stance)  #: of the last posture served
+        self._last_topic = "target_com"  #: the command topic accepted last
         self.upper_body: dict[str, float] = {}
         self.measured_legs: dict[str, float] = {}
         self.last_result = None
@@ -213,7 +134,7 @@ class ComIkController:
         self._accepted_target = self.target.copy()
         # The defaults must describe a stance that exists: refuse to start otherwise.
         try:
-            self._trial(self.target, self.torso_rpy, self.ankle_distance)
+            self._trial(self.target, self.torso_rpy, self.stance)
         except InvalidInputError as exc:
             param = {"com": "target_com_x/y/z", "torso_rpy": "body_roll/pitch/yaw"}.get(
                 exc.field.split(".")[0], "ankle_distance / body_roll/pitch/yaw")
@@ -222,7 +143,8 @@ class ComIkController:
     # --- parameters set at run time -------------------------------------------------------
 
     #: Parameters that command the stance, orientation or target when set at run time.
-    _COMMAND_PARAMETERS = {"ankle_distance": "ankle_distance",
+    _COMMAND_PARAMETERS = {"ankle_distance": "ankle_distance", "support": "support",
+                           "feet": "feet", "other_foot_yaw": "other_foot_yaw",
                            "body_roll": "torso_rpy", "body_pitch": "torso_rpy", "body_yaw": "torso_rpy",
                            "target_com_x": "com", "target_com_y": "com", "target_com_z": "com"}
 
@@ -242,18 +164,31 @@ class ComIkController:
             spec = next(f for f in fields(settings) if f.name == name).metadata.get("parameter")
             if spec is not None and spec.read_only:
                 raise InvalidInputError(name, "is read-only: set it at start-up")
-        stance = {"ankle_distance", "body_roll", "body_pitch", "body_yaw"}
+        stance = {"ankle_distance", "body_roll", "body_pitch", "body_yaw", "feet", "support",
+                  "other_foot_yaw"}
         if stance.intersection(changed):
             rpy = tuple(float(getattr(settings, n)) if n in changed else self.torso_rpy[i]
                         for i, n in enumerate(("body_roll", "body_pitch", "body_yaw")))
-            distance = (float(settings.ankle_distance) if "ankle_distance" in changed
-                        else self.ankle_distance)
             try:
-                self._trial(self._accepted_target, rpy, distance)
+                self._trial(self._accepted_target, rpy, self._stance_from(settings, changed)[0])
             except InvalidInputError as exc:
                 names = [n for n in changed if self._COMMAND_PARAMETERS.get(n) == exc.field.split(".")[0]]
                 raise InvalidInputError(names[0] if names else sorted(stance.intersection(changed))[0],
                                         f"refused by the solver: {exc}") from exc
+
+    def _stance_from(self, settings: ComIkSettings, changed: list[str]) -> tuple[StanceCommand, np.ndarray]:
+        """The stance in force with the changed stance parameters applied, and the shift of
+        W that a support change brings (see :meth:`StanceCommand.with_support`)."""
+        stance, shift = self.stance, np.zeros(3)
+        if "support" in changed:
+            stance, shift = stance.with_support(settings.support, field="support")
+        if "ankle_distance" in changed:
+            stance = stance.with_distance(settings.ankle_distance)
+        if "feet" in changed:
+            stance = replace(stance, feet=choice(settings.feet, FEET_MODES, "feet"))
+        if "other_foot_yaw" in changed:
+            stance = replace(stance, other_foot_yaw=float(settings.other_foot_yaw))
+        return stance, shift
 
     def apply_settings(self, settings: ComIkSettings) -> list[str]:
         """Take on ``settings`` (checked by :meth:`check_settings`) from the next tick on.
@@ -276,9 +211,8 @@ class ComIkController:
             if name in changed:
                 rpy[i] = float(getattr(settings, name))
         self.torso_rpy = tuple(rpy)
-        if "ankle_distance" in changed:
-            self.ankle_distance = float(settings.ankle_distance)
-        target = self.target.copy()
+        self.stance, shift = self._stance_from(settings, changed)
+        target = self.target.copy() + shift
         for i, name in enumerate(("target_com_x", "target_com_y", "target_com_z")):
             if name in changed:
                 target[i] = float(getattr(settings, name))
@@ -288,9 +222,20 @@ class ComIkController:
 
     # --- commands -------------------------------------------------------------------------
 
-    def _trial(self, target, rpy, distance):
+    @property
+    def ankle_distance(self) -> float:
+        """m between the ankles on the ground (the stance's)."""
+        return self.stance.ankle_distance
+
+    def _request(self, target, rpy, stance: StanceCommand) -> dict:
+        """The solver's keywords for a command (planted mode: roll and pitch only)."""
+        keywords = {"com": target, "torso_rpy": rpy[:2] if stance.feet == "planted" else rpy,
+                    **stance.solver_keywords()}
+        return keywords
+
+    def _trial(self, target, rpy, stance: StanceCommand):
         """One solver pass, just to learn whether the solver accepts this stance."""
-        return self.solver.solve(com=target, torso_rpy=rpy, ankle_distance=distance,
+        return self.solver.solve(**self._request(target, rpy, stance),
                                  initial=self.last_result, upper_body=self.upper_body or None,
                                  max_iterations=1)
 
@@ -308,8 +253,47 @@ class ComIkController:
         self.input_error = Rejection(topic, field, message, self._clock())
         return self.input_error
 
-    def _accepted(self) -> None:
+    def _accepted(self, topic: str = "target_com") -> None:
         self.input_error = None
+        self._last_topic = topic
+
+    def _command_stance(self, topic: str, build) -> Rejection | None:
+        """Take the stance ``build()`` returns, as (stance, shift of W), once the solver accepts
+        it at the current target; refused (and nothing changed) otherwise."""
+        try:
+            stance, shift = build()
+            if stance != self.stance:
+                self._trial(self._accepted_target + shift, self.torso_rpy, stance)
+        except InvalidInputError as exc:
+            return self._reject(topic, exc)
+        except Exception as exc:  # noqa: BLE001  a solver error must not escape a callback
+            return self._reject(topic, self._solver_failure(topic, exc))
+        self.stance, self.target = stance, self.target + shift
+        self._accepted(topic)
+        return None
+
+    def command_support(self, text: str) -> Rejection | None:
+        """Which feet bear weight, from ``~/support`` (``double``, ``left``, ``right``).
+
+        W's origin is the support ankle: switching to or from right support re-expresses the
+        target and the other ankle, so the COM stays where it is on the ground.
+        """
+        return self._command_stance("support", lambda: self.stance.with_support(text))
+
+    def command_other_ankle(self, frame_id: str, point: Sequence[float]) -> Rejection | None:
+        """Where the other ankle goes, from ``~/other_ankle`` (frame ``support``): a step
+        stance in double support, the swing foot in single support."""
+        return self._command_stance(
+            "other_ankle", lambda: (self.stance.with_other_ankle(frame_id, point), np.zeros(3)))
+
+    def command_ankle_distance(self, value: float) -> Rejection | None:
+        """An ankle distance from ``~/ankle_distance`` (ankles side by side); None when accepted."""
+        def build():
+            distance = validate_ankle_distance(value, self.settings.min_ankle_distance,
+                                               self.settings.max_ankle_distance)
+            return self.stance.with_distance(distance), np.zeros(3)
+
+        return self._command_stance("ankle_distance", build)
 
     def command_target(self, frame_id: str, point: Sequence[float]) -> Rejection | None:
         """A COM target from ``~/target_com``; None when accepted."""
@@ -326,28 +310,13 @@ class ComIkController:
         try:
             rpy = orientation_to_rpy(frame_id, quaternion, self.settings.quaternion_tolerance)
             if rpy != self.torso_rpy:  # a repeat needs no new feasibility check
-                self._trial(self._accepted_target, rpy, self.ankle_distance)
+                self._trial(self._accepted_target, rpy, self.stance)
         except InvalidInputError as exc:
             return self._reject("body_orientation", exc)
         except Exception as exc:  # noqa: BLE001  a solver error must not escape a callback
             return self._reject("body_orientation", self._solver_failure("body_orientation", exc))
         self.torso_rpy = rpy
-        self._accepted()
-        return None
-
-    def command_ankle_distance(self, value: float) -> Rejection | None:
-        """An ankle distance from ``~/ankle_distance``; None when accepted."""
-        try:
-            distance = validate_ankle_distance(value, self.settings.min_ankle_distance,
-                                               self.settings.max_ankle_distance)
-            if distance != self.ankle_distance:
-                self._trial(self._accepted_target, self.torso_rpy, distance)
-        except InvalidInputError as exc:
-            return self._reject("ankle_distance", exc)
-        except Exception as exc:  # noqa: BLE001  a solver error must not escape a callback
-            return self._reject("ankle_distance", self._solver_failure("ankle_distance", exc))
-        self.ankle_distance = distance
-        self._accepted()
+        self._accepted("body_orientation")
         return None
 
     def measured_joint_state(self, names: Sequence[str], positions: Sequence[float],
@@ -373,7 +342,7 @@ class ComIkController:
     def _command_key(self) -> tuple:
         """What the solution depends on; arm/head angles quantised to UPPER_BODY_RESOLUTION."""
         upper = tuple(sorted((n, round(v / UPPER_BODY_RESOLUTION)) for n, v in self.upper_body.items()))
-        return (tuple(self.target.tolist()), self.torso_rpy, self.ankle_distance, upper)
+        return (tuple(self.target.tolist()), self.torso_rpy, self.stance, upper)
 
     def tick(self) -> TickOutput:
         """Solve the current command (warm start, per-tick budget) and report.
@@ -415,6 +384,9 @@ class ComIkController:
             if cold is not None:
                 self.passes_since_command += int(result.iterations)
                 result, status = cold, str(getattr(cold.status, "value", cold.status))
+        margin = getattr(result, "support_margin", None)
+        if margin is not None and margin < s.min_support_margin and self.joint_positions is not None:
+            return self._refuse_unstable(float(margin))
         self.passes_since_command += int(result.iterations)
         self._previous_error = float(result.com_error)
         self.solver_status, self.solver_reason = status, result.reason
@@ -423,7 +395,25 @@ class ComIkController:
         self.joint_positions = dict(result.joint_positions)
         self.com = np.asarray(result.com, dtype=float).copy()
         self._accepted_target = self.target.copy()
+        self._good_command = (self.torso_rpy, self.stance)
+        self.refused_margin = None
         return TickOutput(self.joint_positions, self.com, self.status(result), result)
+
+    def _refuse_unstable(self, margin: float) -> TickOutput:
+        """The command's posture is below ``min_support_margin``: refuse the command that led
+        to it (back to the last good one) and keep serving the last good posture."""
+        minimum = self.settings.min_support_margin
+        where = (f"{-1000.0 * margin:.1f} mm outside" if margin < 0
+                 else f"only {1000.0 * margin:.1f} mm inside")
+        topic = self._last_topic
+        self._reject(topic, InvalidInputError(
+            _TOPIC_FIELDS[topic], f"the solved posture puts the COM projection {where} the support "
+                                  f"polygon, below min_support_margin ({1000.0 * minimum:.1f} mm)"))
+        self.refused_margin = margin
+        self.target = self._accepted_target.copy()
+        self.torso_rpy, self.stance = self._good_command
+        self._final_key = self._command_key() if self.solver_status in ("converged", "unreachable") else None
+        return TickOutput(self.joint_positions, self.com, self.status(None), None)
 
     def _solve(self, initial, budget, time_budget):
         """The solver on the current command; None (and ``last_solve_error``) if it failed.
@@ -434,7 +424,7 @@ class ComIkController:
         for attempt in range(2):
             try:
                 return self.solver.solve(
-                    com=self.target, torso_rpy=self.torso_rpy, ankle_distance=self.ankle_distance,
+                    **self._request(self.target, self.torso_rpy, self.stance),
                     initial=initial, upper_body=self.upper_body or None,
                     max_iterations=budget, time_budget=time_budget)
             except Exception as exc:  # noqa: BLE001  a solver error must not stop the node
@@ -473,15 +463,23 @@ class ComIkController:
                 ("binding_joint", r.binding_joint or ""),
                 ("reason", self.solver_reason or ""),
                 ("foot_yaw", _fmt(r.foot_yaw)),
+                ("solved_torso_rpy", _fmt(getattr(r, "torso_rpy", self.torso_rpy))),
             ]
+            margin = getattr(r, "support_margin", None)
+            if margin is not None:
+                values.append(("support_margin_mm", f"{1000.0 * float(margin):.2f}"))
         else:
-            solver_status = "none"
+            solver_status, margin = "none", None
             values.append(("status", solver_status))
         values += [
             ("target", _fmt(self.target)),
             ("frame_id", SUPPORT_FRAME),
             ("torso_rpy", _fmt(self.torso_rpy)),
             ("ankle_distance", f"{self.ankle_distance:.4f}"),
+            ("feet", self.stance.feet),
+            ("support", self.stance.support),
+            ("other_ankle", _fmt(self.stance.other_ankle)),
+            ("min_support_margin_mm", f"{1000.0 * self.settings.min_support_margin:.2f}"),
             ("tolerance_mm", f"{1000.0 * self.settings.tolerance:.4f}"),
             ("model", self.settings.model),
         ]
@@ -507,6 +505,10 @@ class ComIkController:
             message = f"invalid input: {rejection.text}; keeping the previous command"
         elif r is None:
             level, message = WARN, "no solution yet"
+        elif margin is not None and margin < 0.0:
+            level = WARN
+            message = (f"statically unstable: COM projection {-1000.0 * float(margin):.1f} mm outside "
+                       f"the support polygon ({solver_status}, COM error {com_error_mm:.3f} mm)")
         elif solver_status == "converged":
             level, message = OK, f"converged: COM error {com_error_mm:.3f} mm"
         elif solver_status == "unreachable":

@@ -22,10 +22,11 @@ import numpy as np
 
 from .command_validation import read_joint_state
 from ..exceptions import InvalidInputError
-from ..kinematics.forward_kinematics import com_in_support
+from ..kinematics.forward_kinematics import com_in_foot_frame, com_in_support
 from ..model import ALL_JOINT_NAMES, MODEL_VERSIONS, load_model
 from ..sim.servo_model import POSTURES, ServoModel
 from .parameter_spec import parameter
+from .stance_command import SUPPORT_MODES, choice
 
 OK, WARN, ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
 PROBLEM_HOLD = 2.0  #: s a rejected or partly ignored command stays on the status
@@ -105,6 +106,7 @@ class SimulatedNao:
         self.problem: CommandProblem | None = None
         self.ignored_names: set[str] = set()
         self.clamped_names: set[str] = set()
+        self.support = "double"  #: which feet bear weight (``com_ik/support``)
 
     def command(self, names: Sequence[str], positions: Sequence[float],
                 velocities: Sequence[float] = (), efforts: Sequence[float] = (),
@@ -148,6 +150,16 @@ class SimulatedNao:
         self.settings = settings
         self.servos.time_constant = float(settings.time_constant)
 
+    def set_support(self, support: str) -> CommandProblem | None:
+        """Which feet bear weight (``com_ik/support``): W for the measured COM is the support
+        foot's frame in single support. Returns the problem with an unknown value."""
+        try:
+            self.support = choice(support, SUPPORT_MODES, "support.data")
+        except InvalidInputError as exc:
+            self.problem = CommandProblem(True, exc.field, str(exc)[len(exc.field) + 2:], self._clock())
+            return self.problem
+        return None
+
     def step(self, dt: float) -> None:
         self.servos.step(dt)
 
@@ -155,8 +167,12 @@ class SimulatedNao:
         return self.servos.names
 
     def measured_com(self) -> np.ndarray:
-        """Whole-body COM (m) in W recovered from the current posture."""
-        return com_in_support(self.model, self.servos.position_dict())
+        """Whole-body COM (m) in W: in double support recovered from the current posture, in
+        single support in the support foot's frame."""
+        if self.support == "double":
+            return com_in_support(self.model, self.servos.position_dict())
+        side = "L" if self.support == "left" else "R"
+        return com_in_foot_frame(self.model, self.servos.position_dict(), side)
 
     def status(self) -> tuple[int, str, tuple[tuple[str, str], ...]]:
         """(level, message, key-values) for ``~/status``."""

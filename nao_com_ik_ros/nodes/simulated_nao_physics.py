@@ -67,8 +67,11 @@ class PhysicsSimulatedNao(SimulatedNao):
         """Stand the robot back up (``~/reset``)."""
         self.physics.reset()
 
-    def set_support(self, support: str) -> None:
-        self.physics.set_support(support)
+    def set_support(self, support: str):
+        problem = super().set_support(support)
+        if problem is None:
+            self.physics.set_support(self.support)
+        return problem
 
     def status(self) -> tuple[int, str, tuple[tuple[str, str], ...]]:
         level, message, values = super().status()
