@@ -30,7 +30,7 @@ from ..kinematics.forward_kinematics import body_poses, com_in_torso
 from ..kinematics.rotations import axis_angle_matrix, rpy_entries
 from ..model import LEG_JOINT_NAMES, MODEL_VERSIONS, UPPER_BODY_JOINT_NAMES, NaoModel, load_model
 from .constrained_search import constrained_descent
-from .feasible_set import Evaluation, Stance, TorsoSpace, Vector
+from .feasible_set import Stance, TorsoSpace, Vector
 from .leg_kinematics import LegBodies, LegFrame, LegSolution
 from .outer_iteration import Outcome, Run
 from .restarts import restart_point

@@ -171,26 +171,6 @@ class TorsoSpace:
             reach.append(sol.reach_excess)
         return out_upper + out_lower + reach
 
-    def values_array(self, legs: Sequence[LegSolution]) -> np.ndarray:
-        """:meth:`values` for N torso positions at once (legs of arrays): (N, 22)."""
-        upper, lower, reach = [], [], []
-        for leg, sol in zip(self.legs, legs):
-            l1, l2 = leg.thigh, leg.tibia
-            lo, hi = leg.lower, leg.upper
-            s = np.minimum(l1 + l2 + sol.reach_excess, l1 + l2)
-            beta = np.arccos(np.clip((l1 * l1 + s * s - l2 * l2) / (2.0 * l1 * s), -1.0, 1.0))
-            gamma = np.arccos(np.clip((l2 * l2 + s * s - l1 * l1) / (2.0 * l2 * s), -1.0, 1.0))
-            theta = sol.pitch + beta
-            phi = sol.pitch + sol.knee + sol.ankle_pitch
-            u_hi, u_lo = theta - hi[1], theta - lo[1]
-            a_hi, a_lo = phi - theta - hi[3], phi - theta - lo[3]
-            upper += [sol.roll - hi[0], u_hi * np.abs(u_hi) - beta * beta, sol.knee - hi[2],
-                      a_hi * np.abs(a_hi) - gamma * gamma, sol.ankle_roll - hi[4]]
-            lower += [lo[0] - sol.roll, beta * beta - u_lo * np.abs(u_lo), lo[2] - sol.knee,
-                      gamma * gamma - a_lo * np.abs(a_lo), lo[4] - sol.ankle_roll]
-            reach.append(sol.reach_excess)
-        return np.stack(upper + lower + reach, -1)
-
     # ------------------------------------------------------------------ first-order model
 
     def linearise(self, stance: Stance, ev: Evaluation,

@@ -16,7 +16,6 @@ code path serves a single solve (floats) and the batch solver (arrays of N targe
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple, Optional
 

@@ -28,7 +28,7 @@ import numpy as np
 
 from .array_ops import ARRAY
 from .feasible_set import Evaluation, Stance, TorsoSpace
-from .leg_kinematics import LegBodies, LegFrame, leg_angles, solve_leg
+from .leg_kinematics import LegBodies, LegFrame, leg_angles
 
 _ROLLS, _KNEES, _PITCHES = 11, 7, 4  #: samples per leg inside every limit (plus the edges)
 _CACHED_STANCES = 32  #: stances whose samples are kept (a node or a workspace map reuses one)
@@ -164,14 +164,6 @@ def _sample(space: TorsoSpace, stance: Stance) -> Samples:
     p = np.concatenate(fitting)
     closest = int(np.argmin(worst))
     return Samples(p, np.concatenate(interiors), None if len(p) else misses[closest], worst[closest], "")
-
-
-def sample_coms(space: TorsoSpace, stance: Stance, p: np.ndarray) -> np.ndarray:
-    """Whole-body COM (K, 3) of the postures at torso positions ``p`` (K, 3)."""
-    moment = np.zeros_like(p)
-    for leg, frame in zip(space.legs, stance.frames):
-        moment += np.stack(solve_leg(leg, frame, p[:, 0], p[:, 1], p[:, 2], ARRAY).moment, -1)
-    return p + np.array(stance.com_offset) + moment * space.inverse_mass
 
 
 def feasible_start(space: TorsoSpace, stance: Stance, nominal: tuple[float, float, float]) -> StanceCheck:
