@@ -1,12 +1,11 @@
 """Solving the stance modes: planted feet, step stances, single support.
 
-Unknown u (``stance_postures``): the torso position p, and in planted mode also the torso
-yaw ψ and the shared ``HipYawPitch`` h. For every u both legs come from the paper's closed
-form (eq. 9–14), so soles are parallel to the ground and ankles in place by construction;
-what is iterated on is
-
-    F(u) = (X_c(u) − X_tc,  yaw_L(u) − yaw_L*,  yaw_R(u) − yaw_R*)      (planted: 5 × 5)
-    F(u) =  X_c(u) − X_tc                                               (free: 3 × 3)
+A posture of a stance (``stance_spec``) is a function of u (``stance_postures``): the
+torso position p and, in planted mode, also the torso yaw ψ and the shared
+``HipYawPitch`` h. For every u both legs come from the paper's closed form (eq. 9–14), so
+soles are parallel to the ground and ankles in place by construction. The conditions are
+the COM on target (3) and, planted, each foot's yaw on its own (2): 5 equations for 5
+unknowns, or 3 for 3 with free feet.
 
 Why planted feet need h: with h = 0 a leg below the torso is Rx(hip roll)·Ry(·)·Rx(ankle
 roll), and a flat sole under a torso Rz(ψ)·Ry(θ)·Rx(φ) has the yaw ψ + atan(−tan(φ + hip
@@ -24,8 +23,10 @@ posture looked at is completed by the (ψ, h) that hold the feet's yaws
 1. a feasible start: the torso placed by eq. 8 from the nominal bent-knee posture; if a
    joint or a leg's reach is violated there (or at the nominal torso position and a few
    heights), Newton steps along the violated constraints' gradients bring it inside, else
-   :class:`InfeasibleStanceError` names the field (``other_ankle``, ``other_foot_yaw`` or
-   ``torso_rpy``);
+   :class:`InfeasibleStanceError` names the field (``other_ankle`` or ``ankle_distance``
+   if no posture exists even with the torso upright, else ``other_foot_yaw`` if one exists
+   with parallel feet, else ``torso_rpy``); ankles farther apart than the legs can span
+   are refused from geometry alone;
 2. the free descent: p ← p + H·(X_tc − X_c) (eq. 8), H ≈ (∂X_c/∂p)⁻¹ from the model at a
    nominal stance, refined by Broyden's update after every pass;
 3. where a step would leave the feasible set or stops lowering the error, the constrained
