@@ -108,6 +108,7 @@ class StanceModel:
         self.lower = self.legs[0].lower + self.legs[1].lower
         self.upper = self.legs[0].upper + self.legs[1].upper
         self._moments: dict[tuple[float, ...], tuple[float, float, float]] = {}
+        self._zero_moment: Optional[tuple[float, float, float]] = None
         self.hip_origins = tuple(tuple(float(v) for v in leg.hip_origin) for leg in self.legs)
         self.pelvis_coms = tuple(tuple(float(v) for v in leg.pelvis_com) for leg in self.legs)
         # rotation by h about a leg's HipYawPitch axis n: R·x = e + a·cos h + b·sin h with
@@ -128,6 +129,7 @@ class StanceModel:
         self.pelvis_terms = tuple(tuple(row.tolist()) for row in pelvis)
         zero_moment = tuple((pelvis[0] + pelvis[1]).tolist())
         self.pelvis_at_zero = ([(None, o) for o in self.hip_origins], zero_moment)
+        self._zero_moment = self.fixed_moment(None)
         q = {}
         for side in "LR":
             q[side + "HipPitch"] = NOMINAL_HIP_PITCH
@@ -141,6 +143,8 @@ class StanceModel:
     def fixed_moment(self, upper_body: Optional[Mapping[str, float]]) -> tuple[float, float, float]:
         """Σ m·r (torso frame) of the torso, head and arms at ``upper_body`` angles, and of the
         legs' moving mass at the hips — everything but the pelvis bodies, which turn with h."""
+        if not upper_body and self._zero_moment is not None:
+            return self._zero_moment
         angles = tuple(float((upper_body or {}).get(n, 0.0)) for n in UPPER_BODY_JOINT_NAMES)
         cached = self._moments.get(angles)
         if cached is not None:
@@ -168,12 +172,14 @@ class StancePostures:
                  fixed_moment: tuple[float, float, float], target: Sequence[float]) -> None:
         self.sm = sm
         self.roll, self.pitch = roll, pitch
-        self.ankles = tuple(tuple(float(v) for v in a) for a in ankles)
+        self.ankles = ankles if all(type(v) is float for a in ankles for v in a) else tuple(
+            tuple(float(v) for v in a) for a in ankles)
         self.planted = planted
         self.fixed_yaw, self.fixed_hyp = yaw, hyp
         self.yaw_targets = yaw_targets
         self.fixed_moment = fixed_moment
-        self.target = tuple(float(v) for v in target)
+        self.target = target if type(target) is tuple and all(type(v) is float for v in target) else tuple(
+            float(v) for v in target)
         self.size = 5 if planted else 3
         self.constraint_count = 24 if planted else 22
 
