@@ -11,8 +11,9 @@ Why planted feet need h: with h = 0 a leg below the torso is Rx(hip roll)·Ry(·
 roll), and a flat sole under a torso Rz(ψ)·Ry(θ)·Rx(φ) has the yaw ψ + atan(−tan(φ + hip
 roll)·sin θ). With θ ≠ 0 both feet at one yaw force equal hip rolls, a condition on p
 that leaves 5 equations for 4 unknowns (p, ψ): a generic COM target has no planted
-posture with h = 0 (the residual is 0.1–20 mm/mrad; checked numerically). With h free
-the system is square and has exact solutions (|h| ≲ 0.03 rad for ordinary stances). With
+posture with h = 0 (over 120 random reachable planted targets the best one misses by
+0.8 mm median, 3.5 mm at the 95th percentile, a mrad of foot yaw counted as 0.1 mm). With
+h free the system is square and has exact solutions (|h| median 0.007 rad, ≤ 0.053). With
 θ = 0 the foot yaw equals ψ for any hip roll, so parallel planted feet are the paper's
 posture with ψ = 0 and h = 0.
 
