@@ -25,7 +25,7 @@ import math
 import os
 import sys
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Optional, Sequence
 
 from .visualization.recording import ClosedLoopRecording
@@ -38,33 +38,66 @@ class DemoTarget:
     """One step of the demo: a COM target in W and the stance, and what should happen."""
 
     name: str
-    com: tuple[float, float, float]  #: m, in W
-    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)  #: rad
-    ankle_distance: float = 0.1  #: m
+    com: tuple[float, float, float]  #: m, in W (origin: the support ankle)
+    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)  #: rad (planted feet: the yaw is solved)
+    ankle_distance: float = 0.1  #: m, ankles side by side (when ``other_ankle`` is None)
     reachable: bool = True  #: False: the solver should report it unreachable
     note: str = ""
+    feet: str = "planted"  #: com_ik's ``feet`` for this step
+    support: str = "double"  #: which feet bear weight
+    other_ankle: Optional[tuple[float, float, float]] = None  #: m in W, the other (swing) ankle
+
+    @property
+    def other(self) -> tuple[float, float, float]:
+        """The other ankle in W (m)."""
+        return self.other_ankle if self.other_ankle is not None else (0.0, -self.ankle_distance, 0.0)
+
+
+STAND = DemoTarget("stand", (0.01, -0.05, 0.22))
+
+
+def stance_steps() -> list[DemoTarget]:
+    """Planted feet: a sway, a crouch, a weight shift onto the left foot, lifting the right foot
+    2 cm and putting it down, then a step: the right foot 4 cm ahead, both feet bearing
+    weight, and back."""
+    over_left = (0.01, -0.01, 0.22)  # above the left sole
+    side, ahead = (0.0, -0.1, 0.0), (0.04, -0.1, 0.0)
+    lifted, lifted_ahead = (0.0, -0.1, 0.02), (0.04, -0.1, 0.02)
+    return [
+        DemoTarget("sway left", (0.01, -0.025, 0.21)),
+        DemoTarget("sway right", (0.01, -0.075, 0.21)),
+        DemoTarget("crouch", (0.0, -0.05, 0.19)),
+        DemoTarget("weight on left", over_left, note="weight shift"),
+        DemoTarget("lift right", over_left, support="left", other_ankle=lifted, note="right foot 2 cm up"),
+        DemoTarget("right down", over_left, support="left", other_ankle=side),
+        DemoTarget("right ahead", over_left, support="left", other_ankle=lifted_ahead),
+        DemoTarget("step down", over_left, support="left", other_ankle=ahead),
+        DemoTarget("step stance", (0.03, -0.05, 0.21), other_ankle=ahead, note="right foot 4 cm ahead"),
+        DemoTarget("weight on left", over_left, other_ankle=ahead),
+        DemoTarget("right up", over_left, support="left", other_ankle=lifted_ahead),
+        DemoTarget("right back", over_left, support="left", other_ankle=lifted),
+        DemoTarget("right down", over_left, support="left", other_ankle=side),
+        DemoTarget("both feet", over_left, other_ankle=side),
+        STAND,
+    ]
 
 
 def demo_targets() -> list[DemoTarget]:
-    """The demo sequence: a stand, the paper's five cases, a sway, a crouch, the stand."""
+    """The demo sequence: the stand, the stance steps (planted feet), then the paper's five
+    cases in the paper's own formulation (free feet), back to the stand."""
     from .solver.paper_cases import PAPER_CASES, paper_to_w
 
-    stand = DemoTarget("stand", (0.01, -0.05, 0.22))
-    steps = [DemoTarget("stand", stand.com, note="initial stand")]
+    steps = [DemoTarget("stand", STAND.com, note="initial stand"), *stance_steps()]
     for name, case in PAPER_CASES.items():
         com, rpy, d = paper_to_w(case)
         paper = "paper (" + ", ".join(f"{v:g}" for v in case) + ")"
         if name == "E":
             # back to the stand between the two unreachable cases: their closest postures bind
             # different limits, and the way straight from one to the other jerks the robot
-            steps.append(stand)
-        steps.append(DemoTarget(f"paper {name}", com, rpy, d, reachable=name in "ABC", note=paper))
-    steps += [
-        DemoTarget("sway left", (0.01, -0.025, 0.21)),
-        DemoTarget("sway right", (0.01, -0.075, 0.21)),
-        DemoTarget("crouch", (0.0, -0.05, 0.19)),
-        stand,
-    ]
+            steps.append(replace(STAND, feet="free"))
+        steps.append(DemoTarget(f"paper {name}", com, rpy, d, reachable=name in "ABC", note=paper,
+                                feet="free"))
+    steps.append(replace(STAND, feet="free"))
     return steps
 
 
@@ -82,7 +115,8 @@ def transition_time(a: DemoTarget, b: DemoTarget, minimum: float) -> float:
         return 0.0
     return max(minimum, math.dist(a.com, b.com) / 0.05,
                max(abs(x - y) for x, y in zip(a.rpy, b.rpy)) / 0.25,
-               abs(a.ankle_distance - b.ankle_distance) / 0.02)
+               abs(a.ankle_distance - b.ankle_distance) / 0.02,
+               math.dist(a.other, b.other) / 0.05)
 
 
 def interpolate(a: DemoTarget, b: DemoTarget, s: float) -> DemoTarget:
@@ -90,8 +124,11 @@ def interpolate(a: DemoTarget, b: DemoTarget, s: float) -> DemoTarget:
     def mix(u, v):
         return tuple(x + s * (y - x) for x, y in zip(u, v))
 
-    return DemoTarget(b.name, mix(a.com, b.com), mix(a.rpy, b.rpy),
-                      a.ankle_distance + s * (b.ankle_distance - a.ankle_distance))
+    if a.support != b.support and "right" in (a.support, b.support):
+        return b  # W moves to the other ankle: no common frame to interpolate in
+    return replace(b, com=mix(a.com, b.com), rpy=mix(a.rpy, b.rpy),
+                   ankle_distance=a.ankle_distance + s * (b.ankle_distance - a.ankle_distance),
+                   other_ankle=mix(a.other, b.other))
 
 
 @dataclass
@@ -131,8 +168,16 @@ class Demo:
         self.node.create_subscription(DiagnosticArray, "com_ik/status", self._on_status, qos)
         self.node.create_subscription(DiagnosticArray, "nao_sim/status", self._on_sim_status, qos)
         self.node.create_subscription(PointStamped, "nao_sim/cop", self._on_cop, qos)
+        from rclpy.parameter_client import AsyncParameterClient
+        from std_msgs.msg import String
         from std_srvs.srv import Trigger
+
         self.reset_client = self.node.create_client(Trigger, "nao_sim/reset")
+        self.pub_support = self.node.create_publisher(String, "com_ik/support", qos)
+        self.pub_other_ankle = self.node.create_publisher(PointStamped, "com_ik/other_ankle", qos)
+        self.parameters = AsyncParameterClient(self.node, "com_ik")
+        self.support_sent: Optional[str] = None
+        self.feet_in_force: Optional[str] = None
         executor.add_node(self.node)
         self.t0 = time.monotonic()
         self.measured: Optional[tuple[float, float, float]] = None
@@ -156,7 +201,8 @@ class Demo:
             self.rec.t.append(self.measured_time - self.t0)
             self.rec.target.append(self.current.com)
             self.rec.measured.append(self.measured)
-            self.rec.ankle_distance.append(self.current.ankle_distance)
+            self.rec.support.append(self.current.support)
+            self.rec.other_ankle.append(self.current.other)
 
     def _on_commanded(self, msg) -> None:
         self.commanded = self._conversions.read_point_stamped(msg)[1]
@@ -185,18 +231,42 @@ class Demo:
         return self.spin(timeout, lambda: self.measured is not None and self.status is not None)
 
     def send(self, target: DemoTarget, settle: bool = True) -> None:
-        """Publish ``target``'s ankle distance, orientation and COM (in that order)."""
+        """Publish ``target``'s stance, orientation and COM, in that order (com_ik checks an
+        orientation against the stance, and a lifted foot against the support)."""
         from .kinematics.rotations import rpy_to_quaternion
 
         conv = self._conversions
         stamp = self.node.get_clock().now().to_msg()
-        self.pub_distance.publish(conv.float64(target.ankle_distance))
+        if target.support != self.support_sent:
+            self.pub_support.publish(conv.string(target.support))
+            self.support_sent = target.support
+            self.spin(0.03)
+        self.pub_support.publish(conv.string(target.support))  # repeated: volatile topics
+        if target.other_ankle is None and target.support == "double":
+            self.pub_distance.publish(conv.float64(target.ankle_distance))
+        else:
+            self.pub_other_ankle.publish(conv.point_stamped(stamp, "support", target.other))
         if settle:
-            self.spin(0.02)  # let the stance arrive first: an orientation is checked against it
+            self.spin(0.02)
         self.pub_orientation.publish(conv.quaternion_stamped(stamp, "support", rpy_to_quaternion(*target.rpy)))
         if settle:
             self.spin(0.02)
         self.pub_target.publish(conv.point_stamped(stamp, "support", target.com))
+
+    def use_feet(self, feet: str) -> None:
+        """Set com_ik's ``feet`` parameter (planted / free) when it differs."""
+        from rclpy.parameter import Parameter
+
+        if feet == self.feet_in_force:
+            return
+        if not self.parameters.wait_for_services(timeout_sec=5.0):
+            print(f"com_ik's parameter services did not answer; feet stays {self.feet_in_force}",
+                  file=sys.stderr)
+            return
+        future = self.parameters.set_parameters([Parameter("feet", value=feet)])
+        self.spin(5.0, future.done)
+        if future.done() and future.result().results[0].successful:
+            self.feet_in_force = feet
 
     def _on_sim_status(self, msg) -> None:
         statuses = self._conversions.read_diagnostic_array(msg)
@@ -232,12 +302,14 @@ class Demo:
             return False
         try:
             seen = [float(v) for v in self.status["target"].split(",")]
-            d = float(self.status["ankle_distance"])
             rpy = [float(v) for v in self.status["torso_rpy"].split(",")]
+            other = [float(v) for v in self.status["other_ankle"].split(",")]
         except (KeyError, ValueError):
             return False
         return (max(abs(a - b) for a, b in zip(seen, target.com)) < 1e-4
-                and abs(d - target.ankle_distance) < 1e-4
+                and max(abs(a - b) for a, b in zip(other, target.other)) < 1e-4
+                and self.status.get("support") == target.support
+                and self.status.get("feet") == target.feet
                 and max(abs(a - b) for a, b in zip(rpy, target.rpy)) < 1e-4)
 
     def error_mm(self, reference: Optional[Sequence[float]]) -> float:
@@ -246,6 +318,7 @@ class Demo:
         return 1000.0 * math.dist(self.measured, reference)
 
     def run_step(self, index: int, total: int, target: DemoTarget) -> StepOutcome:
+        self.use_feet(target.feet)
         self.current = target
         start = time.monotonic()
         self.rec.steps.append((start - self.t0, target.name))
@@ -302,8 +375,12 @@ class Demo:
         trace = " -> ".join(f"{e:.2f}" if math.isfinite(e) else "-" for _, e in samples + [(elapsed, final_error)])
         times = ", ".join(f"{t:g}" for t, _ in samples) + f", {elapsed:.2f} s"
         rpy = ", ".join(f"{v:.2f}" for v in target.rpy)
+        stance = (f"d {1000 * target.ankle_distance:.0f} mm" if target.other_ankle is None
+                  else f"other ankle {_fmt_mm(target.other)} mm")
+        if target.support != "double":
+            stance = f"on the {target.support} foot, {stance}"
         head = (f"[{index}/{total}] {target.name:<10} target {_fmt_mm(target.com)} mm, rpy ({rpy}), "
-                f"d {1000 * target.ankle_distance:.0f} mm")
+                f"{stance}, feet {target.feet}")
         if target.note:
             head += f" [{target.note}]"
         if not target.reachable and self.commanded is not None:
@@ -316,11 +393,13 @@ class Demo:
             self.reset_robot()
         elif target.reachable:
             verdict = (f"reached: measured COM {final_error:.3f} mm from target" if result
-                       else f"NOT reached within {self.args.timeout:g} s ({final_error:.3f} mm)")
+                       else f"NOT reached within {self.args.timeout:g} s ({final_error:.3f} mm; "
+                            f"com_ik says: {self.status_message})")
         else:
             reason = (self.status or {}).get("reason", "")
             verdict = (f"unreachable as expected, held closest posture {final_error:.1f} mm away: {reason}"
-                       if result else f"expected 'unreachable', got '{status}' ({final_error:.1f} mm)")
+                       if result else f"expected 'unreachable', got '{status}' ({final_error:.1f} mm; "
+                                      f"com_ik says: {self.status_message})")
         line = f"{head} | error mm {trace} (t = {times}) | status {status} | {verdict}"
         return StepOutcome(target, bool(result), line)
 

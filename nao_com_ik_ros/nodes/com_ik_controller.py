@@ -47,7 +47,7 @@ from .stance_command import FEET_MODES, SUPPORT_MODES, StanceCommand, choice
 OK, WARN, ERROR = 0, 1, 2
 JOINT_STATE_ERROR_HOLD = 1.0  #: s an ignored JointState stays on the status
 STALL_IMPROVEMENT = 1e-6  #: m of COM error a tick must gain, else the request is solved cold
-UPPER_BODY_RESOLUTION = 1e-4  #: rad; smaller arm/head motions do not trigger a new solve
+UPPER_BODY_RESOLUTION = 1e-3  #: rad; smaller arm/head motions (COM shift ~ 6 µm) do not trigger a new solve
 
 
 @dataclass(frozen=True)
@@ -361,7 +361,9 @@ class ComIkController:
         if self._final_key is not None and key == self._final_key:
             return TickOutput(self.joint_positions, self.com, self.status(None), None)
         initial = self.last_result
-        new_command = key != self._solving_key
+        # A new command, not merely moved arms (measured arm angles jitter on a physical robot;
+        # counting afresh on every jitter would never let a verdict form).
+        new_command = self._solving_key is None or key[:3] != self._solving_key[:3]
         if new_command and initial is not None and self.solver_status != "converged":
             # A solve that ended at a limit leaves a poor Broyden estimate behind: start the
             # new command from that posture, with fresh solver state.
@@ -373,7 +375,7 @@ class ComIkController:
         key = self._command_key()  # a refused new target was put back
         if result is None:
             return TickOutput(self.joint_positions, self.com, self.status(None), None)
-        if key != self._solving_key:  # a new command: start counting afresh
+        if new_command:  # start counting afresh
             self._solving_key, self.passes_since_command, previous_error = key, 0, None
         else:
             previous_error = self._previous_error

@@ -50,6 +50,7 @@ from ..model import ALL_JOINT_NAMES, MODEL_VERSIONS, load_model
 from .mujoco_model import (FLOOR_GEOM, GRAVITY, LEFT_SOLE_GEOM,
                            RIGHT_SOLE_GEOM, ROOT_BODY, MujocoSettings, actuator_joint_names,
                            mjcf_xml, sole_corners)
+from ..solver.support_polygon import convex_hull, signed_distance
 from .servo_model import POSTURES, CommandOutcome, ServoModel
 
 OK, WARN, ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
@@ -137,52 +138,15 @@ class SlipEvent:
     time: float  #: s, sim time
 
 
-def convex_hull(points: np.ndarray) -> np.ndarray:
-    """Convex hull (k×2, counter-clockwise) of 2-D points (Andrew's monotone chain)."""
-    pts = sorted(set(map(tuple, np.round(np.asarray(points, dtype=float), 12))))
-    if len(pts) <= 2:
-        return np.array(pts, dtype=float).reshape(-1, 2)
-
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower: list = []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
-            lower.pop()
-        lower.append(p)
-    upper: list = []
-    for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
-            upper.pop()
-        upper.append(p)
-    return np.array(lower[:-1] + upper[:-1], dtype=float)
-
-
 def polygon_margin(polygon: np.ndarray, point) -> float:
     """Signed distance (m) from ``point`` (x, y) to the edge of a convex counter-clockwise
     ``polygon``: positive inside, negative outside; −inf for an empty polygon."""
-    poly = np.asarray(polygon, dtype=float)
-    p = np.asarray(point, dtype=float)[:2]
+    poly = np.asarray(polygon, dtype=float).reshape(-1, 2)
     if len(poly) == 0:
         return -math.inf
     if len(poly) == 1:
-        return -float(np.linalg.norm(p - poly[0]))
-    inside = len(poly) >= 3
-    best_out = math.inf
-    best_in = math.inf
-    for a, b in zip(poly, np.roll(poly, -1, axis=0)):
-        edge = b - a
-        length = float(np.linalg.norm(edge))
-        if length == 0.0:
-            continue
-        signed = (edge[0] * (p[1] - a[1]) - edge[1] * (p[0] - a[0])) / length  # > 0: left of edge
-        if signed < 0:
-            inside = False
-        t = min(1.0, max(0.0, float(np.dot(p - a, edge)) / length ** 2))
-        best_out = min(best_out, float(np.linalg.norm(p - (a + t * edge))))
-        best_in = min(best_in, signed)
-    return best_in if inside else -best_out
+        return -float(np.linalg.norm(np.asarray(point, dtype=float)[:2] - poly[0]))
+    return signed_distance(point, poly)
 
 
 def _yaw_of(rot: np.ndarray) -> float:

@@ -34,7 +34,8 @@ class ClosedLoopRecording:
     steps: list[tuple[float, str]] = field(default_factory=list)
     cop_t: list[float] = field(default_factory=list)
     cop: list[Vector] = field(default_factory=list)
-    ankle_distance: list[float] = field(default_factory=list)
+    support: list[str] = field(default_factory=list)
+    other_ankle: list[Vector] = field(default_factory=list)
     model: str = ""  #: NAO version, for the title
     source: str = ""  #: how it was recorded, for the title (e.g. "com_ik + nao_sim over DDS")
 
