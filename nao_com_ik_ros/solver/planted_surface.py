@@ -14,9 +14,9 @@ it looks at is completed here. The yaws depend on (ψ, h) almost linearly (∂ya
 chord Newton iteration on the yaws alone (``StancePostures.yaws``: hip roll and the sole's
 total pitch, not the whole leg), started from a first-order prediction from the nearest
 posture already completed: usually two or three yaw evaluations, each a fraction of a
-leg solution. The chord Jacobian comes from forward differences at the solve's start, the
-prediction's sensitivity ∂(ψ, h)/∂p from the hip roll's exact derivative (three yaw
-evaluations in all).
+leg solution. The chord Jacobian and the prediction's sensitivity ∂(ψ, h)/∂p are the
+yaws' exact derivatives at the solve's start (``StancePostures.yaw_jacobian``, one pass),
+the sensitivity then refined by a secant after every completion.
 """
 from __future__ import annotations
 
@@ -26,7 +26,6 @@ from typing import Optional, Sequence
 from .stance_postures import StanceEvaluation, StancePostures, wrap
 
 YAW_TOLERANCE = 1e-7  #: rad: a planted foot's yaw in every returned posture (10 nm at the toe)
-_PROBE = 1e-6
 _ITERATIONS = 8
 
 
@@ -51,15 +50,12 @@ class PostureSurface:
         self._jq_inv, self._s = value
 
     def calibrate(self, p: Sequence[float], psi: float, h: float) -> tuple[float, float]:
-        """The chord Jacobian ∂yaw/∂(ψ, h) by forward differences and ∂(ψ, h)/∂p at (p, ψ, h)
-        (three yaw evaluations); returns (ψ, h) corrected by one chord step."""
+        """The chord Jacobian ∂yaw/∂(ψ, h) and ∂(ψ, h)/∂p at (p, ψ, h), exactly, from one
+        pass over the feet's yaws (``StancePostures.yaw_jacobian``); returns (ψ, h)
+        corrected by one chord step."""
         ps = self.ps
-        base = (p[0], p[1], p[2], psi, h)
-        (y0l, y0r), (gl, gr) = ps.yaws(base, sensitivity=True)
-        yl, yr = ps.yaws((p[0], p[1], p[2], psi + _PROBE, h))
-        a, c = wrap(yl - y0l) / _PROBE, wrap(yr - y0r) / _PROBE  # ∂yaw_L/∂ψ, ∂yaw_R/∂ψ
-        yl, yr = ps.yaws((p[0], p[1], p[2], psi, h + _PROBE))
-        b, d = wrap(yl - y0l) / _PROBE, wrap(yr - y0r) / _PROBE  # ∂yaw_L/∂h, ∂yaw_R/∂h
+        (y0l, y0r), (gl, gr) = ps.yaw_jacobian((p[0], p[1], p[2], psi, h))
+        a, b, c, d = gl[3], gl[4], gr[3], gr[4]  # ∂yaw_L/∂ψ, ∂yaw_L/∂h, ∂yaw_R/∂ψ, ∂yaw_R/∂h
         det = a * d - b * c
         if abs(det) > 1e-9:
             i00, i01, i10, i11 = d / det, -b / det, -c / det, a / det

@@ -65,6 +65,12 @@ def _yaw_at_roll(m: tuple, n: tuple, roll: float) -> float:
     return math.atan2(m[1] * v0 + m[4] * v1 + m[7] * v2, m[0] * v0 + m[3] * v1 + m[6] * v2)
 
 
+def _cross(a: Sequence[float], b: Sequence[float], scale: float) -> tuple[float, float, float]:
+    """scale · (a × b)."""
+    return (scale * (a[1] * b[2] - a[2] * b[1]), scale * (a[2] * b[0] - a[0] * b[2]),
+            scale * (a[0] * b[1] - a[1] * b[0]))
+
+
 def wrap(a: float) -> float:
     """``a`` wrapped into (−π, π]."""
     if -math.pi < a <= math.pi:
@@ -114,6 +120,7 @@ class StanceModel:
         # rotation by h about a leg's HipYawPitch axis n: R·x = e + a·cos h + b·sin h with
         # e = n(n·x), a = x − e, b = n × x (Rodrigues, eq. 3); its transpose turns by −h
         self.axis_terms, self.hip_terms = [], []
+        self.axes = tuple(tuple(float(v) for v in leg.hip_yaw_pitch_axis) for leg in self.legs)
         pelvis = np.zeros((3, 3))
         for leg, o, c in zip(self.legs, self.hip_origins, self.pelvis_coms):
             n = np.array(leg.hip_yaw_pitch_axis)
@@ -273,6 +280,65 @@ class StancePostures:
         if sensitivity:
             return (out[0], out[1]), (grads[0], grads[1])
         return out[0], out[1]
+
+    def yaw_jacobian(self, u: Sequence[float]) -> tuple:
+        """Both feet's yaws at u = (p, ψ, h) and their exact derivatives, in one pass:
+        (yaw_L, yaw_R) and, per foot, (∂yaw/∂p_x, ∂yaw/∂p_y, ∂yaw/∂p_z, ∂yaw/∂ψ, ∂yaw/∂h).
+
+        Everything a foot's yaw depends on is v (the ankle seen from the hip in P), n (W's
+        vertical in P) and M (W→P): hip roll a = atan2(v_y, −v_z), the sole's total pitch
+        φ = atan2(n_x, −sin a·n_y + cos a·n_z), the foot's x axis X = Mᵀ·Rx(a)·Ry(φ)·e_x.
+        A torso shift dp moves v by −M·dp; a torso yaw dψ turns M by Rz(−dψ) on the right
+        (v by −n × w, w = M·(ankle − p), and X by dψ about W's z); a HipYawPitch dh turns M
+        by −dh about the joint's axis n_h on the left (v by −n_h × v, n by −n_h × n)."""
+        px, py, pz, psi, h = u
+        r0, r1, r2, r3, r4, r5, r6, r7, r8 = rpy_entries(self.roll, self.pitch, psi)
+        c, s = math.cos(h), math.sin(h)
+        v_ = 1.0 - c
+        yaws, jacobians = [], []
+        for (nn, cross), (e_o, a_o, b_o), ankle, axis in zip(self.sm.axis_terms, self.sm.hip_terms, self.ankles,
+                                                             self.sm.axes):
+            h0, h1, h2 = c + v_ * nn[0], s * cross[0] + v_ * nn[1], s * cross[1] + v_ * nn[2]
+            h3, h4, h5 = s * cross[2] + v_ * nn[3], c + v_ * nn[4], s * cross[3] + v_ * nn[5]
+            h6, h7, h8 = s * cross[4] + v_ * nn[6], s * cross[5] + v_ * nn[7], c + v_ * nn[8]
+            m = (h0 * r0 + h1 * r1 + h2 * r2, h0 * r3 + h1 * r4 + h2 * r5, h0 * r6 + h1 * r7 + h2 * r8,
+                 h3 * r0 + h4 * r1 + h5 * r2, h3 * r3 + h4 * r4 + h5 * r5, h3 * r6 + h4 * r7 + h5 * r8,
+                 h6 * r0 + h7 * r1 + h8 * r2, h6 * r3 + h7 * r4 + h8 * r5, h6 * r6 + h7 * r7 + h8 * r8)
+            d = (ankle[0] - px, ankle[1] - py, ankle[2] - pz)
+            w = (m[0] * d[0] + m[1] * d[1] + m[2] * d[2], m[3] * d[0] + m[4] * d[1] + m[5] * d[2],
+                 m[6] * d[0] + m[7] * d[1] + m[8] * d[2])
+            hip = (e_o[0] + c * a_o[0] - s * b_o[0], e_o[1] + c * a_o[1] - s * b_o[1], e_o[2] + c * a_o[2] - s * b_o[2])
+            v = (w[0] - hip[0], w[1] - hip[1], w[2] - hip[2])
+            n = (m[2], m[5], m[8])
+            roll = math.atan2(v[1], -v[2])
+            ca, sa = math.cos(roll), math.sin(roll)
+            n1p, n2p = ca * n[1] + sa * n[2], -sa * n[1] + ca * n[2]
+            phi = math.atan2(n[0], n2p)
+            cp, sp = math.cos(phi), math.sin(phi)
+            vf = (cp, sa * sp, -ca * sp)
+            x0 = m[0] * vf[0] + m[3] * vf[1] + m[6] * vf[2]
+            x1 = m[1] * vf[0] + m[4] * vf[1] + m[7] * vf[2]
+            yaws.append(math.atan2(x1, x0))
+            yz2, nn2, xx2 = v[1] * v[1] + v[2] * v[2], n[0] * n[0] + n2p * n2p, x0 * x0 + x1 * x1
+
+            def dyaw(dv, dn, direct):
+                da = (-v[2] * dv[1] + v[1] * dv[2]) / yz2
+                dphi = (n2p * dn[0] - n[0] * (-n1p * da - sa * dn[1] + ca * dn[2])) / nn2
+                dvf = (-sp * dphi, ca * sp * da + sa * cp * dphi, sa * sp * da - ca * cp * dphi)
+                dx0 = m[0] * dvf[0] + m[3] * dvf[1] + m[6] * dvf[2] + direct[0]
+                dx1 = m[1] * dvf[0] + m[4] * dvf[1] + m[7] * dvf[2] + direct[1]
+                return (x0 * dx1 - x1 * dx0) / xx2
+
+            zero = (0.0, 0.0, 0.0)
+            row = [dyaw((-m[k], -m[3 + k], -m[6 + k]), zero, zero) for k in range(3)]
+            row.append(dyaw(_cross(n, w, -1.0), zero, (-x1, x0, 0.0)))  # ∂/∂ψ
+            a = axis
+            nxv = _cross(a, vf, 1.0)  # n_h × v_f, then into W
+            direct = (m[0] * nxv[0] + m[3] * nxv[1] + m[6] * nxv[2], m[1] * nxv[0] + m[4] * nxv[1] + m[7] * nxv[2],
+                      0.0)
+            row.append(dyaw(_cross(a, v, -1.0), _cross(a, n, -1.0), direct))  # ∂/∂h
+            jacobians.append(tuple(row))
+        return (yaws[0], yaws[1]), (jacobians[0], jacobians[1])
 
     def _violation(self, left: LegSolution, right: LegSolution, h: float) -> tuple[float, str]:
         lo, hi = self.sm.lower, self.sm.upper
