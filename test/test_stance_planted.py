@@ -116,3 +116,24 @@ def test_planted_bad_input_names_the_field():
     with pytest.raises(InfeasibleStanceError) as e:
         solve_stance(SOLVER, (0.0, -0.05, 0.2), (0.0, 0.0), feet="planted", ankle_distance=0.6)
     assert e.value.field == "ankle_distance"
+
+
+def test_yaw_jacobian_matches_finite_differences():
+    import numpy as np
+
+    sm = StanceModel(SOLVER.model)
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        ps = StancePostures(sm, rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3),
+                            ((0.0, 0.0, 0.0), (rng.uniform(-0.05, 0.05), -0.1, rng.uniform(0.0, 0.03))), True,
+                            0.0, 0.0, (0.0, 0.0), sm.fixed_moment(None), (0.0, 0.0, 0.2))
+        u = [rng.uniform(-0.03, 0.03), rng.uniform(-0.08, -0.02), rng.uniform(0.2, 0.25),
+             rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)]
+        yaws, jac = ps.yaw_jacobian(u)
+        assert np.allclose(yaws, ps.yaws(u), atol=1e-13)
+        for k in range(5):
+            a, b = list(u), list(u)
+            a[k] += 1e-6
+            b[k] -= 1e-6
+            fd = (np.array(ps.yaws(a)) - np.array(ps.yaws(b))) / 2e-6
+            assert abs(fd[0] - jac[0][k]) < 1e-8 and abs(fd[1] - jac[1][k]) < 1e-8
