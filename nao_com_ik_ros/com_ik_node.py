@@ -60,7 +60,7 @@ class ComIkNode(Node):
         s = self.parameters.settings
         self._throttle = LogThrottle(1.0)
         self._status_name = f"{self.get_name()}: solver"
-        self._last_status_key = None
+        self._last_status_key: tuple = (None, None, None, None)
         self._last_status_time = -float("inf")
         self._previous_solver_status = None
         #: Duration (s) of the last ticks' work (solve + publish), for the benchmark.
@@ -159,7 +159,7 @@ class ComIkNode(Node):
         out = self.controller.tick()
         stamp = self._stamp()
         self._publish_command(out, stamp)
-        self._publish_status(out.status, stamp)
+        self._publish_status(out, stamp)
         self.tick_durations.append(time.perf_counter() - started)
         self.solve_durations.append(float(out.result.solve_time) if out.result is not None else 0.0)
         self._log_solver_transitions(out)
@@ -173,15 +173,27 @@ class ComIkNode(Node):
             self._com_pub.publish(self._com.fill(stamp, out.com))
 
     def _publish_status(self, report, stamp, force: bool = False) -> None:
+        """``report``: a StatusReport, or a TickOutput whose status is built only if sent.
+
+        Sent at ``status_rate``, and at once when something gets worse (an input refused, a
+        new solver error, an unreachable verdict): under a flood of commands the status
+        would otherwise flap between "converged" and "not yet converged" every tick.
+        """
         now = time.monotonic()
-        key = (report.level, self.controller.solver_status,
-               self.controller.input_error, self.controller.joint_state_error)
-        period = 1.0 / self.controller.settings.status_rate
-        if not force and key == self._last_status_key and now - self._last_status_time < period:
+        c = self.controller
+        key = (c.solver_status, c.input_error, c.joint_state_error, c.last_solve_error)
+        worse = key != self._last_status_key and (
+            c.solver_status == "unreachable" or c.last_solve_error is not None
+            or (c.input_error is not None and c.input_error is not self._last_status_key[1])
+            or (c.joint_state_error is not None and c.joint_state_error is not self._last_status_key[2]))
+        period = 1.0 / c.settings.status_rate
+        if not (force or worse) and now - self._last_status_time < period:
             return
         self._last_status_key, self._last_status_time = key, now
+        if isinstance(report, TickOutput):
+            report = report.status
         status = conversions.diagnostic_status(report.level, self._status_name, report.message,
-                                               self.controller.hardware_id, dict(report.values))
+                                               c.hardware_id, dict(report.values))
         self._status_pub.publish(conversions.diagnostic_array(stamp, [status]))
 
     def _log_solver_transitions(self, out: TickOutput) -> None:

@@ -12,7 +12,9 @@ sole contact forces, on the floor), and, at ``status_rate`` or on change, ``~/st
 (diagnostic_msgs/DiagnosticArray, ``<node>: servos``; with physics also the normal force
 under each sole, slips, lifts and falls). Serves ``~/reset`` (std_srvs/Trigger): the robot
 stands again in its initial posture. Subscribes ``com_ik/support`` (std_msgs/String, the
-command com_ik takes): which foot bears weight, so one command switches both nodes.
+command com_ik takes: which foot bears weight, so one command switches both nodes) and
+``com_ik/other_ankle`` / ``com_ik/ankle_distance`` (where the other ankle is meant to be:
+W's heading in a step stance for the kinematic model).
 With ``physics`` (the default) the robot is simulated by MuJoCo
 (:mod:`nao_com_ik_ros.sim.physics_nao`) and ``~/com`` is the true COM in the support foot's
 frame; without it, or without the ``mujoco`` module (said once at start-up), by the
@@ -24,6 +26,7 @@ Run: ``ros2 run nao_com_ik_ros nao_sim_driver`` or ``python -m nao_com_ik_ros.na
 """
 from __future__ import annotations
 
+import math
 import sys
 import time
 
@@ -33,7 +36,7 @@ from geometry_msgs.msg import PointStamped
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
-from std_msgs.msg import String
+from std_msgs.msg import Float64, String
 from std_srvs.srv import Trigger
 
 from .exceptions import InvalidInputError
@@ -86,6 +89,11 @@ class NaoSimDriver(Node):
         # The weight-bearing foot follows com_ik's support command: one command for both nodes.
         self.create_subscription(String, "com_ik/support",
                                  lambda m: self._guarded("support", self._on_support, m), qos)
+        # ... and where the other ankle is meant to be, which fixes W's heading in a step stance
+        self.create_subscription(PointStamped, "com_ik/other_ankle",
+                                 lambda m: self._guarded("other_ankle", self._on_other_ankle, m), qos)
+        self.create_subscription(Float64, "com_ik/ankle_distance",
+                                 lambda m: self._guarded("ankle_distance", self._on_ankle_distance, m), qos)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self._timer = self.create_timer(self._period, lambda: self._guarded("tick", self._on_tick))
         self.get_logger().info(
@@ -116,6 +124,16 @@ class NaoSimDriver(Node):
         problem = self.sim.set_support(conversions.read_string(msg))
         if problem is not None:
             self._report(problem)
+
+    def _on_other_ankle(self, msg: PointStamped) -> None:
+        xyz = conversions.read_point_stamped(msg)[1]
+        if all(math.isfinite(v) for v in xyz):
+            self.sim.set_other_ankle(xyz)
+
+    def _on_ankle_distance(self, msg: Float64) -> None:
+        d = conversions.read_float64(msg)
+        if math.isfinite(d) and d > 0.0:
+            self.sim.set_other_ankle((0.0, d if self.sim.support == "right" else -d, 0.0))
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         try:

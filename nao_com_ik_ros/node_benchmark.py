@@ -2,9 +2,9 @@
 
     python -m nao_com_ik_ros.node_benchmark [--seconds 10] [--flood-rate 1000] [--no-sim]
 
-Runs ``com_ik`` (and, unless ``--no-sim``, ``nao_sim`` feeding it joint_states) in one
-executor in this process, on rclpy, on a domain of its own with discovery on this host
-only. A second process publishes ``~/target_com`` at ``--flood-rate`` Hz (a new reachable
+Runs ``com_ik`` in this process, on rclpy, on a domain of its own with discovery on this
+host only, and, unless ``--no-sim``, ``nao_sim`` (MuJoCo physics) in a process of its own
+feeding it joint_states, as the launch file starts them. Another process publishes ``~/target_com`` at ``--flood-rate`` Hz (a new reachable
 COM target every message, so every tick solves a new command; every tenth message also a
 new torso pitch) and records when each ``joint_commands`` message arrives. Reported: the
 tick time measured inside the node's timer callback (the whole callback: solver tick +
@@ -100,6 +100,8 @@ def main(argv=None) -> int:
     parser.add_argument("--seconds", type=float, default=10.0, help="measured time (default 10 s)")
     parser.add_argument("--flood-rate", type=float, default=1000.0, help="commands per second")
     parser.add_argument("--no-sim", action="store_true", help="without the simulated NAO")
+    parser.add_argument("--feet", choices=("planted", "free"), default="planted",
+                        help="com_ik's feet mode (default: planted, the node's default)")
     parser.add_argument("--domain-id", type=int, default=None)
     parser.add_argument("--flood", action="store_true", help=argparse.SUPPRESS)  # the child
     parser.add_argument("--warmup", type=float, default=2.0, help=argparse.SUPPRESS)
@@ -114,21 +116,23 @@ def main(argv=None) -> int:
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
+    from rclpy.parameter import Parameter
+
     from .com_ik_node import ComIkNode
-    from .nao_sim_driver import NaoSimDriver
 
     child = subprocess.Popen(
         [sys.executable, "-m", "nao_com_ik_ros.node_benchmark", "--flood", "--seconds",
          str(args.seconds), "--flood-rate", str(args.flood_rate), "--warmup", str(args.warmup)],
         stdout=subprocess.PIPE, text=True)
+    sim = None if args.no_sim else subprocess.Popen(
+        [sys.executable, "-m", "nao_com_ik_ros.nao_sim_driver"], stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL)
     rclpy.init()
     nodes = []
     try:
         executor = SingleThreadedExecutor()
-        ik = ComIkNode()
+        ik = ComIkNode(parameter_overrides=[Parameter("feet", value=args.feet)])
         nodes.append(ik)
-        if not args.no_sim:
-            nodes.append(NaoSimDriver())
         for n in nodes:
             executor.add_node(n)
         measure_from = time.monotonic() + args.warmup + 1.0  # the child's start-up, then warm-up
@@ -145,6 +149,9 @@ def main(argv=None) -> int:
         for n in nodes:
             n.destroy_node()
         rclpy.try_shutdown()
+        if sim is not None:
+            sim.terminate()
+            sim.wait(timeout=10)
     out, _ = child.communicate(timeout=30)
     received = json.loads(out.strip().splitlines()[-1]) if out.strip() else {}
 
@@ -153,7 +160,8 @@ def main(argv=None) -> int:
     print(f"machine: {_cpu_name()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
           f"{platform.system()} {platform.release()}; rclpy, RMW "
           f"{os.environ.get('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp (default)')}, domain {domain}")
-    print(f"com_ik at 100 Hz {'with' if not args.no_sim else 'without'} nao_sim, "
+    print(f"com_ik at 100 Hz, feet {args.feet}, "
+          f"{'nao_sim (physics) in another process' if not args.no_sim else 'without nao_sim'}, "
           f"{received.get('sent', 0)} commands flooded from another process at "
           f"{args.flood_rate:g} Hz; {len(ms)} ticks measured")
     print(f"  whole tick : p50 {_percentile(ms, 50):.3f} ms  p90 {_percentile(ms, 90):.3f} ms  "

@@ -23,14 +23,17 @@ def test_once_run_exits_zero_and_plots(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("ROS_DOMAIN_ID", "0")
     monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     plot = tmp_path / "run.png"
-    code = demo_commander.main(["--once", "--only", "stand,paper C,paper D", "--dwell", "0.1",
+    code = demo_commander.main(["--once", "--only", "stand,paper C,paper D", "--dwell", "0.1", "--ramp", "1.0",
                                 "--domain-id", str(next_domain_id()), "--plot", str(plot)])
     out = capsys.readouterr().out
     assert code == 0, out
     lines = [line for line in out.splitlines() if line.startswith("[")]
-    assert len(lines) == 5  # "stand" opens and closes the sequence, and comes between D and E
+    wanted = {"stand", "paper C", "paper D"}
+    assert len(lines) == sum(1 for t in demo_targets() if t.name in wanted)
     assert "discovery on this host only" in out and "ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST" in out
-    assert "reached" in lines[1] and "unreachable as expected" in lines[2]
+    by_name = {line.split("]", 1)[1].split()[0] + " " + line.split("]", 1)[1].split()[1]: line
+               for line in lines}
+    assert "reached" in by_name["paper C"] and "unreachable as expected" in by_name["paper D"]
     assert plot.stat().st_size > 10_000
 
 

@@ -103,3 +103,23 @@ def test_bad_stance_commands_name_their_field(controller):
     assert controller.command_other_ankle("support", (0.0, float("nan"), 0.0)).field == "other_ankle.point.y"
     assert controller.command_support("both").field == "support.data"
     assert controller.stance.support == "double" and controller.stance.other_ankle == (0.0, -0.1, 0.0)
+
+
+@pytest.mark.parametrize("feet, other_ankle, rpy", [("planted", (0.04, -0.1, 0.0), (0.0, 0.0)),
+                                                    ("planted", (0.0, -0.12, 0.0), (0.0, 0.15)),
+                                                    ("free", (0.04, -0.1, 0.0), (0.0, 0.1, 0.1))])
+def test_kinematic_sim_measures_step_stances_in_w(feet, other_ankle, rpy):
+    from nao_com_ik_ros import ComIkSolver
+    from nao_com_ik_ros.model import UPPER_BODY_JOINT_NAMES
+    from nao_com_ik_ros.nodes.simulated_nao import SimSettings, SimulatedNao
+    from nao_com_ik_ros.sim.servo_model import STAND_POSTURE
+
+    sim = SimulatedNao(SimSettings(physics=False, time_constant=0.0, velocity_scale=100.0))
+    arms = {n: STAND_POSTURE.get(n, 0.0) for n in UPPER_BODY_JOINT_NAMES}
+    r = ComIkSolver(model="v50").solve((0.03, -0.05, 0.21), rpy, feet=feet, other_ankle=other_ankle,
+                                       upper_body=arms)
+    sim.set_other_ankle(other_ankle)
+    names = list(r.joint_positions)
+    assert sim.command(names, [r.joint_positions[n] for n in names]) is None
+    sim.step(1.0)
+    np.testing.assert_allclose(sim.measured_com(), r.com, atol=1e-6)

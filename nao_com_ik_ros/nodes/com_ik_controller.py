@@ -73,14 +73,28 @@ class StatusReport:
     values: tuple[tuple[str, str], ...]
 
 
-@dataclass(frozen=True)
 class TickOutput:
-    """What a tick produced; ``joint_positions`` is None only before any solution."""
+    """What a tick produced; ``joint_positions`` is None only before any solution.
 
-    joint_positions: Mapping[str, float] | None
-    com: np.ndarray | None
-    status: StatusReport
-    result: object | None  #: the solver's ComIkResult of this tick, if it ran
+    ``status`` (the :class:`StatusReport`) is worked out on first access: formatting it and
+    the result's explanations costs more than a tick's solve, and ``~/status`` goes out at
+    ``status_rate`` only.
+    """
+
+    __slots__ = ("joint_positions", "com", "result", "_controller", "_status")
+
+    def __init__(self, controller: "ComIkController", result=None) -> None:
+        self.joint_positions: Mapping[str, float] | None = controller.joint_positions
+        self.com: np.ndarray | None = controller.com
+        self.result = result  #: the solver's ComIkResult of this tick, if it ran
+        self._controller = controller
+        self._status: StatusReport | None = None
+
+    @property
+    def status(self) -> StatusReport:
+        if self._status is None:
+            self._status = self._controller.status(self.result)
+        return self._status
 
 
 def _fmt(values: Sequence[float], digits: int = 4) -> str:
@@ -127,7 +141,6 @@ class ComIkController:
         self.passes_since_command = 0
         self.last_solve_error: str | None = None
         self.solver_status = "none"
-        self.solver_reason = ""
         self._final_key: tuple | None = None
         self._solving_key: tuple | None = None
         self._previous_error: float | None = None
@@ -139,6 +152,11 @@ class ComIkController:
             param = {"com": "target_com_x/y/z", "torso_rpy": "body_roll/pitch/yaw"}.get(
                 exc.field.split(".")[0], "ankle_distance / body_roll/pitch/yaw")
             raise InvalidInputError(param, f"the default command is refused by the solver: {exc}") from exc
+
+    @property
+    def solver_reason(self) -> str:
+        """The last result's explanation (worked out when asked for, not every tick)."""
+        return self.last_result.reason if self.last_result is not None else ""
 
     # --- parameters set at run time -------------------------------------------------------
 
@@ -359,7 +377,7 @@ class ComIkController:
         s = self.settings
         key = self._command_key()
         if self._final_key is not None and key == self._final_key:
-            return TickOutput(self.joint_positions, self.com, self.status(None), None)
+            return TickOutput(self)
         initial = self.last_result
         # A new command, not merely moved arms (measured arm angles jitter on a physical robot;
         # counting afresh on every jitter would never let a verdict form).
@@ -374,7 +392,7 @@ class ComIkController:
         result = self._solve(initial, s.max_passes_per_tick, s.time_budget_per_tick)
         key = self._command_key()  # a refused new target was put back
         if result is None:
-            return TickOutput(self.joint_positions, self.com, self.status(None), None)
+            return TickOutput(self)
         if new_command:  # start counting afresh
             self._solving_key, self.passes_since_command, previous_error = key, 0, None
         else:
@@ -391,7 +409,7 @@ class ComIkController:
             return self._refuse_unstable(float(margin))
         self.passes_since_command += int(result.iterations)
         self._previous_error = float(result.com_error)
-        self.solver_status, self.solver_reason = status, result.reason
+        self.solver_status = status
         self._final_key = key if status in ("converged", "unreachable") else None
         self.last_result = result
         self.joint_positions = dict(result.joint_positions)
@@ -399,7 +417,7 @@ class ComIkController:
         self._accepted_target = self.target.copy()
         self._good_command = (self.torso_rpy, self.stance)
         self.refused_margin = None
-        return TickOutput(self.joint_positions, self.com, self.status(result), result)
+        return TickOutput(self, result)
 
     def _refuse_unstable(self, margin: float) -> TickOutput:
         """The command's posture is below ``min_support_margin``: refuse the command that led
@@ -415,7 +433,7 @@ class ComIkController:
         self.target = self._accepted_target.copy()
         self.torso_rpy, self.stance = self._good_command
         self._final_key = self._command_key() if self.solver_status in ("converged", "unreachable") else None
-        return TickOutput(self.joint_positions, self.com, self.status(None), None)
+        return TickOutput(self)
 
     def _solve(self, initial, budget, time_budget):
         """The solver on the current command; None (and ``last_solve_error``) if it failed.

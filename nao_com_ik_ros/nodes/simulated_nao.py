@@ -22,7 +22,7 @@ import numpy as np
 
 from .command_validation import read_joint_state
 from ..exceptions import InvalidInputError
-from ..kinematics.forward_kinematics import com_in_foot_frame, com_in_support
+from ..kinematics.forward_kinematics import com_in_foot_frame, com_in_torso, support_frame
 from ..model import ALL_JOINT_NAMES, MODEL_VERSIONS, load_model
 from ..sim.servo_model import POSTURES, ServoModel
 from .parameter_spec import parameter
@@ -107,6 +107,7 @@ class SimulatedNao:
         self.ignored_names: set[str] = set()
         self.clamped_names: set[str] = set()
         self.support = "double"  #: which feet bear weight (``com_ik/support``)
+        self.other_ankle = (0.0, -0.1, 0.0)  #: m in W, as commanded to com_ik
 
     def command(self, names: Sequence[str], positions: Sequence[float],
                 velocities: Sequence[float] = (), efforts: Sequence[float] = (),
@@ -166,13 +167,25 @@ class SimulatedNao:
     def joint_names(self) -> tuple[str, ...]:
         return self.servos.names
 
+    def set_other_ankle(self, xyz) -> None:
+        """Where com_ik puts the other ankle in W (``com_ik/other_ankle``, or (0, −d, 0) from
+        ``com_ik/ankle_distance``): fixes W's heading in a step stance."""
+        self.other_ankle = tuple(float(v) for v in xyz)
+
     def measured_com(self) -> np.ndarray:
-        """Whole-body COM (m) in W: in double support recovered from the current posture, in
-        single support in the support foot's frame."""
-        if self.support == "double":
-            return com_in_support(self.model, self.servos.position_dict())
-        side = "L" if self.support == "left" else "R"
-        return com_in_foot_frame(self.model, self.servos.position_dict(), side)
+        """Whole-body COM (m) in W, recovered from the current posture. Double support: z the
+        soles' normal, origin the left ankle, and W turned about z so that the measured right
+        ankle lies in the commanded direction (DESIGN §1's ankle line when the ankles are side
+        by side). Single support: the support foot's frame."""
+        q = self.servos.position_dict()
+        if self.support != "double":
+            return com_in_foot_frame(self.model, q, "R" if self.support == "right" else "L")
+        rot, origin = support_frame(self.model, q)  # y along the ankle line
+        in_ankle_line = rot.T @ (com_in_torso(self.model, q) - origin)
+        # W is the ankle-line frame turned about z by the commanded ankle line's angle from −y
+        turn = math.atan2(self.other_ankle[0], -self.other_ankle[1])
+        c, s = math.cos(turn), math.sin(turn)
+        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ in_ankle_line
 
     def status(self) -> tuple[int, str, tuple[tuple[str, str], ...]]:
         """(level, message, key-values) for ``~/status``."""
