@@ -130,6 +130,7 @@ class ComIkController:
         self.refused_margin: float | None = None  #: the margin of the last refused posture
         self._good_command = (self.torso_rpy, self.stance)  #: of the last posture served
         self._last_topic = "target_com"  #: the command topic accepted last
+        self._polygons: dict = {}  #: support polygon per planted stance
         self.upper_body: dict[str, float] = {}
         self.measured_legs: dict[str, float] = {}
         self.last_result = None
@@ -404,7 +405,7 @@ class ComIkController:
             if cold is not None:
                 self.passes_since_command += int(result.iterations)
                 result, status = cold, str(getattr(cold.status, "value", cold.status))
-        margin = getattr(result, "support_margin", None)
+        margin = self._margin(result)
         if margin is not None and margin < s.min_support_margin and self.joint_positions is not None:
             return self._refuse_unstable(float(margin))
         self.passes_since_command += int(result.iterations)
@@ -418,6 +419,27 @@ class ComIkController:
         self._good_command = (self.torso_rpy, self.stance)
         self.refused_margin = None
         return TickOutput(self, result)
+
+    def _margin(self, result) -> float | None:
+        """The static stability margin (m) of a result, checked every tick: with planted feet
+        from the stance's own polygon (the feet's yaws are fixed; kept per stance), else the
+        result's (free feet: the polygon turns with the solved foot yaws)."""
+        stance = self.stance
+        if stance.feet != "planted":
+            return getattr(result, "support_margin", None)
+        polygon = self._polygons.get(stance)
+        if polygon is None:
+            from ..solver.support_polygon import support_polygon  # noqa: PLC0415
+
+            support_side = "R" if stance.support == "right" else "L"
+            other_side = "L" if support_side == "R" else "R"
+            feet = [(support_side, (0.0, 0.0), 0.0)]
+            if stance.support == "double":
+                feet.append((other_side, stance.other_ankle[:2], stance.other_foot_yaw))
+            polygon = self._polygons[stance] = support_polygon(feet, self.settings.model)
+        from ..solver.support_polygon import signed_distance  # noqa: PLC0415
+
+        return signed_distance(result.com, polygon)
 
     def _refuse_unstable(self, margin: float) -> TickOutput:
         """The command's posture is below ``min_support_margin``: refuse the command that led
