@@ -329,3 +329,36 @@ def test_servos_respond_like_the_kinematic_model(time_constant):
     sim.servos.time_constant = 0.1  # as SimulatedNao.apply_settings does
     assert sim.time_constant == 0.1
     assert sim.reference.time_constant == pytest.approx(0.1 - sim.settings.kv / sim.settings.kp)
+
+
+def test_issue_example_free_feet_slip_planted_feet_hold():
+    """The stance-modes issue's example: the paper's free formulation turns both feet ~7° in
+    its solution, so on the floor they slip; the planted solution (torso yaw and HipYawPitch
+    solved) reaches the same COM with the feet unturned and nothing slips."""
+    target, rpy = (0.01, -0.03, 0.2), (0.1, 0.25, 0.05)
+    solver = ComIkSolver(model="v50")
+    free = solver.solve(com=target, torso_rpy=rpy, ankle_distance=0.1, upper_body=UPPER)
+    planted = solver.solve(com=target, torso_rpy=rpy[:2], feet="planted", other_ankle=(0.0, -0.1, 0.0),
+                           upper_body=UPPER)
+    assert free.converged and planted.converged
+    assert min(abs(y) for y in free.foot_yaw) > math.radians(5)
+    outcomes = {}
+    for name, result in (("free", free), ("planted", planted)):
+        sim = PhysicsNao(PhysicsSettings(model="v50"))
+        _run(sim, 0.2)
+        start = sim.servos.position_dict()
+        n = 300
+        for k in range(1, n + 1):  # a 3 s ramp from the stand to the solution
+            s = _min_jerk(k / n)
+            sim.set_targets({j: start[j] + s * (result.joint_positions[j] - start[j])
+                             for j in result.joint_positions})
+            sim.step(TICK)
+        _run(sim, 1.0)
+        outcomes[name] = (list(sim.slips), sim.foot_yaw(), sim.measured_com())
+    slips, yaw, _ = outcomes["free"]
+    assert slips and max(abs(v) for v in yaw.values()) > math.radians(1)
+    slips, yaw, com = outcomes["planted"]
+    # the feet do not turn (a millimetre's give under the moving load is not a turn)
+    assert all(abs(e.yaw) < math.radians(0.5) for e in slips)
+    assert max(abs(v) for v in yaw.values()) < math.radians(0.5)
+    assert np.linalg.norm(com - np.asarray(target)) < 0.5e-3
