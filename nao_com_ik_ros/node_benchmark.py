@@ -19,7 +19,6 @@ import argparse
 import json
 import math
 import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -32,17 +31,6 @@ def _percentile(values, q):
         return float("nan")
     k = min(len(ordered) - 1, max(0, round(q / 100.0 * (len(ordered) - 1))))
     return ordered[k]
-
-
-def _cpu_name() -> str:
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
 
 
 def flood(rate: float, seconds: float, warmup: float) -> int:
@@ -157,8 +145,9 @@ def main(argv=None) -> int:
 
     ms = [1000.0 * t for t in ticks]
     solve_ms = [1000.0 * t for t in solves]
-    print(f"machine: {_cpu_name()}, {os.cpu_count()} CPUs, Python {platform.python_version()}, "
-          f"{platform.system()} {platform.release()}; rclpy, RMW "
+    from .benchmark import machine_description
+
+    print(f"machine: {machine_description()}; rclpy, RMW "
           f"{os.environ.get('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp (default)')}, domain {domain}")
     print(f"com_ik at 100 Hz, feet {args.feet}, "
           f"{'nao_sim (physics) in another process' if not args.no_sim else 'without nao_sim'}, "

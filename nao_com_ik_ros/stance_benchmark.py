@@ -18,7 +18,6 @@ import numpy as np
 
 from .kinematics.forward_kinematics import com_in_torso
 from .kinematics.rotations import rpy_to_matrix
-from .model import LEG_JOINT_NAMES
 from .solver.stance_postures import StanceModel, StancePostures
 from .solver.stance_spec import StanceSpec, stance_spec
 

@@ -24,7 +24,7 @@ from .command_validation import read_joint_state
 from ..exceptions import InvalidInputError
 from ..kinematics.forward_kinematics import com_in_foot_frame, com_in_torso, support_frame
 from ..model import ALL_JOINT_NAMES, MODEL_VERSIONS, load_model
-from ..sim.servo_model import POSTURES, ServoModel
+from ..sim.servo_model import POSTURES, ServoModel, validate_model_and_posture
 from .parameter_spec import parameter
 from .stance_command import SUPPORT_MODES, choice
 
@@ -61,12 +61,7 @@ class SimSettings:
         if not (isinstance(self.time_constant, (int, float)) and math.isfinite(self.time_constant)
                 and self.time_constant >= 0):
             raise InvalidInputError("time_constant", f"must be >= 0 s, got {self.time_constant!r}")
-        if self.model not in MODEL_VERSIONS:
-            raise InvalidInputError("model", f"unknown NAO model {self.model!r}; expected one of "
-                                             f"{', '.join(MODEL_VERSIONS)}")
-        if self.initial_posture not in POSTURES:
-            raise InvalidInputError("initial_posture", f"unknown posture {self.initial_posture!r}; "
-                                                       f"expected one of {', '.join(POSTURES)}")
+        validate_model_and_posture(self.model, self.initial_posture)
 
     @classmethod
     def parameter_defaults(cls) -> dict[str, object]:

@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import platform
 import time
 
 import numpy as np
@@ -26,19 +25,11 @@ TICK = 0.01
 
 
 def _machine() -> str:
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    cpu = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
     import mujoco
 
-    return (f"{cpu}; Python {platform.python_version()}; numpy {np.__version__}; "
-            f"mujoco {mujoco.__version__}")
+    from ..benchmark import machine_description
+
+    return f"{machine_description()}; mujoco {mujoco.__version__}"
 
 
 def _circle(start: np.ndarray, t: float) -> np.ndarray:

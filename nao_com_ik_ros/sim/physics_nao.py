@@ -46,12 +46,12 @@ import numpy as np
 
 from ..exceptions import InvalidInputError
 from ..kinematics.forward_kinematics import body_poses
-from ..model import ALL_JOINT_NAMES, MODEL_VERSIONS, load_model
+from ..model import ALL_JOINT_NAMES, load_model
 from .mujoco_model import (FLOOR_GEOM, GRAVITY, LEFT_SOLE_GEOM,
                            RIGHT_SOLE_GEOM, ROOT_BODY, MujocoSettings, actuator_joint_names,
                            mjcf_xml, sole_corners)
 from ..solver.support_polygon import convex_hull, signed_distance
-from .servo_model import POSTURES, CommandOutcome, ServoModel
+from .servo_model import POSTURES, CommandOutcome, ServoModel, validate_model_and_posture
 
 OK, WARN, ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
 SUPPORTS = ("double", "left", "right")
@@ -94,12 +94,7 @@ class PhysicsSettings(MujocoSettings):
 
     def validate(self) -> None:
         super().validate()
-        if self.model not in MODEL_VERSIONS:
-            raise InvalidInputError("model", f"unknown NAO model {self.model!r}; expected one of "
-                                             f"{', '.join(MODEL_VERSIONS)}")
-        if self.initial_posture not in POSTURES:
-            raise InvalidInputError("initial_posture", f"unknown posture {self.initial_posture!r}; "
-                                                       f"expected one of {', '.join(POSTURES)}")
+        validate_model_and_posture(self.model, self.initial_posture)
         if self.com_frame not in ("foot", "ankles"):
             raise InvalidInputError("com_frame", f"unknown frame {self.com_frame!r}; expected "
                                                  "foot or ankles")

@@ -114,3 +114,15 @@ class ServoModel:
     def position_dict(self) -> dict[str, float]:
         """Current positions by joint name."""
         return dict(zip(self.names, self.positions.tolist()))
+
+
+def validate_model_and_posture(model: str, posture: str) -> None:
+    """InvalidInputError naming ``model`` or ``initial_posture`` when either is unknown."""
+    from ..model import MODEL_VERSIONS
+
+    if model not in MODEL_VERSIONS:
+        raise InvalidInputError("model", f"unknown NAO model {model!r}; expected one of "
+                                         f"{', '.join(MODEL_VERSIONS)}")
+    if posture not in POSTURES:
+        raise InvalidInputError("initial_posture", f"unknown posture {posture!r}; "
+                                                   f"expected one of {', '.join(POSTURES)}")

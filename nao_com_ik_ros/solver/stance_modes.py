@@ -54,7 +54,7 @@ from ..exceptions import InfeasibleStanceError, InvalidInputError
 from ..kinematics.forward_kinematics import body_poses
 from ..kinematics.rotations import rpy_entries
 from ..model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES
-from .planted_surface import YAW_TOLERANCE, PostureSurface
+from .planted_surface import PostureSurface
 from .results import ComIkResult, Explanation, SolveStatus
 from .stance_postures import StanceEvaluation, StanceModel, StancePostures
 from .stance_results import StanceResult, as_paper_result
