@@ -144,26 +144,122 @@ def sample_postures(space: TorsoSpace, stance: Stance) -> Samples:
     return samples
 
 
+class _PairGrid(NamedTuple):
+    """Both legs' grids stacked on a leading axis of two: full R × K × P grids, masked
+    rather than compressed, so that one set of array operations serves both legs."""
+
+    cos_roll: np.ndarray  #: (2, R, 1, 1)
+    sin_roll: np.ndarray
+    knee: np.ndarray  #: (2, 1, K, 1)
+    s: np.ndarray
+    beta: np.ndarray
+    t: np.ndarray  #: (P,)
+    interior: np.ndarray  #: (R·K·P,)
+    bounds: tuple  #: per leg index [:, None, None, None] (2, 1, 1, 1): hip pitch lo + inset, hi − inset, ...
+    lower: np.ndarray  #: (2, 5, 1) the other leg's (reversed order), for the cross check
+    upper: np.ndarray
+    thigh: np.ndarray  #: (2, 1) the other leg's
+    tibia: np.ndarray
+
+
+_PAIR_GRIDS: dict[tuple, _PairGrid] = {}
+
+
+def _pair_grid(legs: tuple[LegBodies, LegBodies]) -> _PairGrid:
+    key = tuple((leg.lower, leg.upper, leg.thigh, leg.tibia) for leg in legs)
+    pair = _PAIR_GRIDS.get(key)
+    if pair is None:
+        grids = [_grid(leg) for leg in legs]
+        shape = (_ROLLS, _KNEES + 1, _PITCHES + 2)
+
+        def stacked(name: str) -> np.ndarray:
+            return np.stack([getattr(g, name) for g in grids])
+
+        def per_leg(values: list) -> np.ndarray:
+            return np.array(values, dtype=float)[:, None, None, None]
+
+        bounds = (per_leg([leg.lower[4] + _INSET for leg in legs]), per_leg([leg.upper[4] - _INSET for leg in legs]),
+                  per_leg([leg.lower[1] + _INSET for leg in legs]), per_leg([leg.upper[1] - _INSET for leg in legs]),
+                  per_leg([leg.upper[3] - _INSET for leg in legs]), per_leg([leg.lower[3] + _INSET for leg in legs]))
+        other = (legs[1], legs[0])
+        pair = _PAIR_GRIDS[key] = _PairGrid(
+            stacked("cos_roll")[:, :, None, None], stacked("sin_roll")[:, :, None, None],
+            stacked("knee"), stacked("s"), stacked("beta"), grids[0].t,
+            np.broadcast_to(grids[0].interior, shape).ravel(), bounds,
+            np.array([leg.lower for leg in other])[:, :, None], np.array([leg.upper for leg in other])[:, :, None],
+            np.array([[leg.thigh] for leg in other]), np.array([[leg.tibia] for leg in other]))
+    return pair
+
+
+_NO_SAMPLES = (np.empty((0, 3)), np.empty(0, dtype=bool), None, np.inf)
+
+
 def _sample(space: TorsoSpace, stance: Stance) -> Samples:
-    fitting, interiors, misses, worst = [], [], [], []
+    """Each leg's grid (``_leg_samples``) turned into torso positions and checked against
+    the other leg, both legs in one set of array operations."""
     legs, frames = space.legs, stance.frames
+    g = _pair_grid(legs)
+    roll_lo, roll_hi, pitch_min, pitch_max, ankle_max, ankle_min = g.bounds
+    n = np.array([frames[0].n, frames[1].n])
+    n0, n1, n2 = (n[:, j, None, None, None] for j in range(3))
+    ca, sa = g.cos_roll, g.sin_roll
+    ankle_roll = -np.arcsin(np.minimum(np.maximum(ca * n1 + sa * n2, -1.0), 1.0))
+    fits = (ankle_roll >= roll_lo) & (ankle_roll <= roll_hi)  # (2, R, 1, 1)
+    f = np.arctan2(n0, -sa * n1 + ca * n2)  # the foot's total pitch b + k + a
+    k = g.knee
+    pitch_lo = np.maximum(pitch_min, f - k - ankle_max)  # ankle pitch ≤ upper
+    pitch_hi = np.minimum(pitch_max, f - k - ankle_min)  # ankle pitch ≥ lower
+    ok = (pitch_hi >= pitch_lo) & fits  # (2, R, K, 1)
+    angle = pitch_lo + (pitch_hi - pitch_lo) * g.t + g.beta  # hip–ankle line: b + β
+    x, rho = -g.s * np.sin(angle), g.s * np.cos(angle)
+    keep = ok & (rho > 1e-6)  # the ankle below the hip
     for i in (0, 1):
-        v, interior, binding = _leg_samples(legs[i], frames[i])
-        if not len(v):
-            return Samples(np.empty((0, 3)), np.empty(0, dtype=bool), None, np.inf, binding)
-        p = _torso_positions(frames[i], v)  # inside every limit of leg i by construction
-        other, frame = legs[1 - i], frames[1 - i]
-        angles = leg_angles(other, frame, p[:, 0], p[:, 1], p[:, 2], ARRAY)
-        a = np.stack(angles[:5], -1)
-        over = np.maximum(a - np.array(other.upper), np.array(other.lower) - a).max(axis=1)
-        over = np.where(angles[5] > 0.0, 1.0 + angles[5], over)
-        fitting.append(p[over <= 0.0])
-        interiors.append(interior[over <= 0.0])
-        misses.append(p[int(np.argmin(over))])
-        worst.append(float(over.min()))
-    p = np.concatenate(fitting)
+        if not fits[i].any():
+            return Samples(*_NO_SAMPLES, legs[i].names[4])
+        if not ok[i].any():
+            return Samples(*_NO_SAMPLES, legs[i].names[3])
+        if not keep[i].any():
+            return Samples(*_NO_SAMPLES, legs[i].names[1])
+    count = x[0].size
+    x, rho, keep = x.reshape(2, count), rho.reshape(2, count), keep.reshape(2, count)
+    shape = (2, _ROLLS, _KNEES + 1, _PITCHES + 2)
+    vy = (rho * np.broadcast_to(sa, shape).reshape(2, count))
+    vz = -rho * np.broadcast_to(ca, shape).reshape(2, count)
+    # p = Mᵀ·(q − v) for each leg's own frame: inside every limit of that leg
+    m = np.array([frames[0].m, frames[1].m]).reshape(2, 3, 3)
+    q = np.array([frames[0].q, frames[1].q])
+    dx, dy, dz = q[:, 0, None] - x, q[:, 1, None] - vy, q[:, 2, None] - vz
+    px = dx * m[:, 0, 0, None] + dy * m[:, 1, 0, None] + dz * m[:, 2, 0, None]
+    py = dx * m[:, 0, 1, None] + dy * m[:, 1, 1, None] + dz * m[:, 2, 1, None]
+    pz = dx * m[:, 0, 2, None] + dy * m[:, 1, 2, None] + dz * m[:, 2, 2, None]
+    # the other leg there (``leg_angles`` with each row's other frame)
+    om, oq, on = m[::-1], q[::-1], n[::-1]
+    ox = oq[:, 0, None] - (om[:, 0, 0, None] * px + om[:, 0, 1, None] * py + om[:, 0, 2, None] * pz)
+    oy = oq[:, 1, None] - (om[:, 1, 0, None] * px + om[:, 1, 1, None] * py + om[:, 1, 2, None] * pz)
+    oz = oq[:, 2, None] - (om[:, 2, 0, None] * px + om[:, 2, 1, None] * py + om[:, 2, 2, None] * pz)
+    l1, l2 = g.thigh, g.tibia
+    s2 = ox * ox + oy * oy + oz * oz
+    ck = np.minimum(np.maximum((s2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0), 1.0)
+    knee = np.arccos(ck)
+    roll = np.arctan2(oy, -oz)
+    cr, sr = np.cos(roll), np.sin(roll)
+    pitch = np.arctan2(-ox, cr * -oz + sr * oy) - np.arctan2(l2 * np.sqrt(1.0 - ck * ck), l1 + l2 * ck)
+    ny = cr * on[:, 1, None] + sr * on[:, 2, None]
+    ankle_pitch = np.arctan2(on[:, 0, None], -sr * on[:, 1, None] + cr * on[:, 2, None]) - pitch - knee
+    ankle_roll = -np.arcsin(np.minimum(np.maximum(ny, -1.0), 1.0))
+    a = np.stack([roll, pitch, knee, ankle_pitch, ankle_roll], 1)  # (2, 5, N)
+    over = np.maximum(a - g.upper, g.lower - a).max(axis=1)
+    reach = np.sqrt(s2) - (l1 + l2)
+    over = np.where(reach > 0.0, 1.0 + reach, over)
+    over = np.where(keep, over, np.inf)
+    p = np.stack([px, py, pz], -1)  # (2, N, 3)
+    fit = over <= 0.0
+    nearest = over.argmin(axis=1)
+    worst = over[(0, 1), nearest]
     closest = int(np.argmin(worst))
-    return Samples(p, np.concatenate(interiors), None if len(p) else misses[closest], worst[closest], "")
+    points = np.concatenate([p[0][fit[0]], p[1][fit[1]]])
+    return Samples(points, np.concatenate([g.interior[fit[0]], g.interior[fit[1]]]),
+                   None if len(points) else p[closest, nearest[closest]], float(worst[closest]), "")
 
 
 def feasible_start(space: TorsoSpace, stance: Stance, nominal: tuple[float, float, float]) -> StanceCheck:
