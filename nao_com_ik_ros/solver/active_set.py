@@ -45,6 +45,16 @@ def solve_small(a: list[list[float]], b: list[float]) -> Optional[list[float]]:
     return [(inv[i][0] * b[0] + inv[i][1] * b[1] + inv[i][2] * b[2]) / det for i in range(3)]
 
 
+def _inverse(a: list[list[float]]) -> list[list[float]]:
+    """a⁻¹ of a symmetric positive definite 3×3 (Cramer's rule, as :func:`solve_small`)."""
+    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = a
+    m0, m1, m2 = b1 * c2 - b2 * c1, b2 * c0 - b0 * c2, b0 * c1 - b1 * c0
+    det = a0 * m0 + a1 * m1 + a2 * m2
+    return [[m0 / det, (a2 * c1 - a1 * c2) / det, (a1 * b2 - a2 * b1) / det],
+            [m1 / det, (a0 * c2 - a2 * c0) / det, (a2 * b0 - a0 * b2) / det],
+            [m2 / det, (a1 * c0 - a0 * c1) / det, (a0 * b1 - a1 * b0) / det]]
+
+
 def constrained_step(jacobian: np.ndarray, residual: np.ndarray, values: Sequence[float],
                         gradients: np.ndarray, radius: float, margins: Sequence[float]) -> list[float]:
     """δ of (1) within ``radius`` (m): ``jacobian`` J (3, 3), ``residual`` r (3,),
@@ -61,8 +71,7 @@ def constrained_step(jacobian: np.ndarray, residual: np.ndarray, values: Sequenc
     q[1][2] = j01 * j02 + j11 * j12 + j21 * j22
     q[1][0], q[2][0], q[2][1] = q[0][1], q[0][2], q[1][2]
     c = [j00 * r0 + j10 * r1 + j20 * r2, j01 * r0 + j11 * r1 + j21 * r2, j02 * r0 + j12 * r1 + j22 * r2]
-    columns = [solve_small(q, [1.0, 0.0, 0.0]), solve_small(q, [0.0, 1.0, 0.0]), solve_small(q, [0.0, 0.0, 1.0])]
-    qi = [[columns[j][i] for j in range(3)] for i in range(3)]  # Q⁻¹
+    qi = _inverse(q)  # Q⁻¹
     free = [-(qi[i][0] * c[0] + qi[i][1] * c[1] + qi[i][2] * c[2]) for i in range(3)]  # eq. 1
     # only constraints that a step of this radius can reach matter
     bounds = -np.asarray(values) - np.asarray(margins)

@@ -209,7 +209,7 @@ class ComIkSolver:
             # far outside the feasible set several corners may each be a local optimum: start
             # from the closest of the sampled postures (see ``restarts``), not the first met
             seed = restart_point(self.space, stance, run.best_error)
-            constrained_descent(run, run.best if seed is None else self.space.evaluate(stance, seed))
+            constrained_descent(run, run.best if seed is None else seed)
         elif constrained_descent(run, run.best) is Outcome.STALLED:
             self._restart(run)
         return run
@@ -217,10 +217,10 @@ class ComIkSolver:
     def _restart(self, run: Run) -> None:
         """Where the optimum found may be a local one (see ``restarts``), search again from
         the closest sampled posture, and keep the closer answer."""
-        p = restart_point(self.space, run.stance, run.best_error - _IMPROVEMENT)
-        if p is None or run.out_of_budget():
+        seed = restart_point(self.space, run.stance, run.best_error - _IMPROVEMENT)
+        if seed is None or run.out_of_budget():
             return
-        outcome = constrained_descent(run, self.space.evaluate(run.stance, p))
+        outcome = constrained_descent(run, seed)
         run.stalled = outcome is not Outcome.CONVERGED
 
     def _infeasible_stance(self, rpy: tuple[float, float, float], d: float, binding: str) -> InfeasibleStanceError:

@@ -37,7 +37,7 @@ CRAWL_GAIN = 2e-4  #: m: kept steps gaining less than this over _CRAWL_PASSES of
 _CRAWL_PASSES = 4
 _NEAR = 0.02  #: m: closer than this, a stalled search also tries eq. 8's own step
 MIN_TRUST_RADIUS = 1e-4  #: m: a step that must be shorter than this to help ends the search
-_MARGINS = [LIMIT_MARGIN * 2.0] * 20 + [REACH_MARGIN * 2.0] * 2
+_MARGINS = np.array([LIMIT_MARGIN * 2.0] * 20 + [REACH_MARGIN * 2.0] * 2)
 assert len(_MARGINS) == CONSTRAINT_COUNT
 
 
@@ -102,8 +102,12 @@ def _step(run: Run, ev: Evaluation, lin: Linearisation, target: np.ndarray,
     length = math.sqrt(delta[0] * delta[0] + delta[1] * delta[1] + delta[2] * delta[2])
     if not length >= STEP_TOLERANCE:  # also NaN: a KKT point, nothing left to gain
         return None, 0.0, 0.0
-    residual = lin.com - target
-    predicted = float(np.linalg.norm(residual) - np.linalg.norm(residual + jacobian @ np.array(delta)))
+    (r0, r1, r2), (j0, j1, j2) = (lin.com - target).tolist(), jacobian.tolist()
+    d0, d1, d2 = delta
+    m0 = r0 + j0[0] * d0 + j0[1] * d1 + j0[2] * d2
+    m1 = r1 + j1[0] * d0 + j1[1] * d1 + j1[2] * d2
+    m2 = r2 + j2[0] * d0 + j2[1] * d1 + j2[2] * d2
+    predicted = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2) - math.sqrt(m0 * m0 + m1 * m1 + m2 * m2)
     p = ev.p
     trial = space.evaluate(stance, (p[0] + delta[0], p[1] + delta[1], p[2] + delta[2]))
     if trial.feasible:

@@ -59,6 +59,7 @@ class Evaluation:
     legs: tuple[LegSolution, LegSolution]
     violation: float  #: largest violation (rad, or m of reach); ≤ 0 when feasible
     binding: tuple[int, int, int]  #: (leg, joint index or -1 for reach, +1 upper / −1 lower)
+    g: Optional[list] = None  #: :meth:`TorsoSpace.values` here, once worked out
 
     @property
     def feasible(self) -> bool:
@@ -153,6 +154,8 @@ class TorsoSpace:
         Their constraints are kept in the equivalent form u·|u| ≶ β² (u = θ − bound, and
         likewise for the ankle), which is smooth there: same sign, same zero set, units rad².
         """
+        if ev.g is not None:
+            return ev.g
         out_upper, out_lower, reach = [], [], []
         for leg, sol in zip(self.legs, ev.legs):
             l1, l2 = leg.thigh, leg.tibia
@@ -169,7 +172,8 @@ class TorsoSpace:
             out_lower += [lo[0] - sol.roll, beta * beta - u_lo * abs(u_lo), lo[2] - sol.knee,
                           gamma * gamma - a_lo * abs(a_lo), lo[4] - sol.ankle_roll]
             reach.append(sol.reach_excess)
-        return out_upper + out_lower + reach
+        ev.g = out_upper + out_lower + reach
+        return ev.g
 
     # ------------------------------------------------------------------ first-order model
 
@@ -190,12 +194,20 @@ class TorsoSpace:
         straight = 0 if slack[0] <= slack[1] else 1
         stretched = slack[straight] < _STRETCHED
         if stretched:
-            normal = np.array(self._reach_normal(stance, p, straight))  # outwards
-            helper = np.eye(3)[int(np.argmin(np.abs(normal)))]
-            t1 = np.cross(normal, helper)
-            t1 /= np.linalg.norm(t1)
-            basis = np.column_stack([t1, np.cross(normal, t1), -normal])
-            directions = basis.T.tolist()
+            n0, n1, n2 = self._reach_normal(stance, p, straight)  # outwards
+            a0, a1, a2 = abs(n0), abs(n1), abs(n2)
+            # t1 = normal × the axis it is least along, normalised; t2 = normal × t1
+            if a0 <= a1 and a0 <= a2:
+                t1 = (0.0, n2, -n1)
+            elif a1 <= a2:
+                t1 = (-n2, 0.0, n0)
+            else:
+                t1 = (n1, -n0, 0.0)
+            length = math.sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2])
+            t1 = (t1[0] / length, t1[1] / length, t1[2] / length)
+            t2 = (n1 * t1[2] - n2 * t1[1], n2 * t1[0] - n0 * t1[2], n0 * t1[1] - n1 * t1[0])
+            directions = [list(t1), list(t2), [-n0, -n1, -n2]]
+            basis = np.array(directions).T
         else:
             directions = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
         jac_columns, grad_columns = [], []

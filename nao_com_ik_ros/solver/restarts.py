@@ -20,16 +20,16 @@ from typing import Optional
 
 import numpy as np
 
-from .feasible_set import Stance, TorsoSpace, Vector
+from .feasible_set import Evaluation, Stance, TorsoSpace
 from .stance_feasibility import sample_postures
 
 _EXACT = 4  #: best-ranked samples whose COM is worked out exactly
 
 
-def restart_point(space: TorsoSpace, stance: Stance, error: float) -> Optional[Vector]:
+def restart_point(space: TorsoSpace, stance: Stance, error: float) -> Optional[Evaluation]:
     """The feasible sampled torso position whose COM is closest to the target, if closer
-    than ``error`` (m); else None. The COM is nearly p + R·(fixed moment)/M plus the legs'
-    share: the samples are ranked by that, and the few best evaluated exactly."""
+    than ``error`` (m), evaluated; else None. The COM is nearly p + R·(fixed moment)/M plus
+    the legs' share: the samples are ranked by that, and the few best evaluated exactly."""
     samples = sample_postures(space, stance)
     p = samples.p[samples.interior]
     if not len(p):
@@ -40,5 +40,5 @@ def restart_point(space: TorsoSpace, stance: Stance, error: float) -> Optional[V
         ev = space.evaluate(stance, tuple(p[i].tolist()))
         e = math.dist(space.com(stance, ev), stance.target)
         if ev.feasible and e < best_error:
-            best, best_error = ev.p, e
+            best, best_error = ev, e
     return best
