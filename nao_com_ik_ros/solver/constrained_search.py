@@ -39,6 +39,7 @@ _NEAR = 0.02  #: m: closer than this, a stalled search also tries eq. 8's own st
 MIN_TRUST_RADIUS = 1e-4  #: m: a step that must be shorter than this to help ends the search
 _MARGINS = np.array([LIMIT_MARGIN * 2.0] * 20 + [REACH_MARGIN * 2.0] * 2)
 assert len(_MARGINS) == CONSTRAINT_COUNT
+_inverses: dict[tuple[float, ...], np.ndarray] = {}  #: (∂X_c/∂p) of each nominal H seen
 
 
 def constrained_descent(run: Run, ev: Evaluation) -> Outcome:
@@ -51,7 +52,11 @@ def constrained_descent(run: Run, ev: Evaluation) -> Outcome:
     norm = math.dist(space.com(stance, ev), stance.target)
     radius, lin, rescued = TRUST_RADIUS, None, False
     recent = [math.inf] * _CRAWL_PASSES  # the error some kept steps ago
-    nominal_jacobian = np.linalg.inv(np.reshape(run.nominal_h, (3, 3)))
+    nominal_jacobian = _inverses.get(run.nominal_h)
+    if nominal_jacobian is None:  # the solver's own H, one per solver: worked out once
+        if len(_inverses) > 16:
+            _inverses.clear()
+        nominal_jacobian = _inverses[run.nominal_h] = np.linalg.inv(np.reshape(run.nominal_h, (3, 3)))
     while not run.out_of_budget():
         trial = None
         if radius >= MIN_TRUST_RADIUS:

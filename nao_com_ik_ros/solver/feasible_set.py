@@ -22,9 +22,8 @@ from typing import NamedTuple, Optional, Sequence
 
 import numpy as np
 
-from .array_ops import SCALAR
 from .active_set import solve_small as _solve_small
-from .leg_kinematics import LegBodies, LegFrame, LegSolution, leg_frame, solve_leg
+from .leg_kinematics import LegBodies, LegFrame, LegSolution, leg_frame, scalar_leg_solver
 
 Vector = tuple[float, float, float]
 
@@ -83,6 +82,7 @@ class TorsoSpace:
     def __init__(self, legs: tuple[LegBodies, LegBodies], hyp_transposed: tuple, hips_in_pelvis: tuple,
                  total_mass: float) -> None:
         self.legs = legs
+        self._solve_left, self._solve_right = scalar_leg_solver(legs[0]), scalar_leg_solver(legs[1])
         self._hyp_transposed = hyp_transposed
         self._hips_in_pelvis = hips_in_pelvis
         self.inverse_mass = 1.0 / total_mass
@@ -111,8 +111,8 @@ class TorsoSpace:
 
     def legs_at(self, stance: Stance, p: Vector) -> tuple[LegSolution, LegSolution]:
         px, py, pz = p
-        return (solve_leg(self.legs[0], stance.frames[0], px, py, pz, SCALAR),
-                solve_leg(self.legs[1], stance.frames[1], px, py, pz, SCALAR))
+        frames = stance.frames
+        return self._solve_left(frames[0], px, py, pz), self._solve_right(frames[1], px, py, pz)
 
     def com(self, stance: Stance, ev: Evaluation) -> Vector:
         """Whole-body COM in W: X_c = p + R·(fixed moment)/M + Σ leg moments/M."""

@@ -16,8 +16,9 @@ code path serves a single solve (floats) and the batch solver (arrays of N targe
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
-from typing import Any, NamedTuple, Optional
+from typing import Any, Callable, NamedTuple, Optional
 
 import numpy as np
 
@@ -202,3 +203,59 @@ def leg_angles(b: LegBodies, f: LegFrame, px: Any, py: Any, pz: Any, ops: Any) -
     ankle_pitch = ops.atan2(f.n[0], -sa * f.n[1] + ca * f.n[2]) - pitch - knee
     return roll, pitch, knee, ankle_pitch, -ops.asin(ops.clip(ny, -1.0, 1.0)), ops.sqrt(s2) - (l1 + l2)
 
+
+
+def scalar_leg_solver(b: LegBodies) -> Callable[[LegFrame, float, float, float], LegSolution]:
+    """:func:`solve_leg` on Python floats for one leg, its constants bound once: the same
+    operations in the same order (the same result to the bit), without the per-call
+    lookups — the single solve spends most of its time here."""
+    l1, l2 = b.thigh, b.tibia
+    l1_sq, l2_sq, two_l1_l2, reach = l1 * l1, l2 * l2, 2.0 * l1 * l2, l1 + l2
+    (r0, _, r2), (t0, _, t2), (b0, _, b2), (a0, _, a2), (f0, f1, f2) = b.first_moments
+    l1_tibia = l1 * b.tibia_mass
+    ankle_mass, fixed_y = b.ankle_mass, b.fixed_y_moment
+    af0 = a0 + f0
+    sqrt, atan2, asin, acos, sin, cos = math.sqrt, math.atan2, math.asin, math.acos, math.sin, math.cos
+
+    def solve(f: LegFrame, px: float, py: float, pz: float) -> LegSolution:
+        m00, m01, m02, m10, m11, m12, m20, m21, m22 = f.m
+        q0, q1, q2 = f.q
+        x = q0 - (m00 * px + m01 * py + m02 * pz)
+        y = q1 - (m10 * px + m11 * py + m12 * pz)
+        z = q2 - (m20 * px + m21 * py + m22 * pz)
+        s2 = x * x + y * y + z * z
+        reach_excess = sqrt(s2) - reach
+        ck = (s2 - l1_sq - l2_sq) / two_l1_l2
+        ck = -1.0 if ck < -1.0 else 1.0 if ck > 1.0 else ck
+        knee = acos(ck)
+        sk = sqrt(1.0 - ck * ck)
+        roll = atan2(y, -z)
+        ca, sa = cos(roll), sin(roll)
+        rho = ca * -z + sa * y
+        pitch = atan2(-x, rho) - atan2(l2 * sk, l1 + l2 * ck)
+        n0, n1, n2 = f.n
+        ny = ca * n1 + sa * n2
+        nz = -sa * n1 + ca * n2
+        ankle_roll = -asin(-1.0 if ny < -1.0 else 1.0 if ny > 1.0 else ny)
+        phi = atan2(n0, nz)
+        ankle_pitch = phi - pitch - knee
+        sb, cb = sin(pitch), cos(pitch)
+        sbk, cbk = sin(pitch + knee), cos(pitch + knee)
+        sp, cp = sin(phi), cos(phi)
+        sr, cr = -ny, cos(ankle_roll)
+        foot_y = cr * f1 - sr * f2
+        foot_z = sr * f1 + cr * f2
+        hx = (r0 + cb * t0 + sb * t2
+              - l1_tibia * sb + cbk * b0 + sbk * b2
+              + ankle_mass * x + cp * af0 + sp * (a2 + foot_z))
+        hy = fixed_y + foot_y
+        hz = (r2 - sb * t0 + cb * t2
+              - l1_tibia * cb - sbk * b0 + cbk * b2
+              - ankle_mass * rho - sp * af0 + cp * (a2 + foot_z))
+        py_ = ca * hy - sa * hz
+        pz_ = sa * hy + ca * hz
+        return LegSolution(roll, pitch, knee, ankle_pitch, ankle_roll, reach_excess,
+                           (m00 * hx + m10 * py_ + m20 * pz_, m01 * hx + m11 * py_ + m21 * pz_,
+                            m02 * hx + m12 * py_ + m22 * pz_))
+
+    return solve
