@@ -205,6 +205,8 @@ def _sample(space: TorsoSpace, stance: Stance) -> Samples:
     ca, sa = g.cos_roll, g.sin_roll
     ankle_roll = -np.arcsin(np.minimum(np.maximum(ca * n1 + sa * n2, -1.0), 1.0))
     fits = (ankle_roll >= roll_lo) & (ankle_roll <= roll_hi)  # (2, R, 1, 1)
+    if not fits[0].any():  # the left leg ruled out before anything else is worked out
+        return Samples(*_NO_SAMPLES, legs[0].names[4])
     f = np.arctan2(n0, -sa * n1 + ca * n2)  # the foot's total pitch b + k + a
     k = g.knee
     pitch_lo = np.maximum(pitch_min, f - k - ankle_max)  # ankle pitch ≤ upper
