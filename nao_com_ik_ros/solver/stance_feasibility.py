@@ -26,9 +26,8 @@ from typing import NamedTuple, Optional
 
 import numpy as np
 
-from .array_ops import ARRAY
 from .feasible_set import Evaluation, Stance, TorsoSpace
-from .leg_kinematics import LegBodies, LegFrame, leg_angles
+from .leg_kinematics import LegBodies
 
 _ROLLS, _KNEES, _PITCHES = 11, 7, 4  #: samples per leg inside every limit (plus the edges)
 _CACHED_STANCES = 32  #: stances whose samples are kept (a node or a workspace map reuses one)
@@ -78,44 +77,6 @@ def _grid(leg: LegBodies) -> _LegGrid:
         interior[:, 0, 0] = interior[:, 0, -1] = False
         grid = _GRIDS[key] = _LegGrid(roll, np.cos(roll), np.sin(roll), knee, s, beta, t, interior)
     return grid
-
-
-def _leg_samples(leg: LegBodies, frame: LegFrame) -> tuple[np.ndarray, np.ndarray, str]:
-    """Ankle-relative-to-hip vectors v in P (K, 3) of a grid of the leg's joint space
-    inside every limit and which of them are seeds (K,, see ``Samples.interior``), or empty
-    arrays and the name of the joint that rules the leg out."""
-    lo, hi = leg.lower, leg.upper
-    n0, n1, n2 = frame.n
-    grid = _grid(leg)
-    ca, sa = grid.cos_roll, grid.sin_roll
-    ankle_roll = -np.arcsin(np.clip(ca * n1 + sa * n2, -1.0, 1.0))
-    fits = (ankle_roll >= lo[4] + _INSET) & (ankle_roll <= hi[4] - _INSET)
-    if not fits.any():
-        return np.empty((0, 3)), np.empty(0, dtype=bool), leg.names[4]
-    roll, ca, sa = grid.roll[fits], ca[fits], sa[fits]
-    f = np.arctan2(n0, -sa * n1 + ca * n2)[:, None, None]  # the foot's total pitch b + k + a
-    k = grid.knee
-    pitch_lo = np.maximum(lo[1] + _INSET, f - k - (hi[3] - _INSET))  # ankle pitch ≤ upper
-    pitch_hi = np.minimum(hi[1] - _INSET, f - k - (lo[3] + _INSET))  # ankle pitch ≥ lower
-    ok = pitch_hi >= pitch_lo  # (R, K, 1)
-    if not ok.any():
-        return np.empty((0, 3)), np.empty(0, dtype=bool), leg.names[3]
-    angle = pitch_lo + (pitch_hi - pitch_lo) * grid.t + grid.beta  # hip–ankle line: b + β
-    s = np.broadcast_to(grid.s, angle.shape)
-    x, rho = -s * np.sin(angle), s * np.cos(angle)
-    keep = np.broadcast_to(ok, angle.shape) & (rho > 1e-6)  # the ankle below the hip
-    if not keep.any():
-        return np.empty((0, 3)), np.empty(0, dtype=bool), leg.names[1]
-    r = np.broadcast_to(roll[:, None, None], angle.shape)[keep]
-    x, rho = x[keep], rho[keep]
-    interior = np.broadcast_to(grid.interior, angle.shape)[keep]
-    return np.stack([x, rho * np.sin(r), -rho * np.cos(r)], -1), interior, ""
-
-
-def _torso_positions(frame: LegFrame, v: np.ndarray) -> np.ndarray:
-    """p with q − M·p = v: p = Mᵀ·(q − v), M orthogonal (K, 3)."""
-    m = np.array(frame.m).reshape(3, 3)
-    return (np.array(frame.q) - v) @ m
 
 
 class Samples(NamedTuple):
@@ -195,8 +156,11 @@ _NO_SAMPLES = (np.empty((0, 3)), np.empty(0, dtype=bool), None, np.inf)
 
 
 def _sample(space: TorsoSpace, stance: Stance) -> Samples:
-    """Each leg's grid (``_leg_samples``) turned into torso positions and checked against
-    the other leg, both legs in one set of array operations."""
+    """Each leg's joint-space grid inside every limit (hip roll where the ankle roll fits,
+    per knee the hip-pitch interval where the ankle pitch fits, the ankle below the hip)
+    turned into torso positions p = Mᵀ·(q − v), v the ankle relative to the hip, and
+    checked against the other leg there (``leg_angles``'s closed form): both legs in one
+    set of array operations. When a leg has no sample, the joint that rules it out."""
     legs, frames = space.legs, stance.frames
     g = _pair_grid(legs)
     roll_lo, roll_hi, pitch_min, pitch_max, ankle_max, ankle_min = g.bounds
