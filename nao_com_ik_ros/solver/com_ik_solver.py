@@ -37,7 +37,8 @@ from .restarts import restart_point
 from .results import BatchResult, ComIkResult, Explanation, InitialGuess, SolveStatus
 from .stance_feasibility import feasible_start, max_ankle_distance
 from .stance_results import as_paper_result
-from .validation import finite_vector, pass_budget, positive
+from .torso_update import placement_for_fixed_com
+from .validation import finite_vector, leg_joint_angles, pass_budget, positive
 
 __all__ = ["BatchResult", "ComIkResult", "ComIkSolver", "NOMINAL_ANKLE_PITCH", "NOMINAL_HIP_PITCH",
            "NOMINAL_KNEE", "SolveStatus"]
@@ -337,18 +338,8 @@ class ComIkSolver:
         if initial is None:
             # eq. 8 from the nominal bent-knee posture: the torso placed so that, were the COM
             # fixed in the body, it would be on target
-            r, (cx, cy, cz), (tx, ty, tz) = stance.r, self._nominal_com_t, stance.target
-            return (tx - (r[0] * cx + r[1] * cy + r[2] * cz), ty - (r[3] * cx + r[4] * cy + r[5] * cz),
-                    tz - (r[6] * cx + r[7] * cy + r[8] * cz)), h0
-        if not isinstance(initial, Mapping):
-            raise InvalidInputError("initial", "expected None, a ComIkResult or a mapping of joint angles")
-        q = {}
-        for name, value in initial.items():
-            if name not in LEG_JOINT_NAMES:
-                raise InvalidInputError("initial", f"unknown leg joint {name!r}")
-            if not math.isfinite(float(value)):
-                raise InvalidInputError("initial", f"{name} must be finite")
-            q[name] = float(value)
+            return placement_for_fixed_com(stance.r, self._nominal_com_t, stance.target), h0
+        q = leg_joint_angles(initial)
         q["LHipYawPitch"] = q["RHipYawPitch"] = self.hip_yaw_pitch
         # the left sole flat at W's origin under the given angles fixes the torso position
         left_ankle = body_poses(self.model, q)["LAnkleRoll"][1]

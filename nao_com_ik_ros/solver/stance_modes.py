@@ -59,7 +59,8 @@ from .results import ComIkResult, Explanation, SolveStatus
 from .stance_postures import StanceEvaluation, StanceModel, StancePostures
 from .stance_results import StanceResult, as_paper_result
 from .stance_spec import StanceSpec, stance_spec
-from .validation import finite_vector, positive
+from .torso_update import placement_for_fixed_com
+from .validation import finite_vector, leg_joint_angles, positive
 
 if TYPE_CHECKING:
     from .com_ik_solver import ComIkSolver
@@ -287,24 +288,14 @@ class StanceModes:
             # eq. 8 from the nominal posture: the torso where the COM would be on target were
             # it fixed in the body
             r = rpy_entries(ps.roll, ps.pitch, psi0)
-            cx, cy, cz = self.sm.nominal_com_in_torso
-            return ((goal[0] - (r[0] * cx + r[1] * cy + r[2] * cz), goal[1] - (r[3] * cx + r[4] * cy + r[5] * cz),
-                     goal[2] - (r[6] * cx + r[7] * cy + r[8] * cz)), (psi0, hyp0), None)
+            return placement_for_fixed_com(r, self.sm.nominal_com_in_torso, goal), (psi0, hyp0), None
         if isinstance(initial, ComIkResult):
             psi = float(initial.torso_rpy[2]) if ps.planted else ps.fixed_yaw
             hyp = float(initial.joint_positions["LHipYawPitch"]) if ps.planted else ps.fixed_hyp
             state = getattr(initial, "stance_state", None)
             h = state if isinstance(state, tuple) and len(state) == 3 else None
             return tuple(float(v) for v in initial.torso_position), (psi, hyp), h
-        if not isinstance(initial, Mapping):
-            raise InvalidInputError("initial", "expected None, a ComIkResult or a mapping of joint angles")
-        q = {}
-        for name, value in initial.items():
-            if name not in LEG_JOINT_NAMES:
-                raise InvalidInputError("initial", f"unknown leg joint {name!r}")
-            if not math.isfinite(float(value)):
-                raise InvalidInputError("initial", f"{name} must be finite")
-            q[name] = float(value)
+        q = leg_joint_angles(initial)
         hyp = q.get("LHipYawPitch", hyp0) if ps.planted else ps.fixed_hyp
         q["LHipYawPitch"] = q["RHipYawPitch"] = hyp
         # the support ankle at its place under the given angles fixes the torso position

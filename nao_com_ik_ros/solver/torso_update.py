@@ -28,6 +28,15 @@ def torso_shift(h: Matrix3, com_error: Vector3) -> Vector3:
             h[6] * ex + h[7] * ey + h[8] * ez)
 
 
+def placement_for_fixed_com(r: Matrix3, com_in_torso: Vector3, target: Vector3) -> Vector3:
+    """The torso position that puts a COM fixed in the body (``com_in_torso``, torso frame)
+    on ``target`` with the torso at rotation ``r``: eq. 8 from a nominal posture."""
+    cx, cy, cz = com_in_torso
+    return (target[0] - (r[0] * cx + r[1] * cy + r[2] * cz),
+            target[1] - (r[3] * cx + r[4] * cy + r[5] * cz),
+            target[2] - (r[6] * cx + r[7] * cy + r[8] * cz))
+
+
 def broyden_update(h: Matrix3, dp: Vector3, dc: Vector3, ops: Any) -> Matrix3:
     """Broyden's good update of H ≈ J⁻¹ from a torso step Δp and the COM change Δc:
     H ← H + (Δp − H·Δc)·Δpᵀ·H / (Δpᵀ·H·Δc). Skipped (H kept) where the step is degenerate."""

@@ -6,7 +6,7 @@ whose ``field`` is the argument's name) and returns the value in plain floats.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -70,3 +70,19 @@ def finite_array(field_name: str, value: Any, shape: tuple[int, ...]) -> np.ndar
     if bad.any():
         raise InvalidInputError(field_name, f"must be finite (first bad row {int(np.argwhere(bad)[0][0])})")
     return a
+
+
+def leg_joint_angles(value: Any) -> dict[str, float]:
+    """``initial=`` given as a mapping of leg joint angles (rad): known names, finite values."""
+    from ..model import LEG_JOINT_NAMES
+
+    if not isinstance(value, Mapping):
+        raise InvalidInputError("initial", "expected None, a ComIkResult or a mapping of joint angles")
+    angles = {}
+    for name, angle in value.items():
+        if name not in LEG_JOINT_NAMES:
+            raise InvalidInputError("initial", f"unknown leg joint {name!r}")
+        if not math.isfinite(float(angle)):
+            raise InvalidInputError("initial", f"{name} must be finite")
+        angles[name] = float(angle)
+    return angles
