@@ -40,6 +40,7 @@ from .command_validation import (SUPPORT_FRAME, orientation_to_rpy, read_joint_s
                                  target_in_support, validate_ankle_distance)
 from ..exceptions import InvalidInputError
 from ..model import ALL_JOINT_NAMES, LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES
+from ..solver.support_polygon import planted_stance_polygon, signed_distance
 from .com_ik_settings import ComIkSettings
 from .stance_command import FEET_MODES, SUPPORT_MODES, StanceCommand, choice
 
@@ -429,16 +430,8 @@ class ComIkController:
             return getattr(result, "support_margin", None)
         polygon = self._polygons.get(stance)
         if polygon is None:
-            from ..solver.support_polygon import support_polygon  # noqa: PLC0415
-
-            support_side = "R" if stance.support == "right" else "L"
-            other_side = "L" if support_side == "R" else "R"
-            feet = [(support_side, (0.0, 0.0), 0.0)]
-            if stance.support == "double":
-                feet.append((other_side, stance.other_ankle[:2], stance.other_foot_yaw))
-            polygon = self._polygons[stance] = support_polygon(feet, self.settings.model)
-        from ..solver.support_polygon import signed_distance  # noqa: PLC0415
-
+            polygon = self._polygons[stance] = planted_stance_polygon(
+                stance.support, stance.other_ankle, stance.other_foot_yaw, self.settings.model)
         return signed_distance(result.com, polygon)
 
     def _refuse_unstable(self, margin: float) -> TickOutput:

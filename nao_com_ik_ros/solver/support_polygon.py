@@ -65,6 +65,18 @@ def support_polygon(feet: Iterable[tuple[str, Sequence[float], float]], version:
     return convex_hull(np.concatenate(corners))
 
 
+def planted_stance_polygon(support: str, other_ankle: Sequence[float], other_foot_yaw: float = 0.0,
+                           version: str = "v50") -> np.ndarray:
+    """The support polygon of a planted stance, from the stance alone: the support sole at
+    W's origin with yaw 0, and in double support the other sole at ``other_ankle`` turned by
+    ``other_foot_yaw`` (the other foot is the right one unless the right foot supports)."""
+    support_side = "R" if support == "right" else "L"
+    feet = [(support_side, (0.0, 0.0), 0.0)]
+    if support == "double":
+        feet.append(("R", tuple(other_ankle[:2]), float(other_foot_yaw)))
+    return support_polygon(feet, version)
+
+
 def stability_margin(com: Sequence[float], polygon: np.ndarray) -> float:
     """The static stability margin (m): signed distance of the COM's ground projection to
     the support polygon's boundary, positive inside."""

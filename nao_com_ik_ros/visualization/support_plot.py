@@ -13,21 +13,11 @@ from typing import Optional
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..solver.support_polygon import signed_distance, support_polygon
+from ..solver.support_polygon import planted_stance_polygon, signed_distance
 from ._figure import PathLike, new_figure, save
 
 WIDTH_IN, HEIGHT_IN = 12.0, 7.2  #: 1200 × 720 px
 COM_COLOUR, COP_COLOUR = "#1f77b4", "#d62728"
-
-
-def stance_polygon(model: str, support: str, other_ankle) -> np.ndarray:
-    """Support polygon (k×2, m) in W of a commanded stance, the feet parallel (planted)."""
-    other = tuple(float(v) for v in other_ankle)
-    support_side = "R" if support == "right" else "L"
-    feet = [(support_side, (0.0, 0.0, 0.0), 0.0)]
-    if support == "double":
-        feet.append(("R", other, 0.0))
-    return support_polygon(feet, model or "v50")
 
 
 def plot_support(recording, path: Optional[PathLike] = None, *, model: Optional[str] = None) -> Figure:
@@ -45,7 +35,8 @@ def plot_support(recording, path: Optional[PathLike] = None, *, model: Optional[
     if len(cop_t) != len(cop) or len(t) != len(com) or len(stances) != len(t):
         raise ValueError("recording: times and samples differ in length")
     keys = [(s, tuple(round(float(v), 4) for v in o)) for s, o in stances]
-    polygons = {k: stance_polygon(model, k[0], k[1]) for k in dict.fromkeys(keys)}
+    # the commanded stance, feet parallel as planted feet stand
+    polygons = {k: planted_stance_polygon(k[0], k[1], 0.0, model or "v50") for k in dict.fromkeys(keys)}
     # the stance in force at each CoP sample: that of the latest COM sample
     cop_keys = [keys[max(0, int(np.searchsorted(t, tc, side="right")) - 1)] if len(t) else keys[0]
                 for tc in cop_t]
@@ -118,4 +109,4 @@ def plot_support(recording, path: Optional[PathLike] = None, *, model: Optional[
     return figure
 
 
-__all__ = ["plot_support", "stance_polygon"]
+__all__ = ["plot_support"]
