@@ -211,8 +211,8 @@ def test_batch_gives_every_row_a_status_and_never_fails():
         assert batch.status[i] == str(single.status), i
         if single.converged:
             assert batch.com_error[i] <= SOLVER.tolerance
-        else:
-            assert batch.com_error[i] == pytest.approx(single.com_error, rel=1e-6, abs=1e-9)
+        else:  # the batch's own constrained search: as close as solve()'s, to 1 mm
+            assert batch.com_error[i] <= single.com_error + 1e-3
             np.testing.assert_allclose(batch.com[i], com_in_support(SOLVER.model, joints), atol=1e-9)
         assert batch.reason(i)
     assert list(batch.status[-3:]) == ["infeasible_stance"] * 3

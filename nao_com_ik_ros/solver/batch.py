@@ -5,8 +5,12 @@ run on numpy arrays of all targets still iterating (``array_ops.ARRAY``). A step
 limit is clamped back onto the feasible set on the arrays too (Newton steps along the
 most violated constraint's gradient), so reachable targets whose path touches a limit
 stay vectorised. A row whose error stops falling (an unreachable target, most likely) is
-finished by the single solver's constrained search; so every row is what
-``ComIkSolver.solve`` guarantees: a feasible posture, converged or honestly not.
+finished by the constrained search on arrays too (``batch_unreachable``,
+``batch_constrained``): the single solver's trust-region active-set search and its
+restarts from joint-space samples, over all such rows at once. So every row is what
+``ComIkSolver.solve`` guarantees: a feasible posture, converged or honestly not. Only a
+handful of such rows, or a row for which no feasible posture was found at all (its
+stance may admit none), is finished by ``ComIkSolver.solve`` itself.
 
 A batch never fails as a whole for a row's sake. A row whose stance admits no
 double-support posture gets status ``infeasible_stance``, the nominal bent-knee posture
@@ -23,6 +27,8 @@ import numpy as np
 from ..exceptions import InfeasibleStanceError, InvalidInputError
 from ..model import LEG_JOINT_NAMES
 from .array_ops import ARRAY
+from .batch_constrained import Rows, com_of, legs_at
+from .batch_unreachable import finish
 from .feasible_set import LIMIT_MARGIN, PROBE_STEP, REACH_MARGIN
 from .leg_kinematics import LegFrame, LegSolution, leg_angles, leg_frames, solve_leg
 from .results import BatchResult, SolveStatus
@@ -32,6 +38,10 @@ from .validation import finite_array
 if TYPE_CHECKING:
     from .com_ik_solver import ComIkSolver
 
+_FAR = 1e3  #: m: targets beyond are searched for at this distance, in their direction (as solve())
+#: hand-over rows from which the constrained search runs on arrays: below, numpy's
+#: per-call overhead costs more than the single solver's ~1.5 ms per row (measured)
+_VECTORISED_FROM = 32
 _CLAMP_STEPS = 6  #: Newton steps of the vectorised clamp before a row goes to the single solver
 _SOLVED_COLUMNS = [i for i, name in enumerate(LEG_JOINT_NAMES) if not name.endswith("HipYawPitch")]
 
@@ -127,9 +137,9 @@ def solve_batch(solver: "ComIkSolver", coms: Any, torso_rpys: Any, ankle_distanc
 
     rotation = rpy_matrices(rpy)
     ankles = (np.zeros((n, 3)), np.stack([np.zeros(n), -d, np.zeros(n)], -1))
-    frames = [leg_frames(rotation, ankle, hyp.T, np.array(hip))
-              for ankle, hyp, hip in zip(ankles, solver._hyp_rotations, solver._hips_in_pelvis)]
-    offset = rotation @ solver._zero_pose_moment / solver._mass
+    frames = all_frames = [leg_frames(rotation, ankle, hyp.T, np.array(hip))
+                           for ankle, hyp, hip in zip(ankles, solver._hyp_rotations, solver._hips_in_pelvis)]
+    offset = all_offset = rotation @ solver._zero_pose_moment / solver._mass
     p = target - rotation @ np.array(solver._nominal_com_t)  # eq. 8 from the nominal posture, as solve()
     h = tuple(np.full(n, v) for v in solver._initial_inverse_jacobian)
 
@@ -164,7 +174,7 @@ def solve_batch(solver: "ComIkSolver", coms: Any, torso_rpys: Any, ankle_distanc
         if last is not None:
             h = broyden_update(h, tuple((p - last[0]).T), tuple((com - last[1]).T), ARRAY)
         good = feasible & (norm < previous_norm)
-        hand_over[rows[~good]] = True  # stopped contracting: the single solver's constrained search
+        hand_over[rows[~good]] = True  # stopped contracting: the constrained search
         kept = rows[good]
         joints[kept[:, None], _SOLVED_COLUMNS] = angles[good]
         com_out[kept], error_out[kept], torso_out[kept], passes[kept] = com[good], norm[good], p[good], k + 1
@@ -178,10 +188,27 @@ def solve_batch(solver: "ComIkSolver", coms: Any, torso_rpys: Any, ankle_distanc
         offset, h, previous_norm = offset[keep], tuple(v[keep] for v in h), norm[keep]
         last = (p, com)
         p = p + np.stack(torso_shift(h, tuple(err.T)), -1)  # eq. 8, Broyden-corrected
-    hand_over[rows] = True  # pass budget used up here: let the single solver finish the job
+    hand_over[rows] = True  # pass budget used up here: the constrained search finishes the job
+
+    hand = np.flatnonzero(hand_over)
+    if len(hand) >= _VECTORISED_FROM:  # the constrained search on arrays (``batch_unreachable``)
+        scale = np.linalg.norm(target[hand], axis=1)  # far targets iterated on at _FAR, as solve()
+        goal = target[hand] * np.minimum(1.0, _FAR / np.maximum(scale, 1e-300))[:, None]
+        sub = Rows(tuple(_take(fr, hand) for fr in all_frames), all_offset[hand], goal)
+        nominal = np.array([solver._nominal_torso_position(tuple(rotation[i].ravel().tolist()), float(d[i]))
+                            for i in hand])
+        done = finish(solver, sub, torso_out[hand], error_out[hand], passes[hand], nominal)
+        ok, solved = hand[~done.scalar], ~done.scalar
+        legs = legs_at(solver, sub.take(solved), done.p[solved])
+        joints[ok[:, None], _SOLVED_COLUMNS] = np.stack([a for sol in legs for a in sol[:5]], -1)
+        com_out[ok] = com_of(solver, sub.take(solved), done.p[solved], legs)
+        torso_out[ok], passes[ok], status[ok] = done.p[solved], done.passes[solved], done.status[solved]
+        e = target[ok] - com_out[ok]
+        error_out[ok] = np.hypot(np.hypot(e[:, 0], e[:, 1]), e[:, 2])  # no overflow for far targets
+        hand = hand[done.scalar]
 
     reasons: dict[int, str] = {}
-    for i in np.flatnonzero(hand_over):
+    for i in hand:  # no feasible posture found yet: the single solver decides the stance
         try:
             r = solver.solve(target[i].tolist(), rpy[i].tolist(), float(d[i]))
         except InfeasibleStanceError as error:
