@@ -20,8 +20,6 @@ from __future__ import annotations
 import math
 from typing import Optional, Sequence
 
-import numpy as np
-
 _DAMPING = 1e-9  #: λ of eq. 1 relative to tr(JᵀJ)/3
 
 
@@ -55,29 +53,29 @@ def _inverse(a: list[list[float]]) -> list[list[float]]:
             [m2 / det, (a1 * c0 - a0 * c1) / det, (a0 * b1 - a1 * b0) / det]]
 
 
-def constrained_step(jacobian: np.ndarray, residual: np.ndarray, values: Sequence[float],
-                        gradients: np.ndarray, radius: float, margins: Sequence[float]) -> list[float]:
-    """δ of (1) within ``radius`` (m): ``jacobian`` J (3, 3), ``residual`` r (3,),
-    ``values`` g (22,), ``gradients`` G (22, 3), ``margins`` (22,) kept inside each bound."""
-    (j00, j01, j02), (j10, j11, j12), (j20, j21, j22) = jacobian.tolist()
-    r0, r1, r2 = residual.tolist()
+def constrained_step(jacobian: Sequence[Sequence[float]], residual: Sequence[float], values: Sequence[float],
+                     gradients: Sequence[Sequence[float]], radius: float, margins: Sequence[float]) -> list[float]:
+    """δ of (1) within ``radius`` (m): ``jacobian`` J (3, 3) by rows, ``residual`` r (3,),
+    ``values`` g (22,), ``gradients`` G (22, 3) by rows, ``margins`` (22,) kept inside each bound."""
+    (j00, j01, j02), (j10, j11, j12), (j20, j21, j22) = jacobian
+    r0, r1, r2 = residual
     # Q = JᵀJ (plus a trace-relative λ of eq. 1 so it is never singular), c = Jᵀr
     q00 = j00 * j00 + j10 * j10 + j20 * j20
     q11 = j01 * j01 + j11 * j11 + j21 * j21
     q22 = j02 * j02 + j12 * j12 + j22 * j22
     lam = _DAMPING * (q00 + q11 + q22) / 3.0
-    q = [[q00 + lam, j00 * j01 + j10 * j11 + j20 * j21, j00 * j02 + j10 * j12 + j20 * j22], [0.0, q11 + lam, 0.0],
-         [0.0, 0.0, q22 + lam]]
-    q[1][2] = j01 * j02 + j11 * j12 + j21 * j22
-    q[1][0], q[2][0], q[2][1] = q[0][1], q[0][2], q[1][2]
+    q01, q02 = j00 * j01 + j10 * j11 + j20 * j21, j00 * j02 + j10 * j12 + j20 * j22
+    q12 = j01 * j02 + j11 * j12 + j21 * j22
+    qi = _inverse([[q00 + lam, q01, q02], [q01, q11 + lam, q12], [q02, q12, q22 + lam]])  # Q⁻¹
     c = [j00 * r0 + j10 * r1 + j20 * r2, j01 * r0 + j11 * r1 + j21 * r2, j02 * r0 + j12 * r1 + j22 * r2]
-    qi = _inverse(q)  # Q⁻¹
     free = [-(qi[i][0] * c[0] + qi[i][1] * c[1] + qi[i][2] * c[2]) for i in range(3)]  # eq. 1
-    # only constraints that a step of this radius can reach matter
-    bounds = -np.asarray(values) - np.asarray(margins)
-    reachable = np.flatnonzero(bounds <= 2.0 * radius * np.sqrt(np.einsum("ci,ci->c", gradients, gradients)))
-    near = [(int(i), row, b if b > 0.0 else 0.0)  # δ = 0 feasible within a margin
-            for i, row, b in zip(reachable.tolist(), gradients[reachable].tolist(), bounds[reachable].tolist())]
+    # only constraints that a step of this radius can reach matter; δ = 0 is feasible
+    # within a margin, so a bound already crossed by less than that counts as 0
+    near = []
+    for i, (row, g, margin) in enumerate(zip(gradients, values, margins)):
+        bound = -g - margin
+        if bound <= 2.0 * radius * math.sqrt(row[0] * row[0] + row[1] * row[1] + row[2] * row[2]):
+            near.append((i, row, bound if bound > 0.0 else 0.0))
     step = [0.0, 0.0, 0.0]
     working: list[tuple[int, list[float], float]] = []
     for _ in range(12):

@@ -3,7 +3,7 @@
 Unknown: the torso position p (three numbers); objective: ‖X_c(p) − X_tc‖; constraints:
 the 22 of ``feasible_set`` (joint limits and leg reach). X_c is nearly affine in p and the
 constraints are smooth (their pitch ones written to stay so at full stretch), so each
-pass linearises both at the current feasible point (three probe leg solutions) and takes
+pass linearises both at the current feasible point (in closed form, ``leg_derivatives``) and takes
 the step of ``active_set`` — section 2's LM step with the limits linearised instead of
 clamped afterwards — within a trust radius:
 
@@ -25,7 +25,7 @@ from typing import Optional
 import numpy as np
 
 from .active_set import constrained_step
-from .feasible_set import CONSTRAINT_COUNT, LIMIT_MARGIN, REACH_MARGIN, Evaluation, Linearisation
+from .feasible_set import CONSTRAINT_COUNT, LIMIT_MARGIN, REACH_MARGIN, Evaluation, Linearisation, Vector
 from .outer_iteration import Outcome, Run
 from .torso_update import torso_shift
 
@@ -37,7 +37,7 @@ CRAWL_GAIN = 2e-4  #: m: kept steps gaining less than this over _CRAWL_PASSES of
 _CRAWL_PASSES = 4
 _NEAR = 0.02  #: m: closer than this, a stalled search also tries eq. 8's own step
 MIN_TRUST_RADIUS = 1e-4  #: m: a step that must be shorter than this to help ends the search
-_MARGINS = np.array([LIMIT_MARGIN * 2.0] * 20 + [REACH_MARGIN * 2.0] * 2)
+_MARGINS = [LIMIT_MARGIN * 2.0] * 20 + [REACH_MARGIN * 2.0] * 2
 assert len(_MARGINS) == CONSTRAINT_COUNT
 _inverses: dict[tuple[float, ...], np.ndarray] = {}  #: (∂X_c/∂p) of each nominal H seen
 
@@ -45,7 +45,7 @@ _inverses: dict[tuple[float, ...], np.ndarray] = {}  #: (∂X_c/∂p) of each no
 def constrained_descent(run: Run, ev: Evaluation) -> Outcome:
     """From the feasible ``ev`` to a feasible point of least COM error (locally)."""
     space, stance = run.space, run.stance
-    target = np.array(stance.target)
+    target = stance.target
     run.free = False  # secants along a boundary describe the boundary, not the COM
     if ev is not run.best:
         run.record(ev)  # a fresh start counts as a pass
@@ -89,25 +89,27 @@ def constrained_descent(run: Run, ev: Evaluation) -> Outcome:
             elif length >= 0.99 * radius:
                 radius = min(2.0 * radius, MAX_TRUST_RADIUS)
             continue
-        radius = 0.5 * length  # a shorter step
+        # a step that made things worse: a shorter one, unless even this one promised little
+        radius = 0.0 if predicted < GAIN_TOLERANCE else 0.5 * length
     else:
         return Outcome.BUDGET
     run.stalled = True
     return Outcome.STALLED
 
 
-def _step(run: Run, ev: Evaluation, lin: Linearisation, target: np.ndarray,
+def _step(run: Run, ev: Evaluation, lin: Linearisation, target: Vector,
           radius: float) -> tuple[Optional[Evaluation], float, float]:
     """The active-set step within ``radius`` (m), pulled back onto the feasible set: (the
     feasible trial or None, the step's length in m (0 at a KKT point), the COM error gain
     the linear model predicts for it (m))."""
     space, stance = run.space, run.stance
-    jacobian = lin.jacobian
-    delta = constrained_step(jacobian, lin.com - target, lin.values, lin.gradients, radius, _MARGINS)
+    (c0, c1, c2), (t0, t1, t2) = lin.com, target
+    r0, r1, r2 = c0 - t0, c1 - t1, c2 - t2
+    delta = constrained_step(lin.jacobian, (r0, r1, r2), lin.values, lin.gradients, radius, _MARGINS)
     length = math.sqrt(delta[0] * delta[0] + delta[1] * delta[1] + delta[2] * delta[2])
     if not length >= STEP_TOLERANCE:  # also NaN: a KKT point, nothing left to gain
         return None, 0.0, 0.0
-    (r0, r1, r2), (j0, j1, j2) = (lin.com - target).tolist(), jacobian.tolist()
+    j0, j1, j2 = lin.jacobian
     d0, d1, d2 = delta
     m0 = r0 + j0[0] * d0 + j0[1] * d1 + j0[2] * d2
     m1 = r1 + j1[0] * d0 + j1[1] * d1 + j1[2] * d2

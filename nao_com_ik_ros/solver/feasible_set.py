@@ -23,6 +23,7 @@ from typing import NamedTuple, Optional, Sequence
 import numpy as np
 
 from .active_set import solve_small as _solve_small
+from .leg_derivatives import scalar_leg_gradients
 from .leg_kinematics import LegBodies, LegFrame, LegSolution, leg_frame, scalar_leg_solver
 
 Vector = tuple[float, float, float]
@@ -66,12 +67,13 @@ class Evaluation:
 
 
 class Linearisation(NamedTuple):
-    """First-order model at a feasible p: X_c(p + δ) ≈ com + J·δ, g(p + δ) ≈ g + G·δ."""
+    """First-order model at a feasible p: X_c(p + δ) ≈ com + J·δ, g(p + δ) ≈ g + G·δ.
+    Plain lists: the search that uses it works on three unknowns."""
 
-    com: np.ndarray  #: (3,) m
-    jacobian: np.ndarray  #: (3, 3) ∂X_c/∂p
-    values: np.ndarray  #: (22,) g(p)
-    gradients: np.ndarray  #: (22, 3) ∂g/∂p
+    com: Vector  #: m
+    jacobian: list[list[float]]  #: (3, 3) ∂X_c/∂p, by rows
+    values: list[float]  #: (22,) g(p)
+    gradients: list[list[float]]  #: (22, 3) ∂g/∂p, by rows
     #: a leg is at full stretch (see :meth:`TorsoSpace.linearise`)
     stretched: bool
 
@@ -83,6 +85,7 @@ class TorsoSpace:
                  total_mass: float) -> None:
         self.legs = legs
         self._solve_left, self._solve_right = scalar_leg_solver(legs[0]), scalar_leg_solver(legs[1])
+        self._leg_gradients = (scalar_leg_gradients(legs[0]), scalar_leg_gradients(legs[1]))
         self._hyp_transposed = hyp_transposed
         self._hips_in_pelvis = hips_in_pelvis
         self.inverse_mass = 1.0 / total_mass
@@ -179,89 +182,83 @@ class TorsoSpace:
 
     def linearise(self, stance: Stance, ev: Evaluation,
                   nominal_jacobian: Optional[np.ndarray] = None) -> Linearisation:
-        """COM, constraints and their gradients at a feasible p by forward differences:
-        three more leg solutions.
+        """COM, constraints and their gradients at a feasible p, in closed form
+        (``leg_derivatives``).
 
         With a leg at full stretch the COM moves like √(distance) inwards from the reach
-        sphere, but smoothly along it: the probes are then taken along the sphere's two
-        tangents and inwards along its normal, and the COM's response along the normal is
-        ``nominal_jacobian``'s (the model's ∂X_c/∂p; the one-sided difference otherwise).
-        Elsewhere a probe that would put a leg out of reach is taken backwards."""
+        sphere, but smoothly along it: its response along the sphere's normal n is then
+        ``nominal_jacobian``'s (the model's ∂X_c/∂p), J = J_t·(I − n·nᵀ) + J_nominal·n·nᵀ,
+        J_t the closed form without the stretched leg's terms through s."""
         com0 = self.com(stance, ev)
         g0 = self.values(ev)
         p = ev.p
         slack = (-ev.legs[0].reach_excess, -ev.legs[1].reach_excess)
         straight = 0 if slack[0] <= slack[1] else 1
-        stretched = slack[straight] < _STRETCHED
+        stretched = slack[straight] < _STRETCHED and nominal_jacobian is not None
+        jac = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+        upper, lower, reach = [], [], []
+        k = self.inverse_mass
+        for i, (gradients, frame, sol) in enumerate(zip(self._leg_gradients, stance.frames, ev.legs)):
+            up, lo, normal, moment, along_s = gradients(frame, p, sol)
+            upper += up
+            lower += lo
+            reach.append(normal)
+            through_s = 0.0 if stretched and i == straight else k
+            for row, dm, c in zip(jac, moment, along_s):
+                c *= through_s
+                row[0] += k * dm[0] + c * normal[0]
+                row[1] += k * dm[1] + c * normal[1]
+                row[2] += k * dm[2] + c * normal[2]
         if stretched:
-            n0, n1, n2 = self._reach_normal(stance, p, straight)  # outwards
-            a0, a1, a2 = abs(n0), abs(n1), abs(n2)
-            # t1 = normal × the axis it is least along, normalised; t2 = normal × t1
-            if a0 <= a1 and a0 <= a2:
-                t1 = (0.0, n2, -n1)
-            elif a1 <= a2:
-                t1 = (-n2, 0.0, n0)
-            else:
-                t1 = (n1, -n0, 0.0)
-            length = math.sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2])
-            t1 = (t1[0] / length, t1[1] / length, t1[2] / length)
-            t2 = (n1 * t1[2] - n2 * t1[1], n2 * t1[0] - n0 * t1[2], n0 * t1[1] - n1 * t1[0])
-            directions = [list(t1), list(t2), [-n0, -n1, -n2]]
-            basis = np.array(directions).T
-        else:
-            directions = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
-        jac_columns, grad_columns = [], []
-        for direction in directions:
-            step = PROBE_STEP
-            for _ in range(2):
-                q = (p[0] + step * direction[0], p[1] + step * direction[1], p[2] + step * direction[2])
-                probe = Evaluation(q, self.legs_at(stance, q), 0.0, (0, 0, 0))
-                if stretched or (probe.legs[0].reach_excess <= 0.0 and probe.legs[1].reach_excess <= 0.0):
-                    break
-                step = -step
-            c = self.com(stance, probe)
-            jac_columns.append(((c[0] - com0[0]) / step, (c[1] - com0[1]) / step, (c[2] - com0[2]) / step))
-            grad_columns.append([(a - b) / step for a, b in zip(self.values(probe), g0)])
-        jac, grads = np.array(jac_columns).T, np.array(grad_columns).T
-        if stretched:
-            if nominal_jacobian is not None:
-                jac[:, 2] = nominal_jacobian @ basis[:, 2]
-            jac, grads = jac @ basis.T, grads @ basis.T
-        return Linearisation(np.array(com0), jac, np.array(g0), grads, stretched)
+            n = reach[straight]  # outwards, unit
+            along = (nominal_jacobian @ np.array(n)).tolist()
+            for row, a in zip(jac, along):
+                dot = row[0] * n[0] + row[1] * n[1] + row[2] * n[2]
+                row[0] += (a - dot) * n[0]
+                row[1] += (a - dot) * n[1]
+                row[2] += (a - dot) * n[2]
+        return Linearisation(com0, jac, list(g0), upper + lower + reach, stretched)
 
-    def correct(self, stance: Stance, ev: Evaluation, gradients: np.ndarray,
+    def correct(self, stance: Stance, ev: Evaluation, gradients: list[list[float]],
                 steps: int = 5) -> Optional[Evaluation]:
-        """Bring a point just outside the feasible set back in: least-norm Newton steps
-        along the given constraint ``gradients`` (those of a nearby point: a chord method;
-        the reach spheres' exact normals) onto g = −margin for every violated or binding
-        constraint (at most the three most violated); None if that fails."""
-        rows_all = gradients.tolist()
-        margins = self._margin_list
+        """Bring a point just outside the feasible set back in: :meth:`_newton_step`s along
+        the given constraint ``gradients`` (those of a nearby point: a chord method); None
+        if that fails."""
         for _ in range(steps):
             if ev.feasible:
                 return ev
-            g = self.values(ev)
-            if g[20] > _FAR_OUT or g[21] > _FAR_OUT:  # far out of reach the angles mean nothing
-                picked = [i for i in (20, 21) if g[i] > 0.0]
-            else:
-                picked = sorted((i for i in range(CONSTRAINT_COUNT) if g[i] > -2.0 * margins[i]),
-                                key=lambda i: -g[i])[:3]  # at most three planes meet in a point
-            a = [self._reach_normal(stance, ev.p, i - 20) if i >= 20 else rows_all[i] for i in picked]
-            gram = [[r[0] * q[0] + r[1] * q[1] + r[2] * q[2] for q in a] for r in a]
-            mu = _solve_small(gram, [g[i] + margins[i] for i in picked])
-            if mu is None:
-                # nearly parallel normals (a pitch limit meeting the reach sphere at full
-                # stretch): the most violated one alone
-                picked, a = picked[:1], a[:1]
-                mu = _solve_small([[a[0][0] ** 2 + a[0][1] ** 2 + a[0][2] ** 2]], [g[picked[0]] + margins[picked[0]]])
-                if mu is None:
-                    return None
-            p = ev.p
-            step = [sum(m * r[k] for m, r in zip(mu, a)) for k in range(3)]
-            if not all(math.isfinite(v) for v in step):
+            ev = self._newton_step(stance, ev, gradients)
+            if ev is None:
                 return None
-            ev = self.evaluate(stance, (p[0] - step[0], p[1] - step[1], p[2] - step[2]))
         return ev if ev.feasible else None
+
+    def _newton_step(self, stance: Stance, ev: Evaluation, gradients: list[list[float]]) -> Optional[Evaluation]:
+        """One least-norm Newton step from an infeasible ``ev`` onto g = −margin for every
+        violated or binding constraint (at most the three most violated; a leg far out of
+        reach alone), along ``gradients`` (22, 3) and the reach spheres' exact normals;
+        None where the step is undefined."""
+        margins = self._margin_list
+        g = self.values(ev)
+        if g[20] > _FAR_OUT or g[21] > _FAR_OUT:  # far out of reach the angles mean nothing
+            picked = [i for i in (20, 21) if g[i] > 0.0]
+        else:
+            near = [(-g[i], i) for i in range(CONSTRAINT_COUNT) if g[i] > -2.0 * margins[i]]
+            picked = [i for _, i in sorted(near)[:3]]  # at most three planes meet in a point
+        a = [self._reach_normal(stance, ev.p, i - 20) if i >= 20 else gradients[i] for i in picked]
+        gram = [[r[0] * q[0] + r[1] * q[1] + r[2] * q[2] for q in a] for r in a]
+        mu = _solve_small(gram, [g[i] + margins[i] for i in picked])
+        if mu is None:
+            # nearly parallel normals (a pitch limit meeting the reach sphere at full
+            # stretch): the most violated one alone
+            picked, a = picked[:1], a[:1]
+            mu = _solve_small([[a[0][0] ** 2 + a[0][1] ** 2 + a[0][2] ** 2]], [g[picked[0]] + margins[picked[0]]])
+            if mu is None:
+                return None
+        step = [sum(m * r[k] for m, r in zip(mu, a)) for k in range(3)]
+        if not all(math.isfinite(v) for v in step):
+            return None
+        p = ev.p
+        return self.evaluate(stance, (p[0] - step[0], p[1] - step[1], p[2] - step[2]))
 
     @staticmethod
     def _reach_normal(stance: Stance, p: Vector, leg: int) -> list[float]:
@@ -273,34 +270,28 @@ class TorsoSpace:
         return [u[0] / length, u[1] / length, u[2] / length]
 
     def project(self, stance: Stance, p: Vector, steps: int = 12) -> Optional[Evaluation]:
-        """Clamp any torso position onto the feasible set: Newton steps along the gradients
-        of the violated constraints, taken afresh at every step; None if that fails.
-        A leg out of reach is brought back first."""
+        """Clamp any torso position onto the feasible set: :meth:`correct` steps along the
+        constraints' gradients taken afresh at every step (forward differences); None if
+        that fails. A leg far out of reach is brought back first."""
         ev = self.evaluate(stance, p)
         for _ in range(steps):
             if ev.feasible:
                 return ev
-            base = np.array(ev.p)
-            g = np.array(self.values(ev))
-            grads = np.empty((CONSTRAINT_COUNT, 3))
-            for k in range(3):
-                q = base.copy()
-                q[k] += PROBE_STEP
-                probe = Evaluation(tuple(q.tolist()), self.legs_at(stance, tuple(q.tolist())), 0.0, (0, 0, 0))
-                grads[:, k] = (np.array(self.values(probe)) - g) / PROBE_STEP
-            violated = g > 0.0
-            if violated[20:].any():
-                violated[:20] = False
-            a, c = grads[violated], g[violated] + self._margins[violated]
-            gram = a @ a.T
-            if not np.all(np.isfinite(gram)) or np.linalg.matrix_rank(gram) < len(c):
-                worst = int(np.argmax(c))
-                a, c = a[[worst]], c[[worst]]
-                gram = a @ a.T
-                if gram[0, 0] < 1e-12:
-                    return None
-            ev = self.evaluate(stance, tuple((base - a.T @ np.linalg.solve(gram, c)).tolist()))
+            ev = self._newton_step(stance, ev, self._gradients(stance, ev))
+            if ev is None:
+                return None
         return ev if ev.feasible else None
+
+    def _gradients(self, stance: Stance, ev: Evaluation) -> list[list[float]]:
+        """∂g/∂p at any p by forward differences along W's axes: (22, 3), by rows."""
+        p, g0 = ev.p, self.values(ev)
+        columns = []
+        for k in range(3):
+            q = (p[0] + PROBE_STEP, p[1], p[2]) if k == 0 else (p[0], p[1] + PROBE_STEP, p[2]) if k == 1 \
+                else (p[0], p[1], p[2] + PROBE_STEP)
+            probe = Evaluation(q, self.legs_at(stance, q), 0.0, (0, 0, 0))
+            columns.append([(a - b) / PROBE_STEP for a, b in zip(self.values(probe), g0)])
+        return [list(row) for row in zip(*columns)]
 
     def retract(self, stance: Stance, anchor: Evaluation, p: Vector, tolerance: float = 1e-9) -> Evaluation:
         """p if feasible, else the last feasible point on the segment from the feasible

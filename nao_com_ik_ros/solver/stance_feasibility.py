@@ -155,76 +155,96 @@ def _pair_grid(legs: tuple[LegBodies, LegBodies]) -> _PairGrid:
 _NO_SAMPLES = (np.empty((0, 3)), np.empty(0, dtype=bool), None, np.inf)
 
 
-def _sample(space: TorsoSpace, stance: Stance) -> Samples:
-    """Each leg's joint-space grid inside every limit (hip roll where the ankle roll fits,
-    per knee the hip-pitch interval where the ankle pitch fits, the ankle below the hip)
-    turned into torso positions p = Mᵀ·(q − v), v the ankle relative to the hip, and
-    checked against the other leg there (``leg_angles``'s closed form): both legs in one
-    set of array operations. When a leg has no sample, the joint that rules it out."""
+class _OwnSamples(NamedTuple):
+    """Each leg's joint-space grid inside that leg's own limits, as torso positions (the
+    other leg not yet checked there)."""
+
+    p: np.ndarray  #: (2, N, 3) torso positions in W implied by leg 0's, leg 1's samples
+    keep: np.ndarray  #: (2, N) the sample is inside every limit of its own leg
+    binding: str  #: when a leg has no sample at all, the joint that rules it out ("" else)
+
+
+def _own_samples(space: TorsoSpace, stance: Stance) -> _OwnSamples:
+    """Each leg's grid (hip roll where the ankle roll fits, per knee the hip-pitch interval
+    where the ankle pitch fits, the ankle below the hip) turned into torso positions
+    p = Mᵀ·(q − v), v the ankle relative to the hip: both legs in one set of array
+    operations, as few as can be (on arrays this small each costs more than its numbers)."""
     legs, frames = space.legs, stance.frames
     g = _pair_grid(legs)
     roll_lo, roll_hi, pitch_min, pitch_max, ankle_max, ankle_min = g.bounds
-    n = np.array([frames[0].n, frames[1].n])
-    n0, n1, n2 = (n[:, j, None, None, None] for j in range(3))
+    m = np.array([frames[0].m, frames[1].m]).reshape(2, 3, 3)  # W→P of each leg
+    n0, n1, n2 = (m[:, j, 2, None, None, None] for j in range(3))  # W's vertical in P
     ca, sa = g.cos_roll, g.sin_roll
-    ankle_roll = -np.arcsin(np.minimum(np.maximum(ca * n1 + sa * n2, -1.0), 1.0))
+    ankle_roll = -np.arcsin(np.clip(ca * n1 + sa * n2, -1.0, 1.0))
     fits = (ankle_roll >= roll_lo) & (ankle_roll <= roll_hi)  # (2, R, 1, 1)
-    if not fits[0].any():  # the left leg ruled out before anything else is worked out
-        return Samples(*_NO_SAMPLES, legs[0].names[4])
-    f = np.arctan2(n0, -sa * n1 + ca * n2)  # the foot's total pitch b + k + a
-    k = g.knee
-    pitch_lo = np.maximum(pitch_min, f - k - ankle_max)  # ankle pitch ≤ upper
-    pitch_hi = np.minimum(pitch_max, f - k - ankle_min)  # ankle pitch ≥ lower
+    f_k = np.arctan2(n0, ca * n2 - sa * n1) - g.knee  # the foot's total pitch b + k + a, less k
+    pitch_lo = np.maximum(pitch_min, f_k - ankle_max)  # ankle pitch ≤ upper
+    pitch_hi = np.minimum(pitch_max, f_k - ankle_min)  # ankle pitch ≥ lower
     ok = (pitch_hi >= pitch_lo) & fits  # (2, R, K, 1)
     angle = pitch_lo + (pitch_hi - pitch_lo) * g.t + g.beta  # hip–ankle line: b + β
-    x, rho = -g.s * np.sin(angle), g.s * np.cos(angle)
-    keep = ok & (rho > 1e-6)  # the ankle below the hip
-    for i in (0, 1):
-        if not fits[i].any():
-            return Samples(*_NO_SAMPLES, legs[i].names[4])
-        if not ok[i].any():
-            return Samples(*_NO_SAMPLES, legs[i].names[3])
-        if not keep[i].any():
-            return Samples(*_NO_SAMPLES, legs[i].names[1])
-    count = x[0].size
-    x, rho, keep = x.reshape(2, count), rho.reshape(2, count), keep.reshape(2, count)
-    shape = (2, _ROLLS, _KNEES + 1, _PITCHES + 2)
-    vy = (rho * np.broadcast_to(sa, shape).reshape(2, count))
-    vz = -rho * np.broadcast_to(ca, shape).reshape(2, count)
-    # p = Mᵀ·(q − v) for each leg's own frame: inside every limit of that leg
-    m = np.array([frames[0].m, frames[1].m]).reshape(2, 3, 3)
-    q = np.array([frames[0].q, frames[1].q])
-    dx, dy, dz = q[:, 0, None] - x, q[:, 1, None] - vy, q[:, 2, None] - vz
-    px = dx * m[:, 0, 0, None] + dy * m[:, 1, 0, None] + dz * m[:, 2, 0, None]
-    py = dx * m[:, 0, 1, None] + dy * m[:, 1, 1, None] + dz * m[:, 2, 1, None]
-    pz = dx * m[:, 0, 2, None] + dy * m[:, 1, 2, None] + dz * m[:, 2, 2, None]
-    # the other leg there (``leg_angles`` with each row's other frame)
-    om, oq, on = m[::-1], q[::-1], n[::-1]
-    ox = oq[:, 0, None] - (om[:, 0, 0, None] * px + om[:, 0, 1, None] * py + om[:, 0, 2, None] * pz)
-    oy = oq[:, 1, None] - (om[:, 1, 0, None] * px + om[:, 1, 1, None] * py + om[:, 1, 2, None] * pz)
-    oz = oq[:, 2, None] - (om[:, 2, 0, None] * px + om[:, 2, 1, None] * py + om[:, 2, 2, None] * pz)
-    l1, l2 = g.thigh, g.tibia
+    forward, depth = g.s * np.sin(angle), g.s * np.cos(angle)  # −x and ρ of the ankle
+    keep = ok & (depth > 1e-6)  # the ankle below the hip
+    for flags, joint in ((fits, 4), (ok, 3), (keep, 1)):
+        found = flags.reshape(2, -1).any(axis=1).tolist()
+        if not all(found):
+            leg = found.index(False)
+            return _OwnSamples(np.empty((2, 0, 3)), np.empty((2, 0), dtype=bool), legs[leg].names[joint])
+    # p = Mᵀ·q + (−x)·Mᵀe_x − ρ·(sin r·Mᵀe_y − cos r·Mᵀe_z), Mᵀe_k being row k of M
+    base = np.einsum("lk,lkj->lj", np.array([frames[0].q, frames[1].q]), m)[:, None, None, None, :]
+    across = sa[..., None] * m[:, None, None, None, 1, :] - ca[..., None] * m[:, None, None, None, 2, :]
+    p = base + forward[..., None] * m[:, None, None, None, 0, :] - depth[..., None] * across
+    return _OwnSamples(p.reshape(2, -1, 3), keep.reshape(2, -1), "")
+
+
+def other_leg_violation(space: TorsoSpace, stance: Stance, p: np.ndarray, keep: np.ndarray) -> np.ndarray:
+    """For torso positions p (2, N, 3) — row 0 from leg 0's samples, row 1 from leg 1's —
+    the largest violation (rad, or 1 + m out of reach) of the *other* leg's limits there,
+    by ``leg_angles``'s closed form in that leg's frame: (2, N), ≤ 0 where it fits, inf
+    where not ``keep``. The angles are worked out only where the other ankle is in reach:
+    in an impossible stance that is a handful of samples."""
+    g = _pair_grid(space.legs)
+    frames = stance.frames
+    om = np.array([frames[1].m, frames[0].m]).reshape(2, 3, 3)
+    oq = np.array([frames[1].q, frames[0].q])
+    on = np.array([frames[1].n, frames[0].n])
+    v = oq[:, None, :] - np.matmul(p, om.transpose(0, 2, 1))  # the other ankle seen from its hip
+    ox, oy, oz = v[..., 0], v[..., 1], v[..., 2]
     s2 = ox * ox + oy * oy + oz * oz
+    reach = np.sqrt(s2) - (g.thigh + g.tibia)
+    over = np.where(keep, np.where(reach > 0.0, 1.0 + reach, np.inf), np.inf)
+    near = keep & (reach <= 0.0)
+    leg = np.nonzero(near)[0]
+    if not len(leg):
+        return over
+    ox, oy, oz, s2 = ox[near], oy[near], oz[near], s2[near]
+    l1, l2, on = g.thigh[leg, 0], g.tibia[leg, 0], on[leg]
     ck = np.minimum(np.maximum((s2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0), 1.0)
     knee = np.arccos(ck)
     roll = np.arctan2(oy, -oz)
     cr, sr = np.cos(roll), np.sin(roll)
     pitch = np.arctan2(-ox, cr * -oz + sr * oy) - np.arctan2(l2 * np.sqrt(1.0 - ck * ck), l1 + l2 * ck)
-    ny = cr * on[:, 1, None] + sr * on[:, 2, None]
-    ankle_pitch = np.arctan2(on[:, 0, None], -sr * on[:, 1, None] + cr * on[:, 2, None]) - pitch - knee
+    ny = cr * on[:, 1] + sr * on[:, 2]
+    ankle_pitch = np.arctan2(on[:, 0], -sr * on[:, 1] + cr * on[:, 2]) - pitch - knee
     ankle_roll = -np.arcsin(np.minimum(np.maximum(ny, -1.0), 1.0))
-    a = np.stack([roll, pitch, knee, ankle_pitch, ankle_roll], 1)  # (2, 5, N)
-    over = np.maximum(a - g.upper, g.lower - a).max(axis=1)
-    reach = np.sqrt(s2) - (l1 + l2)
-    over = np.where(reach > 0.0, 1.0 + reach, over)
-    over = np.where(keep, over, np.inf)
-    p = np.stack([px, py, pz], -1)  # (2, N, 3)
+    a = np.stack([roll, pitch, knee, ankle_pitch, ankle_roll], 1)  # (K, 5)
+    over[near] = np.maximum(a - g.upper[leg, :, 0], g.lower[leg, :, 0] - a).max(axis=1)
+    return over
+
+
+def _sample(space: TorsoSpace, stance: Stance) -> Samples:
+    """Each leg's own samples, kept where the other leg fits too. When a leg has no
+    sample, the joint that rules it out."""
+    own = _own_samples(space, stance)
+    if own.binding:
+        return Samples(*_NO_SAMPLES, own.binding)
+    p, interior = own.p, _pair_grid(space.legs).interior
+    over = other_leg_violation(space, stance, p, own.keep)
     fit = over <= 0.0
     nearest = over.argmin(axis=1)
     worst = over[(0, 1), nearest]
     closest = int(np.argmin(worst))
     points = np.concatenate([p[0][fit[0]], p[1][fit[1]]])
-    return Samples(points, np.concatenate([g.interior[fit[0]], g.interior[fit[1]]]),
+    return Samples(points, np.concatenate([interior[fit[0]], interior[fit[1]]]),
                    None if len(points) else p[closest, nearest[closest]], float(worst[closest]), "")
 
 
