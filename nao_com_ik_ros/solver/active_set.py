@@ -71,57 +71,70 @@ def constrained_step(jacobian: Sequence[Sequence[float]], residual: Sequence[flo
     free = [-(qi[i][0] * c[0] + qi[i][1] * c[1] + qi[i][2] * c[2]) for i in range(3)]  # eq. 1
     # only constraints that a step of this radius can reach matter; δ = 0 is feasible
     # within a margin, so a bound already crossed by less than that counts as 0
-    near = []
-    for i, (row, g, margin) in enumerate(zip(gradients, values, margins)):
+    reach = 4.0 * radius * radius
+    rows, bounds = [], []
+    for row, g, margin in zip(gradients, values, margins):
         bound = -g - margin
-        if bound <= 2.0 * radius * math.sqrt(row[0] * row[0] + row[1] * row[1] + row[2] * row[2]):
-            near.append((i, row, bound if bound > 0.0 else 0.0))
-    step = [0.0, 0.0, 0.0]
-    working: list[tuple[int, list[float], float]] = []
+        if bound <= 0.0:
+            rows.append(row)
+            bounds.append(0.0)
+        elif bound * bound <= reach * (row[0] * row[0] + row[1] * row[1] + row[2] * row[2]):
+            rows.append(row)
+            bounds.append(bound)
+    count = len(rows)
+    dots = [0.0] * count  # row · step
+    held = [False] * count
+    s0 = s1 = s2 = 0.0  # the step
+    f0, f1, f2 = free
+    working: list[int] = []  # indices into rows
+    towards: list[tuple[float, float, float]] = []  # Q⁻¹·row of each, the columns of Q⁻¹G_Wᵀ
     for _ in range(12):
         mu: list[float] = []
-        goal = free
+        g0, g1, g2 = f0, f1, f2
         if working:
-            w = [[qi[i][0] * row[0] + qi[i][1] * row[1] + qi[i][2] * row[2] for i in range(3)]
-                 for _, row, _ in working]  # columns of Q⁻¹G_Wᵀ
-            gram = [[wa[0] * rb[0] + wa[1] * rb[1] + wa[2] * rb[2] for _, rb, _ in working] for wa in w]
-            rhs = [row[0] * free[0] + row[1] * free[1] + row[2] * free[2] - b for _, row, b in working]
+            gram = [[w[0] * rows[b][0] + w[1] * rows[b][1] + w[2] * rows[b][2] for b in working] for w in towards]
+            rhs = [rows[a][0] * f0 + rows[a][1] * f1 + rows[a][2] * f2 - bounds[a] for a in working]
             mu = solve_small(gram, rhs)
             if mu is None:  # dependent planes: the last one added adds nothing
-                working.pop()
-                return step
-            goal = [free[i] - sum(m * wa[i] for m, wa in zip(mu, w)) for i in range(3)]
-        move = [goal[0] - step[0], goal[1] - step[1], goal[2] - step[2]]
-        mm = move[0] * move[0] + move[1] * move[1] + move[2] * move[2]
+                return [s0, s1, s2]
+            for m, w in zip(mu, towards):
+                g0, g1, g2 = g0 - m * w[0], g1 - m * w[1], g2 - m * w[2]
+        v0, v1, v2 = g0 - s0, g1 - s1, g2 - s2  # the move to W's optimum
+        mm = v0 * v0 + v1 * v1 + v2 * v2
         if mm <= 1e-24:
             if not mu or min(mu) >= 0.0:
-                return step  # KKT: no feasible direction lowers the cost
-            working.pop(mu.index(min(mu)))
+                return [s0, s1, s2]  # KKT: no feasible direction lowers the cost
+            k = mu.index(min(mu))
+            held[working.pop(k)] = False
+            towards.pop(k)
             continue
         # the trust radius: ‖step + α·move‖ = radius
-        sm = step[0] * move[0] + step[1] * move[1] + step[2] * move[2]
-        ss = step[0] * step[0] + step[1] * step[1] + step[2] * step[2]
+        sm = s0 * v0 + s1 * v1 + s2 * v2
+        ss = s0 * s0 + s1 * s1 + s2 * s2
         alpha = (-sm + math.sqrt(max(sm * sm - mm * (ss - radius * radius), 0.0))) / mm
-        hit = None
         if alpha > 1.0:
             alpha = 1.0
-        held = {i for i, _, _ in working}
-        for entry in near:
-            i, row, bound = entry
-            if i in held:
-                continue
-            rate = row[0] * move[0] + row[1] * move[1] + row[2] * move[2]
-            if rate > 1e-15:
-                slack = bound - (row[0] * step[0] + row[1] * step[1] + row[2] * step[2])
+        hit = -1
+        rates = []
+        for k in range(count):
+            row = rows[k]
+            rate = row[0] * v0 + row[1] * v1 + row[2] * v2
+            rates.append(rate)
+            if rate > 1e-15 and not held[k]:
+                slack = bounds[k] - dots[k]
                 ratio = (slack if slack > 0.0 else 0.0) / rate
                 if ratio < alpha:
-                    alpha, hit = ratio, entry
-        step = [step[0] + alpha * move[0], step[1] + alpha * move[1], step[2] + alpha * move[2]]
-        if hit is None:
+                    alpha, hit = ratio, k
+        s0, s1, s2 = s0 + alpha * v0, s1 + alpha * v1, s2 + alpha * v2
+        dots = [d + alpha * r for d, r in zip(dots, rates)]
+        if hit < 0:
             if alpha < 1.0:
-                return step  # at the trust radius
+                return [s0, s1, s2]  # at the trust radius
             continue  # at W's optimum: check the multipliers
         if len(working) == 3:  # degenerate: more than three planes through one point
-            return step
+            return [s0, s1, s2]
+        row = rows[hit]
         working.append(hit)
-    return step
+        held[hit] = True
+        towards.append(tuple(qi[i][0] * row[0] + qi[i][1] * row[1] + qi[i][2] * row[2] for i in range(3)))
+    return [s0, s1, s2]

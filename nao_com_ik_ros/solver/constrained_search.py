@@ -46,7 +46,7 @@ def constrained_descent(run: Run, ev: Evaluation) -> Outcome:
     """From the feasible ``ev`` to a feasible point of least COM error (locally)."""
     space, stance = run.space, run.stance
     target = stance.target
-    run.free = False  # secants along a boundary describe the boundary, not the COM
+    run.free = run.secants = False  # secants along a boundary describe the boundary, not the COM
     if ev is not run.best:
         run.record(ev)  # a fresh start counts as a pass
     norm = math.dist(space.com(stance, ev), stance.target)
@@ -62,7 +62,9 @@ def constrained_descent(run: Run, ev: Evaluation) -> Outcome:
         if radius >= MIN_TRUST_RADIUS:
             if lin is None:
                 lin = space.linearise(stance, ev, nominal_jacobian)
-            trial, length, predicted = _step(run, ev, lin, target, radius)
+            # far from tolerance, a step the model gives less than GAIN_TOLERANCE is not tried
+            worth = GAIN_TOLERANCE if norm - GAIN_TOLERANCE > run.tolerance else 0.0
+            trial, length, predicted = _step(run, ev, lin, target, radius, worth)
             if trial is None:
                 radius = 0.25 * length if length > 0.0 else 0.0
                 continue
@@ -98,9 +100,10 @@ def constrained_descent(run: Run, ev: Evaluation) -> Outcome:
 
 
 def _step(run: Run, ev: Evaluation, lin: Linearisation, target: Vector,
-          radius: float) -> tuple[Optional[Evaluation], float, float]:
+          radius: float, worth: float) -> tuple[Optional[Evaluation], float, float]:
     """The active-set step within ``radius`` (m), pulled back onto the feasible set: (the
-    feasible trial or None, the step's length in m (0 at a KKT point), the COM error gain
+    feasible trial or None, the step's length in m (0 at a KKT point, or where the model's
+    own optimum lies inside the radius and gains less than ``worth``, m), the COM error gain
     the linear model predicts for it (m))."""
     space, stance = run.space, run.stance
     (c0, c1, c2), (t0, t1, t2) = lin.com, target
@@ -115,6 +118,8 @@ def _step(run: Run, ev: Evaluation, lin: Linearisation, target: Vector,
     m1 = r1 + j1[0] * d0 + j1[1] * d1 + j1[2] * d2
     m2 = r2 + j2[0] * d0 + j2[1] * d1 + j2[2] * d2
     predicted = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2) - math.sqrt(m0 * m0 + m1 * m1 + m2 * m2)
+    if predicted < worth and length < 0.99 * radius:  # the model's optimum, and nothing to gain
+        return None, 0.0, predicted
     p = ev.p
     trial = space.evaluate(stance, (p[0] + delta[0], p[1] + delta[1], p[2] + delta[2]))
     if trial.feasible:

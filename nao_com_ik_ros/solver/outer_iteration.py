@@ -53,6 +53,8 @@ class Run:
         self.free = True  #: no step so far met the boundary (see ComIkResult.inverse_jacobian)
         self.stalled = False  #: ended at a constrained optimum above tolerance
         self.blocked: Optional[Vector] = None  #: the infeasible point eq. 8 last asked for
+        #: passes update H (off in the constrained search: its steps follow the boundary)
+        self.secants = True
 
     def record(self, ev: Evaluation) -> tuple[Vector, Vector, float]:
         """Count a pass at a feasible evaluation: its COM, the error X_tc − X_c and ‖·‖.
@@ -65,6 +67,8 @@ class Run:
         if norm < self.best_error:
             self.best, self.best_error, self.best_com = ev, norm, com
         self.history.append(self.best_com)
+        if not self.secants:
+            return com, error, norm
         if self._last is not None:
             if self._secant is not None:
                 self._apply_secant()

@@ -184,11 +184,12 @@ def _own_samples(space: TorsoSpace, stance: Stance) -> _OwnSamples:
     angle = pitch_lo + (pitch_hi - pitch_lo) * g.t + g.beta  # hip–ankle line: b + β
     forward, depth = g.s * np.sin(angle), g.s * np.cos(angle)  # −x and ρ of the ankle
     keep = ok & (depth > 1e-6)  # the ankle below the hip
-    for flags, joint in ((fits, 4), (ok, 3), (keep, 1)):
-        found = flags.reshape(2, -1).any(axis=1).tolist()
-        if not all(found):
-            leg = found.index(False)
-            return _OwnSamples(np.empty((2, 0, 3)), np.empty((2, 0), dtype=bool), legs[leg].names[joint])
+    if not keep.reshape(2, -1).any(axis=1).all():  # a leg without any sample: say which joint rules it out
+        for flags, joint in ((fits, 4), (ok, 3), (keep, 1)):
+            found = flags.reshape(2, -1).any(axis=1).tolist()
+            if not all(found):
+                return _OwnSamples(np.empty((2, 0, 3)), np.empty((2, 0), dtype=bool),
+                                   legs[found.index(False)].names[joint])
     # p = Mᵀ·q + (−x)·Mᵀe_x − ρ·(sin r·Mᵀe_y − cos r·Mᵀe_z), Mᵀe_k being row k of M
     base = np.einsum("lk,lkj->lj", np.array([frames[0].q, frames[1].q]), m)[:, None, None, None, :]
     across = sa[..., None] * m[:, None, None, None, 1, :] - ca[..., None] * m[:, None, None, None, 2, :]
@@ -217,7 +218,7 @@ def other_leg_violation(space: TorsoSpace, stance: Stance, p: np.ndarray, keep: 
     if not len(leg):
         return over
     ox, oy, oz, s2 = ox[near], oy[near], oz[near], s2[near]
-    l1, l2, on = g.thigh[leg, 0], g.tibia[leg, 0], on[leg]
+    l1, l2, on = space.legs[0].thigh, space.legs[0].tibia, on[leg]  # NAO's legs: the same lengths
     ck = np.minimum(np.maximum((s2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0), 1.0)
     knee = np.arccos(ck)
     roll = np.arctan2(oy, -oz)
