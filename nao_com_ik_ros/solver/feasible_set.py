@@ -270,9 +270,9 @@ class TorsoSpace:
         return [u[0] / length, u[1] / length, u[2] / length]
 
     def project(self, stance: Stance, p: Vector, steps: int = 12) -> Optional[Evaluation]:
-        """Clamp any torso position onto the feasible set: :meth:`correct` steps along the
-        constraints' gradients taken afresh at every step (forward differences); None if
-        that fails. A leg far out of reach is brought back first."""
+        """Clamp any torso position onto the feasible set: :meth:`_newton_step`s along the
+        constraints' gradients taken afresh at every step; None if that fails. A leg far
+        out of reach is brought back first."""
         ev = self.evaluate(stance, p)
         for _ in range(steps):
             if ev.feasible:
@@ -283,15 +283,10 @@ class TorsoSpace:
         return ev if ev.feasible else None
 
     def _gradients(self, stance: Stance, ev: Evaluation) -> list[list[float]]:
-        """∂g/∂p at any p by forward differences along W's axes: (22, 3), by rows."""
-        p, g0 = ev.p, self.values(ev)
-        columns = []
-        for k in range(3):
-            q = (p[0] + PROBE_STEP, p[1], p[2]) if k == 0 else (p[0], p[1] + PROBE_STEP, p[2]) if k == 1 \
-                else (p[0], p[1], p[2] + PROBE_STEP)
-            probe = Evaluation(q, self.legs_at(stance, q), 0.0, (0, 0, 0))
-            columns.append([(a - b) / PROBE_STEP for a, b in zip(self.values(probe), g0)])
-        return [list(row) for row in zip(*columns)]
+        """∂g/∂p at any p in closed form (``leg_derivatives``): (22, 3), by rows."""
+        (up_l, lo_l, reach_l, _, _), (up_r, lo_r, reach_r, _, _) = (
+            gradients(frame, ev.p, sol) for gradients, frame, sol in zip(self._leg_gradients, stance.frames, ev.legs))
+        return up_l + up_r + lo_l + lo_r + [reach_l, reach_r]
 
     def retract(self, stance: Stance, anchor: Evaluation, p: Vector, tolerance: float = 1e-9) -> Evaluation:
         """p if feasible, else the last feasible point on the segment from the feasible
