@@ -7,7 +7,7 @@ import pytest
 from test_batch import assert_feasible_rows
 from nao_com_ik_ros import ComIkSolver
 from nao_com_ik_ros.benchmark import random_reachable_targets, random_unreachable_targets
-from nao_com_ik_ros.solver.batch_constrained import step
+from nao_com_ik_ros.solver.batch_constrained import _TAIL, step
 from nao_com_ik_ros.solver.feasible_set import LIMIT_MARGIN, REACH_MARGIN
 
 SOLVERS = {version: ComIkSolver(version) for version in ("v40", "v50")}
@@ -36,7 +36,7 @@ def test_unreachable_rows_vectorised_feasible_and_as_close_as_solve(version, see
     t = random_unreachable_targets(solver, 150, seed)
     counter = _CountingSolver(solver, monkeypatch)
     batch = solver.solve_batch(t.coms, t.torso_rpys, t.ankle_distances)
-    assert counter.calls == 0  # every row finished on the arrays
+    assert counter.calls <= 2 * _TAIL  # every row finished on the arrays but a search's last stragglers
     monkeypatch.undo()
     assert_feasible_rows(solver, batch, t.coms, t.torso_rpys, t.ankle_distances)
     assert set(batch.status) <= {"unreachable", "converged"}

@@ -194,13 +194,13 @@ def solve_batch(solver: "ComIkSolver", coms: Any, torso_rpys: Any, ankle_distanc
     if len(hand) >= _VECTORISED_FROM:  # the constrained search on arrays (``batch_unreachable``)
         scale = np.linalg.norm(target[hand], axis=1)  # far targets iterated on at _FAR, as solve()
         goal = target[hand] * np.minimum(1.0, _FAR / np.maximum(scale, 1e-300))[:, None]
-        sub = Rows(tuple(_take(fr, hand) for fr in all_frames), all_offset[hand], goal)
+        sub = Rows.of([_take(fr, hand) for fr in all_frames], all_offset[hand], goal)
         nominal = np.array([solver._nominal_torso_position(tuple(rotation[i].ravel().tolist()), float(d[i]))
                             for i in hand])
         done = finish(solver, sub, torso_out[hand], error_out[hand], passes[hand], nominal)
         ok, solved = hand[~done.scalar], ~done.scalar
         legs = legs_at(solver, sub.take(solved), done.p[solved])
-        joints[ok[:, None], _SOLVED_COLUMNS] = np.stack([a for sol in legs for a in sol[:5]], -1)
+        joints[ok[:, None], _SOLVED_COLUMNS] = np.stack(legs[:5]).transpose(2, 1, 0).reshape(len(ok), 10)
         com_out[ok] = com_of(solver, sub.take(solved), done.p[solved], legs)
         torso_out[ok], passes[ok], status[ok] = done.p[solved], done.passes[solved], done.status[solved]
         e = target[ok] - com_out[ok]

@@ -29,6 +29,7 @@ that sample when its search stalls farther away than the sample.
 """
 from __future__ import annotations
 
+from dataclasses import replace
 from itertools import combinations
 from typing import TYPE_CHECKING, NamedTuple
 
@@ -36,7 +37,7 @@ import numpy as np
 
 from .array_ops import ARRAY
 from .feasible_set import LIMIT_MARGIN, PROBE_STEP, REACH_MARGIN
-from .leg_kinematics import LegFrame, LegSolution, leg_angles, solve_leg
+from .leg_kinematics import LegBodies, LegFrame, LegSolution, leg_angles, solve_leg
 
 if TYPE_CHECKING:
     from .com_ik_solver import ComIkSolver
@@ -48,76 +49,113 @@ CRAWL_GAIN, _CRAWL_PASSES = 2e-4, 4  #: m gained over that many kept steps, or s
 FAR_OUTSIDE = 0.05  #: m: farther from the target where eq. 8 met the boundary, start from a sample
 _IMPROVEMENT = 1e-6  #: m a restart must promise over the first optimum
 _STRETCHED, _FAR_OUT = 1e-6, 1e-4  #: m: a leg straight; out of reach so far the angles mean nothing
-_NEAREST = 5  #: constraints (1) is enumerated over
-_CANDIDATES, _EXACT = (32, 256), 4  #: samples checked against both legs (in stages); evaluated exactly
-_BISECTIONS = 7  #: halvings of a step that Newton could not pull back (to 1 % of it)
+_NEAREST, _CHECKED = 5, 8  #: constraints (1) is enumerated over; the candidates are cut against
+_CANDIDATES, _EXACT = (32, 128), 4  #: samples checked against both legs (in stages); evaluated exactly
+_POINTS = 128  #: a step Newton could not pull back is cut to the last feasible k/_POINTS of it
 _MARGINS = np.array([LIMIT_MARGIN] * 20 + [REACH_MARGIN] * 2)
 _SUBSETS = [np.array(list(combinations(range(_NEAREST), k))) for k in (1, 2, 3)]
-CONVERGED, STALLED, BUDGET = 0, 1, 2  #: outcomes of a row's search
+#: outcomes of a row's search; UNFINISHED: left to the single solver (see _TAIL)
+CONVERGED, STALLED, BUDGET, UNFINISHED = 0, 1, 2, 3
+#: rows so few that a pass on arrays costs more than solving them one by one (~2 ms each)
+_TAIL = 3
 
 
-class Rows(NamedTuple):
-    """What is fixed for M rows: both legs' frames (entries (M,)), the COM's constant part
-    R·(fixed moment)/M (M, 3) m, the targets (M, 3) m."""
+class Rows:
+    """What is fixed for M rows: both legs' frames, packed (2, 15, M) as each leg's m (9),
+    q (3), n (3) so that a subset of rows is one copy (``pair``: one frame of (2, M)
+    entries, both legs in one evaluation; ``frames``: each leg's); the COM's constant part
+    R·(fixed moment)/M (M, 3) m; the targets (M, 3) m."""
 
-    frames: tuple[LegFrame, LegFrame]
-    offset: np.ndarray
-    target: np.ndarray
+    __slots__ = ("packed", "offset", "target", "pair", "frames")
+
+    def __init__(self, packed: np.ndarray, offset: np.ndarray, target: np.ndarray) -> None:
+        self.packed, self.offset, self.target = packed, offset, target
+        self.pair = LegFrame(tuple(packed[:, :9].transpose(1, 0, 2)), tuple(packed[:, 9:12].transpose(1, 0, 2)),
+                             tuple(packed[:, 12:].transpose(1, 0, 2)))
+        self.frames = tuple(LegFrame(tuple(leg[:9]), tuple(leg[9:12]), tuple(leg[12:])) for leg in packed)
+
+    @classmethod
+    def of(cls, frames: list[LegFrame], offset: np.ndarray, target: np.ndarray) -> "Rows":
+        return cls(np.array([list(fr.m) + list(fr.q) + list(fr.n) for fr in frames], dtype=float), offset, target)
 
     def take(self, rows: np.ndarray) -> "Rows":
-        return Rows(tuple(LegFrame(*(tuple(np.asarray(v)[rows] for v in part) for part in (fr.m, fr.q, fr.n)))
-                          for fr in self.frames), self.offset[rows], self.target[rows])
+        return Rows(self.packed[:, :, rows], self.offset[rows], self.target[rows])
 
 
-def legs_at(solver: "ComIkSolver", rows: Rows, p: np.ndarray) -> list[LegSolution]:
-    return [solve_leg(leg, fr, p[:, 0], p[:, 1], p[:, 2], ARRAY) for leg, fr in zip(solver._legs, rows.frames)]
+class _Pair(NamedTuple):
+    bodies: LegBodies  #: both legs' masses and first moments as (2, 1) arrays
+    lower: np.ndarray  #: (5, 2, 1) rad
+    upper: np.ndarray
 
 
-def com_of(solver: "ComIkSolver", rows: Rows, p: np.ndarray, legs: list[LegSolution]) -> np.ndarray:
+_PAIRS: dict[int, tuple] = {}
+
+
+def _pair(solver: "ComIkSolver") -> _Pair:
+    """Both legs as one ``LegBodies`` whose masses are (2, 1) arrays (left, right): the
+    closed form of ``leg_kinematics`` then solves both legs of M rows in one (2, M) call."""
+    legs = solver._legs
+    entry = _PAIRS.get(id(legs))
+    if entry is None or entry[0] is not legs:
+        left, right = legs
+        assert (left.thigh, left.tibia) == (right.thigh, right.tibia)
+        masses = tuple(np.array([[a], [b]]) for a, b in zip(left.masses, right.masses))
+        coms = tuple(tuple(np.array([[a], [b]]) for a, b in zip(ca, cb)) for ca, cb in zip(left.coms, right.coms))
+        pair = _Pair(replace(left, masses=masses, coms=coms), np.array([left.lower, right.lower]).T[..., None],
+                     np.array([left.upper, right.upper]).T[..., None])
+        if len(_PAIRS) > 8:
+            _PAIRS.clear()
+        entry = _PAIRS[id(legs)] = (legs, pair)
+    return entry[1]
+
+
+def legs_at(solver: "ComIkSolver", rows: Rows, p: np.ndarray) -> LegSolution:
+    """Both legs at M torso positions (``solve_leg``): fields (2, M), left leg first."""
+    return solve_leg(_pair(solver).bodies, rows.pair, p[:, 0], p[:, 1], p[:, 2], ARRAY)
+
+
+def angles_at(solver: "ComIkSolver", rows: Rows, p: np.ndarray) -> tuple:
+    """Both legs' five angles and reach excess (``leg_angles``, no mass moments): (2, M) each."""
+    return leg_angles(_pair(solver).bodies, rows.pair, p[:, 0], p[:, 1], p[:, 2], ARRAY)
+
+
+def com_of(solver: "ComIkSolver", rows: Rows, p: np.ndarray, legs: LegSolution) -> np.ndarray:
     """X_c = p + R·(fixed moment)/M + Σ leg moments/M (M, 3)."""
-    return p + rows.offset + (np.stack(legs[0].moment, -1) + np.stack(legs[1].moment, -1)) / solver._mass
+    return p + rows.offset + np.stack(legs.moment, -1).sum(axis=0) / solver._mass
 
 
 def feasible(solver: "ComIkSolver", legs) -> np.ndarray:
     """Both legs reach and every angle is inside its limits (the plain test of ``evaluate``)."""
-    a = np.stack([v for sol in legs for v in sol[:5]], -1)
-    return ((legs[0][5] <= 0) & (legs[1][5] <= 0)
-            & np.all((a >= np.array(solver._lower)) & (a <= np.array(solver._upper)), axis=1))
+    pair, a = _pair(solver), np.stack(legs[:5])
+    return np.all(legs[5] <= 0, axis=0) & np.all((a >= pair.lower) & (a <= pair.upper), axis=(0, 1))
 
 
 def _values(solver: "ComIkSolver", legs) -> np.ndarray:
     """g(p) (M, 22) in ``TorsoSpace.values``'s form, smooth at full stretch: the pitch limits
     as u·|u| ≶ β² (β, γ the thigh– and tibia–line angles of the leg's triangle). ``legs``:
-    per leg the five angles and the reach excess (``leg_angles``, or a LegSolution)."""
-    upper, lower, reach = [], [], []
-    for leg, (roll, pitch, knee, ankle_pitch, ankle_roll, excess) in zip(solver._legs, (sol[:6] for sol in legs)):
-        l1, l2, lo, hi = leg.thigh, leg.tibia, leg.lower, leg.upper
-        s = np.minimum(l1 + l2 + excess, l1 + l2)
-        beta = np.arccos(np.clip((l1 * l1 + s * s - l2 * l2) / (2.0 * l1 * s), -1.0, 1.0))
-        gamma = np.arccos(np.clip((l2 * l2 + s * s - l1 * l1) / (2.0 * l2 * s), -1.0, 1.0))
-        theta, phi = pitch + beta, pitch + knee + ankle_pitch
-        u_hi, u_lo, a_hi, a_lo = theta - hi[1], theta - lo[1], phi - theta - hi[3], phi - theta - lo[3]
-        upper += [roll - hi[0], u_hi * np.abs(u_hi) - beta * beta, knee - hi[2],
-                  a_hi * np.abs(a_hi) - gamma * gamma, ankle_roll - hi[4]]
-        lower += [lo[0] - roll, beta * beta - u_lo * np.abs(u_lo), lo[2] - knee,
-                  gamma * gamma - a_lo * np.abs(a_lo), lo[4] - ankle_roll]
-        reach.append(excess)
-    return np.stack(upper + lower + reach, -1)
-
-
-def angles_at(solver: "ComIkSolver", rows: Rows, p: np.ndarray) -> list[tuple]:
-    """Both legs' five angles and reach excess at M torso positions (no mass moments)."""
-    return [leg_angles(leg, fr, p[:, 0], p[:, 1], p[:, 2], ARRAY) for leg, fr in zip(solver._legs, rows.frames)]
+    both legs' five angles and reach excess, (2, M) each."""
+    roll, pitch, knee, ankle_pitch, ankle_roll, excess = legs[:6]
+    pair = _pair(solver)
+    l1, l2, lo, hi = pair.bodies.thigh, pair.bodies.tibia, pair.lower, pair.upper
+    s = np.minimum(l1 + l2 + excess, l1 + l2)
+    beta = np.arccos(np.clip((l1 * l1 + s * s - l2 * l2) / (2.0 * l1 * s), -1.0, 1.0))
+    gamma = np.arccos(np.clip((l2 * l2 + s * s - l1 * l1) / (2.0 * l2 * s), -1.0, 1.0))
+    theta, phi = pitch + beta, pitch + knee + ankle_pitch
+    u_hi, u_lo, a_hi, a_lo = theta - hi[1], theta - lo[1], phi - theta - hi[3], phi - theta - lo[3]
+    upper = [roll - hi[0], u_hi * np.abs(u_hi) - beta * beta, knee - hi[2], a_hi * np.abs(a_hi) - gamma * gamma,
+             ankle_roll - hi[4]]
+    lower = [lo[0] - roll, beta * beta - u_lo * np.abs(u_lo), lo[2] - knee, gamma * gamma - a_lo * np.abs(a_lo),
+             lo[4] - ankle_roll]
+    # (5, 2, M) → each leg's five in a row: g[0:10] upper, g[10:20] lower, g[20:22] reach
+    return np.concatenate([np.stack(upper, 1).reshape(10, -1), np.stack(lower, 1).reshape(10, -1), excess]).T
 
 
 def _reach_normals(rows: Rows, p: np.ndarray) -> np.ndarray:
     """∂(reach excess)/∂p of both legs (M, 2, 3): (p − Mᵀ·q)/‖·‖."""
-    out = []
-    for fr in rows.frames:
-        m, q = fr.m, fr.q
-        u = p - np.stack([m[k] * q[0] + m[3 + k] * q[1] + m[6 + k] * q[2] for k in range(3)], -1)
-        out.append(u / np.maximum(np.linalg.norm(u, axis=1), 1e-300)[:, None])
-    return np.stack(out, 1)
+    m, q = rows.packed[:, :9], rows.packed[:, 9:12]  # (2, 9, M), (2, 3, M)
+    u = p[:, None] - np.stack([m[:, k] * q[:, 0] + m[:, 3 + k] * q[:, 1] + m[:, 6 + k] * q[:, 2]
+                               for k in range(3)], -1).transpose(1, 0, 2)
+    return u / np.maximum(np.linalg.norm(u, axis=2), 1e-300)[..., None]
 
 
 def linearise(solver: "ComIkSolver", rows: Rows, p: np.ndarray, com: np.ndarray, g: np.ndarray,
@@ -137,83 +175,113 @@ def linearise(solver: "ComIkSolver", rows: Rows, p: np.ndarray, com: np.ndarray,
         t1 = np.cross(normal, np.eye(3)[axis])
         t1 /= np.linalg.norm(t1, axis=1)[:, None]
         d[stretched] = np.stack([t1, np.cross(normal, t1), -normal], 1)
-    jac, grads = np.empty((n, 3, 3)), np.empty((n, 22, 3))
-    for k in range(3):
-        step = np.full(n, PROBE_STEP)
-        probe = p + PROBE_STEP * d[:, k]
-        legs = legs_at(solver, rows, probe)
-        back = ~stretched & ((legs[0].reach_excess > 0) | (legs[1].reach_excess > 0))
-        if back.any():
-            step[back] = -PROBE_STEP
-            probe[back] = p[back] - PROBE_STEP * d[back, k]
-            legs = _merge(legs, legs_at(solver, rows.take(back), probe[back]), back)
-        jac[:, :, k] = (com_of(solver, rows, probe, legs) - com) / step[:, None]
-        grads[:, :, k] = (_values(solver, legs) - g) / step[:, None]
+    # the three probes of every row in one evaluation: (M·3,) rows, row-major (row, probe)
+    step = np.full((n, 3), PROBE_STEP)
+    probe = (p[:, None] + PROBE_STEP * d).reshape(-1, 3)
+    each = rows.take(np.repeat(np.arange(n), 3))
+    legs = legs_at(solver, each, probe)
+    back = np.repeat(~stretched, 3) & (legs.reach_excess > 0).any(axis=0)
+    if back.any():
+        step.reshape(-1)[back] = -PROBE_STEP
+        probe[back] = (p[:, None] - PROBE_STEP * d).reshape(-1, 3)[back]
+        legs = _merge(legs, legs_at(solver, each.take(back), probe[back]), back)
+    jac = np.swapaxes(((com_of(solver, each, probe, legs).reshape(n, 3, 3) - com[:, None]) / step[..., None]), 1, 2)
+    grads = np.swapaxes((_values(solver, legs).reshape(n, 3, 22) - g[:, None]) / step[..., None], 1, 2)
+    jac = jac.copy()
     jac[stretched, :, 2] = d[stretched, 2] @ nominal_jacobian.T  # the model's J along the normal
     return jac @ d, grads @ d
 
 
-def _merge(legs: list[LegSolution], sub: list[LegSolution], mask: np.ndarray) -> list[LegSolution]:
-    out = []
-    for sol, new in zip(legs, sub):
-        fields = [np.array(a, copy=True) for a in tuple(sol[:6]) + tuple(sol.moment)]
-        for a, b in zip(fields, tuple(new[:6]) + tuple(new.moment)):
-            a[mask] = b
-        out.append(LegSolution(*fields[:6], tuple(fields[6:])))
-    return out
+def _merge(legs: LegSolution, sub: LegSolution, mask: np.ndarray) -> LegSolution:
+    """``legs`` with the rows at ``mask`` replaced by ``sub``'s."""
+    fields = [np.array(a, copy=True) for a in tuple(legs[:6]) + tuple(legs.moment)]
+    for a, b in zip(fields, tuple(sub[:6]) + tuple(sub.moment)):
+        a[:, mask] = b
+    return LegSolution(*fields[:6], tuple(fields[6:]))
 
 
 def step(jac: np.ndarray, r: np.ndarray, g: np.ndarray, grads: np.ndarray, radius: np.ndarray) -> np.ndarray:
-    """δ of (1) for M rows, by enumeration over the _NEAREST closest constraints' subsets,
-    each candidate cut back onto the linearised set and the trust radius (M, 3)."""
+    """δ of (1) for M rows, by enumeration over the _NEAREST closest constraints' subsets
+    (their small systems in μ by Cramer's rule), each candidate cut back onto the
+    linearised set and the trust radius (M, 3)."""
     n = len(r)
-    q = np.einsum("nki,nkj->nij", jac, jac)
+    jt = np.swapaxes(jac, 1, 2)
+    q = jt @ jac
     q += (1e-9 * np.trace(q, axis1=1, axis2=2) / 3.0)[:, None, None] * np.eye(3)
     qi = np.linalg.inv(q)
-    free = -np.einsum("nij,nkj,nk->ni", qi, jac, r)  # eq. 1's step
+    free = -(qi @ (jt @ r[..., None]))[..., 0]  # eq. 1's step
     bound = np.maximum(-g - 2.0 * _MARGINS, 0.0)  # δ = 0 feasible within a margin
-    size = np.linalg.norm(grads, axis=2)
+    size = np.sqrt(np.einsum("nij,nij->ni", grads, grads))
     distance = np.where(size > 1e-12, bound / np.maximum(size, 1e-300), np.inf)
-    near = np.argpartition(distance, _NEAREST, axis=1)[:, :_NEAREST]
+    order = np.argsort(distance, axis=1)
+    near = order[:, :_NEAREST]
     a, b = np.take_along_axis(grads, near[:, :, None], 1), np.take_along_axis(bound, near, 1)
-    candidates = [free[:, None]]
-    for subsets in _SUBSETS:
-        a_s, b_s = a[:, subsets], b[:, subsets]  # (M, S, k, 3), (M, S, k)
-        w = a_s @ qi[:, None]  # rows of G_S·Q⁻¹
-        gram = w @ np.swapaxes(a_s, -1, -2)
-        gram += 1e-12 * (np.trace(gram, axis1=-2, axis2=-1)[..., None, None] + 1e-30) * np.eye(len(subsets[0]))
-        mu = np.linalg.solve(gram, (np.einsum("nskj,nj->nsk", a_s, free) - b_s)[..., None])[..., 0]
-        candidates.append(free[:, None] - np.einsum("nsk,nskj->nsj", mu, w))
+    w = a @ qi  # rows of G_S·Q⁻¹ (Q symmetric)
+    gram = w @ np.swapaxes(a, 1, 2)  # (M, N, N)
+    h = (a @ free[..., None])[..., 0] - b  # G_S·δ₀ − b_S
+    d = np.diagonal(gram, axis1=1, axis2=2)
+    mu1 = h / np.where(d > 1e-300, d, np.inf)
+    candidates = [free[:, None], free[:, None] - mu1[..., None] * w]
+    i, j = _SUBSETS[1].T
+    gii, gjj, gij = gram[:, i, i], gram[:, j, j], gram[:, i, j]
+    det = gii * gjj - gij * gij
+    det = np.where(np.abs(det) > 1e-12 * gii * gjj, det, np.inf)  # dependent planes: no candidate
+    mi, mj = (h[:, i] * gjj - gij * h[:, j]) / det, (gii * h[:, j] - gij * h[:, i]) / det
+    candidates.append(free[:, None] - mi[..., None] * w[:, i] - mj[..., None] * w[:, j])
+    i, j, k = _SUBSETS[2].T
+    ga, gb, gc, gd, ge, gf = gram[:, i, i], gram[:, i, j], gram[:, i, k], gram[:, j, j], gram[:, j, k], gram[:, k, k]
+    c11, c12, c13 = gd * gf - ge * ge, gc * ge - gb * gf, gb * ge - gc * gd
+    c22, c23, c33 = ga * gf - gc * gc, gb * gc - ga * ge, ga * gd - gb * gb
+    det = ga * c11 + gb * c12 + gc * c13
+    det = np.where(np.abs(det) > 1e-12 * ga * gd * gf, det, np.inf)
+    hi, hj, hk = h[:, i], h[:, j], h[:, k]
+    mi, mj, mk = ((c11 * hi + c12 * hj + c13 * hk) / det, (c12 * hi + c22 * hj + c23 * hk) / det,
+                  (c13 * hi + c23 * hj + c33 * hk) / det)
+    candidates.append(free[:, None] - mi[..., None] * w[:, i] - mj[..., None] * w[:, j] - mk[..., None] * w[:, k])
     cand = np.concatenate(candidates, 1)  # (M, C, 3)
     cand = np.where(np.isfinite(cand).all(axis=2, keepdims=True), cand, 0.0)
-    rate = np.einsum("nij,ncj->nci", grads, cand)
-    length = np.linalg.norm(cand, axis=2)
-    # a candidate on a plane of its subset meets it to rounding: not a cut
-    cut = rate > bound[:, None] + 1e-9 * size[:, None] * length[..., None]
-    ratio = np.where(cut, bound[:, None] / np.where(cut, rate, 1.0), np.inf)
-    alpha = np.minimum(np.minimum(ratio.min(axis=2), 1.0), radius[:, None] / np.maximum(length, 1e-300))
+    length = np.sqrt(np.einsum("nci,nci->nc", cand, cand))
+    alpha = np.minimum(1.0, radius[:, None] / np.maximum(length, 1e-300))
+    # a constraint farther than the radius cannot cut below it (|G·δ| ≤ |G|·|δ|): only the
+    # _CHECKED nearest are cut against, all 22 where more are within the radius
+    crowded = np.take_along_axis(distance, order[:, _CHECKED:_CHECKED + 1], 1)[:, 0] <= radius
+    for rows, check in ((~crowded, order[:, :_CHECKED]), (crowded, order)):
+        if rows.any():
+            c, pick = cand[rows], check[rows]
+            alpha[rows] = np.minimum(alpha[rows], _cut(c, length[rows], np.take_along_axis(grads[rows], pick[..., None], 1),
+                                                       np.take_along_axis(bound[rows], pick, 1),
+                                                       np.take_along_axis(size[rows], pick, 1)))
     cand *= alpha[..., None]
-    model = r[:, None] + np.einsum("nij,ncj->nci", jac, cand)
+    model = r[:, None] + cand @ jt
     best = np.argmin(np.einsum("nci,nci->nc", model, model), axis=1)
     return cand[np.arange(n), best]
 
 
-def _correct(solver: "ComIkSolver", rows: Rows, p: np.ndarray, grads: np.ndarray,
+def _cut(cand: np.ndarray, length: np.ndarray, grads: np.ndarray, bound: np.ndarray, size: np.ndarray) -> np.ndarray:
+    """The largest α ≤ 1 keeping each candidate α·δ (M, C, 3) inside G·δ ≤ b (M, K, 3), (M, K)."""
+    rate = cand @ np.swapaxes(grads, 1, 2)  # (M, C, K)
+    # a candidate on a plane of its subset meets it to rounding: not a cut
+    cut = rate > bound[:, None] + 1e-9 * size[:, None] * length[..., None]
+    return np.where(cut, bound[:, None] / np.where(cut, rate, 1.0), 1.0).min(axis=2)
+
+
+def _correct(solver: "ComIkSolver", rows: Rows, p: np.ndarray, grads: np.ndarray, angles: tuple,
              steps: int = 3) -> tuple[np.ndarray, np.ndarray]:
     """Pull points just outside back in (``TorsoSpace.correct`` on arrays): least-norm
     Newton steps onto g = −margin for the (≤ 3) most violated or binding constraints,
     along the chord gradients ``grads`` (M, 22, 3) and the reach spheres' exact normals;
-    far out of reach the reach alone. Returns the points and which are now feasible."""
-    p, ok, live = p.copy(), np.zeros(len(p), dtype=bool), np.arange(len(p))
+    far out of reach the reach alone. ``angles``: both legs' at ``p`` (``angles_at``).
+    Returns the points and which are now feasible."""
+    p, ok, live, sub = p.copy(), np.zeros(len(p), dtype=bool), np.arange(len(p)), rows
     for k in range(steps + 1):
-        sub = rows.take(live)
-        angles = angles_at(solver, sub, p[live])
+        if k:
+            angles = angles_at(solver, sub, p[live])
         inside = feasible(solver, angles)
         ok[live[inside]] = True
         if k == steps or inside.all():
             break
-        live, sub = live[~inside], sub.take(~inside)
-        g = _values(solver, [tuple(v[~inside] for v in a) for a in angles])
+        live, sub = live[~inside], sub.take(np.flatnonzero(~inside))
+        g = _values(solver, tuple(v[:, ~inside] for v in angles))
         key = np.where(g > -2.0 * _MARGINS, g, -np.inf)
         far = (g[:, 20] > _FAR_OUT) | (g[:, 21] > _FAR_OUT)
         key[far, :20] = -np.inf
@@ -236,16 +304,24 @@ def _correct(solver: "ComIkSolver", rows: Rows, p: np.ndarray, grads: np.ndarray
     return p, ok
 
 
-def _retract(solver: "ComIkSolver", rows: Rows, start: np.ndarray, end: np.ndarray,
-             halvings: int) -> tuple[np.ndarray, np.ndarray]:
+def _retract(solver: "ComIkSolver", rows: Rows, start: np.ndarray, end: np.ndarray, points: int,
+             stages: int = 1) -> tuple[np.ndarray, np.ndarray]:
     """The last feasible point on each segment from the feasible ``start`` to ``end``
-    (bisection), and whether any but ``start`` was found."""
-    inside, outside, found = np.zeros(len(start)), np.ones(len(start)), np.zeros(len(start), dtype=bool)
-    for _ in range(halvings):
-        mid = 0.5 * (inside + outside)
-        fit = feasible(solver, angles_at(solver, rows, start + mid[:, None] * (end - start)))
-        inside, outside, found = np.where(fit, mid, inside), np.where(fit, outside, mid), found | fit
-    return start + inside[:, None] * (end - start), found
+    before the first infeasible one, to 1/points^stages of the segment: each stage
+    evaluates ``points`` evenly spaced points of the bracket left (all rows at once).
+    Returns the points and whether any but ``start`` was found."""
+    m = len(start)
+    low, width, found = np.zeros(m), np.ones(m), np.zeros(m, dtype=bool)
+    each = rows.take(np.repeat(np.arange(m), points))
+    for _ in range(stages):
+        t = low[:, None] + width[:, None] * (np.arange(1, points + 1) / points)
+        q = (start[:, None] + t[..., None] * (end - start)[:, None]).reshape(-1, 3)
+        fit = feasible(solver, angles_at(solver, each, q)).reshape(m, points)
+        first_out = np.argmin(np.concatenate([fit, np.zeros((m, 1), dtype=bool)], 1), axis=1)
+        found |= first_out > 0
+        low = low + width * first_out / points  # the last feasible point: the next bracket's start
+        width = np.where(first_out < points, width / points, 0.0)
+    return start + low[:, None] * (end - start), found
 
 
 class Search(NamedTuple):
@@ -272,7 +348,7 @@ def descend(solver: "ComIkSolver", rows: Rows, p: np.ndarray, passes: np.ndarray
     stale, rescued = np.ones(n, dtype=bool), np.zeros(n, dtype=bool)
     h = np.reshape(solver._initial_inverse_jacobian, (3, 3))
     live = np.flatnonzero((norm > tol) & (passes < budget))
-    while live.size:
+    while live.size > (_TAIL if len(p) > _TAIL else 0):
         fresh = live[stale[live]]
         if fresh.size:
             jac[fresh], grads[fresh] = linearise(solver, rows.take(fresh), p[fresh], com[fresh], g[fresh],
@@ -294,13 +370,14 @@ def descend(solver: "ComIkSolver", rows: Rows, p: np.ndarray, passes: np.ndarray
         fit = first & tried
         out = np.flatnonzero(tried & ~fit & ~rescue)
         if out.size:  # Newton back onto the curved boundary, else the step's feasible part
-            trial[out], fixed = _correct(solver, sub.take(out), trial[out], grads[live[out]])
+            trial[out], fixed = _correct(solver, sub.take(out), trial[out], grads[live[out]],
+                                         tuple(v[:, out] for v in legs[:6]))
             rest = out[~fixed]
-            trial[rest], fixed[~fixed] = _retract(solver, sub.take(rest), p[live[rest]], trial[rest], _BISECTIONS)
+            trial[rest], fixed[~fixed] = _retract(solver, sub.take(rest), p[live[rest]], trial[rest], _POINTS)
             fit[out] = fixed
         out = np.flatnonzero(rescue & ~fit & tried)
         if out.size:
-            trial[out], fit[out] = _retract(solver, sub.take(out), p[live[out]], trial[out], 30)
+            trial[out], fit[out] = _retract(solver, sub.take(out), p[live[out]], trial[out], 64, stages=3)
         moved = fit & ~first
         if moved.any():
             legs = _merge(legs, legs_at(solver, sub.take(moved), trial[moved]), moved)
@@ -314,7 +391,7 @@ def descend(solver: "ComIkSolver", rows: Rows, p: np.ndarray, passes: np.ndarray
         rows_kept = live[kept]
         p[rows_kept], com[rows_kept], norm[rows_kept], stale[rows_kept] = trial[kept], trial_com[kept], \
             trial_norm[kept], True
-        g[rows_kept] = _values(solver, [tuple(v[kept] for v in sol[:6]) for sol in legs])
+        g[rows_kept] = _values(solver, tuple(v[:, kept] for v in legs[:6]))
         recent[rows_kept] = np.column_stack([recent[rows_kept, 1:], (trial_norm + gain)[kept]])
         length = np.where(rescue, TRUST_RADIUS, length)
         size = np.where(rescue, TRUST_RADIUS, size)
@@ -329,6 +406,7 @@ def descend(solver: "ComIkSolver", rows: Rows, p: np.ndarray, passes: np.ndarray
             (radius[live] < MIN_TRUST_RADIUS) & ((norm[live] >= _NEAR) | rescued[live]))
         live = live[~over]
     outcome = np.where(norm <= tol, CONVERGED, np.where(passes >= budget, BUDGET, STALLED))
+    outcome[live] = UNFINISHED
     return Search(p, norm, passes, outcome)
 
 

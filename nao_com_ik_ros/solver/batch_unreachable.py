@@ -26,9 +26,11 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from .batch_constrained import (_CANDIDATES, _EXACT, _IMPROVEMENT, CONVERGED, FAR_OUTSIDE, STALLED, Rows,
+from .batch_constrained import (_CANDIDATES, _EXACT, _IMPROVEMENT, CONVERGED, FAR_OUTSIDE, STALLED, UNFINISHED,
+                                Rows,
                                 angles_at, com_of, descend, feasible, legs_at)
-from .leg_kinematics import LegBodies
+from .array_ops import ARRAY
+from .leg_kinematics import LegBodies, LegFrame, leg_angles
 from .results import SolveStatus
 
 if TYPE_CHECKING:
@@ -49,6 +51,7 @@ class _Grid(NamedTuple):
 
 
 _GRIDS: dict[tuple, _Grid] = {}
+_RANKING = np.float32  #: the samples are ranked in single precision
 
 
 def _grid(leg: LegBodies) -> _Grid:
@@ -66,12 +69,25 @@ def _grid(leg: LegBodies) -> _Grid:
     return _GRIDS[key]
 
 
+def _matrix(frame: LegFrame) -> np.ndarray:
+    return np.stack([np.asarray(v) for v in frame.m], -1).reshape(-1, 3, 3)  # W→P, (M, 3, 3)
+
+
 def best_samples(solver: "ComIkSolver", rows: Rows) -> tuple[np.ndarray, np.ndarray]:
     """Per row the feasible sample whose COM is closest (M, 3) and its COM error (M,),
-    inf where none of the checked candidates is feasible."""
+    inf where none of the checked candidates is feasible.
+
+    With v = (x, ρ·sin r, −ρ·cos r) the ankle from the hip (‖v‖ = s) and c = Mᵀ·q +
+    R·(fixed moment)/M − X_tc, the rough COM error is ‖c − Mᵀ·v‖² = ‖c‖² − 2·(M·c)·v + s²;
+    the other leg's hip–ankle distance likewise ‖e − v‖, e = q − M·(its Mᵀ·q): both from
+    two trig functions per sample, and the samples out of the other leg's reach dropped."""
     m = len(rows.target)
-    points, rough = [], []
-    for leg, fr in zip(solver._legs, rows.frames):
+    frames, mats = rows.frames, [_matrix(fr) for fr in rows.frames]
+    qs = [np.stack([np.asarray(v) for v in fr.q], -1) for fr in frames]
+    centres = [np.einsum("nji,nj->ni", mat, q) for mat, q in zip(mats, qs)]  # Mᵀ·q: hip on the ankle
+    starts, spans, rough = [], [], []  # per leg each (row, roll, knee)'s hip-pitch interval
+    base = centres[0] + rows.offset - rows.target
+    for i, (leg, fr) in enumerate(zip(solver._legs, frames)):
         gr, lo, hi = _grid(leg), leg.lower, leg.upper
         n0, n1, n2 = (np.asarray(v)[:, None] for v in fr.n)
         ca, sa = gr.cos_roll, gr.sin_roll
@@ -81,23 +97,35 @@ def best_samples(solver: "ComIkSolver", rows: Rows) -> tuple[np.ndarray, np.ndar
         pitch_lo = np.maximum(lo[1] + _INSET, f - (hi[3] - _INSET))  # ankle pitch ≤ upper
         pitch_hi = np.minimum(hi[1] - _INSET, f - (lo[3] + _INSET))
         ok = (pitch_hi >= pitch_lo) & fits[:, :, None]  # (M, R, K)
-        angle = pitch_lo[..., None] + (pitch_hi - pitch_lo)[..., None] * gr.t + gr.beta[:, None]
-        x, rho = -gr.s[:, None] * np.sin(angle), gr.s[:, None] * np.cos(angle)
+        # the samples in float32 (ranking only: positions are worked out again in float64)
+        lo32, span = pitch_lo.astype(_RANKING), (pitch_hi - pitch_lo).astype(_RANKING)
+        angle = lo32[..., None] + span[..., None] * gr.t.astype(_RANKING) + gr.beta[:, None].astype(_RANKING)
+        s32 = gr.s[:, None].astype(_RANKING)
+        x, rho = -s32 * np.sin(angle), s32 * np.cos(angle)  # (M, R, K, P)
+        c = centres[i] + rows.offset - rows.target
+        w = np.einsum("nij,nj->ni", mats[i], c)
+        e = qs[i] - np.einsum("nij,nj->ni", mats[i], centres[1 - i])
+        s2 = s32 * s32
+        reach = _RANKING((leg.thigh + leg.tibia) ** 2)
+
+        def dot(u: np.ndarray) -> np.ndarray:  # u·v for each sample
+            u = u.astype(_RANKING)
+            lateral = (u[:, 1, None] * sa - u[:, 2, None] * ca)[:, :, None, None]
+            return u[:, 0, None, None, None] * x + rho * lateral
+
         keep = ok[..., None] & (rho > 1e-6) & gr.interior  # the ankle below the hip
-        mm = [np.asarray(v)[:, None, None, None] for v in fr.m]
-        dx = np.asarray(fr.q[0])[:, None, None, None] - x
-        dy = np.asarray(fr.q[1])[:, None, None, None] - rho * sa[:, None, None]
-        dz = np.asarray(fr.q[2])[:, None, None, None] + rho * ca[:, None, None]
-        p = np.stack([dx * mm[0] + dy * mm[3] + dz * mm[6], dx * mm[1] + dy * mm[4] + dz * mm[7],
-                      dx * mm[2] + dy * mm[5] + dz * mm[8]], -1).reshape(m, -1, 3)  # Mᵀ·(q − v)
-        e = p + (rows.offset - rows.target)[:, None]
-        rough.append(np.where(keep.reshape(m, -1), np.einsum("nki,nki->nk", e, e), np.inf))
-        points.append(p)
-    p, rough = np.concatenate(points, 1), np.concatenate(rough, 1)
+        keep &= (e * e).sum(axis=1)[:, None, None, None].astype(_RANKING) - 2.0 * dot(e) + s2 <= reach
+        # ‖c − Mᵀ·v‖² less the left leg's ‖c‖², a constant of the row (large for far targets)
+        shift = ((c * c).sum(axis=1) - (base * base).sum(axis=1)).astype(_RANKING)[:, None, None, None]
+        rough.append(np.where(keep, shift + s2 - 2.0 * dot(w), np.inf).reshape(m, -1))
+        starts.append((pitch_lo + gr.beta).reshape(m, -1))
+        spans.append((pitch_hi - pitch_lo).reshape(m, -1))
+    start, span, rough = np.concatenate(starts, 1), np.concatenate(spans, 1), np.concatenate(rough, 1)
     best, error = np.zeros((m, 3)), np.full(m, np.inf)
     live = np.arange(m)
     for count in _CANDIDATES + (rough.shape[1],):  # rows with too few feasible: more candidates
-        found, few = _closest(solver, rows.take(live), p[live], rough[live], min(count, rough.shape[1]))
+        found, few = _closest(solver, rows.take(live), [mat[live] for mat in mats], [q[live] for q in qs],
+                              start[live], span[live], rough[live], min(count, rough.shape[1]))
         best[live], error[live] = found
         live = live[few]
         if not live.size:
@@ -105,23 +133,51 @@ def best_samples(solver: "ComIkSolver", rows: Rows) -> tuple[np.ndarray, np.ndar
     return best, error
 
 
-def _closest(solver: "ComIkSolver", rows: Rows, p: np.ndarray, rough: np.ndarray,
-             count: int) -> tuple[tuple[np.ndarray, np.ndarray], np.ndarray]:
+def _positions(grids: list[_Grid], mats: list[np.ndarray], qs: list[np.ndarray], start: np.ndarray,
+               span: np.ndarray, flat: np.ndarray) -> np.ndarray:
+    """p = Mᵀ·(q − v) of the samples at ``flat`` (M, C) indices (M, C, 3), in float64:
+    a straight leg is a few 1e-14 m inside its reach, below float32's rounding."""
+    g = grids[0]
+    pitches, knees = g.t.size, g.knee.size
+    per_leg = start.shape[1] // 2 * pitches  # samples per leg
+    leg, within = flat // per_leg, flat % per_leg
+    roll, knee, pitch = within // (knees * pitches), (within // pitches) % knees, within % pitches
+    line = leg * (per_leg // pitches) + within // pitches  # the (leg, roll, knee) column of start/span
+    angle = np.take_along_axis(start, line, 1) + np.take_along_axis(span, line, 1) * g.t[pitch]
+    left = leg == 0
+    s = np.where(left, grids[0].s[knee], grids[1].s[knee])
+    sa = np.where(left, grids[0].sin_roll[roll], grids[1].sin_roll[roll])
+    ca = np.where(left, grids[0].cos_roll[roll], grids[1].cos_roll[roll])
+    x, rho = -s * np.sin(angle), s * np.cos(angle)
+    d = np.where(left[..., None], qs[0][:, None], qs[1][:, None]) - np.stack([x, rho * sa, -rho * ca], -1)
+    mat = np.where(left[..., None, None], mats[0][:, None], mats[1][:, None])
+    return np.einsum("ncji,ncj->nci", mat, d)
+
+
+def _closest(solver: "ComIkSolver", rows: Rows, mats: list[np.ndarray], qs: list[np.ndarray], start: np.ndarray,
+             span: np.ndarray, rough: np.ndarray, count: int) -> tuple[tuple[np.ndarray, np.ndarray], np.ndarray]:
     """Of each row's ``count`` best-ranked samples, the first _EXACT feasible evaluated
     exactly: the closest (position, COM error), and which rows had fewer feasible."""
-    m = len(p)
+    m = len(start)
     top = np.argpartition(rough, count - 1, axis=1)[:, :count]
     top = np.take_along_axis(top, np.argsort(np.take_along_axis(rough, top, 1), axis=1), 1)
-    cand = np.take_along_axis(p, top[..., None], 1)  # (M, C, 3), best-ranked first
-    fit = feasible(solver, angles_at(solver, rows.take(np.repeat(np.arange(m), count)),
-                                     cand.reshape(-1, 3))).reshape(m, -1)
-    fit &= np.isfinite(np.take_along_axis(rough, top, 1))
+    cand = _positions([_grid(leg) for leg in solver._legs], mats, qs, start, span, top)  # (M, C, 3), best first
+    # each sample is inside its own leg's limits by construction: the other leg decides
+    fit = np.isfinite(np.take_along_axis(rough, top, 1))
+    own, each = top // (rough.shape[1] // 2), np.repeat(np.arange(m), count).reshape(m, count)
+    for i, leg in enumerate(solver._legs):
+        sel = fit & (own == 1 - i)
+        at, sub = cand[sel], rows.take(each[sel])
+        angles = leg_angles(leg, sub.frames[i], at[:, 0], at[:, 1], at[:, 2], ARRAY)
+        a = np.stack(angles[:5], -1)
+        fit[sel] = (angles[5] <= 0) & np.all((a >= np.array(leg.lower)) & (a <= np.array(leg.upper)), axis=1)
     pick = np.argsort(~fit, axis=1, kind="stable")[:, :_EXACT]  # the first few feasible ones
     valid = np.take_along_axis(fit, pick, 1)
     exact = np.take_along_axis(cand, pick[..., None], 1).reshape(-1, 3)
     sub = rows.take(np.repeat(np.arange(m), _EXACT))
-    err = np.linalg.norm(com_of(solver, sub, exact, legs_at(solver, sub, exact)) - sub.target, axis=1)
-    err = np.where(valid, err.reshape(m, _EXACT), np.inf)
+    legs = legs_at(solver, sub, exact)
+    err = np.linalg.norm(com_of(solver, sub, exact, legs) - sub.target, axis=1)
+    err = np.where(valid & feasible(solver, legs).reshape(m, _EXACT), err.reshape(m, _EXACT), np.inf)
     best = np.argmin(err, axis=1)
     return (exact.reshape(m, _EXACT, 3)[np.arange(m), best], err[np.arange(m), best]), ~valid.all(axis=1)
 
@@ -155,6 +211,7 @@ def finish(solver: "ComIkSolver", rows: Rows, p: np.ndarray, norm: np.ndarray, p
     p[far], passes[far] = seed[far], passes[far] + 1
     live = np.flatnonzero(~scalar)
     first = descend(solver, rows.take(live), p[live], passes[live], nominal_jacobian)
+    scalar[live[first.outcome == UNFINISHED]] = True
     p[live], passes[live] = first.p, first.passes
     status = np.full(len(p), SolveStatus.MAX_ITERATIONS.value, dtype=object)
     status[live[first.outcome == CONVERGED]] = SolveStatus.CONVERGED.value
@@ -164,6 +221,7 @@ def finish(solver: "ComIkSolver", rows: Rows, p: np.ndarray, norm: np.ndarray, p
     if again.any():
         rows_again = live[again]
         second = descend(solver, rows.take(rows_again), seed[rows_again], first.passes[again] + 1, nominal_jacobian)
+        scalar[rows_again[second.outcome == UNFINISHED]] = True
         better = second.norm < first.norm[again]
         p[rows_again[better]] = second.p[better]
         passes[rows_again] = second.passes
