@@ -6,7 +6,7 @@ limit is clamped back onto the feasible set on the arrays too (Newton steps alon
 most violated constraint's gradient), so reachable targets whose path touches a limit
 stay vectorised. A row whose error stops falling (an unreachable target, most likely) is
 finished by the constrained search on arrays too (``batch_unreachable``,
-``batch_constrained``): the single solver's trust-region active-set search and its
+``batch_constrained``, ``batch_rows``): the single solver's trust-region active-set search and its
 restarts from joint-space samples, over all such rows at once. So every row is what
 ``ComIkSolver.solve`` guarantees: a feasible posture, converged or honestly not. Only a
 handful of such rows, or a row for which no feasible posture was found at all (its
@@ -27,7 +27,7 @@ import numpy as np
 from ..exceptions import InfeasibleStanceError, InvalidInputError
 from ..model import LEG_JOINT_NAMES
 from .array_ops import ARRAY
-from .batch_constrained import Rows, com_of, legs_at
+from .batch_rows import Rows, com_of, legs_at
 from .batch_unreachable import finish
 from .feasible_set import LIMIT_MARGIN, PROBE_STEP, REACH_MARGIN
 from .leg_kinematics import LegFrame, LegSolution, leg_angles, leg_frames, solve_leg
@@ -195,8 +195,9 @@ def solve_batch(solver: "ComIkSolver", coms: Any, torso_rpys: Any, ankle_distanc
         scale = np.linalg.norm(target[hand], axis=1)  # far targets iterated on at _FAR, as solve()
         goal = target[hand] * np.minimum(1.0, _FAR / np.maximum(scale, 1e-300))[:, None]
         sub = Rows.of([_take(fr, hand) for fr in all_frames], all_offset[hand], goal)
-        nominal = np.array([solver._nominal_torso_position(tuple(rotation[i].ravel().tolist()), float(d[i]))
-                            for i in hand])
+        nominal = np.full((len(hand), 3), np.nan)  # needed only where eq. 8 never had a feasible posture
+        for k in np.flatnonzero(~np.isfinite(error_out[hand])):
+            nominal[k] = solver._nominal_torso_position(tuple(rotation[hand[k]].ravel().tolist()), float(d[hand[k]]))
         done = finish(solver, sub, torso_out[hand], error_out[hand], passes[hand], nominal)
         ok, solved = hand[~done.scalar], ~done.scalar
         legs = legs_at(solver, sub.take(solved), done.p[solved])

@@ -1,43 +1,38 @@
 """The batch's constrained search: the closest feasible COM for many rows at once.
 
-The problem of ``constrained_search``, on numpy arrays of N rows (``array_ops.ARRAY``):
-unknown the torso position p (m, 3 per row), objective ‖X_c(p) − X_tc‖, constraints the
-22 of ``feasible_set`` g(p) ≤ 0 (20 joint limits in the smooth form of
-``TorsoSpace.values``, 2 leg reaches). Each row takes trust-region steps
+The problem of ``constrained_search``, on numpy arrays of M rows: unknown the torso
+position p (m, 3 per row), objective ‖X_c(p) − X_tc‖, constraints the 22 of
+``feasible_set`` g(p) ≤ 0 (20 joint limits, rad or rad², 2 leg reaches, m), evaluated
+and linearised by ``batch_rows``. Each row takes trust-region steps
 
     δ = argmin ‖r + J·δ‖²  s.t.  g + G·δ ≤ −margin                  (1), linearised limits
     δ ← α·δ, α ≤ 1 the largest keeping (1)'s constraints and ‖δ‖ ≤ radius
 
-with r = X_c − X_tc and J, G by forward differences (three probe leg solutions; at full
-stretch along the reach sphere's tangents, the model's ∂X_c/∂p along its normal, as
-``TorsoSpace.linearise``). With three unknowns at most three constraints are active, so
-(1) is solved exactly by enumeration: for every subset S of size ≤ 3 of the
-``_NEAREST`` constraints closest to p, the minimiser on S's planes,
-δ_S = δ₀ − Q⁻¹G_Sᵀμ with (G_S Q⁻¹ G_Sᵀ)·μ = G_S·δ₀ − b_S (Q = JᵀJ, δ₀ = −Q⁻¹Jᵀr eq. 1's
-step); each is cut back by α onto the linearised set (which contains δ = 0, so the cut
-is feasible) and the lowest cost wins. A trial past the curved boundary is pulled back
-by Newton steps along the violated constraints' gradients (a chord method), else by
-bisection toward p. A step is kept only if the error falls; the radius adapts as in
-``constrained_search``; a row stops at a KKT point, when the model sees no more gain,
-at the tolerance or at the pass budget.
-
-The feasible set is not convex (``restarts``): rows far outside start from the closest
-of the postures sampled over both legs' joint spaces (each leg's grid turned into torso
-positions p = Mᵀ·(q − v), ranked by the rough COM p + R·(fixed moment)/M, the best few
-checked against both legs and evaluated exactly); a near row is searched again from
-that sample when its search stalls farther away than the sample.
+with r = X_c − X_tc, J = ∂X_c/∂p, G = ∂g/∂p. With three unknowns at most three
+constraints are active, so (1) is solved by enumeration: for every subset S of size
+≤ 3 of the _NEAREST constraints closest to p (distance b/‖G‖, b = −g − margin), the
+minimiser on S's planes, δ_S = δ₀ − Q⁻¹G_Sᵀ·μ with (G_S·Q⁻¹·G_Sᵀ)·μ = G_S·δ₀ − b_S
+(Q = JᵀJ, δ₀ = −Q⁻¹Jᵀr eq. 1's step, μ by Cramer's rule); each is cut back by α onto
+the linearised set (which contains δ = 0, so the cut is feasible) and the lowest cost
+wins — (1)'s optimum whenever its active constraints are among the _NEAREST. A trial
+past the curved boundary is pulled back by Newton steps along the violated
+constraints' gradients (a chord method, as ``TorsoSpace.correct``), else cut back to
+the last feasible point of the step. A step is kept only if the error falls (the
+paper's rule); the radius adapts as in ``constrained_search``; a row stops at a KKT
+point, when the model sees no more gain, at the tolerance or at the pass budget; one
+whose steps dry up within _NEAR of the target tries eq. 8's own step once. The last
+_TAIL rows of a search are left to ``ComIkSolver.solve``: a pass on arrays costs about
+as much as a single solve then.
 """
 from __future__ import annotations
 
-from dataclasses import replace
 from itertools import combinations
 from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from .array_ops import ARRAY
-from .feasible_set import LIMIT_MARGIN, PROBE_STEP, REACH_MARGIN
-from .leg_kinematics import LegBodies, LegFrame, LegSolution, leg_angles, solve_leg
+from .batch_rows import Rows, angles_at, com_of, feasible, legs_at, linearise, merge, reach_normals, values
+from .feasible_set import LIMIT_MARGIN, REACH_MARGIN
 
 if TYPE_CHECKING:
     from .com_ik_solver import ComIkSolver
@@ -48,156 +43,17 @@ TRUST_RADIUS, MAX_TRUST_RADIUS, MIN_TRUST_RADIUS = 0.01, 0.2, 1e-4  #: m
 CRAWL_GAIN, _CRAWL_PASSES = 2e-4, 4  #: m gained over that many kept steps, or stop
 FAR_OUTSIDE = 0.05  #: m: farther from the target where eq. 8 met the boundary, start from a sample
 _IMPROVEMENT = 1e-6  #: m a restart must promise over the first optimum
-_STRETCHED, _FAR_OUT = 1e-6, 1e-4  #: m: a leg straight; out of reach so far the angles mean nothing
+_NEAR = 0.02  #: m: closer than this, a stalled search also tries eq. 8's own step
+_FAR_OUT = 1e-4  #: m out of reach beyond which the angles mean nothing
 _NEAREST, _CHECKED = 5, 8  #: constraints (1) is enumerated over; the candidates are cut against
 _CANDIDATES, _EXACT = (32, 128), 4  #: samples checked against both legs (in stages); evaluated exactly
-_POINTS = 128  #: a step Newton could not pull back is cut to the last feasible k/_POINTS of it
+_POINTS = 11  #: a step Newton could not pull back is cut to its last feasible k/_POINTS², in two stages
 _MARGINS = np.array([LIMIT_MARGIN] * 20 + [REACH_MARGIN] * 2)
 _SUBSETS = [np.array(list(combinations(range(_NEAREST), k))) for k in (1, 2, 3)]
 #: outcomes of a row's search; UNFINISHED: left to the single solver (see _TAIL)
 CONVERGED, STALLED, BUDGET, UNFINISHED = 0, 1, 2, 3
 #: rows so few that a pass on arrays costs more than solving them one by one (~2 ms each)
 _TAIL = 3
-
-
-class Rows:
-    """What is fixed for M rows: both legs' frames, packed (2, 15, M) as each leg's m (9),
-    q (3), n (3) so that a subset of rows is one copy (``pair``: one frame of (2, M)
-    entries, both legs in one evaluation; ``frames``: each leg's); the COM's constant part
-    R·(fixed moment)/M (M, 3) m; the targets (M, 3) m."""
-
-    __slots__ = ("packed", "offset", "target", "pair", "frames")
-
-    def __init__(self, packed: np.ndarray, offset: np.ndarray, target: np.ndarray) -> None:
-        self.packed, self.offset, self.target = packed, offset, target
-        self.pair = LegFrame(tuple(packed[:, :9].transpose(1, 0, 2)), tuple(packed[:, 9:12].transpose(1, 0, 2)),
-                             tuple(packed[:, 12:].transpose(1, 0, 2)))
-        self.frames = tuple(LegFrame(tuple(leg[:9]), tuple(leg[9:12]), tuple(leg[12:])) for leg in packed)
-
-    @classmethod
-    def of(cls, frames: list[LegFrame], offset: np.ndarray, target: np.ndarray) -> "Rows":
-        return cls(np.array([list(fr.m) + list(fr.q) + list(fr.n) for fr in frames], dtype=float), offset, target)
-
-    def take(self, rows: np.ndarray) -> "Rows":
-        return Rows(self.packed[:, :, rows], self.offset[rows], self.target[rows])
-
-
-class _Pair(NamedTuple):
-    bodies: LegBodies  #: both legs' masses and first moments as (2, 1) arrays
-    lower: np.ndarray  #: (5, 2, 1) rad
-    upper: np.ndarray
-
-
-_PAIRS: dict[int, tuple] = {}
-
-
-def _pair(solver: "ComIkSolver") -> _Pair:
-    """Both legs as one ``LegBodies`` whose masses are (2, 1) arrays (left, right): the
-    closed form of ``leg_kinematics`` then solves both legs of M rows in one (2, M) call."""
-    legs = solver._legs
-    entry = _PAIRS.get(id(legs))
-    if entry is None or entry[0] is not legs:
-        left, right = legs
-        assert (left.thigh, left.tibia) == (right.thigh, right.tibia)
-        masses = tuple(np.array([[a], [b]]) for a, b in zip(left.masses, right.masses))
-        coms = tuple(tuple(np.array([[a], [b]]) for a, b in zip(ca, cb)) for ca, cb in zip(left.coms, right.coms))
-        pair = _Pair(replace(left, masses=masses, coms=coms), np.array([left.lower, right.lower]).T[..., None],
-                     np.array([left.upper, right.upper]).T[..., None])
-        if len(_PAIRS) > 8:
-            _PAIRS.clear()
-        entry = _PAIRS[id(legs)] = (legs, pair)
-    return entry[1]
-
-
-def legs_at(solver: "ComIkSolver", rows: Rows, p: np.ndarray) -> LegSolution:
-    """Both legs at M torso positions (``solve_leg``): fields (2, M), left leg first."""
-    return solve_leg(_pair(solver).bodies, rows.pair, p[:, 0], p[:, 1], p[:, 2], ARRAY)
-
-
-def angles_at(solver: "ComIkSolver", rows: Rows, p: np.ndarray) -> tuple:
-    """Both legs' five angles and reach excess (``leg_angles``, no mass moments): (2, M) each."""
-    return leg_angles(_pair(solver).bodies, rows.pair, p[:, 0], p[:, 1], p[:, 2], ARRAY)
-
-
-def com_of(solver: "ComIkSolver", rows: Rows, p: np.ndarray, legs: LegSolution) -> np.ndarray:
-    """X_c = p + R·(fixed moment)/M + Σ leg moments/M (M, 3)."""
-    return p + rows.offset + np.stack(legs.moment, -1).sum(axis=0) / solver._mass
-
-
-def feasible(solver: "ComIkSolver", legs) -> np.ndarray:
-    """Both legs reach and every angle is inside its limits (the plain test of ``evaluate``)."""
-    pair, a = _pair(solver), np.stack(legs[:5])
-    return np.all(legs[5] <= 0, axis=0) & np.all((a >= pair.lower) & (a <= pair.upper), axis=(0, 1))
-
-
-def _values(solver: "ComIkSolver", legs) -> np.ndarray:
-    """g(p) (M, 22) in ``TorsoSpace.values``'s form, smooth at full stretch: the pitch limits
-    as u·|u| ≶ β² (β, γ the thigh– and tibia–line angles of the leg's triangle). ``legs``:
-    both legs' five angles and reach excess, (2, M) each."""
-    roll, pitch, knee, ankle_pitch, ankle_roll, excess = legs[:6]
-    pair = _pair(solver)
-    l1, l2, lo, hi = pair.bodies.thigh, pair.bodies.tibia, pair.lower, pair.upper
-    s = np.minimum(l1 + l2 + excess, l1 + l2)
-    beta = np.arccos(np.clip((l1 * l1 + s * s - l2 * l2) / (2.0 * l1 * s), -1.0, 1.0))
-    gamma = np.arccos(np.clip((l2 * l2 + s * s - l1 * l1) / (2.0 * l2 * s), -1.0, 1.0))
-    theta, phi = pitch + beta, pitch + knee + ankle_pitch
-    u_hi, u_lo, a_hi, a_lo = theta - hi[1], theta - lo[1], phi - theta - hi[3], phi - theta - lo[3]
-    upper = [roll - hi[0], u_hi * np.abs(u_hi) - beta * beta, knee - hi[2], a_hi * np.abs(a_hi) - gamma * gamma,
-             ankle_roll - hi[4]]
-    lower = [lo[0] - roll, beta * beta - u_lo * np.abs(u_lo), lo[2] - knee, gamma * gamma - a_lo * np.abs(a_lo),
-             lo[4] - ankle_roll]
-    # (5, 2, M) → each leg's five in a row: g[0:10] upper, g[10:20] lower, g[20:22] reach
-    return np.concatenate([np.stack(upper, 1).reshape(10, -1), np.stack(lower, 1).reshape(10, -1), excess]).T
-
-
-def _reach_normals(rows: Rows, p: np.ndarray) -> np.ndarray:
-    """∂(reach excess)/∂p of both legs (M, 2, 3): (p − Mᵀ·q)/‖·‖."""
-    m, q = rows.packed[:, :9], rows.packed[:, 9:12]  # (2, 9, M), (2, 3, M)
-    u = p[:, None] - np.stack([m[:, k] * q[:, 0] + m[:, 3 + k] * q[:, 1] + m[:, 6 + k] * q[:, 2]
-                               for k in range(3)], -1).transpose(1, 0, 2)
-    return u / np.maximum(np.linalg.norm(u, axis=2), 1e-300)[..., None]
-
-
-def linearise(solver: "ComIkSolver", rows: Rows, p: np.ndarray, com: np.ndarray, g: np.ndarray,
-              nominal_jacobian: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """J = ∂X_c/∂p (M, 3, 3) and G = ∂g/∂p (M, 22, 3) by forward differences along the
-    directions D (rows of (M, 3, 3)): the axes, or with a leg within _STRETCHED of full
-    stretch the reach sphere's two tangents and inward normal (the COM's √-response
-    there replaced by the model's J). Elsewhere a probe out of reach is taken backwards."""
-    n = len(p)
-    slack = -g[:, 20:]
-    straight = np.argmin(slack, axis=1)
-    stretched = slack[np.arange(n), straight] < _STRETCHED
-    d = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
-    if stretched.any():
-        normal = _reach_normals(rows.take(stretched), p[stretched])[np.arange(stretched.sum()), straight[stretched]]
-        axis = np.argmin(np.abs(normal), axis=1)  # t1 = normal × the axis it is least along
-        t1 = np.cross(normal, np.eye(3)[axis])
-        t1 /= np.linalg.norm(t1, axis=1)[:, None]
-        d[stretched] = np.stack([t1, np.cross(normal, t1), -normal], 1)
-    # the three probes of every row in one evaluation: (M·3,) rows, row-major (row, probe)
-    step = np.full((n, 3), PROBE_STEP)
-    probe = (p[:, None] + PROBE_STEP * d).reshape(-1, 3)
-    each = rows.take(np.repeat(np.arange(n), 3))
-    legs = legs_at(solver, each, probe)
-    back = np.repeat(~stretched, 3) & (legs.reach_excess > 0).any(axis=0)
-    if back.any():
-        step.reshape(-1)[back] = -PROBE_STEP
-        probe[back] = (p[:, None] - PROBE_STEP * d).reshape(-1, 3)[back]
-        legs = _merge(legs, legs_at(solver, each.take(back), probe[back]), back)
-    jac = np.swapaxes(((com_of(solver, each, probe, legs).reshape(n, 3, 3) - com[:, None]) / step[..., None]), 1, 2)
-    grads = np.swapaxes((_values(solver, legs).reshape(n, 3, 22) - g[:, None]) / step[..., None], 1, 2)
-    jac = jac.copy()
-    jac[stretched, :, 2] = d[stretched, 2] @ nominal_jacobian.T  # the model's J along the normal
-    return jac @ d, grads @ d
-
-
-def _merge(legs: LegSolution, sub: LegSolution, mask: np.ndarray) -> LegSolution:
-    """``legs`` with the rows at ``mask`` replaced by ``sub``'s."""
-    fields = [np.array(a, copy=True) for a in tuple(legs[:6]) + tuple(legs.moment)]
-    for a, b in zip(fields, tuple(sub[:6]) + tuple(sub.moment)):
-        a[:, mask] = b
-    return LegSolution(*fields[:6], tuple(fields[6:]))
 
 
 def step(jac: np.ndarray, r: np.ndarray, g: np.ndarray, grads: np.ndarray, radius: np.ndarray) -> np.ndarray:
@@ -281,23 +137,23 @@ def _correct(solver: "ComIkSolver", rows: Rows, p: np.ndarray, grads: np.ndarray
         if k == steps or inside.all():
             break
         live, sub = live[~inside], sub.take(np.flatnonzero(~inside))
-        g = _values(solver, tuple(v[:, ~inside] for v in angles))
+        g = values(solver, tuple(v[:, ~inside] for v in angles))
         key = np.where(g > -2.0 * _MARGINS, g, -np.inf)
         far = (g[:, 20] > _FAR_OUT) | (g[:, 21] > _FAR_OUT)
         key[far, :20] = -np.inf
         pick = np.argsort(-key, axis=1)[:, :3]
         valid = np.take_along_axis(key, pick, 1) > -np.inf
-        normals = _reach_normals(sub, p[live])[np.arange(len(live))[:, None], np.clip(pick - 20, 0, 1)]
+        normals = reach_normals(sub, p[live])[np.arange(len(live))[:, None], np.clip(pick - 20, 0, 1)]
         a = np.where((pick >= 20)[..., None], normals, np.take_along_axis(grads[live], pick[..., None], 1))
         rhs = np.take_along_axis(g, pick, 1) + _MARGINS[pick]
-        for single in (False, True):  # nearly parallel normals: the most violated alone
-            if single:
-                valid[~good, 1:] = False
+        good = np.ones(len(live), dtype=bool)
+        for _ in range(2):  # nearly parallel normals: the most violated alone
+            valid[~good, 1:] = False
             a, rhs = a * valid[..., None], rhs * valid
             gram = a @ np.swapaxes(a, 1, 2) + np.eye(3) * ~valid[:, None, :]
             diag = np.prod(np.diagonal(gram, axis1=1, axis2=2), axis=1)
             good = np.abs(np.linalg.det(gram)) > 1e-12 * diag
-        good = good & (diag > 1e-24)
+        good &= diag > 1e-24
         mu = np.linalg.solve(np.where(good[:, None, None], gram, np.eye(3)), rhs[..., None])[..., 0]
         shift = np.einsum("nk,nkj->nj", mu, a)
         p[live] -= np.where((good & np.isfinite(shift).all(axis=1))[:, None], shift, 0.0)
@@ -342,7 +198,7 @@ def descend(solver: "ComIkSolver", rows: Rows, p: np.ndarray, passes: np.ndarray
     p, passes = p.copy(), passes.copy()
     com = com_of(solver, rows, p, legs_at(solver, rows, p))
     norm = np.linalg.norm(com - rows.target, axis=1)
-    g = _values(solver, angles_at(solver, rows, p))
+    g = values(solver, angles_at(solver, rows, p))
     radius, recent = np.full(n, TRUST_RADIUS), np.full((n, _CRAWL_PASSES), np.inf)
     jac, grads = np.empty((n, 3, 3)), np.empty((n, 22, 3))
     stale, rescued = np.ones(n, dtype=bool), np.zeros(n, dtype=bool)
@@ -364,7 +220,10 @@ def descend(solver: "ComIkSolver", rows: Rows, p: np.ndarray, passes: np.ndarray
         predicted = np.where(rescue, np.inf, np.linalg.norm(r, axis=1) - np.linalg.norm(
             r + np.einsum("nij,nj->ni", jac[live], delta), axis=1))
         trial = p[live] + delta
-        tried = (length >= STEP_TOLERANCE) & ((size >= MIN_TRUST_RADIUS) | rescue)
+        # far from tolerance, a step the model gives less than GAIN_TOLERANCE inside the radius is not tried
+        idle = ~rescue & (predicted < np.where(norm[live] - GAIN_TOLERANCE > tol, GAIN_TOLERANCE, 0.0)) & (
+            length < 0.99 * size)
+        tried = (length >= STEP_TOLERANCE) & ((size >= MIN_TRUST_RADIUS) | rescue) & ~idle
         legs = legs_at(solver, sub, trial)
         first = feasible(solver, legs)
         fit = first & tried
@@ -373,14 +232,14 @@ def descend(solver: "ComIkSolver", rows: Rows, p: np.ndarray, passes: np.ndarray
             trial[out], fixed = _correct(solver, sub.take(out), trial[out], grads[live[out]],
                                          tuple(v[:, out] for v in legs[:6]))
             rest = out[~fixed]
-            trial[rest], fixed[~fixed] = _retract(solver, sub.take(rest), p[live[rest]], trial[rest], _POINTS)
+            trial[rest], fixed[~fixed] = _retract(solver, sub.take(rest), p[live[rest]], trial[rest], _POINTS, 2)
             fit[out] = fixed
         out = np.flatnonzero(rescue & ~fit & tried)
         if out.size:
             trial[out], fit[out] = _retract(solver, sub.take(out), p[live[out]], trial[out], 64, stages=3)
         moved = fit & ~first
         if moved.any():
-            legs = _merge(legs, legs_at(solver, sub.take(moved), trial[moved]), moved)
+            legs = merge(legs, legs_at(solver, sub.take(moved), trial[moved]), moved)
         radius[live[tried & ~fit]] = np.where(rescue, 0.0, 0.1 * length)[tried & ~fit]
         radius[live[~tried]] = 0.0
         passes[live[fit]] += 1
@@ -391,7 +250,7 @@ def descend(solver: "ComIkSolver", rows: Rows, p: np.ndarray, passes: np.ndarray
         rows_kept = live[kept]
         p[rows_kept], com[rows_kept], norm[rows_kept], stale[rows_kept] = trial[kept], trial_com[kept], \
             trial_norm[kept], True
-        g[rows_kept] = _values(solver, tuple(v[:, kept] for v in legs[:6]))
+        g[rows_kept] = values(solver, tuple(v[:, kept] for v in legs[:6]))
         recent[rows_kept] = np.column_stack([recent[rows_kept, 1:], (trial_norm + gain)[kept]])
         length = np.where(rescue, TRUST_RADIUS, length)
         size = np.where(rescue, TRUST_RADIUS, size)
@@ -399,6 +258,8 @@ def descend(solver: "ComIkSolver", rows: Rows, p: np.ndarray, passes: np.ndarray
                       | (recent[live, 0] - norm[live] < CRAWL_GAIN))
         shrink = (kept & ~dry & (gain < 0.1 * predicted)) | (fit & ~kept)
         grow = kept & ~dry & ~shrink & (length >= 0.99 * size)
+        dry |= fit & ~kept & (predicted < GAIN_TOLERANCE)  # worse, and even this step promised little
+        shrink &= ~dry
         radius[live[dry]] = 0.0
         radius[live[shrink]] = 0.5 * length[shrink]
         radius[live[grow]] = np.minimum(2.0 * size[grow], MAX_TRUST_RADIUS)
@@ -408,6 +269,3 @@ def descend(solver: "ComIkSolver", rows: Rows, p: np.ndarray, passes: np.ndarray
     outcome = np.where(norm <= tol, CONVERGED, np.where(passes >= budget, BUDGET, STALLED))
     outcome[live] = UNFINISHED
     return Search(p, norm, passes, outcome)
-
-
-_NEAR = 0.02  #: m: closer than this, a stalled search also tries eq. 8's own step

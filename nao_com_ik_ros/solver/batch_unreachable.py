@@ -26,10 +26,10 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from .batch_constrained import (_CANDIDATES, _EXACT, _IMPROVEMENT, CONVERGED, FAR_OUTSIDE, STALLED, UNFINISHED,
-                                Rows,
-                                angles_at, com_of, descend, feasible, legs_at)
 from .array_ops import ARRAY
+from .batch_constrained import (_CANDIDATES, _EXACT, _IMPROVEMENT, CONVERGED, FAR_OUTSIDE, STALLED, UNFINISHED,
+                                descend)
+from .batch_rows import Rows, angles_at, com_of, feasible, legs_at
 from .leg_kinematics import LegBodies, LegFrame, leg_angles
 from .results import SolveStatus
 
@@ -124,7 +124,7 @@ def best_samples(solver: "ComIkSolver", rows: Rows) -> tuple[np.ndarray, np.ndar
     best, error = np.zeros((m, 3)), np.full(m, np.inf)
     live = np.arange(m)
     for count in _CANDIDATES + (rough.shape[1],):  # rows with too few feasible: more candidates
-        found, few = _closest(solver, rows.take(live), [mat[live] for mat in mats], [q[live] for q in qs],
+        found, few = _closest(solver, rows.take(live), [mat[live] for mat in mats], [c[live] for c in centres],
                               start[live], span[live], rough[live], min(count, rough.shape[1]))
         best[live], error[live] = found
         live = live[few]
@@ -133,7 +133,7 @@ def best_samples(solver: "ComIkSolver", rows: Rows) -> tuple[np.ndarray, np.ndar
     return best, error
 
 
-def _positions(grids: list[_Grid], mats: list[np.ndarray], qs: list[np.ndarray], start: np.ndarray,
+def _positions(grids: list[_Grid], mats: list[np.ndarray], centres: list[np.ndarray], start: np.ndarray,
                span: np.ndarray, flat: np.ndarray) -> np.ndarray:
     """p = Mᵀ·(q − v) of the samples at ``flat`` (M, C) indices (M, C, 3), in float64:
     a straight leg is a few 1e-14 m inside its reach, below float32's rounding."""
@@ -149,26 +149,27 @@ def _positions(grids: list[_Grid], mats: list[np.ndarray], qs: list[np.ndarray],
     sa = np.where(left, grids[0].sin_roll[roll], grids[1].sin_roll[roll])
     ca = np.where(left, grids[0].cos_roll[roll], grids[1].cos_roll[roll])
     x, rho = -s * np.sin(angle), s * np.cos(angle)
-    d = np.where(left[..., None], qs[0][:, None], qs[1][:, None]) - np.stack([x, rho * sa, -rho * ca], -1)
-    mat = np.where(left[..., None, None], mats[0][:, None], mats[1][:, None])
-    return np.einsum("ncji,ncj->nci", mat, d)
+    v = (x[..., None], (rho * sa)[..., None], (-rho * ca)[..., None])
+    p = [centre[:, None] - sum(c * mat[:, None, k] for k, c in enumerate(v)) for centre, mat in zip(centres, mats)]
+    return np.where(left[..., None], p[0], p[1])  # Mᵀ·q − Mᵀ·v of the sample's own leg
 
 
-def _closest(solver: "ComIkSolver", rows: Rows, mats: list[np.ndarray], qs: list[np.ndarray], start: np.ndarray,
+def _closest(solver: "ComIkSolver", rows: Rows, mats: list[np.ndarray], centres: list[np.ndarray], start: np.ndarray,
              span: np.ndarray, rough: np.ndarray, count: int) -> tuple[tuple[np.ndarray, np.ndarray], np.ndarray]:
     """Of each row's ``count`` best-ranked samples, the first _EXACT feasible evaluated
     exactly: the closest (position, COM error), and which rows had fewer feasible."""
     m = len(start)
     top = np.argpartition(rough, count - 1, axis=1)[:, :count]
     top = np.take_along_axis(top, np.argsort(np.take_along_axis(rough, top, 1), axis=1), 1)
-    cand = _positions([_grid(leg) for leg in solver._legs], mats, qs, start, span, top)  # (M, C, 3), best first
+    cand = _positions([_grid(leg) for leg in solver._legs], mats, centres, start, span, top)  # (M, C, 3), best first
     # each sample is inside its own leg's limits by construction: the other leg decides
     fit = np.isfinite(np.take_along_axis(rough, top, 1))
     own, each = top // (rough.shape[1] // 2), np.repeat(np.arange(m), count).reshape(m, count)
     for i, leg in enumerate(solver._legs):
         sel = fit & (own == 1 - i)
-        at, sub = cand[sel], rows.take(each[sel])
-        angles = leg_angles(leg, sub.frames[i], at[:, 0], at[:, 1], at[:, 2], ARRAY)
+        at, frame = cand[sel], rows.packed[i][:, each[sel]]  # that leg's frame alone
+        angles = leg_angles(leg, LegFrame(tuple(frame[:9]), tuple(frame[9:12]), tuple(frame[12:])),
+                            at[:, 0], at[:, 1], at[:, 2], ARRAY)
         a = np.stack(angles[:5], -1)
         fit[sel] = (angles[5] <= 0) & np.all((a >= np.array(leg.lower)) & (a <= np.array(leg.upper)), axis=1)
     pick = np.argsort(~fit, axis=1, kind="stable")[:, :_EXACT]  # the first few feasible ones
