@@ -123,11 +123,13 @@ def best_samples(solver: "ComIkSolver", rows: Rows) -> tuple[np.ndarray, np.ndar
     start, span, rough = np.concatenate(starts, 1), np.concatenate(spans, 1), np.concatenate(rough, 1)
     best, error = np.zeros((m, 3)), np.full(m, np.inf)
     live = np.arange(m)
-    for count in _CANDIDATES + (rough.shape[1],):  # rows with too few feasible: more candidates
-        found, few = _closest(solver, rows.take(live), [mat[live] for mat in mats], [c[live] for c in centres],
-                              start[live], span[live], rough[live], min(count, rough.shape[1]))
+    # rows with too few feasible among the best-ranked: more candidates (_EXACT, then any)
+    for stage, count in enumerate(_CANDIDATES + (rough.shape[1],)):
+        found, feasible_found = _closest(solver, rows.take(live), [mat[live] for mat in mats],
+                                         [c[live] for c in centres], start[live], span[live], rough[live],
+                                         min(count, rough.shape[1]))
         best[live], error[live] = found
-        live = live[few]
+        live = live[feasible_found < (_EXACT if stage == 0 else 1)]
         if not live.size:
             break
     return best, error
@@ -144,20 +146,21 @@ def _positions(grids: list[_Grid], mats: list[np.ndarray], centres: list[np.ndar
     roll, knee, pitch = within // (knees * pitches), (within // pitches) % knees, within % pitches
     line = leg * (per_leg // pitches) + within // pitches  # the (leg, roll, knee) column of start/span
     angle = np.take_along_axis(start, line, 1) + np.take_along_axis(span, line, 1) * g.t[pitch]
-    left = leg == 0
-    s = np.where(left, grids[0].s[knee], grids[1].s[knee])
-    sa = np.where(left, grids[0].sin_roll[roll], grids[1].sin_roll[roll])
-    ca = np.where(left, grids[0].cos_roll[roll], grids[1].cos_roll[roll])
-    x, rho = -s * np.sin(angle), s * np.cos(angle)
-    v = (x[..., None], (rho * sa)[..., None], (-rho * ca)[..., None])
-    p = [centre[:, None] - sum(c * mat[:, None, k] for k, c in enumerate(v)) for centre, mat in zip(centres, mats)]
-    return np.where(left[..., None], p[0], p[1])  # Mᵀ·q − Mᵀ·v of the sample's own leg
+    p = np.empty(flat.shape + (3,))
+    for i, (grid, centre, mat) in enumerate(zip(grids, centres, mats)):  # each sample by its own leg
+        at = np.nonzero(leg == i)
+        r, k = roll[at], knee[at]
+        x, rho = -grid.s[k] * np.sin(angle[at]), grid.s[k] * np.cos(angle[at])
+        m = mat[at[0]]
+        p[at] = centre[at[0]] - (x[:, None] * m[:, 0] + (rho * grid.sin_roll[r])[:, None] * m[:, 1]
+                                 - (rho * grid.cos_roll[r])[:, None] * m[:, 2])  # Mᵀ·q − Mᵀ·v
+    return p
 
 
 def _closest(solver: "ComIkSolver", rows: Rows, mats: list[np.ndarray], centres: list[np.ndarray], start: np.ndarray,
              span: np.ndarray, rough: np.ndarray, count: int) -> tuple[tuple[np.ndarray, np.ndarray], np.ndarray]:
     """Of each row's ``count`` best-ranked samples, the first _EXACT feasible evaluated
-    exactly: the closest (position, COM error), and which rows had fewer feasible."""
+    exactly: the closest (position, COM error), and how many feasible were found (≤ _EXACT)."""
     m = len(start)
     top = np.argpartition(rough, count - 1, axis=1)[:, :count]
     top = np.take_along_axis(top, np.argsort(np.take_along_axis(rough, top, 1), axis=1), 1)
@@ -180,7 +183,7 @@ def _closest(solver: "ComIkSolver", rows: Rows, mats: list[np.ndarray], centres:
     err = np.linalg.norm(com_of(solver, sub, exact, legs) - sub.target, axis=1)
     err = np.where(valid & feasible(solver, legs).reshape(m, _EXACT), err.reshape(m, _EXACT), np.inf)
     best = np.argmin(err, axis=1)
-    return (exact.reshape(m, _EXACT, 3)[np.arange(m), best], err[np.arange(m), best]), ~valid.all(axis=1)
+    return (exact.reshape(m, _EXACT, 3)[np.arange(m), best], err[np.arange(m), best]), valid.sum(axis=1)
 
 
 class Finished(NamedTuple):
