@@ -43,7 +43,7 @@ def solve_small(a: list[list[float]], b: list[float]) -> Optional[list[float]]:
     return [(inv[i][0] * b[0] + inv[i][1] * b[1] + inv[i][2] * b[2]) / det for i in range(3)]
 
 
-def _inverse(a: list[list[float]]) -> list[list[float]]:
+def inverse_3x3(a: list[list[float]]) -> list[list[float]]:
     """a⁻¹ of a symmetric positive definite 3×3 (Cramer's rule, as :func:`solve_small`)."""
     (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = a
     m0, m1, m2 = b1 * c2 - b2 * c1, b2 * c0 - b0 * c2, b0 * c1 - b1 * c0
@@ -66,7 +66,7 @@ def constrained_step(jacobian: Sequence[Sequence[float]], residual: Sequence[flo
     lam = _DAMPING * (q00 + q11 + q22) / 3.0
     q01, q02 = j00 * j01 + j10 * j11 + j20 * j21, j00 * j02 + j10 * j12 + j20 * j22
     q12 = j01 * j02 + j11 * j12 + j21 * j22
-    qi = _inverse([[q00 + lam, q01, q02], [q01, q11 + lam, q12], [q02, q12, q22 + lam]])  # Q⁻¹
+    qi = inverse_3x3([[q00 + lam, q01, q02], [q01, q11 + lam, q12], [q02, q12, q22 + lam]])  # Q⁻¹
     c = [j00 * r0 + j10 * r1 + j20 * r2, j01 * r0 + j11 * r1 + j21 * r2, j02 * r0 + j12 * r1 + j22 * r2]
     free = [-(qi[i][0] * c[0] + qi[i][1] * c[1] + qi[i][2] * c[2]) for i in range(3)]  # eq. 1
     # only constraints that a step of this radius can reach matter; δ = 0 is feasible

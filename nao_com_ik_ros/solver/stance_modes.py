@@ -54,6 +54,8 @@ from ..exceptions import InfeasibleStanceError, InvalidInputError
 from ..kinematics.forward_kinematics import body_poses
 from ..kinematics.rotations import rpy_entries
 from ..model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES
+from .active_set import inverse_3x3 as _inverse
+from .active_set import solve_small as _solve_small
 from .planted_surface import PostureSurface
 from .results import ComIkResult, Explanation, SolveStatus
 from .stance_postures import StanceEvaluation, StanceModel, StancePostures
@@ -70,6 +72,7 @@ BINDING_TOLERANCE = 1e-4  #: rad (or 0.1 mm of reach) within which a constraint 
 PROBE = 1e-6  #: forward-difference step (m, rad)
 STEP_TOLERANCE = 1e-7  #: a constrained step shorter than this: an optimum
 GAIN_TOLERANCE = 1e-6  #: m: a kept constrained step gaining less than this ends the search
+CRAWL_GAIN, _CRAWL_STEPS = 1e-4, 6  #: m over kept steps: a search gaining less has ended
 DAMPING = 1e-6  #: λ of section 2's step, relative to tr(AᵀA)/3
 _FAR = 1e3
 _HALVINGS = 5
@@ -125,44 +128,62 @@ class _Linearisation:
             jc[:, k] = (np.array(probe.com) - c0) / step
             jg[:, k] = (np.array(ps.values(probe)) - g0) / step
         self.ev, self.com, self.g, self.jc, self.jg = ev, c0, g0, jc, jg
+        self.rows = jg.tolist()  #: the constraint gradients by rows, as floats
 
 
 def _qp_step(a: np.ndarray, r: np.ndarray, b: np.ndarray, bg: np.ndarray, damping: float) -> np.ndarray:
     """min ‖r + A·z‖² + λs‖z‖²  s.t.  b + B·z ≤ 0, by a small primal active set (the current
-    point z = 0 is feasible: b ≤ 0)."""
-    n = a.shape[1]
-    ata = a.T @ a
-    q = ata + damping * (np.trace(ata) / n + 1e-300) * np.eye(n)
-    q_inv = np.linalg.inv(q)
-    free = -q_inv @ (a.T @ r)
-    size = np.sqrt((bg * bg).sum(axis=1)) + 1e-300
+    point z = 0 is feasible: b ≤ 0). On plain floats: three unknowns, a few dozen rows."""
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a.tolist()
+    r0, r1, r2 = r.tolist()
+    q = [[a00 * a00 + a10 * a10 + a20 * a20, a00 * a01 + a10 * a11 + a20 * a21, a00 * a02 + a10 * a12 + a20 * a22],
+         [0.0, a01 * a01 + a11 * a11 + a21 * a21, a01 * a02 + a11 * a12 + a21 * a22],
+         [0.0, 0.0, a02 * a02 + a12 * a12 + a22 * a22]]
+    q[1][0], q[2][0], q[2][1] = q[0][1], q[0][2], q[1][2]
+    lam = damping * ((q[0][0] + q[1][1] + q[2][2]) / 3.0 + 1e-300)
+    for i in range(3):
+        q[i][i] += lam
+    qi = _inverse(q)
+    c = (a00 * r0 + a10 * r1 + a20 * r2, a01 * r0 + a11 * r1 + a21 * r2, a02 * r0 + a12 * r1 + a22 * r2)
+    free = [-(qi[i][0] * c[0] + qi[i][1] * c[1] + qi[i][2] * c[2]) for i in range(3)]
+    rows, bounds = bg.tolist(), b.tolist()
+    size = [math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) + 1e-300 for g in rows]
     working: list[int] = []
     step = free
-    for _ in range(3 * n):
-        excess = (b + bg @ step) / size
-        if working:
-            excess[working] = -np.inf
-        worst = int(np.argmax(excess))
-        if excess[worst] <= 1e-12:
-            return step
-        if len(working) == n:
+    for _ in range(9):
+        worst, most = -1, -math.inf
+        for i, (g, bound, length) in enumerate(zip(rows, bounds, size)):
+            if i in working:
+                continue
+            excess = (bound + g[0] * step[0] + g[1] * step[1] + g[2] * step[2]) / length
+            if excess > most:
+                worst, most = i, excess
+        if most <= 1e-12:
+            return np.array(step)
+        if len(working) == 3:
             break
         working.append(worst)
         while working:
-            g_w = bg[working]
-            w = q_inv @ g_w.T
-            mu = np.linalg.lstsq(g_w @ w, g_w @ free + b[working], rcond=None)[0]
-            if mu.min() >= 0.0:
-                step = free - w @ mu
+            w = [[qi[i][0] * rows[k][0] + qi[i][1] * rows[k][1] + qi[i][2] * rows[k][2] for i in range(3)]
+                 for k in working]  # columns of Q⁻¹·G_Wᵀ
+            gram = [[wa[0] * rows[k][0] + wa[1] * rows[k][1] + wa[2] * rows[k][2] for wa in w] for k in working]
+            rhs = [rows[k][0] * free[0] + rows[k][1] * free[1] + rows[k][2] * free[2] + bounds[k] for k in working]
+            mu = _solve_small(gram, rhs)
+            if mu is None:  # nearly dependent rows: least squares, as ever
+                mu = np.linalg.lstsq(np.array(gram), np.array(rhs), rcond=None)[0].tolist()
+            if min(mu) >= 0.0:
+                step = [free[i] - sum(m * wa[i] for m, wa in zip(mu, w)) for i in range(3)]
                 break
-            del working[int(np.argmin(mu))]
+            del working[mu.index(min(mu))]
         else:
             step = free
     # cycling or degenerate: the longest fraction of the free step that stays inside
-    growth = bg @ free
-    with np.errstate(divide="ignore", invalid="ignore"):
-        limits = np.where(growth > 0.0, -b / growth, np.inf)
-    return free * max(0.0, min(1.0, float(limits.min())))
+    fraction = 1.0
+    for g, bound in zip(rows, bounds):
+        growth = g[0] * free[0] + g[1] * free[1] + g[2] * free[2]
+        if growth > 0.0:
+            fraction = min(fraction, -bound / growth)
+    return np.array(free) * max(0.0, fraction)
 
 
 def _matvec(h: tuple[float, ...], v: Sequence[float]) -> tuple[float, float, float]:
@@ -375,20 +396,29 @@ class StanceModes:
         """One least-norm step from ``ev`` onto the violated constraints along ``lin``'s
         gradients (the paper's clamp, on the torso position)."""
         ps = surface.ps
-        g = np.array(ps.values(ev))
-        reach = g[20:22] > 0.0
-        violated = np.flatnonzero(g > 0.0) if not reach.any() else np.flatnonzero(reach) + 20
-        if not len(violated):
+        g = ps.values(ev)
+        violated = [i for i in (20, 21) if g[i] > 0.0] or [i for i, v in enumerate(g) if v > 0.0]
+        if not violated:
             return ev
-        a = lin.jg[violated]
-        c = g[violated] + LIMIT_MARGIN
-        try:
-            step = a.T @ np.linalg.solve(a @ a.T + 1e-18 * np.eye(len(c)), c)
-        except np.linalg.LinAlgError:
-            step = np.linalg.lstsq(a, c, rcond=None)[0]
-        if not np.all(np.isfinite(step)):
+        rows = lin.rows
+        c = [g[i] + LIMIT_MARGIN for i in violated]
+        mu = None
+        if len(violated) <= 3:  # on floats: z = Aᵀ(AAᵀ)⁻¹c, A the violated rows
+            a = [rows[i] for i in violated]
+            gram = [[u[0] * v[0] + u[1] * v[1] + u[2] * v[2] + (1e-18 if u is v else 0.0) for v in a] for u in a]
+            mu = _solve_small(gram, c)
+        if mu is not None:
+            step = [sum(m * rows[i][k] for m, i in zip(mu, violated)) for k in range(3)]
+        else:
+            a, cc = lin.jg[violated], np.array(c)
+            try:
+                step = (a.T @ np.linalg.solve(a @ a.T + 1e-18 * np.eye(len(cc)), cc)).tolist()
+            except np.linalg.LinAlgError:
+                step = np.linalg.lstsq(a, cc, rcond=None)[0].tolist()
+        if not all(math.isfinite(v) for v in step):
             return None
-        return surface.at(tuple((np.array(ev.p) - step).tolist()), near=ev)
+        p = ev.p
+        return surface.at((p[0] - step[0], p[1] - step[1], p[2] - step[2]), near=ev)
 
     # ------------------------------------------------------------------ the search
 
@@ -425,6 +455,7 @@ class StanceModes:
         surface, ps = run.surface, run.ps
         error = ps.com_error(ev)
         target = np.array(ps.target)
+        recent = [math.inf] * _CRAWL_STEPS  # the error some kept steps ago
         while not run.out_of_budget():
             if error <= run.tolerance:
                 return
@@ -453,7 +484,10 @@ class StanceModes:
             gain, ev, error = error - trial_error, trial, trial_error
             if error <= run.tolerance:
                 return
-            if gain < GAIN_TOLERANCE:
+            recent = recent[1:] + [error + gain]
+            # a crawl along a curved edge, far from the tolerance, that no longer gains
+            # CRAWL_GAIN over _CRAWL_STEPS kept steps: the end of that edge
+            if gain < GAIN_TOLERANCE or (recent[0] - error < CRAWL_GAIN and error - CRAWL_GAIN > run.tolerance):
                 run.stalled = True
                 return
 

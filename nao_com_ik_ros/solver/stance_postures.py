@@ -29,8 +29,7 @@ import numpy as np
 from ..kinematics.forward_kinematics import body_poses, com_in_torso
 from ..kinematics.rotations import rpy_entries
 from ..model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES, NaoModel
-from .array_ops import SCALAR
-from .leg_kinematics import LegBodies, LegFrame, LegSolution, leg_frame, solve_leg
+from .leg_kinematics import LegBodies, LegFrame, LegSolution, leg_frame, scalar_leg_solver
 
 #: The nominal bent-knee stance (rad), as the paper's solver's.
 NOMINAL_HIP_PITCH, NOMINAL_KNEE, NOMINAL_ANKLE_PITCH = -0.45, 0.9, -0.45
@@ -107,6 +106,8 @@ class StanceModel:
     def __init__(self, model: NaoModel) -> None:
         self.model = model
         self.legs = (LegBodies.from_model(model, "L"), LegBodies.from_model(model, "R"))
+        #: ``solve_leg`` on floats, each leg's constants bound once (the same result to the bit)
+        self.leg_solvers = (scalar_leg_solver(self.legs[0]), scalar_leg_solver(self.legs[1]))
         self.mass = model.total_mass
         hyp = model.joints["LHipYawPitch"]
         self.hyp_lower, self.hyp_upper = hyp.lower, hyp.upper
@@ -221,11 +222,10 @@ class StancePostures:
             psi, h = self.fixed_yaw, self.fixed_hyp
         r = rpy_entries(self.roll, self.pitch, psi)
         per_leg, (qx, qy, qz) = self._pelvis(h)
-        legs = self.sm.legs
+        solve_left, solve_right = self.sm.leg_solvers
         frames = (leg_frame(r, self.ankles[0], per_leg[0][0], per_leg[0][1]),
                   leg_frame(r, self.ankles[1], per_leg[1][0], per_leg[1][1]))
-        left = solve_leg(legs[0], frames[0], px, py, pz, SCALAR)
-        right = solve_leg(legs[1], frames[1], px, py, pz, SCALAR)
+        left, right = solve_left(frames[0], px, py, pz), solve_right(frames[1], px, py, pz)
         fx, fy, fz = self.fixed_moment
         fx, fy, fz = fx + qx, fy + qy, fz + qz
         k = 1.0 / self.sm.mass
