@@ -64,10 +64,10 @@ def step(jac: np.ndarray, r: np.ndarray, g: np.ndarray, grads: np.ndarray, radiu
     jt = np.swapaxes(jac, 1, 2)
     q = jt @ jac
     q += (1e-9 * np.trace(q, axis1=1, axis2=2) / 3.0)[:, None, None] * np.eye(3)
-    qi = np.linalg.inv(q)
+    qi = _inverse(q)
     free = -(qi @ (jt @ r[..., None]))[..., 0]  # eq. 1's step
     bound = np.maximum(-g - 2.0 * _MARGINS, 0.0)  # δ = 0 feasible within a margin
-    size = np.sqrt(np.einsum("nij,nij->ni", grads, grads))
+    size = np.sqrt((grads * grads).sum(axis=2))
     distance = np.where(size > 1e-12, bound / np.maximum(size, 1e-300), np.inf)
     order = np.argsort(distance, axis=1)
     near = order[:, :_NEAREST]
@@ -96,7 +96,7 @@ def step(jac: np.ndarray, r: np.ndarray, g: np.ndarray, grads: np.ndarray, radiu
     candidates.append(free[:, None] - mi[..., None] * w[:, i] - mj[..., None] * w[:, j] - mk[..., None] * w[:, k])
     cand = np.concatenate(candidates, 1)  # (M, C, 3)
     cand = np.where(np.isfinite(cand).all(axis=2, keepdims=True), cand, 0.0)
-    length = np.sqrt(np.einsum("nci,nci->nc", cand, cand))
+    length = np.sqrt((cand * cand).sum(axis=2))
     alpha = np.minimum(1.0, radius[:, None] / np.maximum(length, 1e-300))
     # a constraint farther than the radius cannot cut below it (|G·δ| ≤ |G|·|δ|): only the
     # _CHECKED nearest are cut against, all 22 where more are within the radius
@@ -109,8 +109,25 @@ def step(jac: np.ndarray, r: np.ndarray, g: np.ndarray, grads: np.ndarray, radiu
                                                        np.take_along_axis(size[rows], pick, 1)))
     cand *= alpha[..., None]
     model = r[:, None] + cand @ jt
-    best = np.argmin(np.einsum("nci,nci->nc", model, model), axis=1)
+    best = np.argmin((model * model).sum(axis=2), axis=1)
     return cand[np.arange(n), best]
+
+
+def _adjugate(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """adj(a) and det(a) of M 3×3 matrices (M, 3, 3): a⁻¹ = adj/det, Cramer's rule (numpy's
+    batched LAPACK calls cost more than the arithmetic on three unknowns)."""
+    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = (a[:, i].T for i in range(3))
+    m0, m1, m2 = b1 * c2 - b2 * c1, b2 * c0 - b0 * c2, b0 * c1 - b1 * c0
+    adj = np.stack([np.stack([m0, a2 * c1 - a1 * c2, a1 * b2 - a2 * b1], -1),
+                    np.stack([m1, a0 * c2 - a2 * c0, a2 * b0 - a0 * b2], -1),
+                    np.stack([m2, a1 * c0 - a0 * c1, a0 * b1 - a1 * b0], -1)], 1)
+    return adj, a0 * m0 + a1 * m1 + a2 * m2
+
+
+def _inverse(a: np.ndarray) -> np.ndarray:
+    """a⁻¹ of M nonsingular 3×3 matrices (M, 3, 3)."""
+    adj, det = _adjugate(a)
+    return adj / det[:, None, None]
 
 
 def _cut(cand: np.ndarray, length: np.ndarray, grads: np.ndarray, bound: np.ndarray, size: np.ndarray) -> np.ndarray:
@@ -148,14 +165,17 @@ def _correct(solver: "ComIkSolver", rows: Rows, p: np.ndarray, grads: np.ndarray
         rhs = np.take_along_axis(g, pick, 1) + _MARGINS[pick]
         good = np.ones(len(live), dtype=bool)
         for _ in range(2):  # nearly parallel normals: the most violated alone
+            if good.all() and _:
+                break
             valid[~good, 1:] = False
             a, rhs = a * valid[..., None], rhs * valid
             gram = a @ np.swapaxes(a, 1, 2) + np.eye(3) * ~valid[:, None, :]
             diag = np.prod(np.diagonal(gram, axis1=1, axis2=2), axis=1)
-            good = np.abs(np.linalg.det(gram)) > 1e-12 * diag
+            adjugate, det = _adjugate(gram)
+            good = np.abs(det) > 1e-12 * diag
         good &= diag > 1e-24
-        mu = np.linalg.solve(np.where(good[:, None, None], gram, np.eye(3)), rhs[..., None])[..., 0]
-        shift = np.einsum("nk,nkj->nj", mu, a)
+        mu = (adjugate @ rhs[..., None])[..., 0] / np.where(good, det, np.inf)[:, None]
+        shift = (mu[..., None] * a).sum(axis=1)
         p[live] -= np.where((good & np.isfinite(shift).all(axis=1))[:, None], shift, 0.0)
     return p, ok
 
@@ -218,7 +238,7 @@ def descend(solver: "ComIkSolver", rows: Rows, p: np.ndarray, passes: np.ndarray
         delta[rescue] = -r[rescue] @ h.T
         length = np.linalg.norm(delta, axis=1)
         predicted = np.where(rescue, np.inf, np.linalg.norm(r, axis=1) - np.linalg.norm(
-            r + np.einsum("nij,nj->ni", jac[live], delta), axis=1))
+            r + (jac[live] @ delta[..., None])[..., 0], axis=1))
         trial = p[live] + delta
         # far from tolerance, a step the model gives less than GAIN_TOLERANCE inside the radius is not tried
         idle = ~rescue & (predicted < np.where(norm[live] - GAIN_TOLERANCE > tol, GAIN_TOLERANCE, 0.0)) & (
