@@ -63,3 +63,33 @@ def test_node_unreachable_verdict_equals_solve(request_index, feedback, feet):
     np.testing.assert_allclose([out.joint_positions[n] for n in LEG_JOINT_NAMES],
                                [reference.joint_positions[n] for n in LEG_JOINT_NAMES], rtol=0, atol=1e-12)
     np.testing.assert_allclose(out.com, reference.com, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("passes_per_tick", [2, 3, 4])
+def test_node_verdict_after_a_crawl_cut_short_by_the_tick_budget(passes_per_tick):
+    """A far planted target whose constrained search crawls along a curved limit, a few
+    passes per tick: each tick still gains a little, but the crawl that gains under
+    STALL_GAIN over STALL_TICKS ticks is solved cold — the verdict comes, and it is solve()'s."""
+    com, rpy, d = (-0.3258, 1.1592, 0.9146), (0.0091, 0.0209), 0.1320
+    settings = ComIkSettings(model="v50", feet="planted", min_support_margin=-1.0,
+                             max_passes_per_tick=passes_per_tick, time_budget_per_tick=1.0)
+    controller = ComIkController(settings, clock=FakeClock())
+    controller.tick()
+    assert controller.command_ankle_distance(d) is None
+    assert controller.command_orientation("support", rpy_to_quaternion(*rpy, 0.0)) is None
+    assert controller.command_target("support", com) is None
+    errors = []
+    for tick in range(1, 41):
+        out = controller.tick()
+        controller._clock.t += 0.01
+        errors.append(float(controller.last_result.com_error))
+        if controller.solver_status == "unreachable":
+            break
+    assert controller.solver_status == "unreachable", (errors[-8:], controller.solver_reason)
+    assert tick <= 20, f"verdict after {tick} ticks"
+    reference = ComIkSolver(model="v50", tolerance=settings.tolerance).solve(
+        controller.target, controller.torso_rpy[:2], None, feet="planted",
+        other_ankle=(0.0, -controller.ankle_distance, 0.0))
+    assert str(reference.status) == "unreachable"
+    np.testing.assert_allclose([out.joint_positions[n] for n in LEG_JOINT_NAMES],
+                               [reference.joint_positions[n] for n in LEG_JOINT_NAMES], rtol=0, atol=1e-12)

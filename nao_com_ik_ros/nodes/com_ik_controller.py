@@ -48,6 +48,9 @@ from .stance_command import FEET_MODES, SUPPORT_MODES, StanceCommand, choice
 OK, WARN, ERROR = 0, 1, 2
 JOINT_STATE_ERROR_HOLD = 1.0  #: s an ignored JointState stays on the status
 STALL_IMPROVEMENT = 1e-6  #: m of COM error a tick must gain, else the request is solved cold
+#: m of COM error the last STALL_TICKS ticks must gain together, far from the tolerance, else
+#: the request is solved cold: a crawl along a curved limit that one tick's budget cuts short
+STALL_GAIN, STALL_TICKS = 1e-4, 5
 UPPER_BODY_RESOLUTION = 1e-3  #: rad; smaller arm/head motions (COM shift ~ 6 µm) do not trigger a new solve
 
 
@@ -146,6 +149,7 @@ class ComIkController:
         self._final_key: tuple | None = None
         self._solving_key: tuple | None = None
         self._previous_error: float | None = None
+        self._recent_errors: list[float] = []  #: COM error after each tick of the current command
         self._accepted_target = self.target.copy()
         # The defaults must describe a stance that exists: refuse to start otherwise.
         try:
@@ -373,7 +377,8 @@ class ComIkController:
         ("max_iterations"). The unreachable verdict is the solver's own, and the same as
         ``solve()`` gives for the request: a warm-started solve that ends unreachable
         returns the cold solve's answer (the solver sees to that). Should a warm chain stop
-        gaining (less than STALL_IMPROVEMENT over a tick) without a verdict, the request is
+        gaining (less than STALL_IMPROVEMENT over a tick, or STALL_GAIN over STALL_TICKS
+        ticks far from the tolerance) without a verdict, the request is
         solved once cold, as ``solve()`` would, within the same tick.
         """
         s = self.settings
@@ -397,11 +402,16 @@ class ComIkController:
             return TickOutput(self)
         if new_command:  # start counting afresh
             self._solving_key, self.passes_since_command, previous_error = key, 0, None
+            self._recent_errors = []
         else:
             previous_error = self._previous_error
         status = str(getattr(result.status, "value", result.status))
-        if (status == "max_iterations" and previous_error is not None
-                and previous_error - float(result.com_error) < STALL_IMPROVEMENT):
+        error = float(result.com_error)
+        self._recent_errors = (self._recent_errors + [error])[-(STALL_TICKS + 1):]
+        crawling = (len(self._recent_errors) > STALL_TICKS and error - STALL_GAIN > s.tolerance
+                    and self._recent_errors[0] - error < STALL_GAIN)
+        if status == "max_iterations" and previous_error is not None and (
+                previous_error - error < STALL_IMPROVEMENT or crawling):
             cold = self._solve(None, None, None)
             if cold is not None:
                 self.passes_since_command += int(result.iterations)
