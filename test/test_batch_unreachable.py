@@ -7,10 +7,12 @@ import pytest
 from test_batch import assert_feasible_rows
 from nao_com_ik_ros import ComIkSolver
 from nao_com_ik_ros.benchmark import random_reachable_targets, random_unreachable_targets
+from nao_com_ik_ros.solver import batch as batch_module
 from nao_com_ik_ros.solver.batch_constrained import _TAIL, step
 from nao_com_ik_ros.solver.feasible_set import LIMIT_MARGIN, REACH_MARGIN
 
-SOLVERS = {version: ComIkSolver(version) for version in ("v40", "v50")}
+SOLVERS = {(version, hyp): ComIkSolver(version, hip_yaw_pitch=hyp) for version, hyp in
+           (("v40", 0.0), ("v50", 0.0), ("v40", -0.25))}
 IMPOSSIBLE = [((0.0, -0.05, 0.2), (1.7, 0.0, 0.0), 0.1),  # torso rolled on its side
               ((0.0, -0.45, 0.2), (0.0, 0.0, 0.0), 0.9),  # ankles farther apart than the legs span
               ((0.0, -0.05, 0.2), (0.0, 0.0, 3.1), 0.1)]  # torso turned round
@@ -30,10 +32,12 @@ class _CountingSolver:
         monkeypatch.setattr(solver, "solve", solve)
 
 
-@pytest.mark.parametrize("version,seed", [("v40", 11), ("v50", 12)])
-def test_unreachable_rows_vectorised_feasible_and_as_close_as_solve(version, seed, monkeypatch):
-    solver = SOLVERS[version]
-    t = random_unreachable_targets(solver, 150, seed)
+@pytest.mark.parametrize("version,hip_yaw_pitch,seed,count", [("v40", 0.0, 11, 300), ("v50", 0.0, 12, 300),
+                                                               ("v40", -0.25, 13, 200)])
+def test_unreachable_rows_vectorised_feasible_and_as_close_as_solve(version, hip_yaw_pitch, seed, count,
+                                                                   monkeypatch):
+    solver = SOLVERS[version, hip_yaw_pitch]
+    t = random_unreachable_targets(solver, count, seed)
     counter = _CountingSolver(solver, monkeypatch)
     batch = solver.solve_batch(t.coms, t.torso_rpys, t.ankle_distances)
     assert counter.calls <= 2 * _TAIL  # every row finished on the arrays but a search's last stragglers
@@ -55,7 +59,7 @@ def test_unreachable_rows_vectorised_feasible_and_as_close_as_solve(version, see
 
 
 def test_mixed_batch_never_fails_as_a_whole():
-    solver = SOLVERS["v50"]
+    solver = SOLVERS["v50", 0.0]
     reachable = random_reachable_targets(solver, 40, 21)
     unreachable = random_unreachable_targets(solver, 60, 22)
     coms = np.concatenate([reachable.coms, unreachable.coms, [r[0] for r in IMPOSSIBLE],
@@ -77,14 +81,34 @@ def test_mixed_batch_never_fails_as_a_whole():
     assert np.all(batch.iterations[kind != 2] >= 1)
 
 
-def test_limit_touching_rows_converge_in_the_search():
+def test_limit_touching_rows_converge_in_the_search(monkeypatch):
     """Reachable targets near the edge of the feasible set: eq. 8's steps leave it, and
-    the rows whose clamp cannot finish them converge in the constrained search."""
-    solver = SOLVERS["v40"]
+    the rows whose clamp cannot finish them converge in the constrained search (on the
+    arrays however few they are)."""
+    monkeypatch.setattr(batch_module, "_VECTORISED_FROM", 1)
+    solver = SOLVERS["v40", 0.0]
     t = random_reachable_targets(solver, 400, 31, tilt=0.35, yaw=0.4, ankle_distance=(0.06, 0.24))
     batch = solver.solve_batch(t.coms, t.torso_rpys, t.ankle_distances)
     assert_feasible_rows(solver, batch, t.coms, t.torso_rpys, t.ankle_distances)
     assert np.mean(batch.status == "converged") >= 0.995
+
+
+@pytest.mark.parametrize("rows", [1, 2, 5])
+def test_a_few_rows_on_the_arrays(rows, monkeypatch):
+    """The search on arrays for as few rows as its last stragglers: the same answers."""
+    monkeypatch.setattr(batch_module, "_VECTORISED_FROM", 1)
+    solver = SOLVERS["v50", 0.0]
+    t = random_unreachable_targets(solver, rows, 40 + rows)
+    coms = np.concatenate([t.coms, [IMPOSSIBLE[0][0]]])
+    rpys = np.concatenate([t.torso_rpys, [IMPOSSIBLE[0][1]]])
+    ds = np.concatenate([t.ankle_distances, [IMPOSSIBLE[0][2]]])
+    b = solver.solve_batch(coms, rpys, ds)
+    assert_feasible_rows(solver, b, coms, rpys, ds)
+    assert b.status[-1] == "infeasible_stance"
+    for i in range(rows):
+        single = solver.solve(coms[i], rpys[i], ds[i])
+        assert b.status[i] == str(single.status)
+        assert b.com_error[i] <= single.com_error + 1e-3
 
 
 def test_enumerated_step_solves_the_linearised_problem():

@@ -211,7 +211,7 @@ def finish(solver: "ComIkSolver", rows: Rows, p: np.ndarray, norm: np.ndarray, p
         err = np.linalg.norm(com_of(solver, sub, at, legs_at(solver, sub, at)) - sub.target, axis=1)
         p[missing[has]], norm[missing[has]], passes[missing[has]] = at[has], err[has], 1
     scalar = ~np.isfinite(norm)
-    far = ~scalar & (norm > FAR_OUTSIDE) & (seed_error < norm)
+    far = ~scalar & (norm > FAR_OUTSIDE) & (seed_error < norm) & (passes < solver.max_iterations)
     p[far], passes[far] = seed[far], passes[far] + 1
     live = np.flatnonzero(~scalar)
     first = descend(solver, rows.take(live), p[live], passes[live], nominal_jacobian)
