@@ -8,7 +8,7 @@ from test_batch import assert_feasible_rows
 from nao_com_ik_ros import ComIkSolver
 from nao_com_ik_ros.benchmark import random_reachable_targets, random_unreachable_targets
 from nao_com_ik_ros.solver import batch as batch_module
-from nao_com_ik_ros.solver.batch_constrained import _TAIL, step
+from nao_com_ik_ros.solver.batch_constrained import _NEAREST, _TAIL, step
 from nao_com_ik_ros.solver.feasible_set import LIMIT_MARGIN, REACH_MARGIN
 
 SOLVERS = {(version, hyp): ComIkSolver(version, hip_yaw_pitch=hyp) for version, hyp in
@@ -122,7 +122,7 @@ def test_enumerated_step_solves_the_linearised_problem():
     r = rng.normal(size=(n, 3)) * 0.05
     grads = rng.normal(size=(n, 22, 3))
     g = -np.abs(rng.normal(size=(n, 22))) * 0.01
-    g[:, 5:] -= 100.0 * np.linalg.norm(grads[:, 5:], axis=2)  # the rest far away
+    g[:, _NEAREST:] -= 100.0 * np.linalg.norm(grads[:, _NEAREST:], axis=2)  # the rest far away
     margins = 2.0 * np.array([LIMIT_MARGIN] * 20 + [REACH_MARGIN] * 2)
     bound = np.maximum(-g - margins, 0.0)
     for radius in (np.full(n, 10.0), np.full(n, 0.01)):
