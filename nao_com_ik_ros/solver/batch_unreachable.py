@@ -101,23 +101,29 @@ def best_samples(solver: "ComIkSolver", rows: Rows) -> tuple[np.ndarray, np.ndar
         lo32, span = pitch_lo.astype(_RANKING), (pitch_hi - pitch_lo).astype(_RANKING)
         angle = lo32[..., None] + span[..., None] * gr.t.astype(_RANKING) + gr.beta[:, None].astype(_RANKING)
         s32 = gr.s[:, None].astype(_RANKING)
-        x, rho = -s32 * np.sin(angle), s32 * np.cos(angle)  # (M, R, K, P)
+        sn, rho = np.sin(angle), np.cos(angle)  # (M, R, K, P); x = −s·sin, ρ = s·cos
+        sn *= s32
+        rho *= s32
         c = centres[i] + rows.offset - rows.target
         w = np.einsum("nij,nj->ni", mats[i], c)
         e = qs[i] - np.einsum("nij,nj->ni", mats[i], centres[1 - i])
         s2 = s32 * s32
-        reach = _RANKING((leg.thigh + leg.tibia) ** 2)
 
-        def dot(u: np.ndarray) -> np.ndarray:  # u·v for each sample
+        def twice_minus_dot(u: np.ndarray, constant: np.ndarray) -> np.ndarray:  # −2·u·v + constant, each sample
             u = u.astype(_RANKING)
-            lateral = (u[:, 1, None] * sa - u[:, 2, None] * ca)[:, :, None, None]
-            return u[:, 0, None, None, None] * x + rho * lateral
+            lateral = (-2.0 * (u[:, 1, None] * sa - u[:, 2, None] * ca)).astype(_RANKING)[:, :, None, None]
+            out = (2.0 * u[:, 0, None, None, None]) * sn
+            out += rho * lateral
+            out += constant
+            return out
 
         keep = ok[..., None] & (rho > 1e-6) & gr.interior  # the ankle below the hip
-        keep &= (e * e).sum(axis=1)[:, None, None, None].astype(_RANKING) - 2.0 * dot(e) + s2 <= reach
+        # the other leg's reach: ‖e‖² − 2·e·v + s² ≤ (thigh + tibia)²
+        keep &= twice_minus_dot(e, s2) <= ((leg.thigh + leg.tibia) ** 2 - (e * e).sum(axis=1)).astype(
+            _RANKING)[:, None, None, None]
         # ‖c − Mᵀ·v‖² less the left leg's ‖c‖², a constant of the row (large for far targets)
         shift = ((c * c).sum(axis=1) - (base * base).sum(axis=1)).astype(_RANKING)[:, None, None, None]
-        rough.append(np.where(keep, shift + s2 - 2.0 * dot(w), np.inf).reshape(m, -1))
+        rough.append(np.where(keep, twice_minus_dot(w, s2 + shift), np.inf).reshape(m, -1))
         starts.append((pitch_lo + gr.beta).reshape(m, -1))
         spans.append((pitch_hi - pitch_lo).reshape(m, -1))
     start, span, rough = np.concatenate(starts, 1), np.concatenate(spans, 1), np.concatenate(rough, 1)
