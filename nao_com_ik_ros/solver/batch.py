@@ -39,8 +39,9 @@ if TYPE_CHECKING:
     from .com_ik_solver import ComIkSolver
 
 _FAR = 1e3  #: m: targets beyond are searched for at this distance, in their direction (as solve())
-#: hand-over rows from which the constrained search runs on arrays: below, numpy's
-#: per-call overhead costs more than the single solver's ~1.5 ms per row (measured)
+#: hand-over rows from which the constrained search runs on arrays: below, its fixed cost
+#: (numpy's per-call overhead over some ten passes) exceeds the single solver's ~1–2 ms
+#: per row (measured break-even: 32–40 rows)
 _VECTORISED_FROM = 32
 _CLAMP_STEPS = 6  #: Newton steps of the vectorised clamp before a row goes to the single solver
 _SOLVED_COLUMNS = [i for i, name in enumerate(LEG_JOINT_NAMES) if not name.endswith("HipYawPitch")]

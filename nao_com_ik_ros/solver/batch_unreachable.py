@@ -15,10 +15,12 @@ single solve does (``com_ik_solver.ComIkSolver._run``), on numpy arrays of all o
 
 The samples are ``stance_feasibility``'s grid over each leg's joint space (hip roll
 where the ankle roll fits, knee, hip pitch where the ankle pitch fits; sole flat by
-construction) turned into torso positions p = Mᵀ·(q − v), v the ankle from the hip in
-the pelvis frame P. They are ranked by the rough COM ‖p + R·(fixed moment)/M − X_tc‖
-using each leg's own samples alone (cheap), the best _CANDIDATES checked against both
-legs' limits, and the first _EXACT feasible ones evaluated exactly.
+construction; the same constants), turned into torso positions p = Mᵀ·(q − v), v the
+ankle from the hip in the pelvis frame P: each inside its own leg's limits. As in
+``restarts``, they are ranked by the rough COM ‖p + R·(fixed moment)/M − X_tc‖ (here
+from each leg's own samples alone, in float32, those out of the other leg's reach
+dropped), the best-ranked checked against the other leg's limits (_CANDIDATES of them,
+more where too few fit) and the first _EXACT feasible ones evaluated exactly.
 """
 from __future__ import annotations
 
@@ -41,6 +43,8 @@ _INSET, _BENT, _EDGE = 1e-6, 0.05, 0.05  #: rad inside each bound; straightest b
 
 
 class _Grid(NamedTuple):
+    """One leg's joint-space grid, independent of the stance."""
+
     cos_roll: np.ndarray  #: (R,)
     sin_roll: np.ndarray
     knee: np.ndarray  #: (K,), the straight leg first
@@ -70,6 +74,7 @@ def _grid(leg: LegBodies) -> _Grid:
 
 
 def _matrix(frame: LegFrame) -> np.ndarray:
+    """M (W→P) of each row, (M, 3, 3)."""
     return np.stack([np.asarray(v) for v in frame.m], -1).reshape(-1, 3, 3)  # W→P, (M, 3, 3)
 
 
@@ -193,6 +198,8 @@ def _closest(solver: "ComIkSolver", rows: Rows, mats: list[np.ndarray], centres:
 
 
 class Finished(NamedTuple):
+    """What :func:`finish` gives each row."""
+
     p: np.ndarray  #: (M, 3) feasible torso positions (undefined where ``scalar``)
     status: np.ndarray  #: (M,) SolveStatus values
     passes: np.ndarray  #: (M,)
