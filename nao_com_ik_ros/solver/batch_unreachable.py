@@ -78,9 +78,10 @@ def _matrix(frame: LegFrame) -> np.ndarray:
     return np.stack([np.asarray(v) for v in frame.m], -1).reshape(-1, 3, 3)  # W→P, (M, 3, 3)
 
 
-def best_samples(solver: "ComIkSolver", rows: Rows) -> tuple[np.ndarray, np.ndarray]:
+def best_samples(solver: "ComIkSolver", rows: Rows, thorough: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Per row the feasible sample whose COM is closest (M, 3) and its COM error (M,),
-    inf where none of the checked candidates is feasible.
+    inf where none of the checked candidates is feasible (all samples checked where
+    ``thorough``, (M,) bool).
 
     With v = (x, ρ·sin r, −ρ·cos r) the ankle from the hip (‖v‖ = s) and c = Mᵀ·q +
     R·(fixed moment)/M − X_tc, the rough COM error is ‖c − Mᵀ·v‖² = ‖c‖² − 2·(M·c)·v + s²;
@@ -133,16 +134,20 @@ def best_samples(solver: "ComIkSolver", rows: Rows) -> tuple[np.ndarray, np.ndar
         spans.append((pitch_hi - pitch_lo).reshape(m, -1))
     start, span, rough = np.concatenate(starts, 1), np.concatenate(spans, 1), np.concatenate(rough, 1)
     best, error = np.zeros((m, 3)), np.full(m, np.inf)
-    live = np.arange(m)
-    # rows with too few feasible among the best-ranked: more candidates (_EXACT, then any)
+    ranked = np.isfinite(rough).sum(axis=1)  # samples inside the own leg's limits and the other's reach
+    live = np.flatnonzero(ranked > 0)  # (none: an impossible stance, most likely; the single solver says)
+    # rows with too few feasible among the best-ranked: more candidates (_EXACT, then any), the
+    # whole grid only where a posture is known to exist (an impossible stance has no sample)
     for stage, count in enumerate(_CANDIDATES + (rough.shape[1],)):
-        found, feasible_found = _closest(solver, rows.take(live), [mat[live] for mat in mats],
-                                         [c[live] for c in centres], start[live], span[live], rough[live],
-                                         min(count, rough.shape[1]))
-        best[live], error[live] = found
-        live = live[feasible_found < (_EXACT if stage == 0 else 1)]
+        if stage == len(_CANDIDATES):
+            live = live[thorough[live]]
         if not live.size:
             break
+        found, feasible_found = _closest(solver, rows.take(live), [mat[live] for mat in mats],
+                                         [c[live] for c in centres], start[live], span[live], rough[live],
+                                         min(count, int(ranked[live].max())))
+        best[live], error[live] = found
+        live = live[(feasible_found < (_EXACT if stage == 0 else 1)) & (ranked[live] > count)]
     return best, error
 
 
@@ -212,13 +217,15 @@ def finish(solver: "ComIkSolver", rows: Rows, p: np.ndarray, norm: np.ndarray, p
     with COM error ``norm`` (inf where eq. 8 never had a feasible posture), ``passes``
     used, ``nominal`` (M, 3) the nominal torso positions."""
     nominal_jacobian = np.linalg.inv(np.reshape(solver._initial_inverse_jacobian, (3, 3)))
-    seed, seed_error = best_samples(solver, rows)
     p, norm, passes = p.copy(), norm.copy(), passes.copy()
     missing = np.flatnonzero(~np.isfinite(norm))
+    sub = rows.take(missing)
+    at = nominal[missing]
+    fine = feasible(solver, angles_at(solver, sub, at))
+    known = np.isfinite(norm)  # rows known to have a posture: all samples are worth checking there
+    known[missing[fine]] = True
+    seed, seed_error = best_samples(solver, rows, known)
     if missing.size:
-        sub = rows.take(missing)
-        at = nominal[missing]
-        fine = feasible(solver, angles_at(solver, sub, at))
         at[~fine] = seed[missing[~fine]]
         has = fine | np.isfinite(seed_error[missing])
         err = np.linalg.norm(com_of(solver, sub, at, legs_at(solver, sub, at)) - sub.target, axis=1)
