@@ -6,7 +6,9 @@ the nominal one; in planted mode the torso yaw and ``HipYawPitch`` that hold bot
 yaws are found by Newton's method; the posture is kept when every joint is inside its
 limits, and the target COM is computed from the joint angles by the independent
 whole-body FK (``kinematics.forward_kinematics``). Every solve starts from the default
-start. Prints figures; asserts nothing.
+start. Then, per kind, unreachable targets (those COMs moved 4 cm–2 m in random
+directions) and impossible planted stances (random torso roll/pitch and ankle distance
+until ``InfeasibleStanceError``), one solve each. Prints figures; asserts nothing.
 """
 from __future__ import annotations
 
@@ -195,7 +197,50 @@ def run_stance_benchmark(model: str = "v40", targets: int = 200, seed: int = 1, 
         figures[kind]["warm_ratio"] = figures[kind]["warm_median_us"] / base["warm_median_us"]
     print("  median time against the paper's mode (cold / warm): " + ", ".join(
         f"{kind} {figures[kind]['cold_ratio']:.1f}× / {figures[kind]['warm_ratio']:.1f}×" for kind in KINDS[1:]))
+    figures["unreachable"] = _unreachable_figures(solver, rows, seed)
     return figures
+
+
+def _unreachable_figures(solver, rows: dict, seed: int, count: int = 60) -> dict:
+    """Unreachable targets (the reachable ones moved 4 cm–2 m in random directions) and
+    impossible planted stances, one solve each; prints one line per kind."""
+    from .exceptions import InfeasibleStanceError
+    from .solver.stance_modes import solve_stance
+
+    rng = np.random.default_rng(seed + 7)
+    out: dict = {}
+    for kind in KINDS:
+        times, passes, statuses = [], [], []
+        for t in rows[kind][:count]:
+            direction = rng.normal(size=3)
+            com = np.array(t.com) + direction / np.linalg.norm(direction) * rng.uniform(0.04, 2.0)
+            start = time.perf_counter()
+            r = solve_stance(solver, com.tolist(), t.torso_rpy, **_solve_kwargs(t))
+            times.append(time.perf_counter() - start)
+            passes.append(r.iterations)
+            statuses.append(r.status.value)
+        times = np.array(times)
+        f = out[kind] = {"median_ms": float(np.median(times) * 1e3), "p95_ms": float(np.percentile(times, 95) * 1e3),
+                         "max_ms": float(times.max() * 1e3), "passes_median": float(np.median(passes)),
+                         "statuses": {k: statuses.count(k) for k in sorted(set(statuses))}}
+        print(f"  {LABELS[kind]:<44} unreachable ({count} targets 4 cm–2 m beyond): median {f['median_ms']:.2f} ms, "
+              f"p95 {f['p95_ms']:.2f} ms, max {f['max_ms']:.2f} ms, passes median {f['passes_median']:.0f} "
+              f"{f['statuses']}")
+    times = []
+    while len(times) < count:  # planted stances with no posture: a random torso roll/pitch and ankle distance
+        rpy = rng.uniform(-np.pi, np.pi, 2).tolist()
+        d = float(np.exp(rng.uniform(np.log(1e-3), 0.0)))
+        start = time.perf_counter()
+        try:
+            solve_stance(solver, (0.0, -d / 2.0, 0.2), rpy, feet="planted", ankle_distance=d)
+        except InfeasibleStanceError:
+            times.append(time.perf_counter() - start)
+    times = np.array(times)
+    out["impossible_planted"] = {"median_ms": float(np.median(times) * 1e3),
+                                 "p95_ms": float(np.percentile(times, 95) * 1e3), "max_ms": float(times.max() * 1e3)}
+    print(f"  impossible planted stance decided ({count}, InfeasibleStanceError): median "
+          f"{np.median(times) * 1e3:.2f} ms, p95 {np.percentile(times, 95) * 1e3:.2f} ms, max {times.max() * 1e3:.2f} ms")
+    return out
 
 
 if __name__ == "__main__":  # pragma: no cover

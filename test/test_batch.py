@@ -59,20 +59,23 @@ def test_batch_converges_on_random_reachable_targets():
     assert np.median(batch.iterations) <= 4
 
 
-def test_batch_agrees_with_single_solves():
-    targets = random_reachable_targets(60, seed=98)
+@pytest.mark.parametrize("count", [60, 240])  # few handed-over rows go to solve(); many to the array search
+def test_batch_agrees_with_single_solves(count):
+    targets = random_reachable_targets(count, seed=98)
     coms, rpys, ds = arrays(targets)
     rng = np.random.default_rng(1)
-    coms[::3] += rng.normal(size=(20, 3)) * 0.05  # a third displaced: some unreachable
+    coms[::3] += rng.normal(size=(count // 3, 3)) * 0.05  # a third displaced: some unreachable
     batch = SOLVER.solve_batch(coms, rpys, ds)
     assert_feasible_rows(SOLVER, batch, coms, rpys, ds)
+    gaps = []
     for i in range(len(coms)):
         single = SOLVER.solve(coms[i], rpys[i], ds[i])
         assert str(batch.status[i]) == str(single.status), i
         if single.converged:
             assert batch.com_error[i] <= SOLVER.tolerance
-        else:
-            assert batch.com_error[i] == pytest.approx(single.com_error, rel=1e-6, abs=1e-9)
+        else:  # the closest feasible posture, found by a search of its own: as close (issue 9)
+            gaps.append(batch.com_error[i] - single.com_error)
+    assert gaps and max(gaps) <= 1e-3, gaps
 
 
 def test_batch_of_the_paper_cases():
