@@ -6,7 +6,7 @@ against this module, which is in turn tested against pinocchio.
 """
 from __future__ import annotations
 
-from typing import Mapping
+from typing import Mapping, Optional, Sequence
 
 import numpy as np
 
@@ -29,14 +29,21 @@ def body_poses(model: NaoModel, joint_positions: Mapping[str, float]) -> dict[st
     return poses
 
 
-def com_in_torso(model: NaoModel, joint_positions: Mapping[str, float]) -> np.ndarray:
-    """Whole-body COM (m) in the torso frame: Σ mᵢ (pᵢ + Rᵢ cᵢ) / Σ mᵢ."""
+def mass_moment(model: NaoModel, joint_positions: Mapping[str, float],
+                bodies: Optional[Sequence[str]] = None) -> np.ndarray:
+    """Σ mᵢ (pᵢ + Rᵢ cᵢ) (kg·m) in the torso frame of the torso and the bodies moved by the
+    joints ``bodies`` (every joint's where None), at ``joint_positions``."""
     poses = body_poses(model, joint_positions)
     moment = model.torso_mass * np.asarray(model.torso_com)
-    for joint in model.joints.values():
+    for joint in (model.joints.values() if bodies is None else (model.joints[name] for name in bodies)):
         rot, pos = poses[joint.name]
         moment = moment + joint.mass * (pos + rot @ np.asarray(joint.com))
-    return moment / model.total_mass
+    return moment
+
+
+def com_in_torso(model: NaoModel, joint_positions: Mapping[str, float]) -> np.ndarray:
+    """Whole-body COM (m) in the torso frame: Σ mᵢ (pᵢ + Rᵢ cᵢ) / Σ mᵢ."""
+    return mass_moment(model, joint_positions) / model.total_mass
 
 
 def frame_pose(model: NaoModel, poses: Mapping[str, Pose], frame: str) -> Pose:

@@ -26,7 +26,7 @@ from typing import Any, Mapping, Optional, Sequence
 import numpy as np
 
 from ..exceptions import InfeasibleStanceError, InvalidInputError
-from ..kinematics.forward_kinematics import body_poses, com_in_torso
+from ..kinematics.forward_kinematics import body_poses, com_in_torso, mass_moment
 from ..kinematics.rotations import axis_angle_matrix, rpy_entries
 from ..model import LEG_JOINT_NAMES, MODEL_VERSIONS, UPPER_BODY_JOINT_NAMES, NaoModel, load_model
 from .constrained_search import constrained_descent
@@ -280,11 +280,7 @@ class ComIkSolver:
         # rolls sit 2° outside their limits), and only their mass distribution matters here
         q = dict(zip(UPPER_BODY_JOINT_NAMES, angles))
         q["LHipYawPitch"] = q["RHipYawPitch"] = self.hip_yaw_pitch
-        poses = body_poses(model, q)
-        moment = model.torso_mass * np.asarray(model.torso_com)
-        for name in UPPER_BODY_JOINT_NAMES + ("LHipYawPitch", "RHipYawPitch"):
-            rot, pos = poses[name]
-            moment = moment + model.joints[name].mass * (pos + rot @ np.asarray(model.joints[name].com))
+        moment = mass_moment(model, q, UPPER_BODY_JOINT_NAMES + ("LHipYawPitch", "RHipYawPitch"))
         for leg in self._legs:
             moment = moment + leg.moving_mass * leg.hip_origin
         if len(self._fixed_moment_cache) > 64:

@@ -26,7 +26,7 @@ from typing import Mapping, Optional, Sequence
 
 import numpy as np
 
-from ..kinematics.forward_kinematics import body_poses, com_in_torso
+from ..kinematics.forward_kinematics import com_in_torso, mass_moment
 from ..kinematics.rotations import rpy_entries
 from ..model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES, NaoModel
 from .leg_kinematics import LegBodies, LegFrame, LegSolution, leg_frame, scalar_leg_solver
@@ -158,11 +158,7 @@ class StanceModel:
         if cached is not None:
             return cached
         model = self.model
-        poses = body_poses(model, dict(zip(UPPER_BODY_JOINT_NAMES, angles)))
-        moment = model.torso_mass * np.asarray(model.torso_com)
-        for name in UPPER_BODY_JOINT_NAMES:
-            rot, pos = poses[name]
-            moment = moment + model.joints[name].mass * (pos + rot @ np.asarray(model.joints[name].com))
+        moment = mass_moment(model, dict(zip(UPPER_BODY_JOINT_NAMES, angles)), UPPER_BODY_JOINT_NAMES)
         for leg in self.legs:
             moment = moment + leg.moving_mass * leg.hip_origin
         if len(self._moments) > 64:
