@@ -15,7 +15,7 @@ single solve does (``com_ik_solver.ComIkSolver._run``), on numpy arrays of all o
 
 The samples are ``stance_feasibility``'s grid over each leg's joint space (hip roll
 where the ankle roll fits, knee, hip pitch where the ankle pitch fits; sole flat by
-construction; the same constants), turned into torso positions p = Mᵀ·(q − v), v the
+construction; ``stance_feasibility.leg_grid`` itself), turned into torso positions p = Mᵀ·(q − v), v the
 ankle from the hip in the pelvis frame P: each inside its own leg's limits. As in
 ``restarts``, they are ranked by the rough COM ‖p + R·(fixed moment)/M − X_tc‖ (here
 from each leg's own samples alone, in float32, those out of the other leg's reach
@@ -32,45 +32,14 @@ from .array_ops import ARRAY
 from .batch_constrained import (_CANDIDATES, _EXACT, _IMPROVEMENT, CONVERGED, FAR_OUTSIDE, STALLED, UNFINISHED,
                                 descend)
 from .batch_rows import Rows, angles_at, com_of, feasible, legs_at
-from .leg_kinematics import LegBodies, LegFrame, leg_angles
+from .leg_kinematics import LegFrame, leg_angles
 from .results import SolveStatus
+from .stance_feasibility import SAMPLE_INSET, LegGrid, leg_grid
 
 if TYPE_CHECKING:
     from .com_ik_solver import ComIkSolver
 
-_ROLLS, _KNEES, _PITCHES = 11, 7, 4  #: samples per leg inside every limit (plus the edges)
-_INSET, _BENT, _EDGE = 1e-6, 0.05, 0.05  #: rad inside each bound; straightest bent knee; pitch-interval edge
-
-
-class _Grid(NamedTuple):
-    """One leg's joint-space grid, independent of the stance."""
-
-    cos_roll: np.ndarray  #: (R,)
-    sin_roll: np.ndarray
-    knee: np.ndarray  #: (K,), the straight leg first
-    s: np.ndarray  #: (K,) hip–ankle distance at each knee (eq. 13)
-    beta: np.ndarray  #: (K,) thigh–line angle
-    t: np.ndarray  #: (P,) fractions of the hip-pitch interval, its ends first and last
-    interior: np.ndarray  #: (K, P) all but the straight leg at an end of its pitch interval
-
-
-_GRIDS: dict[tuple, _Grid] = {}
 _RANKING = np.float32  #: the samples are ranked in single precision
-
-
-def _grid(leg: LegBodies) -> _Grid:
-    key = (leg.lower, leg.upper, leg.thigh, leg.tibia)
-    if key not in _GRIDS:
-        lo, hi, l1, l2 = leg.lower, leg.upper, leg.thigh, leg.tibia
-        roll = np.linspace(lo[0] + _INSET, hi[0] - _INSET, _ROLLS)
-        straight = max(lo[2], 0.0) + _INSET
-        knee = np.concatenate([[straight], np.linspace(straight + _BENT, hi[2] - _INSET, _KNEES)])
-        t = np.concatenate([[0.0], np.linspace(_EDGE, 1.0 - _EDGE, _PITCHES), [1.0]])
-        interior = np.ones((_KNEES + 1, _PITCHES + 2), dtype=bool)
-        interior[0, 0] = interior[0, -1] = False
-        _GRIDS[key] = _Grid(np.cos(roll), np.sin(roll), knee, np.sqrt(l1 * l1 + l2 * l2 + 2 * l1 * l2 * np.cos(knee)),
-                            np.arctan2(l2 * np.sin(knee), l1 + l2 * np.cos(knee)), t, interior)
-    return _GRIDS[key]
 
 
 def _matrix(frame: LegFrame) -> np.ndarray:
@@ -94,14 +63,14 @@ def best_samples(solver: "ComIkSolver", rows: Rows, thorough: np.ndarray) -> tup
     starts, spans, rough = [], [], []  # per leg each (row, roll, knee)'s hip-pitch interval
     base = centres[0] + rows.offset - rows.target
     for i, (leg, fr) in enumerate(zip(solver._legs, frames)):
-        gr, lo, hi = _grid(leg), leg.lower, leg.upper
+        gr, lo, hi = leg_grid(leg), leg.lower, leg.upper
         n0, n1, n2 = (np.asarray(v)[:, None] for v in fr.n)
         ca, sa = gr.cos_roll, gr.sin_roll
         ankle_roll = -np.arcsin(np.clip(ca * n1 + sa * n2, -1.0, 1.0))  # (M, R), eq. 9
-        fits = (ankle_roll >= lo[4] + _INSET) & (ankle_roll <= hi[4] - _INSET)
+        fits = (ankle_roll >= lo[4] + SAMPLE_INSET) & (ankle_roll <= hi[4] - SAMPLE_INSET)
         f = np.arctan2(n0, -sa * n1 + ca * n2)[:, :, None] - gr.knee  # hip pitch + ankle pitch, eq. 14
-        pitch_lo = np.maximum(lo[1] + _INSET, f - (hi[3] - _INSET))  # ankle pitch ≤ upper
-        pitch_hi = np.minimum(hi[1] - _INSET, f - (lo[3] + _INSET))
+        pitch_lo = np.maximum(lo[1] + SAMPLE_INSET, f - (hi[3] - SAMPLE_INSET))  # ankle pitch ≤ upper
+        pitch_hi = np.minimum(hi[1] - SAMPLE_INSET, f - (lo[3] + SAMPLE_INSET))
         ok = (pitch_hi >= pitch_lo) & fits[:, :, None]  # (M, R, K)
         # the samples in float32 (ranking only: positions are worked out again in float64)
         lo32, span = pitch_lo.astype(_RANKING), (pitch_hi - pitch_lo).astype(_RANKING)
@@ -151,7 +120,7 @@ def best_samples(solver: "ComIkSolver", rows: Rows, thorough: np.ndarray) -> tup
     return best, error
 
 
-def _positions(grids: list[_Grid], mats: list[np.ndarray], centres: list[np.ndarray], start: np.ndarray,
+def _positions(grids: list[LegGrid], mats: list[np.ndarray], centres: list[np.ndarray], start: np.ndarray,
                span: np.ndarray, flat: np.ndarray) -> np.ndarray:
     """p = Mᵀ·(q − v) of the samples at ``flat`` (M, C) indices (M, C, 3), in float64:
     a straight leg is a few 1e-14 m inside its reach, below float32's rounding."""
@@ -180,7 +149,7 @@ def _closest(solver: "ComIkSolver", rows: Rows, mats: list[np.ndarray], centres:
     m = len(start)
     top = np.argpartition(rough, count - 1, axis=1)[:, :count]
     top = np.take_along_axis(top, np.argsort(np.take_along_axis(rough, top, 1), axis=1), 1)
-    cand = _positions([_grid(leg) for leg in solver._legs], mats, centres, start, span, top)  # (M, C, 3), best first
+    cand = _positions([leg_grid(leg) for leg in solver._legs], mats, centres, start, span, top)  # (M, C, 3), best first
     # each sample is inside its own leg's limits by construction: the other leg decides
     fit = np.isfinite(np.take_along_axis(rough, top, 1))
     own, each = top // (rough.shape[1] // 2), np.repeat(np.arange(m), count).reshape(m, count)

@@ -31,7 +31,7 @@ from .leg_kinematics import LegBodies
 
 _ROLLS, _KNEES, _PITCHES = 11, 7, 4  #: samples per leg inside every limit (plus the edges)
 _CACHED_STANCES = 32  #: stances whose samples are kept (a node or a workspace map reuses one)
-_INSET = 1e-6  #: rad kept inside each bound by the samples
+SAMPLE_INSET = 1e-6  #: rad kept inside each bound by the samples
 _BENT = 0.05  #: rad: the straightest knee sampled inside (beside the straight leg itself)
 _EDGE = 0.05  #: fraction of each hip-pitch interval between its ends and the inner samples
 _NEAR_MISS = 0.03  #: rad: a nearest miss closer than this is looked at more closely
@@ -45,37 +45,37 @@ class StanceCheck(NamedTuple):
     binding: str  #: what makes the stance impossible ("" when possible)
 
 
-class _LegGrid(NamedTuple):
-    """The stance-independent part of a leg's joint-space grid."""
+class LegGrid(NamedTuple):
+    """The stance-independent part of a leg's joint-space grid (also the batch's seeds)."""
 
     roll: np.ndarray  #: (R,) hip roll samples
     cos_roll: np.ndarray
     sin_roll: np.ndarray
-    knee: np.ndarray  #: (1, K, 1) knee samples, the straight leg first
-    s: np.ndarray  #: (1, K, 1) hip–ankle distance at each knee (eq. 13)
-    beta: np.ndarray  #: (1, K, 1) thigh–line angle at each knee
+    knee: np.ndarray  #: (K,) knee samples, the straight leg first
+    s: np.ndarray  #: (K,) hip–ankle distance at each knee (eq. 13)
+    beta: np.ndarray  #: (K,) thigh–line angle at each knee
     t: np.ndarray  #: (P,) fractions of each hip-pitch interval, its ends first and last
-    interior: np.ndarray  #: (1, K, P): all but the straight leg at an end of its pitch interval
+    interior: np.ndarray  #: (K, P): all but the straight leg at an end of its pitch interval
 
 
-_GRIDS: dict[tuple, _LegGrid] = {}
+_GRIDS: dict[tuple, LegGrid] = {}
 
 
-def _grid(leg: LegBodies) -> _LegGrid:
+def leg_grid(leg: LegBodies) -> LegGrid:
+    """The grid of the module doc for one leg, made once per set of limits and lengths."""
     key = (leg.lower, leg.upper, leg.thigh, leg.tibia)
     grid = _GRIDS.get(key)
     if grid is None:
         lo, hi, l1, l2 = leg.lower, leg.upper, leg.thigh, leg.tibia
-        roll = np.linspace(lo[0] + _INSET, hi[0] - _INSET, _ROLLS)
-        straight = max(lo[2], 0.0) + _INSET
-        knee = np.concatenate([[straight], np.linspace(straight + _BENT, hi[2] - _INSET, _KNEES)])
-        knee = knee[None, :, None]
+        roll = np.linspace(lo[0] + SAMPLE_INSET, hi[0] - SAMPLE_INSET, _ROLLS)
+        straight = max(lo[2], 0.0) + SAMPLE_INSET
+        knee = np.concatenate([[straight], np.linspace(straight + _BENT, hi[2] - SAMPLE_INSET, _KNEES)])
         s = np.sqrt(l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * np.cos(knee))
         beta = np.arctan2(l2 * np.sin(knee), l1 + l2 * np.cos(knee))
         t = np.concatenate([[0.0], np.linspace(_EDGE, 1.0 - _EDGE, _PITCHES), [1.0]])
-        interior = np.ones((1, _KNEES + 1, _PITCHES + 2), dtype=bool)
-        interior[:, 0, 0] = interior[:, 0, -1] = False
-        grid = _GRIDS[key] = _LegGrid(roll, np.cos(roll), np.sin(roll), knee, s, beta, t, interior)
+        interior = np.ones((_KNEES + 1, _PITCHES + 2), dtype=bool)
+        interior[0, 0] = interior[0, -1] = False
+        grid = _GRIDS[key] = LegGrid(roll, np.cos(roll), np.sin(roll), knee, s, beta, t, interior)
     return grid
 
 
@@ -130,7 +130,7 @@ def _pair_grid(legs: tuple[LegBodies, LegBodies]) -> _PairGrid:
     key = tuple((leg.lower, leg.upper, leg.thigh, leg.tibia) for leg in legs)
     pair = _PAIR_GRIDS.get(key)
     if pair is None:
-        grids = [_grid(leg) for leg in legs]
+        grids = [leg_grid(leg) for leg in legs]
         shape = (_ROLLS, _KNEES + 1, _PITCHES + 2)
 
         def stacked(name: str) -> np.ndarray:
@@ -139,13 +139,14 @@ def _pair_grid(legs: tuple[LegBodies, LegBodies]) -> _PairGrid:
         def per_leg(values: list) -> np.ndarray:
             return np.array(values, dtype=float)[:, None, None, None]
 
-        bounds = (per_leg([leg.lower[4] + _INSET for leg in legs]), per_leg([leg.upper[4] - _INSET for leg in legs]),
-                  per_leg([leg.lower[1] + _INSET for leg in legs]), per_leg([leg.upper[1] - _INSET for leg in legs]),
-                  per_leg([leg.upper[3] - _INSET for leg in legs]), per_leg([leg.lower[3] + _INSET for leg in legs]))
+        bounds = (per_leg([leg.lower[4] + SAMPLE_INSET for leg in legs]), per_leg([leg.upper[4] - SAMPLE_INSET for leg in legs]),
+                  per_leg([leg.lower[1] + SAMPLE_INSET for leg in legs]), per_leg([leg.upper[1] - SAMPLE_INSET for leg in legs]),
+                  per_leg([leg.upper[3] - SAMPLE_INSET for leg in legs]), per_leg([leg.lower[3] + SAMPLE_INSET for leg in legs]))
         other = (legs[1], legs[0])
         pair = _PAIR_GRIDS[key] = _PairGrid(
             stacked("cos_roll")[:, :, None, None], stacked("sin_roll")[:, :, None, None],
-            stacked("knee"), stacked("s"), stacked("beta"), grids[0].t,
+            stacked("knee")[:, None, :, None], stacked("s")[:, None, :, None], stacked("beta")[:, None, :, None],
+            grids[0].t,
             np.broadcast_to(grids[0].interior, shape).ravel(), bounds,
             np.array([leg.lower for leg in other])[:, :, None], np.array([leg.upper for leg in other])[:, :, None],
             np.array([[leg.thigh] for leg in other]), np.array([[leg.tibia] for leg in other]))
