@@ -148,8 +148,8 @@ class ComIkController:
         self.solver_status = "none"
         self._final_key: tuple | None = None
         self._solving_key: tuple | None = None
-        self._previous_error: float | None = None
-        self._recent_errors: list[float] = []  #: COM error after each tick of the current command
+        #: the COM error after each of the last STALL_TICKS ticks of the current command
+        self._recent_errors: list[float] = []
         self._accepted_target = self.target.copy()
         # The defaults must describe a stance that exists: refuse to start otherwise.
         try:
@@ -401,17 +401,13 @@ class ComIkController:
         if result is None:
             return TickOutput(self)
         if new_command:  # start counting afresh
-            self._solving_key, self.passes_since_command, previous_error = key, 0, None
-            self._recent_errors = []
-        else:
-            previous_error = self._previous_error
+            self._solving_key, self.passes_since_command, self._recent_errors = key, 0, []
+        recent = self._recent_errors
         status = str(getattr(result.status, "value", result.status))
         error = float(result.com_error)
-        self._recent_errors = (self._recent_errors + [error])[-(STALL_TICKS + 1):]
-        crawling = (len(self._recent_errors) > STALL_TICKS and error - STALL_GAIN > s.tolerance
-                    and self._recent_errors[0] - error < STALL_GAIN)
-        if status == "max_iterations" and previous_error is not None and (
-                previous_error - error < STALL_IMPROVEMENT or crawling):
+        crawling = (len(recent) >= STALL_TICKS and error - STALL_GAIN > s.tolerance
+                    and recent[-STALL_TICKS] - error < STALL_GAIN)
+        if status == "max_iterations" and recent and (recent[-1] - error < STALL_IMPROVEMENT or crawling):
             cold = self._solve(None, None, None)
             if cold is not None:
                 self.passes_since_command += int(result.iterations)
@@ -420,7 +416,7 @@ class ComIkController:
         if margin is not None and margin < s.min_support_margin and self.joint_positions is not None:
             return self._refuse_unstable(float(margin))
         self.passes_since_command += int(result.iterations)
-        self._previous_error = float(result.com_error)
+        self._recent_errors = (recent + [float(result.com_error)])[-STALL_TICKS:]
         self.solver_status = status
         self._final_key = key if status in ("converged", "unreachable") else None
         self.last_result = result
