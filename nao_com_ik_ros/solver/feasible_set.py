@@ -32,7 +32,7 @@ CONSTRAINT_COUNT = 22
 LIMIT_MARGIN = 1e-9  #: rad kept inside a bound after a correction, so outputs never touch it
 REACH_MARGIN = 1e-10  #: m kept inside full stretch after a correction
 BINDING_TOLERANCE = 1e-4  #: rad (or 0.1 mm of reach) within which a constraint binds in a result
-PROBE_STEP = 1e-6  #: m, forward-difference step of :meth:`TorsoSpace.linearise`
+PROBE_STEP = 1e-6  #: m, forward-difference step of the batch's linearisation and clamp
 _STRETCHED = 1e-6  #: m from full stretch within which a leg counts as straight
 _FAR_OUT = 1e-4  #: m out of reach beyond which a correction restores the reach alone
 
