@@ -106,21 +106,23 @@ def sample_postures(space: TorsoSpace, stance: Stance) -> Samples:
 
 
 class _PairGrid(NamedTuple):
-    """Both legs' grids stacked on a leading axis of two: full R × K × P grids, masked
-    rather than compressed, so that one set of array operations serves both legs."""
+    """Both legs' grids on a leading axis of two, flattened to one row of R·K·P samples per
+    leg (roll slowest, hip-pitch fraction fastest) so that every array operation runs over
+    long contiguous rows: on arrays this small numpy's cost is per call and per inner loop."""
 
-    cos_roll: np.ndarray  #: (2, R, 1, 1)
+    cos_roll: np.ndarray  #: (2, R) hip roll samples
     sin_roll: np.ndarray
-    knee: np.ndarray  #: (2, 1, K, 1)
+    roll_of: np.ndarray  #: (N,) each sample's hip roll index
+    cos_each: np.ndarray  #: (2, N) cos and sin of each sample's hip roll
+    sin_each: np.ndarray
+    knee: np.ndarray  #: (2, N) each sample's knee, hip–ankle distance (eq. 13) and thigh–line angle
     s: np.ndarray
     beta: np.ndarray
-    t: np.ndarray  #: (P,)
-    interior: np.ndarray  #: (R·K·P,)
-    bounds: tuple  #: per leg index [:, None, None, None] (2, 1, 1, 1): hip pitch lo + inset, hi − inset, ...
+    t: np.ndarray  #: (N,) each sample's fraction of its hip-pitch interval
+    interior: np.ndarray  #: (N,)
+    bounds: tuple  #: per leg (2, 1): ankle roll lo + inset, hi − inset, hip pitch ..., ankle pitch hi, lo
     lower: np.ndarray  #: (2, 5, 1) the other leg's (reversed order), for the cross check
     upper: np.ndarray
-    thigh: np.ndarray  #: (2, 1) the other leg's
-    tibia: np.ndarray
 
 
 _PAIR_GRIDS: dict[tuple, _PairGrid] = {}
@@ -132,24 +134,24 @@ def _pair_grid(legs: tuple[LegBodies, LegBodies]) -> _PairGrid:
     if pair is None:
         grids = [leg_grid(leg) for leg in legs]
         shape = (_ROLLS, _KNEES + 1, _PITCHES + 2)
+        roll_of, knee_of, t_of = (index.ravel() for index in np.indices(shape))
 
-        def stacked(name: str) -> np.ndarray:
-            return np.stack([getattr(g, name) for g in grids])
+        def each(name: str, index: np.ndarray) -> np.ndarray:
+            return np.stack([getattr(g, name)[index] for g in grids])
 
         def per_leg(values: list) -> np.ndarray:
-            return np.array(values, dtype=float)[:, None, None, None]
+            return np.array(values, dtype=float)[:, None]
 
         bounds = (per_leg([leg.lower[4] + SAMPLE_INSET for leg in legs]), per_leg([leg.upper[4] - SAMPLE_INSET for leg in legs]),
                   per_leg([leg.lower[1] + SAMPLE_INSET for leg in legs]), per_leg([leg.upper[1] - SAMPLE_INSET for leg in legs]),
                   per_leg([leg.upper[3] - SAMPLE_INSET for leg in legs]), per_leg([leg.lower[3] + SAMPLE_INSET for leg in legs]))
         other = (legs[1], legs[0])
         pair = _PAIR_GRIDS[key] = _PairGrid(
-            stacked("cos_roll")[:, :, None, None], stacked("sin_roll")[:, :, None, None],
-            stacked("knee")[:, None, :, None], stacked("s")[:, None, :, None], stacked("beta")[:, None, :, None],
-            grids[0].t,
-            np.broadcast_to(grids[0].interior, shape).ravel(), bounds,
-            np.array([leg.lower for leg in other])[:, :, None], np.array([leg.upper for leg in other])[:, :, None],
-            np.array([[leg.thigh] for leg in other]), np.array([[leg.tibia] for leg in other]))
+            np.stack([g.cos_roll for g in grids]), np.stack([g.sin_roll for g in grids]), roll_of,
+            each("cos_roll", roll_of), each("sin_roll", roll_of),
+            each("knee", knee_of), each("s", knee_of), each("beta", knee_of), grids[0].t[t_of],
+            grids[0].interior.ravel()[knee_of * shape[2] + t_of], bounds,
+            np.array([leg.lower for leg in other])[:, :, None], np.array([leg.upper for leg in other])[:, :, None])
     return pair
 
 
@@ -160,7 +162,7 @@ class _OwnSamples(NamedTuple):
     """Each leg's joint-space grid inside that leg's own limits, as torso positions (the
     other leg not yet checked there)."""
 
-    p: np.ndarray  #: (2, N, 3) torso positions in W implied by leg 0's, leg 1's samples
+    p: np.ndarray  #: (2, 3, N) torso positions in W (by coordinate) implied by leg 0's, leg 1's samples
     keep: np.ndarray  #: (2, N) the sample is inside every limit of its own leg
     binding: str  #: when a leg has no sample at all, the joint that rules it out ("" else)
 
@@ -169,68 +171,59 @@ def _own_samples(space: TorsoSpace, stance: Stance) -> _OwnSamples:
     """Each leg's grid (hip roll where the ankle roll fits, per knee the hip-pitch interval
     where the ankle pitch fits, the ankle below the hip) turned into torso positions
     p = Mᵀ·(q − v), v the ankle relative to the hip: both legs in one set of array
-    operations, as few as can be (on arrays this small each costs more than its numbers)."""
+    operations, as few as can be."""
     legs, frames = space.legs, stance.frames
     g = _pair_grid(legs)
     roll_lo, roll_hi, pitch_min, pitch_max, ankle_max, ankle_min = g.bounds
     m = np.array([frames[0].m, frames[1].m]).reshape(2, 3, 3)  # W→P of each leg
-    n0, n1, n2 = (m[:, j, 2, None, None, None] for j in range(3))  # W's vertical in P
-    ca, sa = g.cos_roll, g.sin_roll
+    n0, n1, n2 = m[:, 0, 2:], m[:, 1, 2:], m[:, 2, 2:]  # W's vertical in P, (2, 1) each
+    ca, sa = g.cos_roll, g.sin_roll  # per hip roll (2, R): the sole's roll and pitch
     ankle_roll = -np.arcsin(np.clip(ca * n1 + sa * n2, -1.0, 1.0))
-    fits = (ankle_roll >= roll_lo) & (ankle_roll <= roll_hi)  # (2, R, 1, 1)
-    f_k = np.arctan2(n0, ca * n2 - sa * n1) - g.knee  # the foot's total pitch b + k + a, less k
+    fits = (ankle_roll >= roll_lo) & (ankle_roll <= roll_hi)
+    f_k = np.arctan2(n0, ca * n2 - sa * n1)[:, g.roll_of] - g.knee  # the foot's total pitch b + k + a, less k
     pitch_lo = np.maximum(pitch_min, f_k - ankle_max)  # ankle pitch ≤ upper
     pitch_hi = np.minimum(pitch_max, f_k - ankle_min)  # ankle pitch ≥ lower
-    ok = (pitch_hi >= pitch_lo) & fits  # (2, R, K, 1)
+    ok = (pitch_hi >= pitch_lo) & fits[:, g.roll_of]
     angle = pitch_lo + (pitch_hi - pitch_lo) * g.t + g.beta  # hip–ankle line: b + β
     forward, depth = g.s * np.sin(angle), g.s * np.cos(angle)  # −x and ρ of the ankle
     keep = ok & (depth > 1e-6)  # the ankle below the hip
-    if not keep.reshape(2, -1).any(axis=1).all():  # a leg without any sample: say which joint rules it out
+    if not keep.any(axis=1).all():  # a leg without any sample: say which joint rules it out
         for flags, joint in ((fits, 4), (ok, 3), (keep, 1)):
-            found = flags.reshape(2, -1).any(axis=1).tolist()
+            found = flags.any(axis=1).tolist()
             if not all(found):
-                return _OwnSamples(np.empty((2, 0, 3)), np.empty((2, 0), dtype=bool),
+                return _OwnSamples(np.empty((2, 3, 0)), np.empty((2, 0), dtype=bool),
                                    legs[found.index(False)].names[joint])
-    # p = Mᵀ·q + (−x)·Mᵀe_x − ρ·(sin r·Mᵀe_y − cos r·Mᵀe_z), Mᵀe_k being row k of M
-    base = np.einsum("lk,lkj->lj", np.array([frames[0].q, frames[1].q]), m)[:, None, None, None, :]
-    across = sa[..., None] * m[:, None, None, None, 1, :] - ca[..., None] * m[:, None, None, None, 2, :]
-    p = base + forward[..., None] * m[:, None, None, None, 0, :] - depth[..., None] * across
-    return _OwnSamples(p.reshape(2, -1, 3), keep.reshape(2, -1), "")
+    # p = Mᵀ·q + Mᵀ·(−x, −ρ·sin r, ρ·cos r): one batched product over the samples
+    base = np.einsum("lk,lkj->lj", np.array([frames[0].q, frames[1].q]), m)[:, :, None]
+    ankle = np.stack([forward, -depth * g.sin_each, depth * g.cos_each], axis=1)  # (2, 3, N)
+    return _OwnSamples(base + np.matmul(m.transpose(0, 2, 1), ankle), keep, "")
 
 
 def other_leg_violation(space: TorsoSpace, stance: Stance, p: np.ndarray, keep: np.ndarray) -> np.ndarray:
-    """For torso positions p (2, N, 3) — row 0 from leg 0's samples, row 1 from leg 1's —
+    """For torso positions p (2, 3, N) — row 0 from leg 0's samples, row 1 from leg 1's —
     the largest violation (rad, or 1 + m out of reach) of the *other* leg's limits there,
     by ``leg_angles``'s closed form in that leg's frame: (2, N), ≤ 0 where it fits, inf
-    where not ``keep``. The angles are worked out only where the other ankle is in reach:
-    in an impossible stance that is a handful of samples."""
+    where not ``keep``."""
     g = _pair_grid(space.legs)
     frames = stance.frames
     om = np.array([frames[1].m, frames[0].m]).reshape(2, 3, 3)
-    oq = np.array([frames[1].q, frames[0].q])
-    on = np.array([frames[1].n, frames[0].n])
-    v = oq[:, None, :] - np.matmul(p, om.transpose(0, 2, 1))  # the other ankle seen from its hip
-    ox, oy, oz = v[..., 0], v[..., 1], v[..., 2]
+    oq = np.array([frames[1].q, frames[0].q])[:, :, None]
+    on = np.array([frames[1].n, frames[0].n])[:, :, None]
+    v = oq - np.matmul(om, p)  # the other ankle seen from its hip
+    ox, oy, oz = v[:, 0], v[:, 1], v[:, 2]  # (2, N) each
+    l1, l2 = space.legs[0].thigh, space.legs[0].tibia  # NAO's legs: the same lengths
     s2 = ox * ox + oy * oy + oz * oz
-    reach = np.sqrt(s2) - (g.thigh + g.tibia)
-    over = np.where(keep, np.where(reach > 0.0, 1.0 + reach, np.inf), np.inf)
-    near = keep & (reach <= 0.0)
-    leg = np.nonzero(near)[0]
-    if not len(leg):
-        return over
-    ox, oy, oz, s2 = ox[near], oy[near], oz[near], s2[near]
-    l1, l2, on = space.legs[0].thigh, space.legs[0].tibia, on[leg]  # NAO's legs: the same lengths
-    ck = np.minimum(np.maximum((s2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0), 1.0)
+    ck = np.clip((s2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0, 1.0)
     knee = np.arccos(ck)
-    roll = np.arctan2(oy, -oz)
-    cr, sr = np.cos(roll), np.sin(roll)
-    pitch = np.arctan2(-ox, cr * -oz + sr * oy) - np.arctan2(l2 * np.sqrt(1.0 - ck * ck), l1 + l2 * ck)
-    ny = cr * on[:, 1] + sr * on[:, 2]
-    ankle_pitch = np.arctan2(on[:, 0], -sr * on[:, 1] + cr * on[:, 2]) - pitch - knee
-    ankle_roll = -np.arcsin(np.minimum(np.maximum(ny, -1.0), 1.0))
-    a = np.stack([roll, pitch, knee, ankle_pitch, ankle_roll], 1)  # (K, 5)
-    over[near] = np.maximum(a - g.upper[leg, :, 0], g.lower[leg, :, 0] - a).max(axis=1)
-    return over
+    rho = np.maximum(np.hypot(oy, oz), 1e-12)  # the ankle's distance from the hip-roll axis
+    cr, sr = -oz / rho, oy / rho  # cos and sin of the hip roll atan2(y, −z)
+    pitch = np.arctan2(-ox, rho) - np.arctan2(l2 * np.sqrt(1.0 - ck * ck), l1 + l2 * ck)
+    ankle_pitch = np.arctan2(on[:, 0], cr * on[:, 2] - sr * on[:, 1]) - pitch - knee
+    ankle_roll = -np.arcsin(np.clip(cr * on[:, 1] + sr * on[:, 2], -1.0, 1.0))
+    a = np.stack([np.arctan2(oy, -oz), pitch, knee, ankle_pitch, ankle_roll], axis=1)  # (2, 5, N)
+    angles = np.maximum(a - g.upper, g.lower - a).max(axis=1)
+    reach = np.sqrt(s2) - (l1 + l2)
+    return np.where(keep, np.where(reach > 0.0, 1.0 + reach, angles), np.inf)
 
 
 def _sample(space: TorsoSpace, stance: Stance) -> Samples:
@@ -242,12 +235,11 @@ def _sample(space: TorsoSpace, stance: Stance) -> Samples:
     p, interior = own.p, _pair_grid(space.legs).interior
     over = other_leg_violation(space, stance, p, own.keep)
     fit = over <= 0.0
-    nearest = over.argmin(axis=1)
-    worst = over[(0, 1), nearest]
-    closest = int(np.argmin(worst))
-    points = np.concatenate([p[0][fit[0]], p[1][fit[1]]])
-    return Samples(points, np.concatenate([interior[fit[0]], interior[fit[1]]]),
-                   None if len(points) else p[closest, nearest[closest]], float(worst[closest]), "")
+    if fit.any():
+        return Samples(np.concatenate([p[0][:, fit[0]], p[1][:, fit[1]]], axis=1).T,
+                       np.concatenate([interior[fit[0]], interior[fit[1]]]), None, 0.0, "")
+    leg, sample = divmod(int(np.argmin(over)), over.shape[1])
+    return Samples(*_NO_SAMPLES[:2], p[leg][:, sample], float(over[leg, sample]), "")
 
 
 def feasible_start(space: TorsoSpace, stance: Stance, nominal: tuple[float, float, float]) -> StanceCheck:
