@@ -213,6 +213,9 @@ def other_leg_violation(space: TorsoSpace, stance: Stance, p: np.ndarray, keep: 
     ox, oy, oz = v[:, 0], v[:, 1], v[:, 2]  # (2, N) each
     l1, l2 = space.legs[0].thigh, space.legs[0].tibia  # NAO's legs: the same lengths
     s2 = ox * ox + oy * oy + oz * oz
+    reach = np.sqrt(s2) - (l1 + l2)
+    if not (keep & (reach <= 0.0)).any():  # (an impossible stance, mostly) no angles to check
+        return np.where(keep, 1.0 + reach, np.inf)
     ck = np.clip((s2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0, 1.0)
     knee = np.arccos(ck)
     rho = np.maximum(np.hypot(oy, oz), 1e-12)  # the ankle's distance from the hip-roll axis
@@ -222,7 +225,6 @@ def other_leg_violation(space: TorsoSpace, stance: Stance, p: np.ndarray, keep: 
     ankle_roll = -np.arcsin(np.clip(cr * on[:, 1] + sr * on[:, 2], -1.0, 1.0))
     a = np.stack([np.arctan2(oy, -oz), pitch, knee, ankle_pitch, ankle_roll], axis=1)  # (2, 5, N)
     angles = np.maximum(a - g.upper, g.lower - a).max(axis=1)
-    reach = np.sqrt(s2) - (l1 + l2)
     return np.where(keep, np.where(reach > 0.0, 1.0 + reach, angles), np.inf)
 
 
