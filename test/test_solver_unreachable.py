@@ -169,6 +169,19 @@ def test_impossible_stance_names_the_field(rpy, d, field):
     assert info.value.field == field
 
 
+# Stances the sampled check refused before its nearest misses were looked at more closely
+# (a wide stance, a steep torso): each has postures, in thin slivers between the samples.
+SLIVER_STANCES = [((-0.333094, 0.13325, 0.344358), 0.238493), ((-0.373068, 1.897261, -0.258759), 0.002676),
+                  ((0.222875, -0.050622, -0.077647), 0.241895), ((-2.594644, -1.170977, -0.098785), 0.017258),
+                  ((-0.175964, -1.166782, 1.153246), 0.252524), ((0.357276, 0.172772, 0.011635), 0.237684)]
+
+
+@pytest.mark.parametrize("rpy,d", SLIVER_STANCES)
+def test_stances_with_a_thin_set_of_postures_are_not_refused(rpy, d):
+    r = SOLVER.solve((0.0, -d / 2, 0.2), rpy, d)
+    assert_feasible_result(SOLVER, r, rpy, d)
+
+
 def test_unreachable_verdict_does_not_depend_on_the_warm_start():
     """A warm-started solve that ends unreachable gives the cold solve's posture exactly."""
     starts = [SOLVER.solve((0.0, -0.05, 0.2), (0.0, 0.0, 0.0), 0.1),
@@ -216,6 +229,27 @@ def test_batch_gives_every_row_a_status_and_never_fails():
             np.testing.assert_allclose(batch.com[i], com_in_support(SOLVER.model, joints), atol=1e-9)
         assert batch.reason(i)
     assert list(batch.status[-3:]) == ["infeasible_stance"] * 3
+
+
+def test_batch_refuses_the_rows_solve_refuses_in_its_words():
+    """Rows without a posture have their stances checked on arrays: the same verdict and
+    the same reason, word for word, as the single solve's InfeasibleStanceError."""
+    rng = np.random.default_rng(47)
+    n = 120
+    rpys = np.where((np.arange(n) % 2 == 0)[:, None], rng.uniform(-0.4, 0.4, (n, 3)), rng.uniform(-math.pi, math.pi, (n, 3)))
+    ds = np.exp(rng.uniform(math.log(1e-3), 0.0, n))
+    coms = np.stack([np.zeros(n), -ds / 2, np.full(n, 0.2)], -1) + rng.uniform(-0.3, 0.3, (n, 3))
+    batch = SOLVER.solve_batch(coms, rpys, ds)
+    refused = 0
+    for i in range(n):
+        try:
+            SOLVER.solve(coms[i].tolist(), rpys[i].tolist(), float(ds[i]))
+        except InfeasibleStanceError as error:
+            refused += 1
+            assert batch.status[i] == "infeasible_stance" and batch.reason(i) == str(error), i
+            continue
+        assert batch.status[i] != "infeasible_stance", i
+    assert refused > 20
 
 
 def test_batch_whole_call_errors_still_raise():

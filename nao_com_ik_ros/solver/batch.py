@@ -32,6 +32,7 @@ from .batch_unreachable import finish
 from .feasible_set import LIMIT_MARGIN, PROBE_STEP, REACH_MARGIN
 from .leg_kinematics import LegFrame, LegSolution, leg_angles, leg_frames, solve_leg
 from .results import BatchResult, SolveStatus
+from .stance_feasibility import stance_bindings
 from .torso_update import broyden_update, torso_shift
 from .validation import finite_array
 
@@ -43,6 +44,7 @@ _FAR = 1e3  #: m: targets beyond are searched for at this distance, in their dir
 #: (numpy's per-call overhead over some ten passes) exceeds the single solver's ~1–2 ms
 #: per row (measured break-even: 32–40 rows)
 _VECTORISED_FROM = 32
+_SCREENED_FROM = 4  #: rows without a posture from which their stances are checked on arrays
 _CLAMP_STEPS = 6  #: Newton steps of the vectorised clamp before a row goes to the single solver
 _SOLVED_COLUMNS = [i for i, name in enumerate(LEG_JOINT_NAMES) if not name.endswith("HipYawPitch")]
 
@@ -125,6 +127,23 @@ def _clamp(solver: "ComIkSolver", frames: list[LegFrame], p: np.ndarray) -> tupl
         size = np.einsum("ij,ij->i", grad, grad)
         p[rows] -= ((value + margin) / np.where(size > 0.0, size, np.inf))[:, None] * grad
     return p, ok
+
+
+def _impossible_stances(solver: "ComIkSolver", hand: np.ndarray, rotation: np.ndarray, d: np.ndarray,
+                        frames: list[LegFrame]) -> dict[int, str]:
+    """Of the rows without a posture, those whose stance the single solver would refuse,
+    with the constraint it names, from the same checks on arrays: the nominal torso
+    position infeasible, then no sample fitting both legs (``stance_bindings``). The rest
+    (a possible stance, a near miss, ankles beyond any span) are the single solver's."""
+    rows = hand[d[hand] <= solver._max_ankle_distance]
+    if len(rows) < _SCREENED_FROM:
+        return {}
+    nominal = np.array([solver._nominal_torso_position(tuple(rotation[i].ravel().tolist()), float(d[i]))
+                        for i in rows.tolist()])
+    sub = [_take(fr, rows) for fr in frames]
+    rows = rows[~_feasible(solver, _legs_at(solver, sub, nominal))]
+    names = stance_bindings(solver.space, tuple(_take(fr, rows) for fr in frames))
+    return {int(i): name for i, name in zip(rows.tolist(), names) if name is not None}
 
 
 def solve_batch(solver: "ComIkSolver", coms: Any, torso_rpys: Any, ankle_distances: Any) -> BatchResult:
@@ -210,8 +229,12 @@ def solve_batch(solver: "ComIkSolver", coms: Any, torso_rpys: Any, ankle_distanc
         hand = hand[done.scalar]
 
     reasons: dict[int, str] = {}
+    bindings = _impossible_stances(solver, hand, rotation, d, all_frames)
     for i in hand:  # no feasible posture found yet: the single solver decides the stance
         try:
+            binding = bindings.get(int(i))
+            if binding is not None:  # the single solver's verdict, from the same samples
+                raise solver._infeasible_stance(tuple(rpy[i].tolist()), float(d[i]), binding)
             r = solver.solve(target[i].tolist(), rpy[i].tolist(), float(d[i]))
         except InfeasibleStanceError as error:
             status[i], reasons[int(i)] = SolveStatus.INFEASIBLE_STANCE.value, str(error)

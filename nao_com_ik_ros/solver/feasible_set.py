@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple, Optional, Sequence
+from typing import Collection, NamedTuple, Optional, Sequence
 
 import numpy as np
 
@@ -232,11 +232,11 @@ class TorsoSpace:
                 return None
         return ev if ev.feasible else None
 
-    def _newton_step(self, stance: Stance, ev: Evaluation, gradients: list[list[float]]) -> Optional[Evaluation]:
+    def _newton_step(self, stance: Stance, ev: Evaluation, gradients: Optional[list[list[float]]]) -> Optional[Evaluation]:
         """One least-norm Newton step from an infeasible ``ev`` onto g = −margin for every
         violated or binding constraint (at most the three most violated; a leg far out of
-        reach alone), along ``gradients`` (22, 3) and the reach spheres' exact normals;
-        None where the step is undefined."""
+        reach alone), along ``gradients`` (22, 3; None: taken afresh here) and the reach
+        spheres' exact normals; None where the step is undefined."""
         margins = self._margin_list
         g = self.values(ev)
         if g[20] > _FAR_OUT or g[21] > _FAR_OUT:  # far out of reach the angles mean nothing
@@ -244,6 +244,8 @@ class TorsoSpace:
         else:
             near = [(-g[i], i) for i in range(CONSTRAINT_COUNT) if g[i] > -2.0 * margins[i]]
             picked = [i for _, i in sorted(near)[:3]]  # at most three planes meet in a point
+        if gradients is None:  # fresh, for the legs of the picked constraints only
+            gradients = self._gradients(stance, ev, {(i % 10) // 5 for i in picked if i < 20})
         a = [self._reach_normal(stance, ev.p, i - 20) if i >= 20 else gradients[i] for i in picked]
         gram = [[r[0] * q[0] + r[1] * q[1] + r[2] * q[2] for q in a] for r in a]
         mu = _solve_small(gram, [g[i] + margins[i] for i in picked])
@@ -277,16 +279,19 @@ class TorsoSpace:
         for _ in range(steps):
             if ev.feasible:
                 return ev
-            ev = self._newton_step(stance, ev, self._gradients(stance, ev))
+            ev = self._newton_step(stance, ev, None)
             if ev is None:
                 return None
         return ev if ev.feasible else None
 
-    def _gradients(self, stance: Stance, ev: Evaluation) -> list[list[float]]:
-        """∂g/∂p at any p in closed form (``leg_derivatives``): (22, 3), by rows."""
-        (up_l, lo_l, reach_l, _, _), (up_r, lo_r, reach_r, _, _) = (
-            gradients(frame, ev.p, sol) for gradients, frame, sol in zip(self._leg_gradients, stance.frames, ev.legs))
-        return up_l + up_r + lo_l + lo_r + [reach_l, reach_r]
+    def _gradients(self, stance: Stance, ev: Evaluation, legs: Collection[int] = (0, 1)) -> list[list[float]]:
+        """∂g/∂p at any p in closed form (``leg_derivatives``): (22, 3), by rows; those of
+        legs not in ``legs`` left empty."""
+        out: list[list[float]] = [[]] * CONSTRAINT_COUNT
+        for leg in legs:
+            up, lo, normal, _, _ = self._leg_gradients[leg](stance.frames[leg], ev.p, ev.legs[leg])
+            out[5 * leg:5 * leg + 5], out[10 + 5 * leg:15 + 5 * leg], out[20 + leg] = up, lo, normal
+        return out
 
     def retract(self, stance: Stance, anchor: Evaluation, p: Vector, tolerance: float = 1e-9) -> Evaluation:
         """p if feasible, else the last feasible point on the segment from the feasible

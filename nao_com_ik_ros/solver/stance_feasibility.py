@@ -18,7 +18,10 @@ samples at once with the closed-form legs on arrays. A sample feasible for both 
 a posture: the stance is possible. When no roll is admissible for a leg, or the ankles
 are farther apart than the legs can span, it is impossible outright. Only the narrow
 remaining band — each leg fine alone, no sample fitting both — is settled by a few
-projection steps from the sample closest to fitting.
+projection steps from the sample closest to fitting (within 0.12 rad of it: over 8,000
+random requests a thorough search still finds a posture for 0.3 % of the refusals, 3 %
+when only misses within 0.03 rad were looked at). :func:`stance_bindings` runs the same
+check on many stances at once, for a batch's rows without a posture.
 """
 from __future__ import annotations
 
@@ -27,15 +30,16 @@ from typing import NamedTuple, Optional
 import numpy as np
 
 from .feasible_set import Evaluation, Stance, TorsoSpace
-from .leg_kinematics import LegBodies
+from .leg_kinematics import LegBodies, LegFrame
 
 _ROLLS, _KNEES, _PITCHES = 11, 7, 4  #: samples per leg inside every limit (plus the edges)
 _CACHED_STANCES = 32  #: stances whose samples are kept (a node or a workspace map reuses one)
 SAMPLE_INSET = 1e-6  #: rad kept inside each bound by the samples
 _BENT = 0.05  #: rad: the straightest knee sampled inside (beside the straight leg itself)
 _EDGE = 0.05  #: fraction of each hip-pitch interval between its ends and the inner samples
-_NEAR_MISS = 0.03  #: rad: a nearest miss closer than this is looked at more closely
-_FALLBACK_STEPS = 4  #: projection steps tried from the sample closest to fitting both legs
+_NEAR_MISS = 0.12  #: rad: a nearest miss closer than this is looked at more closely (at 0.03, 3 % of refusals were wrong)
+_FALLBACK_STEPS = 8  #: projection steps tried from the sample closest to fitting both legs
+_ROWS_PER_CHUNK = 128  #: stances checked per set of array operations (bounds the arrays to a few MB)
 
 
 class StanceCheck(NamedTuple):
@@ -172,31 +176,37 @@ def _own_samples(space: TorsoSpace, stance: Stance) -> _OwnSamples:
     where the ankle pitch fits, the ankle below the hip) turned into torso positions
     p = Mᵀ·(q − v), v the ankle relative to the hip: both legs in one set of array
     operations, as few as can be."""
-    legs, frames = space.legs, stance.frames
-    g = _pair_grid(legs)
+    frames = stance.frames
+    m = np.array([frames[0].m, frames[1].m]).reshape(2, 3, 3)
+    p, keep, flags = _leg_samples(_pair_grid(space.legs), m, np.array([frames[0].q, frames[1].q]))
+    for found, joint in zip(flags, (4, 3, 1)):
+        if not found.all():  # a leg without any sample: the joint that rules it out
+            return _OwnSamples(np.empty((2, 3, 0)), np.empty((2, 0), dtype=bool),
+                               space.legs[found.tolist().index(False)].names[joint])
+    return _OwnSamples(p, keep, "")
+
+
+def _leg_samples(g: _PairGrid, m: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, tuple]:
+    """:func:`_own_samples` on arrays, for one stance or many on leading axes: ``m`` (…, 2,
+    3, 3) each leg's W→P, ``q`` (…, 2, 3) its ankle in P. Returns p (…, 2, 3, N), keep (…,
+    2, N) and whether each leg has a hip roll where the ankle roll fits, a sample where
+    the ankle pitch fits too, one with the ankle below the hip ((…, 2) each)."""
     roll_lo, roll_hi, pitch_min, pitch_max, ankle_max, ankle_min = g.bounds
-    m = np.array([frames[0].m, frames[1].m]).reshape(2, 3, 3)  # W→P of each leg
-    n0, n1, n2 = m[:, 0, 2:], m[:, 1, 2:], m[:, 2, 2:]  # W's vertical in P, (2, 1) each
+    n0, n1, n2 = m[..., 0, 2:], m[..., 1, 2:], m[..., 2, 2:]  # W's vertical in P, (…, 2, 1) each
     ca, sa = g.cos_roll, g.sin_roll  # per hip roll (2, R): the sole's roll and pitch
     ankle_roll = -np.arcsin(np.clip(ca * n1 + sa * n2, -1.0, 1.0))
     fits = (ankle_roll >= roll_lo) & (ankle_roll <= roll_hi)
-    f_k = np.arctan2(n0, ca * n2 - sa * n1)[:, g.roll_of] - g.knee  # the foot's total pitch b + k + a, less k
+    f_k = np.arctan2(n0, ca * n2 - sa * n1)[..., g.roll_of] - g.knee  # the foot's total pitch b + k + a, less k
     pitch_lo = np.maximum(pitch_min, f_k - ankle_max)  # ankle pitch ≤ upper
     pitch_hi = np.minimum(pitch_max, f_k - ankle_min)  # ankle pitch ≥ lower
-    ok = (pitch_hi >= pitch_lo) & fits[:, g.roll_of]
+    ok = (pitch_hi >= pitch_lo) & fits[..., g.roll_of]
     angle = pitch_lo + (pitch_hi - pitch_lo) * g.t + g.beta  # hip–ankle line: b + β
     forward, depth = g.s * np.sin(angle), g.s * np.cos(angle)  # −x and ρ of the ankle
     keep = ok & (depth > 1e-6)  # the ankle below the hip
-    if not keep.any(axis=1).all():  # a leg without any sample: say which joint rules it out
-        for flags, joint in ((fits, 4), (ok, 3), (keep, 1)):
-            found = flags.any(axis=1).tolist()
-            if not all(found):
-                return _OwnSamples(np.empty((2, 3, 0)), np.empty((2, 0), dtype=bool),
-                                   legs[found.index(False)].names[joint])
     # p = Mᵀ·q + Mᵀ·(−x, −ρ·sin r, ρ·cos r): one batched product over the samples
-    base = np.einsum("lk,lkj->lj", np.array([frames[0].q, frames[1].q]), m)[:, :, None]
-    ankle = np.stack([forward, -depth * g.sin_each, depth * g.cos_each], axis=1)  # (2, 3, N)
-    return _OwnSamples(base + np.matmul(m.transpose(0, 2, 1), ankle), keep, "")
+    base = np.einsum("...lk,...lkj->...lj", q, m)[..., None]
+    ankle = np.stack([forward, -depth * g.sin_each, depth * g.cos_each], axis=-2)  # (…, 2, 3, N)
+    return base + np.matmul(m.swapaxes(-1, -2), ankle), keep, (fits.any(-1), ok.any(-1), keep.any(-1))
 
 
 def other_leg_violation(space: TorsoSpace, stance: Stance, p: np.ndarray, keep: np.ndarray) -> np.ndarray:
@@ -204,13 +214,19 @@ def other_leg_violation(space: TorsoSpace, stance: Stance, p: np.ndarray, keep: 
     the largest violation (rad, or 1 + m out of reach) of the *other* leg's limits there,
     by ``leg_angles``'s closed form in that leg's frame: (2, N), ≤ 0 where it fits, inf
     where not ``keep``."""
-    g = _pair_grid(space.legs)
     frames = stance.frames
-    om = np.array([frames[1].m, frames[0].m]).reshape(2, 3, 3)
-    oq = np.array([frames[1].q, frames[0].q])[:, :, None]
-    on = np.array([frames[1].n, frames[0].n])[:, :, None]
-    v = oq - np.matmul(om, p)  # the other ankle seen from its hip
-    ox, oy, oz = v[:, 0], v[:, 1], v[:, 2]  # (2, N) each
+    return _violation(space, np.array([frames[1].m, frames[0].m]).reshape(2, 3, 3),
+                      np.array([frames[1].q, frames[0].q]), np.array([frames[1].n, frames[0].n]), p, keep)
+
+
+def _violation(space: TorsoSpace, om: np.ndarray, oq: np.ndarray, on: np.ndarray,
+               p: np.ndarray, keep: np.ndarray) -> np.ndarray:
+    """:func:`other_leg_violation` on arrays, for one stance or many on leading axes: the
+    other legs' ``om`` (…, 2, 3, 3), ``oq`` and ``on`` (…, 2, 3)."""
+    g = _pair_grid(space.legs)
+    v = oq[..., None] - np.matmul(om, p)  # the other ankle seen from its hip
+    ox, oy, oz = v[..., 0, :], v[..., 1, :], v[..., 2, :]  # (…, 2, N) each
+    on0, on1, on2 = on[..., 0, None], on[..., 1, None], on[..., 2, None]
     l1, l2 = space.legs[0].thigh, space.legs[0].tibia  # NAO's legs: the same lengths
     s2 = ox * ox + oy * oy + oz * oz
     reach = np.sqrt(s2) - (l1 + l2)
@@ -221,10 +237,10 @@ def other_leg_violation(space: TorsoSpace, stance: Stance, p: np.ndarray, keep: 
     rho = np.maximum(np.hypot(oy, oz), 1e-12)  # the ankle's distance from the hip-roll axis
     cr, sr = -oz / rho, oy / rho  # cos and sin of the hip roll atan2(y, −z)
     pitch = np.arctan2(-ox, rho) - np.arctan2(l2 * np.sqrt(1.0 - ck * ck), l1 + l2 * ck)
-    ankle_pitch = np.arctan2(on[:, 0], cr * on[:, 2] - sr * on[:, 1]) - pitch - knee
-    ankle_roll = -np.arcsin(np.clip(cr * on[:, 1] + sr * on[:, 2], -1.0, 1.0))
-    a = np.stack([np.arctan2(oy, -oz), pitch, knee, ankle_pitch, ankle_roll], axis=1)  # (2, 5, N)
-    angles = np.maximum(a - g.upper, g.lower - a).max(axis=1)
+    ankle_pitch = np.arctan2(on0, cr * on2 - sr * on1) - pitch - knee
+    ankle_roll = -np.arcsin(np.clip(cr * on1 + sr * on2, -1.0, 1.0))
+    a = np.stack([np.arctan2(oy, -oz), pitch, knee, ankle_pitch, ankle_roll], axis=-2)  # (…, 2, 5, N)
+    angles = np.maximum(a - g.upper, g.lower - a).max(axis=-2)
     return np.where(keep, np.where(reach > 0.0, 1.0 + reach, angles), np.inf)
 
 
@@ -242,6 +258,38 @@ def _sample(space: TorsoSpace, stance: Stance) -> Samples:
                        np.concatenate([interior[fit[0]], interior[fit[1]]]), None, 0.0, "")
     leg, sample = divmod(int(np.argmin(over)), over.shape[1])
     return Samples(*_NO_SAMPLES[:2], p[leg][:, sample], float(over[leg, sample]), "")
+
+
+def stance_bindings(space: TorsoSpace, frames: tuple[LegFrame, LegFrame]) -> list[Optional[str]]:
+    """The sampled stance check of M stances at once (a batch's rows without a posture),
+    ``frames`` with entries of M rows: per row the constraint that makes the stance
+    impossible, named as :func:`feasible_start` names it, or None where a sample fits
+    both legs (a posture exists) or the nearest miss is close enough that only a closer
+    look can tell. The nominal torso position is the caller's to check first."""
+    m = np.stack([np.stack(f.m, -1).reshape(-1, 3, 3) for f in frames], 1)  # (M, 2, 3, 3)
+    q = np.stack([np.stack(f.q, -1) for f in frames], 1)  # (M, 2, 3)
+    n = np.stack([np.stack(f.n, -1) for f in frames], 1)
+    g, legs = _pair_grid(space.legs), space.legs
+    names: list[Optional[str]] = [None] * len(m)
+    for first in range(0, len(m), _ROWS_PER_CHUNK):
+        rows = slice(first, first + _ROWS_PER_CHUNK)
+        p, keep, flags = _leg_samples(g, m[rows], q[rows])
+        decided = np.zeros(len(p), dtype=bool)
+        for found, joint in zip(flags, (4, 3, 1)):  # a leg without any sample, as _own_samples
+            for i in np.flatnonzero(~found.all(-1) & ~decided).tolist():
+                names[first + i] = legs[int(np.argmin(found[i]))].names[joint]
+                decided[i] = True
+        over = _violation(space, m[rows, ::-1], q[rows, ::-1], n[rows, ::-1], p, keep).reshape(len(p), -1)
+        nearest = over.argmin(-1)
+        miss = over[np.arange(len(p)), nearest]
+        for i in np.flatnonzero(~decided & (miss > 0.0) & (miss >= _NEAR_MISS)).tolist():
+            leg, sample = divmod(int(nearest[i]), keep.shape[-1])
+            row = tuple(LegFrame(tuple(m[first + i, k].ravel().tolist()), tuple(q[first + i, k].tolist()),
+                                 tuple(n[first + i, k].tolist())) for k in (0, 1))
+            stance = Stance((), row, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))  # only the legs' frames matter here
+            start = tuple(p[i, leg, :, sample].tolist())
+            names[first + i] = space.binding_name(space.evaluate(stance, start).binding)
+    return names
 
 
 def feasible_start(space: TorsoSpace, stance: Stance, nominal: tuple[float, float, float]) -> StanceCheck:
