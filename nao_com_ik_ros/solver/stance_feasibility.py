@@ -116,7 +116,7 @@ class _PairGrid(NamedTuple):
 
     cos_roll: np.ndarray  #: (2, R) hip roll samples
     sin_roll: np.ndarray
-    roll_of: np.ndarray  #: (N,) each sample's hip roll index
+    per_roll: int  #: samples per hip roll (K·P: a hip roll's samples are consecutive)
     cos_each: np.ndarray  #: (2, N) cos and sin of each sample's hip roll
     sin_each: np.ndarray
     knee: np.ndarray  #: (2, N) each sample's knee, hip–ankle distance (eq. 13) and thigh–line angle
@@ -125,8 +125,8 @@ class _PairGrid(NamedTuple):
     t: np.ndarray  #: (N,) each sample's fraction of its hip-pitch interval
     interior: np.ndarray  #: (N,)
     bounds: tuple  #: per leg (2, 1): ankle roll lo + inset, hi − inset, hip pitch ..., ankle pitch hi, lo
-    lower: np.ndarray  #: (2, 5, 1) the other leg's (reversed order), for the cross check
-    upper: np.ndarray
+    middle: np.ndarray  #: (5, 2, 1) the middle of the other leg's (reversed order) five ranges, for the cross check
+    half: np.ndarray  #: (5, 2, 1) their half widths
 
 
 _PAIR_GRIDS: dict[tuple, _PairGrid] = {}
@@ -150,12 +150,14 @@ def _pair_grid(legs: tuple[LegBodies, LegBodies]) -> _PairGrid:
                   per_leg([leg.lower[1] + SAMPLE_INSET for leg in legs]), per_leg([leg.upper[1] - SAMPLE_INSET for leg in legs]),
                   per_leg([leg.upper[3] - SAMPLE_INSET for leg in legs]), per_leg([leg.lower[3] + SAMPLE_INSET for leg in legs]))
         other = (legs[1], legs[0])
+        lower = np.array([leg.lower for leg in other]).T[:, :, None]
+        upper = np.array([leg.upper for leg in other]).T[:, :, None]
         pair = _PAIR_GRIDS[key] = _PairGrid(
-            np.stack([g.cos_roll for g in grids]), np.stack([g.sin_roll for g in grids]), roll_of,
+            np.stack([g.cos_roll for g in grids]), np.stack([g.sin_roll for g in grids]), shape[1] * shape[2],
             each("cos_roll", roll_of), each("sin_roll", roll_of),
             each("knee", knee_of), each("s", knee_of), each("beta", knee_of), grids[0].t[t_of],
             grids[0].interior.ravel()[knee_of * shape[2] + t_of], bounds,
-            np.array([leg.lower for leg in other])[:, :, None], np.array([leg.upper for leg in other])[:, :, None])
+            0.5 * (upper + lower), 0.5 * (upper - lower))
     return pair
 
 
@@ -196,10 +198,10 @@ def _leg_samples(g: _PairGrid, m: np.ndarray, q: np.ndarray) -> tuple[np.ndarray
     ca, sa = g.cos_roll, g.sin_roll  # per hip roll (2, R): the sole's roll and pitch
     ankle_roll = -np.arcsin(np.clip(ca * n1 + sa * n2, -1.0, 1.0))
     fits = (ankle_roll >= roll_lo) & (ankle_roll <= roll_hi)
-    f_k = np.arctan2(n0, ca * n2 - sa * n1)[..., g.roll_of] - g.knee  # the foot's total pitch b + k + a, less k
+    f_k = np.arctan2(n0, ca * n2 - sa * n1).repeat(g.per_roll, -1) - g.knee  # the foot's total pitch b + k + a, less k
     pitch_lo = np.maximum(pitch_min, f_k - ankle_max)  # ankle pitch ≤ upper
     pitch_hi = np.minimum(pitch_max, f_k - ankle_min)  # ankle pitch ≥ lower
-    ok = (pitch_hi >= pitch_lo) & fits[..., g.roll_of]
+    ok = (pitch_hi >= pitch_lo) & fits.repeat(g.per_roll, -1)
     angle = pitch_lo + (pitch_hi - pitch_lo) * g.t + g.beta  # hip–ankle line: b + β
     forward, depth = g.s * np.sin(angle), g.s * np.cos(angle)  # −x and ρ of the ankle
     keep = ok & (depth > 1e-6)  # the ankle below the hip
@@ -232,15 +234,18 @@ def _violation(space: TorsoSpace, om: np.ndarray, oq: np.ndarray, on: np.ndarray
     reach = np.sqrt(s2) - (l1 + l2)
     if not (keep & (reach <= 0.0)).any():  # (an impossible stance, mostly) no angles to check
         return np.where(keep, 1.0 + reach, np.inf)
+    a = np.empty((5,) + s2.shape)  # the other leg's five angles, joint by joint
+    roll, pitch, knee, ankle_pitch, ankle_roll = a
     ck = np.clip((s2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0, 1.0)
-    knee = np.arccos(ck)
+    np.arccos(ck, out=knee)
     rho = np.maximum(np.hypot(oy, oz), 1e-12)  # the ankle's distance from the hip-roll axis
     cr, sr = -oz / rho, oy / rho  # cos and sin of the hip roll atan2(y, −z)
-    pitch = np.arctan2(-ox, rho) - np.arctan2(l2 * np.sqrt(1.0 - ck * ck), l1 + l2 * ck)
-    ankle_pitch = np.arctan2(on0, cr * on2 - sr * on1) - pitch - knee
-    ankle_roll = -np.arcsin(np.clip(cr * on1 + sr * on2, -1.0, 1.0))
-    a = np.stack([np.arctan2(oy, -oz), pitch, knee, ankle_pitch, ankle_roll], axis=-2)  # (…, 2, 5, N)
-    angles = np.maximum(a - g.upper, g.lower - a).max(axis=-2)
+    np.arctan2(oy, -oz, out=roll)
+    np.subtract(np.arctan2(-ox, rho), np.arctan2(l2 * np.sqrt(1.0 - ck * ck), l1 + l2 * ck), out=pitch)
+    np.subtract(np.arctan2(on0, cr * on2 - sr * on1) - pitch, knee, out=ankle_pitch)
+    np.negative(np.arcsin(np.clip(cr * on1 + sr * on2, -1.0, 1.0)), out=ankle_roll)
+    a -= g.middle  # the largest of max(a − upper, lower − a) = |a − middle| − half
+    angles = (np.abs(a, out=a) - g.half).max(axis=0)
     return np.where(keep, np.where(reach > 0.0, 1.0 + reach, angles), np.inf)
 
 
