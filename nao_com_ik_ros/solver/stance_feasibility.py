@@ -244,8 +244,9 @@ def _violation(space: TorsoSpace, om: np.ndarray, oq: np.ndarray, on: np.ndarray
     np.subtract(np.arctan2(-ox, rho), np.arctan2(l2 * np.sqrt(1.0 - ck * ck), l1 + l2 * ck), out=pitch)
     np.subtract(np.arctan2(on0, cr * on2 - sr * on1) - pitch, knee, out=ankle_pitch)
     np.negative(np.arcsin(np.clip(cr * on1 + sr * on2, -1.0, 1.0)), out=ankle_roll)
-    a -= g.middle  # the largest of max(a − upper, lower − a) = |a − middle| − half
-    angles = (np.abs(a, out=a) - g.half).max(axis=0)
+    rows = (slice(None),) + (None,) * (s2.ndim - 2)  # (5, 2, 1) ranges across any leading axes
+    a -= g.middle[rows]  # the largest of max(a − upper, lower − a) = |a − middle| − half
+    angles = (np.abs(a, out=a) - g.half[rows]).max(axis=0)
     return np.where(keep, np.where(reach > 0.0, 1.0 + reach, angles), np.inf)
 
 
