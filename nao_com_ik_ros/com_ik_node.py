@@ -65,7 +65,8 @@ class ComIkNode(Node):
         self._previous_solver_status = None
         #: Duration (s) of the last ticks' work (solve + publish), for the benchmark.
         self.tick_durations: collections.deque[float] = collections.deque(maxlen=10000)
-        #: The solver's share of each of those ticks (0.0 when a final answer was held).
+        #: The solver's share of each of those ticks (0.0 when a final answer was held; a
+        #: solve that goes on over several ticks counts its slice in each).
         self.solve_durations: collections.deque[float] = collections.deque(maxlen=10000)
 
         qos = command_qos()
@@ -95,6 +96,12 @@ class ComIkNode(Node):
             f"initial target ({t[0]:.3f}, {t[1]:.3f}, {t[2]:.3f}) m in '{SUPPORT_FRAME}', "
             f"ankle distance {self.controller.ankle_distance:g} m, feet {s.feet}, support {s.support}, "
             f"feedback {'on' if s.feedback else 'off'}")
+
+    def destroy_node(self) -> None:
+        controller = getattr(self, "controller", None)
+        if controller is not None:
+            controller.close()  # a pending solve's thread ends with the node
+        super().destroy_node()
 
     @property
     def settings(self) -> ComIkSettings:
@@ -161,7 +168,7 @@ class ComIkNode(Node):
         self._publish_command(out, stamp)
         self._publish_status(out, stamp)
         self.tick_durations.append(time.perf_counter() - started)
-        self.solve_durations.append(float(out.result.solve_time) if out.result is not None else 0.0)
+        self.solve_durations.append(out.solve_time)
         self._log_solver_transitions(out)
 
     def _publish_command(self, out: TickOutput, stamp) -> None:

@@ -1,6 +1,8 @@
 """The com_ik node's unreachable verdict is the solver's: same status, same posture as a
-cold ``ComIkSolver.solve()`` of the same request, reached within a few ticks and without
-a separate confirmation solve (ROS-free: ``ComIkController`` only)."""
+cold ``ComIkSolver.solve()`` of the same request, reached within some ticks and without
+a separate confirmation solve (ROS-free: ``ComIkController`` only). The cold solve that
+gives it runs in slices of the per-tick budget (test_node_sliced_verdict.py), so the
+number of ticks depends on the machine: the bound here is loose."""
 from __future__ import annotations
 
 import numpy as np
@@ -52,14 +54,14 @@ def test_node_unreachable_verdict_equals_solve(request_index, feedback, feet):
         controller.target, controller.torso_rpy if feet == "free" else controller.torso_rpy[:2],
         controller.ankle_distance if feet == "free" else None, **stance)
     assert str(reference.status) == "unreachable", reference.reason
-    for tick in range(1, 31):
+    for tick in range(1, 61):
         out = controller.tick()
         controller._clock.t += 0.01
         if controller.solver_status == "unreachable":
             break
     assert controller.solver_status == "unreachable", controller.solver_reason
     assert out.status.level == WARN
-    assert tick <= 10, f"verdict after {tick} ticks"
+    assert tick <= 40, f"verdict after {tick} ticks"
     np.testing.assert_allclose([out.joint_positions[n] for n in LEG_JOINT_NAMES],
                                [reference.joint_positions[n] for n in LEG_JOINT_NAMES], rtol=0, atol=1e-12)
     np.testing.assert_allclose(out.com, reference.com, rtol=0, atol=1e-12)

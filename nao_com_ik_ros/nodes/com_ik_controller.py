@@ -9,7 +9,10 @@ Behaviour (DESIGN §6–§7):
 * Each tick solves the current command warm-started from the last solution, within
   ``max_passes_per_tick`` passes and ``time_budget_per_tick`` seconds; a target that
   needs more keeps converging over the next ticks (status WARN "not yet converged").
-  Every published posture is the solver's output: feasible, inside the limits, no NaN.
+  A solve that needs more than that in one go (the cold solve of an unreachable
+  verdict) runs in slices of the same budget over the next ticks (``sliced_solve``);
+  meanwhile the last posture is held. Every published posture is the solver's output:
+  feasible, inside the limits, no NaN.
 * A rejected command (non-finite, wrong frame, bad quaternion, ankle distance out of
   range, or an orientation / ankle distance for which no double-support posture
   exists) changes nothing: the previous command stays in force and keeps being
@@ -32,7 +35,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, fields, replace
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -42,6 +45,7 @@ from ..exceptions import InvalidInputError
 from ..model import ALL_JOINT_NAMES, LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES
 from ..solver.support_polygon import planted_stance_polygon, signed_distance
 from .com_ik_settings import ComIkSettings
+from .sliced_solve import SlicedRunner, call_within
 from .stance_command import FEET_MODES, SUPPORT_MODES, StanceCommand, choice
 
 # diagnostic_msgs/DiagnosticStatus levels
@@ -85,20 +89,37 @@ class TickOutput:
     ``status_rate`` only.
     """
 
-    __slots__ = ("joint_positions", "com", "result", "_controller", "_status")
+    __slots__ = ("joint_positions", "com", "result", "solve_time", "_controller", "_status")
 
-    def __init__(self, controller: "ComIkController", result=None) -> None:
+    def __init__(self, controller: "ComIkController", result=None, solve_time: float = 0.0) -> None:
         self.joint_positions: Mapping[str, float] | None = controller.joint_positions
         self.com: np.ndarray | None = controller.com
-        self.result = result  #: the solver's ComIkResult of this tick, if it ran
+        self.result = result  #: the solver's ComIkResult that ended in this tick, if any
+        self.solve_time = solve_time  #: s this tick spent solving (0.0 when nothing was solved)
         self._controller = controller
         self._status: StatusReport | None = None
 
     @property
     def status(self) -> StatusReport:
         if self._status is None:
-            self._status = self._controller.status(self.result)
+            self._status = self._controller.status(self.result, self.solve_time)
         return self._status
+
+
+class _Job:
+    """A cold solve handed to the sliced runner: what it is for and how far it has come."""
+
+    __slots__ = ("key", "target", "new_command", "ticks")
+
+    def __init__(self, key: tuple, target: np.ndarray, new_command: bool) -> None:
+        self.key = key  #: the command key it solves (arm/head angles as they were at its start)
+        self.target = target  #: the target it solves (m, W)
+        self.new_command = new_command  #: the first answer of a new command
+        self.ticks = 0  #: ticks it has ended without an answer
+
+
+def _status_of(result) -> str:
+    return str(getattr(result.status, "value", result.status))
 
 
 def _fmt(values: Sequence[float], digits: int = 4) -> str:
@@ -112,9 +133,14 @@ _TOPIC_FIELDS = {"target_com": "target_com.point", "body_orientation": "body_ori
 
 
 class ComIkController:
-    """The com_ik node's state and tick, independent of ROS."""
+    """The com_ik node's state and tick, independent of ROS.
 
-    def __init__(self, settings: ComIkSettings | None = None, clock=time.monotonic) -> None:
+    ``clock`` (s) stamps rejections; ``solve_clock`` (s) measures each tick's solving
+    slice (tests inject fake ones). :meth:`close` ends a pending solve and its thread.
+    """
+
+    def __init__(self, settings: ComIkSettings | None = None, clock=time.monotonic,
+                 solve_clock: Callable[[], float] = time.perf_counter) -> None:
         from ..solver import ComIkSolver  # noqa: PLC0415  (keeps this module importable alone)
 
         self.settings = settings = settings or ComIkSettings()
@@ -151,6 +177,10 @@ class ComIkController:
         #: the COM error after each of the last STALL_TICKS ticks of the current command
         self._recent_errors: list[float] = []
         self._accepted_target = self.target.copy()
+        self._solve_clock = solve_clock
+        self._runner = SlicedRunner(solve_clock, name="com_ik-solve")
+        self._job: _Job | None = None  #: the cold solve in progress over ticks
+        self._solving = 0.0  #: s spent in the solver so far in this tick
         # The defaults must describe a stance that exists: refuse to start otherwise.
         try:
             self._trial(self.target, self.torso_rpy, self.stance)
@@ -224,6 +254,8 @@ class ComIkController:
         from ..solver import ComIkSolver  # noqa: PLC0415
 
         changed = self._changed(settings)
+        if changed:
+            self._cancel()  # solved under the old settings: not wanted any more
         old, self.settings = self.settings, settings
         if settings.tolerance != old.tolerance:
             self.solver = ComIkSolver(model=settings.model, tolerance=settings.tolerance,
@@ -368,55 +400,150 @@ class ComIkController:
         upper = tuple(sorted((n, round(v / UPPER_BODY_RESOLUTION)) for n, v in self.upper_body.items()))
         return (tuple(self.target.tolist()), self.torso_rpy, self.stance, upper)
 
+    @property
+    def pending_ticks(self) -> int:
+        """Ticks the cold solve in progress has ended without an answer (0: none in progress)."""
+        return self._job.ticks if self._job is not None else 0
+
     def tick(self) -> TickOutput:
         """Solve the current command (warm start, per-tick budget) and report.
 
         A final answer (converged, or unreachable) is held without solving again until
         the command, a parameter or the measured arm/head angles change. A target that
         needs more passes than one tick allows keeps converging over the next ticks
-        ("max_iterations"). The unreachable verdict is the solver's own, and the same as
-        ``solve()`` gives for the request: a warm-started solve that ends unreachable
-        returns the cold solve's answer (the solver sees to that). Should a warm chain stop
-        gaining (less than STALL_IMPROVEMENT over a tick, or STALL_GAIN over STALL_TICKS
-        ticks far from the tolerance) without a verdict, the request is
-        solved once cold, as ``solve()`` would, within the same tick.
+        ("max_iterations"). The unreachable verdict and its posture are ``solve()``'s for
+        the request: a warm-started solve that ends unreachable is the solver's cold
+        re-solve, and should a warm chain stop gaining (less than STALL_IMPROVEMENT over a
+        tick, or STALL_GAIN over STALL_TICKS ticks far from the tolerance) the request is
+        solved cold. No tick solves for longer than its time budget (up to the solver's
+        next pass): a cold solve that needs more runs on in the next ticks' slices
+        (``sliced_solve``), while the last posture is held with status "max_iterations";
+        a new command or parameter cancels it.
         """
-        s = self.settings
         key = self._command_key()
-        if self._final_key is not None and key == self._final_key:
+        if self._job is not None and self._job.key[:3] != key[:3]:
+            self._cancel()  # a new command: the answer to the old one is not wanted any more
+        if self._job is None and self._final_key is not None and key == self._final_key:
             return TickOutput(self)
+        clock = self._solve_clock
+        end = clock() + self.settings.time_budget_per_tick
+        self._solving = 0.0
+        out = self._solve_here(key) if self._job is None else None
+        if out is None:  # a cold solve, on the worker, with what is left of the budget
+            left = end - clock()
+            started = time.perf_counter()
+            ended = left > 0.0 and self._runner.run(left)
+            self._solving += time.perf_counter() - started
+            if ended:
+                job, self._job = self._job, None
+                try:
+                    result = self._runner.result()
+                except Exception as exc:  # noqa: BLE001  a solver error must not stop the node
+                    out = self._failed(job.target, exc)
+                else:
+                    out = self._record(job.key, job.new_command, result)
+            else:
+                out = self._pending()
+        out.solve_time = self._solving
+        return out
+
+    def _solve_here(self, key: tuple) -> TickOutput | None:
+        """This tick's warm-started solve, on this thread, within the per-tick budget. None
+        when the verdict is left to a cold solve (started, see :meth:`_start_cold`)."""
+        s = self.settings
         initial = self.last_result
         # A new command, not merely moved arms (measured arm angles jitter on a physical robot;
         # counting afresh on every jitter would never let a verdict form).
         new_command = self._solving_key is None or key[:3] != self._solving_key[:3]
-        if new_command and initial is not None and self.solver_status != "converged":
+        if new_command and initial is not None and _status_of(initial) != "converged":
             # A solve that ended at a limit leaves a poor Broyden estimate behind: start the
             # new command from that posture, with fresh solver state.
             initial = dict(initial.joint_positions)
         if initial is None and s.feedback and all(n in self.measured_legs for n in LEG_JOINT_NAMES):
             initial = {n: self.measured_legs[n] for n in LEG_JOINT_NAMES}
         self.last_solve_error = None
-        result = self._solve(initial, s.max_passes_per_tick, s.time_budget_per_tick)
-        key = self._command_key()  # a refused new target was put back
-        if result is None:
-            return TickOutput(self)
+        target = self.target.copy()
+        keywords = dict(self._request(target, self.torso_rpy, self.stance), initial=initial,
+                        upper_body=dict(self.upper_body) or None,
+                        max_iterations=s.max_passes_per_tick, time_budget=s.time_budget_per_tick)
+        solve = self.solver.solve
+        started = time.perf_counter()
+        try:
+            # stopped at its first checkpoint: only a part without deadline has any, here the
+            # solver's cold re-solve after a stall, which is solve() of the request
+            ended, result = call_within(lambda checkpoint: solve(**keywords, checkpoint=checkpoint),
+                                        0.0, self._solve_clock)
+        except Exception as exc:  # noqa: BLE001  a solver error must not stop the node
+            return self._failed(target, exc)
+        finally:
+            self._solving += time.perf_counter() - started
+        if not ended:
+            self._start_cold(key, new_command)
+            return None
+        status = _status_of(result)
+        if initial is not None and not new_command and self._stalled(result):
+            self.passes_since_command += int(result.iterations)
+            self._start_cold(key, False)
+            return None
+        out = self._record(key, new_command, result)
+        if initial is None and status == "unreachable" and self.last_result is result:
+            # a cold solve cut short by the tick's budget may have skipped a restart: serve
+            # its posture, but the verdict is solve()'s
+            self._start_cold(key, False)
+            return None
+        return out
+
+    def _start_cold(self, key: tuple, new_command: bool) -> None:
+        """Hand ``solve()`` of the current command (no warm start, the solver's own pass
+        budget, no deadline) to the worker; it runs in the next slices."""
+        target = self.target.copy()
+        keywords = dict(self._request(target, self.torso_rpy, self.stance),
+                        upper_body=dict(self.upper_body) or None)  # a copy: joint_states go on arriving
+        solve = self.solver.solve  # not self: the worker thread must not keep the controller alive
+        self._runner.start(lambda checkpoint: solve(**keywords, checkpoint=checkpoint))
+        self._job = _Job(key, target, new_command)
+
+    def _stalled(self, result) -> bool:
+        """Whether a warm result shows this command's chain no longer gaining."""
+        recent = self._recent_errors
+        if _status_of(result) != "max_iterations" or not recent:
+            return False
+        error = float(result.com_error)
+        crawling = (len(recent) >= STALL_TICKS and error - STALL_GAIN > self.settings.tolerance
+                    and recent[-STALL_TICKS] - error < STALL_GAIN)
+        return recent[-1] - error < STALL_IMPROVEMENT or crawling
+
+    def _pending(self) -> TickOutput:
+        """The tick ends with the cold solve unfinished: the last posture is held, not final."""
+        self._job.ticks += 1
+        self.solver_status = "max_iterations" if self.last_result is not None else "none"
+        self._final_key = None
+        return TickOutput(self)
+
+    def _failed(self, target: np.ndarray, exc: Exception) -> TickOutput:
+        """The solver raised on ``target``. Orientation and ankle distance were
+        solver-checked on arrival: a new target that makes it fail is rejected like invalid
+        input (the accepted one is solved from the next tick on); else the error is shown."""
+        if not np.array_equal(target, self._accepted_target):
+            if not isinstance(exc, InvalidInputError):
+                exc = self._solver_failure("target_com", exc)
+            self._reject("target_com", exc)
+            self.target = self._accepted_target.copy()
+        else:
+            self.last_solve_error = f"solver failed: {type(exc).__name__}: {exc}"
+        return TickOutput(self)
+
+    def _record(self, key: tuple, new_command: bool, result) -> TickOutput:
+        """Serve a finished solve of command ``key`` (unless its support margin is too small)."""
+        s = self.settings
         if new_command:  # start counting afresh
             self._solving_key, self.passes_since_command, self._recent_errors = key, 0, []
-        recent = self._recent_errors
-        status = str(getattr(result.status, "value", result.status))
-        error = float(result.com_error)
-        crawling = (len(recent) >= STALL_TICKS and error - STALL_GAIN > s.tolerance
-                    and recent[-STALL_TICKS] - error < STALL_GAIN)
-        if status == "max_iterations" and recent and (recent[-1] - error < STALL_IMPROVEMENT or crawling):
-            cold = self._solve(None, None, None)
-            if cold is not None:
-                self.passes_since_command += int(result.iterations)
-                result, status = cold, str(getattr(cold.status, "value", cold.status))
+        status = _status_of(result)
         margin = self._margin(result)
         if margin is not None and margin < s.min_support_margin and self.joint_positions is not None:
             return self._refuse_unstable(float(margin))
         self.passes_since_command += int(result.iterations)
-        self._recent_errors = (recent + [float(result.com_error)])[-STALL_TICKS:]
+        self._recent_errors = (self._recent_errors + [float(result.com_error)])[-STALL_TICKS:]
         self.solver_status = status
         self._final_key = key if status in ("converged", "unreachable") else None
         self.last_result = result
@@ -426,6 +553,17 @@ class ComIkController:
         self._good_command = (self.torso_rpy, self.stance)
         self.refused_margin = None
         return TickOutput(self, result)
+
+    def _cancel(self) -> None:
+        """Drop the cold solve in progress (its thread unwinds before this returns)."""
+        if self._job is not None:
+            self._runner.cancel()
+            self._job = None
+
+    def close(self) -> None:
+        """End any solve in progress and the solver's thread (the node does on shutdown)."""
+        self._job = None
+        self._runner.close()
 
     def _margin(self, result) -> float | None:
         """The static stability margin (m) of a result, checked every tick: with planted feet
@@ -456,29 +594,6 @@ class ComIkController:
         self._final_key = self._command_key() if self.solver_status in ("converged", "unreachable") else None
         return TickOutput(self)
 
-    def _solve(self, initial, budget, time_budget):
-        """The solver on the current command; None (and ``last_solve_error``) if it failed.
-
-        Orientation and ankle distance were solver-checked on arrival: a new target that
-        makes the solver fail is rejected like invalid input, and the accepted one solved.
-        """
-        for attempt in range(2):
-            try:
-                return self.solver.solve(
-                    **self._request(self.target, self.torso_rpy, self.stance),
-                    initial=initial, upper_body=self.upper_body or None,
-                    max_iterations=budget, time_budget=time_budget)
-            except Exception as exc:  # noqa: BLE001  a solver error must not stop the node
-                if attempt == 0 and not np.array_equal(self.target, self._accepted_target):
-                    if not isinstance(exc, InvalidInputError):
-                        exc = self._solver_failure("target_com", exc)
-                    self._reject("target_com", exc)
-                    self.target = self._accepted_target.copy()
-                    continue
-                self.last_solve_error = f"solver failed: {type(exc).__name__}: {exc}"
-                return None
-        return None
-
     # --- status ---------------------------------------------------------------------------
 
     def tracking_error(self) -> float | None:
@@ -487,22 +602,34 @@ class ComIkController:
             return None
         return max(abs(self.measured_legs[n] - self.joint_positions[n]) for n in LEG_JOINT_NAMES)
 
-    def status(self, result=None) -> StatusReport:
-        """The diagnostic of the current state (``result``: this tick's solver result)."""
+    def status(self, result=None, solve_time: float | None = None) -> StatusReport:
+        """The diagnostic of the current state (``result``: this tick's solver result,
+        ``solve_time``: s this tick spent solving).
+
+        While a solve is pending the held posture is reported against the command in
+        force: status ``max_iterations``, its COM error to the current target, no binding
+        joint or reason (those of the last answer may be another command's).
+        """
         r = result if result is not None else self.last_result
         values: list[tuple[str, str]] = []
+        pending = self.pending_ticks
+        if solve_time is None:
+            solve_time = float(result.solve_time) if result is not None else 0.0
         if r is not None:
             solver_status = self.solver_status
-            com_error_mm = 1000.0 * float(r.com_error)
+            held = pending > 0 and self.com is not None
+            com_error = float(np.linalg.norm(self.target - self.com)) if held else float(r.com_error)
+            com_error_mm = 1000.0 * com_error
             values += [
                 ("status", solver_status),
                 ("com_error_mm", f"{com_error_mm:.4f}"),
                 ("passes", str(int(r.iterations) if result is not None else 0)),
                 ("passes_since_command", str(self.passes_since_command)),
-                ("solve_time_ms", f"{1000.0 * float(r.solve_time) if result is not None else 0.0:.4f}"),
+                ("pending_ticks", str(pending)),
+                ("solve_time_ms", f"{1000.0 * solve_time:.4f}"),
                 ("com", _fmt(self.com if self.com is not None else r.com)),
-                ("binding_joint", r.binding_joint or ""),
-                ("reason", self.solver_reason or ""),
+                ("binding_joint", "" if held else r.binding_joint or ""),
+                ("reason", "" if held else self.solver_reason or ""),
                 ("foot_yaw", _fmt(r.foot_yaw)),
                 ("solved_torso_rpy", _fmt(getattr(r, "torso_rpy", self.torso_rpy))),
             ]
@@ -558,4 +685,6 @@ class ComIkController:
             level = WARN
             message = (f"not yet converged: COM error {com_error_mm:.3f} mm after "
                        f"{self.passes_since_command} passes")
+        if pending and level == WARN and r is not None:
+            message += f"; solving on ({pending} ticks so far), the last posture held"
         return StatusReport(level, message, tuple(values))

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any, Mapping, Optional, Sequence
+from typing import Any, Callable, Mapping, Optional, Sequence
 
 import numpy as np
 
@@ -101,7 +101,8 @@ class ComIkSolver:
               other_foot_yaw: Optional[float] = None,
               upper_body: Optional[Mapping[str, float]] = None,
               max_iterations: Optional[int] = None,
-              time_budget: Optional[float] = None) -> ComIkResult:
+              time_budget: Optional[float] = None,
+              checkpoint: Optional[Callable[[], None]] = None) -> ComIkResult:
         """Leg angles putting the whole-body COM at ``com`` (m, in W).
 
         ``torso_rpy`` is the torso orientation in W (R = Rz·Ry·Rx, rad), ``ankle_distance``
@@ -117,23 +118,30 @@ class ComIkSolver:
         depend on the request alone, not on where the search started. Its ``iterations``
         and ``error_history`` are the cold solve's.
 
+        ``checkpoint``, if given, is called with no arguments between the passes of the
+        search parts that have no deadline: all of a solve without ``time_budget``, and the
+        cold re-solve above (a part with a deadline is bounded by it). It may block, pausing
+        the solve, which then gives the same answer however long it is paused; or raise,
+        which ends the solve with that exception.
+
         Raises :class:`InvalidInputError` on bad input and :class:`InfeasibleStanceError`
         when no double-support posture exists at all.
         """
         if feet == "free" and support == "double" and other_ankle is None and other_foot_yaw is None:
             d = 0.1 if ankle_distance is _DEFAULT_DISTANCE else ankle_distance
             return as_paper_result(self._solve_paper(com, torso_rpy, d, initial, upper_body, max_iterations,
-                                                     time_budget))
+                                                     time_budget, checkpoint))
         from .stance_modes import solve_stance
 
         return solve_stance(self, com, torso_rpy, None if ankle_distance is _DEFAULT_DISTANCE else ankle_distance,
                             initial, feet=feet, support=support, other_ankle=other_ankle,
                             other_foot_yaw=other_foot_yaw, upper_body=upper_body,
-                            max_iterations=max_iterations, time_budget=time_budget)
+                            max_iterations=max_iterations, time_budget=time_budget, checkpoint=checkpoint)
 
     def _solve_paper(self, com: Sequence[float], torso_rpy: Sequence[float], ankle_distance: Any,
                      initial: InitialGuess, upper_body: Optional[Mapping[str, float]],
-                     max_iterations: Optional[int], time_budget: Optional[float]) -> ComIkResult:
+                     max_iterations: Optional[int], time_budget: Optional[float],
+                     checkpoint: Optional[Callable[[], None]] = None) -> ComIkResult:
         """:meth:`solve` in the paper's stance: free feet, double support."""
         started = time.perf_counter()
         target = finite_vector("com", com, 3)
@@ -150,11 +158,11 @@ class ComIkSolver:
         stance = self.space.stance(_within_reach_of_numbers(target), rpy_entries(*rpy), d,
                                    self._fixed_moment(upper_body))
         p0, h0 = self._initial_position(stance, initial)
-        run = self._run(stance, p0, h0, rpy, d, budget, deadline)
+        run = self._run(stance, p0, h0, rpy, d, budget, deadline, checkpoint)
         if initial is not None and run.stalled:
             # the verdict of the request alone: the cold solve's, with its own full budget
             run = self._run(stance, self._initial_position(stance, None)[0], self._initial_inverse_jacobian,
-                            rpy, d, self.max_iterations, math.inf)
+                            rpy, d, self.max_iterations, math.inf, checkpoint)
         result = self._result(run, stance, rpy, d, target)
         result.solve_time = time.perf_counter() - started
         return result
@@ -188,10 +196,11 @@ class ComIkSolver:
     # ------------------------------------------------------------------ the search
 
     def _run(self, stance: Stance, p0: Vector, h0: tuple[float, ...], rpy: tuple[float, float, float],
-             d: float, budget: int, deadline: float) -> Run:
+             d: float, budget: int, deadline: float, checkpoint: Optional[Callable[[], None]] = None) -> Run:
         """One search from p0: eq. 8 while free, the constrained search where a limit binds,
         and restarts where the feasible set has several local optima."""
-        run = Run(self.space, stance, self.tolerance, budget, deadline, h0, self._initial_inverse_jacobian)
+        run = Run(self.space, stance, self.tolerance, budget, deadline, h0, self._initial_inverse_jacobian,
+                  checkpoint)
         ev = self.space.evaluate(stance, p0)
         if not ev.feasible:
             check = feasible_start(self.space, stance, self._nominal_torso_position(stance.r, d))

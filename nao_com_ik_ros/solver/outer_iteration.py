@@ -16,7 +16,7 @@ from __future__ import annotations
 import enum
 import math
 import time
-from typing import Optional
+from typing import Callable, Optional
 
 from .array_ops import SCALAR
 from .feasible_set import Evaluation, Stance, TorsoSpace, Vector
@@ -36,12 +36,17 @@ class Outcome(enum.Enum):
 
 class Run:
     """The iteration state of one solve: ``space`` and ``stance`` say what is solved,
-    ``budget`` passes and ``deadline`` (``time.perf_counter`` s) bound it, ``h0`` starts H."""
+    ``budget`` passes and ``deadline`` (``time.perf_counter`` s) bound it, ``h0`` starts H.
+    ``checkpoint``, if given and there is no deadline, is called between passes (see
+    :meth:`ComIkSolver.solve`)."""
 
     def __init__(self, space: TorsoSpace, stance: Stance, tolerance: float, budget: int,
-                 deadline: float, h0: tuple[float, ...], nominal_h: tuple[float, ...]) -> None:
+                 deadline: float, h0: tuple[float, ...], nominal_h: tuple[float, ...],
+                 checkpoint: Optional[Callable[[], None]] = None) -> None:
         self.space, self.stance, self.tolerance = space, stance, tolerance
         self.budget, self.deadline = budget, deadline
+        # a run with a deadline is bounded by it: pausing it would only cut it shorter
+        self.checkpoint = checkpoint if deadline == math.inf else None
         self._h, self.nominal_h = h0, nominal_h
         self._secant: Optional[tuple[tuple[Vector, Vector], tuple[Vector, Vector]]] = None
         self._last: Optional[tuple[Vector, Vector]] = None  # (p, COM) of the last pass
@@ -94,8 +99,13 @@ class Run:
         self._h = h if max(abs(v) for v in h) < _MAX_INVERSE_JACOBIAN else self.nominal_h
 
     def out_of_budget(self) -> bool:
-        return self.passes >= self.budget or (
-            self.deadline != math.inf and time.perf_counter() > self.deadline)
+        """Whether the pass or time budget is used up; if not, the checkpoint is called
+        (it may pause the solve, or end it by raising)."""
+        if self.passes >= self.budget or (self.deadline != math.inf and time.perf_counter() > self.deadline):
+            return True
+        if self.checkpoint is not None:
+            self.checkpoint()
+        return False
 
     def free_descent(self, ev: Evaluation) -> Outcome:
         """Eq. 8 with the Broyden correction from the feasible ``ev``, while every step stays

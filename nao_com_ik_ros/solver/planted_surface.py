@@ -21,7 +21,7 @@ the sensitivity then refined by a secant after every completion.
 from __future__ import annotations
 
 import math
-from typing import Optional, Sequence
+from typing import Callable, Optional, Sequence
 
 from .stance_postures import StanceEvaluation, StancePostures, wrap
 
@@ -39,6 +39,9 @@ class PostureSurface:
         self._jq_inv = (0.5, 0.5, -0.7, 0.7)
         self._s = (0.0,) * 6
         self._rate = 0.01  # observed contraction of the chord iteration (error after / before a step)
+        #: called before each posture is looked at (a deadline-free solve's checkpoint, see
+        #: ComIkSolver.solve); None: not at all
+        self.checkpoint: Optional[Callable[[], None]] = None
 
     @property
     def chord(self) -> tuple:
@@ -118,6 +121,8 @@ class PostureSurface:
         """The posture at torso position p (planted: completed from the posture ``near``, or
         from the ``guess`` (ψ, h)). A completion that fails is an infeasible posture
         (violation +∞, binding "feet yaw")."""
+        if self.checkpoint is not None:
+            self.checkpoint()
         ps = self.ps
         if not self.planted:
             return ps.evaluate((p[0], p[1], p[2]))

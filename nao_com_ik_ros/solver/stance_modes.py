@@ -46,7 +46,7 @@ from __future__ import annotations
 import math
 import time
 import weakref
-from typing import TYPE_CHECKING, Any, Mapping, Optional, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, Sequence
 
 import numpy as np
 
@@ -82,9 +82,13 @@ _CLAMP_STEPS = 4  #: least-norm steps back onto the linearised limits per trial 
 class _Run:
     """Iteration state of one stance solve."""
 
-    def __init__(self, surface: PostureSurface, tolerance: float, budget: int, deadline: float) -> None:
+    def __init__(self, surface: PostureSurface, tolerance: float, budget: int, deadline: float,
+                 checkpoint: Optional[Callable[[], None]] = None) -> None:
         self.surface, self.ps = surface, surface.ps
         self.tolerance, self.budget, self.deadline = tolerance, budget, deadline
+        # called between passes (ComIkSolver.solve); a run with a deadline is bounded by it.
+        # Also at each posture looked at: a constrained step here takes up to a millisecond
+        self.checkpoint = surface.checkpoint = checkpoint if deadline == math.inf else None
         self.passes = 0
         self.best: Optional[StanceEvaluation] = None
         self.best_error = math.inf
@@ -94,7 +98,11 @@ class _Run:
         self.state: Optional[tuple] = None  #: (stance key, H, chord) for a warm start
 
     def out_of_budget(self) -> bool:
-        return self.passes >= self.budget or (self.deadline != math.inf and time.perf_counter() > self.deadline)
+        if self.passes >= self.budget or (self.deadline != math.inf and time.perf_counter() > self.deadline):
+            return True
+        if self.checkpoint is not None:
+            self.checkpoint()
+        return False
 
     def record(self, ev: StanceEvaluation) -> float:
         """Count a pass at a feasible posture; returns its COM error."""
@@ -218,7 +226,7 @@ class StanceModes:
     def solve(self, com: Sequence[float], torso_rpy: Sequence[float], spec: StanceSpec,
               initial: Any = None, upper_body: Optional[Mapping[str, float]] = None,
               max_iterations: Optional[int] = None, time_budget: Optional[float] = None,
-              started: Optional[float] = None) -> StanceResult:
+              started: Optional[float] = None, checkpoint: Optional[Callable[[], None]] = None) -> StanceResult:
         """One solve of the stance ``spec`` (see :meth:`ComIkSolver.solve`)."""
         started = time.perf_counter() if started is None else started
         solver = self.solver
@@ -254,14 +262,14 @@ class StanceModes:
                 h0 = None
         if chord is not None:
             surface.chord = chord
-        run = _Run(surface, solver.tolerance, budget, deadline)
+        run = _Run(surface, solver.tolerance, budget, deadline, checkpoint)
         ev = self._feasible_start(surface, p0, guess, spec, rpy, calibrate=chord is None)
         self._descend(run, ev, h0)
         run.state = (key, run.h, surface.chord) if run.h is not None else None
         if initial is not None and run.stalled:
             # as the paper's solver: an unreachable verdict and its posture are the request's
             # alone, the cold solve's with the full pass budget
-            return self.solve(com, torso_rpy, spec, None, upper_body, None, None, started)
+            return self.solve(com, torso_rpy, spec, None, upper_body, None, None, started, checkpoint)
         result = self._result(run, ps, spec, rpy, target)
         result.solve_time = time.perf_counter() - started
         return result
@@ -593,7 +601,8 @@ def solve_stance(solver: "ComIkSolver", com: Sequence[float], torso_rpy: Sequenc
                  ankle_distance: Optional[float] = None, initial: Any = None, *, feet: str = "free",
                  support: str = "double", other_ankle: Any = None, other_foot_yaw: Optional[float] = None,
                  upper_body: Optional[Mapping[str, float]] = None, max_iterations: Optional[int] = None,
-                 time_budget: Optional[float] = None) -> ComIkResult:
+                 time_budget: Optional[float] = None,
+                 checkpoint: Optional[Callable[[], None]] = None) -> ComIkResult:
     """:meth:`ComIkSolver.solve` for any stance (``stance_spec``). The paper's own stance
     (free feet, double support, right ankle at (0, −d, 0)) goes to the paper's solver and
     comes back as a :class:`PaperResult`; any other to :class:`StanceModes`. Both carry
@@ -604,7 +613,7 @@ def solve_stance(solver: "ComIkSolver", com: Sequence[float], torso_rpy: Sequenc
     spec = stance_spec(feet, support, ankle_distance, other_ankle, other_foot_yaw)
     if spec.is_paper:
         result = solver.solve(com, torso_rpy, -spec.other_ankle[1], initial, upper_body=upper_body,
-                              max_iterations=max_iterations, time_budget=time_budget)
+                              max_iterations=max_iterations, time_budget=time_budget, checkpoint=checkpoint)
         return as_paper_result(result)
     return modes_of(solver).solve(com, torso_rpy, spec, initial, upper_body, max_iterations, time_budget,
-                                  started=started)
+                                  started=started, checkpoint=checkpoint)
