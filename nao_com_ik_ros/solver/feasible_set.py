@@ -289,7 +289,7 @@ class TorsoSpace:
         legs not in ``legs`` left empty."""
         out: list[list[float]] = [[]] * CONSTRAINT_COUNT
         for leg in legs:
-            up, lo, normal, _, _ = self._leg_gradients[leg](stance.frames[leg], ev.p, ev.legs[leg])
+            up, lo, normal, _, _ = self._leg_gradients[leg](stance.frames[leg], ev.p, ev.legs[leg], False)
             out[5 * leg:5 * leg + 5], out[10 + 5 * leg:15 + 5 * leg], out[20 + leg] = up, lo, normal
         return out
 

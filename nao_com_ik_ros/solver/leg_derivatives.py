@@ -34,10 +34,10 @@ LegGradients = tuple[list[Row], list[Row], Row, list[Row], Row]
 _MIN_SIN_KNEE = 1e-3  #: sin(knee) floor: the knee-limit gradients stay finite at full stretch
 
 
-def scalar_leg_gradients(b: LegBodies) -> Callable[[LegFrame, tuple[float, float, float], LegSolution],
-                                                   LegGradients]:
+def scalar_leg_gradients(b: LegBodies) -> Callable[..., LegGradients]:
     """The derivatives of one leg's constraints and mass moment at a torso position, on
-    Python floats, the leg's constants bound once (like ``scalar_leg_solver``)."""
+    Python floats, the leg's constants bound once (like ``scalar_leg_solver``); with
+    ``moment=False`` the constraints' alone (the moment's two parts left empty)."""
     l1, l2 = b.thigh, b.tibia
     l1l2 = l1 * l2
     lo, hi = b.lower, b.upper
@@ -45,7 +45,7 @@ def scalar_leg_gradients(b: LegBodies) -> Callable[[LegFrame, tuple[float, float
     l1_tibia, ankle_mass, af0 = l1 * b.tibia_mass, b.ankle_mass, a0 + f0
     sqrt, atan2, sin, cos = math.sqrt, math.atan2, math.sin, math.cos
 
-    def gradients(f: LegFrame, p: tuple[float, float, float], sol: LegSolution) -> LegGradients:
+    def gradients(f: LegFrame, p: tuple[float, float, float], sol: LegSolution, moment: bool = True) -> LegGradients:
         m0, m1, m2, m3, m4, m5, m6, m7, m8 = f.m
         px, py, pz = p
         x = f.q[0] - (m0 * px + m1 * py + m2 * pz)
@@ -93,6 +93,8 @@ def scalar_leg_gradients(b: LegBodies) -> Callable[[LegFrame, tuple[float, float
                  [-dknee * gs[0], -dknee * gs[1], -dknee * gs[2]],
                  [dg2 * gs[0] - c_lo * gpt[0], dg2 * gs[1] - c_lo * gpt[1], dg2 * gs[2] - c_lo * gpt[2]],
                  [-dar * gr[0], -dar * gr[1], -dar * gr[2]]]
+        if not moment:
+            return upper, lower, list(gs), [], []
 
         # the mass moment h (hip-roll frame, ``leg_kinematics``) term by term: with
         # pitch = θ − β(s) and pitch + knee = θ + γ(s), each component of h in P is
@@ -117,17 +119,17 @@ def scalar_leg_gradients(b: LegBodies) -> Callable[[LegFrame, tuple[float, float
         a_q = (0.0, sa * ankle_mass, -ca * ankle_mass)
         a_s = (x_s * per_s, -sa * z_s * per_s, ca * z_s * per_s)
         # moment in W = Mᵀ·h: each coefficient turned by Mᵀ, rows combined
-        moment, along_s = [], []
+        rows, along_s = [], []
         for i in range(3):
             u0, u1, u2 = (m0, m3, m6) if i == 0 else (m1, m4, m7) if i == 1 else (m2, m5, m8)
             ct = u0 * a_t[0] + u1 * a_t[1] + u2 * a_t[2]
             cq = u0 * a_r[0] + u1 * a_r[1] + u2 * a_r[2]
             cx = u0 * ankle_mass  # h_x's ankle-mass term: ∇v_x = −(m0, m1, m2)
             cw = u1 * a_q[1] + u2 * a_q[2]
-            moment.append([ct * gt[0] + cq * gr[0] - cx * m0 + cw * gq[0],
+            rows.append([ct * gt[0] + cq * gr[0] - cx * m0 + cw * gq[0],
                            ct * gt[1] + cq * gr[1] - cx * m1 + cw * gq[1],
                            ct * gt[2] + cq * gr[2] - cx * m2 + cw * gq[2]])
             along_s.append(u0 * a_s[0] + u1 * a_s[1] + u2 * a_s[2])
-        return upper, lower, list(gs), moment, along_s
+        return upper, lower, list(gs), rows, along_s
 
     return gradients
