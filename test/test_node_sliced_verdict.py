@@ -169,3 +169,19 @@ def test_close_ends_the_solver_thread():
     assert controller.pending_ticks and thread.is_alive()
     controller.close()  # with the cold solve paused
     assert not thread.is_alive()
+
+
+@pytest.mark.parametrize("feet", ["free", "planted"])
+def test_a_first_command_without_warm_start_is_served_at_once_and_gets_solves_verdict(feet):
+    controller = ComIkController(ComIkSettings(feet=feet, feedback=False, min_support_margin=-1.0),
+                                 clock=FakeClock(), solve_clock=StepClock())
+    _command(controller, *_far_requests()[3])
+    out = controller.tick()  # nothing to start from: the budgeted cold answer is served at once
+    assert out.joint_positions is not None
+    for _ in range(80):
+        if controller.solver_status == "unreachable":
+            break
+        out = controller.tick()
+    assert controller.solver_status == "unreachable"
+    assert _joints(out.joint_positions) == _joints(_reference(controller).joint_positions)
+    controller.close()
