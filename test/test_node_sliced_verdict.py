@@ -55,7 +55,8 @@ def _controller(feet: str, solve_clock, **settings) -> ComIkController:
 def _command(controller: ComIkController, com, rpy, d) -> None:
     planted = controller.stance.feet == "planted"
     assert controller.command_ankle_distance(d) is None
-    assert controller.command_orientation("support", rpy_to_quaternion(rpy[0], rpy[1], 0.0 if planted else rpy[2])) is None
+    quaternion = rpy_to_quaternion(rpy[0], rpy[1], 0.0 if planted else rpy[2])
+    assert controller.command_orientation("support", quaternion) is None
     assert controller.command_target("support", com) is None
 
 
