@@ -27,7 +27,9 @@ posture looked at is completed by the (ψ, h) that hold the feet's yaws
    :class:`InfeasibleStanceError` names the field (``other_ankle`` or ``ankle_distance``
    if no posture exists even with the torso upright, else ``other_foot_yaw`` if one exists
    with parallel feet, else ``torso_rpy``); ankles farther apart than the legs can span
-   are refused from geometry alone;
+   are refused from geometry alone, and so is any stance (or, for the field, its upright
+   or parallel-feet variant) that ``stance_mode_feasibility``'s necessary conditions rule
+   out: no projection is tried there, since none could find a posture;
 2. the free descent: p ← p + H·(X_tc − X_c) (eq. 8), H ≈ (∂X_c/∂p)⁻¹ from the model at a
    nominal stance, refined by Broyden's update after every pass;
 3. where a step would leave the feasible set or stops lowering the error, the constrained
@@ -60,6 +62,7 @@ from .planted_surface import PostureSurface
 from .results import ComIkResult, Explanation, SolveStatus
 from .stance_postures import StanceEvaluation, StanceModel, StancePostures
 from .stance_results import StanceResult, as_paper_result
+from .stance_mode_feasibility import StanceGeometry
 from .stance_spec import StanceSpec, stance_spec
 from .torso_update import placement_for_fixed_com
 from .validation import finite_vector, leg_joint_angles, positive
@@ -219,6 +222,7 @@ class StanceModes:
     def __init__(self, solver: "ComIkSolver") -> None:
         self.solver = solver
         self.sm = StanceModel(solver.model)
+        self.geometry = StanceGeometry(self.sm)  #: proofs that a stance has no posture
         self._nominal_h = self._nominal_inverse_jacobian()
 
     # ------------------------------------------------------------------ public
@@ -350,22 +354,36 @@ class StanceModes:
         tries.append(surface.at(nominal, guess=nominal_guess))
         for dz in (-0.02, -0.04, 0.015):
             tries.append(surface.at((nominal[0], nominal[1], nominal[2] + dz), guess=nominal_guess))
+        if any(start.violation != math.inf for start in tries):
+            # a stance the geometry rules out needs no projections: none could find a posture
+            # (where every start is infinitely far, they give up at once and it saves nothing)
+            proved = self.geometry.impossible(ps.roll, ps.pitch, ps.ankles, ps.planted, ps.fixed_yaw, ps.fixed_hyp,
+                                              ps.yaw_targets)
+            if proved is not None:
+                raise self._infeasible(ps, spec, rpy, f"{proved}; binding at the start: {binding}")
         for start in tries:
             found = self._project(surface, start)
             if found is not None:
                 return found
-        field = self._blame(surface.ps, spec, rpy)
-        raise InfeasibleStanceError(
-            field, f"no {spec.feet}-feet {spec.support}-support posture exists with the torso at roll/pitch "
+        raise self._infeasible(ps, spec, rpy, f"binding: {binding}")
+
+    def _infeasible(self, ps: StancePostures, spec: StanceSpec, rpy: tuple[float, float, float],
+                    why: str) -> InfeasibleStanceError:
+        """The error for a stance without posture, naming the field :meth:`_blame` picks."""
+        return InfeasibleStanceError(
+            self._blame(ps, spec, rpy),
+            f"no {spec.feet}-feet {spec.support}-support posture exists with the torso at roll/pitch "
             f"{[round(v, 4) for v in rpy[:2]]} rad and the other ankle at {list(spec.other_ankle)}"
             + (f", the other foot's yaw {spec.other_foot_yaw} rad" if spec.feet == "planted" else "")
-            + f" (binding: {binding})")
+            + f" ({why})")
 
     def _blame(self, ps: StancePostures, spec: StanceSpec, rpy: tuple[float, float, float]) -> str:
         """Which input makes the stance impossible: the other ankle's place (or the ankle
         distance) if it is impossible even with the torso upright, else the other foot's
         yaw if a planted stance with parallel feet exists, else the torso orientation."""
         def possible(roll: float, pitch: float, yaws: tuple[float, float]) -> bool:
+            if self.geometry.impossible(roll, pitch, spec.ankles, ps.planted, 0.0, ps.fixed_hyp, yaws) is not None:
+                return False  # ruled out by the geometry: the projections below would fail too
             trial = StancePostures(self.sm, roll, pitch, spec.ankles, ps.planted, 0.0, ps.fixed_hyp, yaws,
                                    ps.fixed_moment, ps.target)
             surface = PostureSurface(trial)
