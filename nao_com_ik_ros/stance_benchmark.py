@@ -7,8 +7,9 @@ yaws are found by Newton's method; the posture is kept when every joint is insid
 limits, and the target COM is computed from the joint angles by the independent
 whole-body FK (``kinematics.forward_kinematics``). Every solve starts from the default
 start. Then, per kind, unreachable targets (those COMs moved 4 cm–2 m in random
-directions) and impossible planted stances (random torso roll/pitch and ankle distance
-until ``InfeasibleStanceError``), one solve each. Prints figures; asserts nothing.
+directions) and impossible stances (planted double support, step stance, single support,
+free feet: a random torso roll/pitch and other ankle until ``InfeasibleStanceError``), one
+solve each. Prints figures; asserts nothing.
 """
 from __future__ import annotations
 
@@ -240,6 +241,27 @@ def _unreachable_figures(solver, rows: dict, seed: int, count: int = 60) -> dict
                                  "p95_ms": float(np.percentile(times, 95) * 1e3), "max_ms": float(times.max() * 1e3)}
     print(f"  impossible planted stance decided ({count}, InfeasibleStanceError): median "
           f"{np.median(times) * 1e3:.2f} ms, p95 {np.percentile(times, 95) * 1e3:.2f} ms, max {times.max() * 1e3:.2f} ms")
+    # the other stance modes' impossible stances: a random torso roll/pitch and the other ankle
+    # 1 mm–1 m away (mostly sideways; lifted up to 0.2 m in single support)
+    for name, feet, support in (("step", "planted", "double"), ("single", "planted", "left"),
+                                ("free", "free", "left")):
+        times = []
+        while len(times) < count:
+            rpy = rng.uniform(-np.pi, np.pi, 2).tolist() + ([0.0] if feet == "free" else [])
+            d, angle = float(np.exp(rng.uniform(np.log(1e-3), 0.0))), float(rng.normal(0.0, 0.5))
+            lift = float(rng.uniform(0.0, 0.2)) if support != "double" else 0.0
+            other = (d * math.sin(angle) + (0.01 if support == "double" else 0.0), -d * math.cos(angle), lift)
+            start = time.perf_counter()
+            try:
+                solve_stance(solver, (0.0, -d / 2.0, 0.2), rpy, feet=feet, support=support, other_ankle=other)
+            except InfeasibleStanceError:
+                times.append(time.perf_counter() - start)
+        times = np.array(times)
+        f = out["impossible_" + name] = {"median_ms": float(np.median(times) * 1e3),
+                                          "p95_ms": float(np.percentile(times, 95) * 1e3),
+                                          "max_ms": float(times.max() * 1e3)}
+        print(f"  impossible {feet}-feet {support}-support stance ({name}, {count}): median {f['median_ms']:.2f} ms, "
+              f"p95 {f['p95_ms']:.2f} ms, max {f['max_ms']:.2f} ms")
     return out
 
 
