@@ -162,7 +162,7 @@ def _pitch_table(lower: Sequence[float], upper: Sequence[float], thigh: float,
     holds for every Φ within half a grid step and every k between knee samples: the ω
     interval is widened by that much (β and γ move at most as fast as k), and t, f by the
     most s can change (|s'| = l₁l₂·sin k / s)."""
-    n, kn = int(round(2.0 * math.pi / _PHI_STEP)), 257
+    n, kn = int(round(2.0 * math.pi / _PHI_STEP)), 129
     phi = -math.pi + _PHI_STEP * np.arange(n)[:, None]  # (N, 1)
     k_hi = max(upper[2], 0.0)
     k = np.linspace(0.0, k_hi, kn)[None, :]
