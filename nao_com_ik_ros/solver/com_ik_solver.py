@@ -33,7 +33,7 @@ from .constrained_search import constrained_descent
 from .feasible_set import Stance, TorsoSpace, Vector
 from .leg_kinematics import LegBodies, LegFrame, LegSolution
 from .outer_iteration import Outcome, Run
-from .restarts import restart_point
+from .restarts import SECOND_START_MARGIN, restart_point, starts
 from .results import BatchResult, ComIkResult, Explanation, InitialGuess, SolveStatus
 from .stance_feasibility import feasible_start, max_ankle_distance
 from .stance_results import as_paper_result
@@ -218,8 +218,11 @@ class ComIkSolver:
         if run.best_error > FAR_OUTSIDE:
             # far outside the feasible set several corners may each be a local optimum: start
             # from the closest of the sampled postures (see ``restarts``), not the first met
-            seed = restart_point(self.space, stance, run.best_error)
-            constrained_descent(run, run.best if seed is None else seed)
+            seeds = starts(self.space, stance, run.best_error)
+            constrained_descent(run, run.best if seeds.best is None else seeds.best)
+            if seeds.free is not None and seeds.free_error < run.best_error + SECOND_START_MARGIN \
+                    and run.best_error > run.tolerance and not run.out_of_budget():
+                constrained_descent(run, seeds.free)  # the first start's limit may be a corner
         elif constrained_descent(run, run.best) is Outcome.STALLED:
             self._restart(run)
         return run
