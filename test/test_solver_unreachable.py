@@ -169,6 +169,40 @@ def test_impossible_stance_names_the_field(rpy, d, field):
     assert info.value.field == field
 
 
+# Far targets whose closest sample sits on a limit, a corner the search from there cannot
+# leave: the search from the closest sample on no limit ends 1–7 mm closer (rounded inputs).
+CORNER_TARGETS = [("v40", (0.773067, 0.593171, 0.691253), (-0.186718, 0.20782, -0.188514), 0.081077),
+                  ("v33", (-0.49148, -0.357589, -0.835563), (-0.054701, -0.159549, 0.098834), 0.113366),
+                  ("v33", (-0.603829, 1.079577, 0.088736), (0.103079, -0.215586, -0.214922), 0.085219),
+                  ("v50", (0.941152, 0.112184, 0.800963), (-0.101727, 0.074078, -0.27179), 0.184264)]
+
+
+@pytest.mark.parametrize("model,com,rpy,d", CORNER_TARGETS)
+def test_far_targets_are_not_left_at_a_corner_of_their_first_start(model, com, rpy, d):
+    """As close as the best of the constrained searches from each of the ten closest
+    samples (to 0.5 mm)."""
+    from nao_com_ik_ros.kinematics.rotations import rpy_entries
+    from nao_com_ik_ros.solver.constrained_search import constrained_descent
+    from nao_com_ik_ros.solver.outer_iteration import Run
+    from nao_com_ik_ros.solver.stance_feasibility import sample_postures
+
+    solver = ComIkSolver(model)
+    space = solver.space
+    stance = space.stance(com, rpy_entries(*rpy), d, solver._zero_pose_moment)
+    samples = sample_postures(space, stance)
+    starts = samples.p[samples.interior]
+    errors = [math.dist(space.com(stance, space.evaluate(stance, tuple(p))), com) for p in starts.tolist()]
+    best = math.inf
+    for k in np.argsort(errors)[:10].tolist():
+        run = Run(space, stance, solver.tolerance, 50, math.inf, solver._initial_inverse_jacobian,
+                  solver._initial_inverse_jacobian)
+        constrained_descent(run, space.evaluate(stance, tuple(starts[k].tolist())))
+        best = min(best, run.best_error)
+    r = solver.solve(com, rpy, d)
+    assert str(r.status) == "unreachable"
+    assert r.com_error <= best + 5e-4
+
+
 # Stances the sampled check refused before its nearest misses were looked at more closely
 # (a wide stance, a steep torso): each has postures, in thin slivers between the samples.
 SLIVER_STANCES = [((-0.333094, 0.13325, 0.344358), 0.238493), ((-0.373068, 1.897261, -0.258759), 0.002676),
