@@ -175,7 +175,8 @@ def test_solve_paused_at_every_checkpoint_gives_solves_answer(feet):
 @pytest.mark.parametrize("feet", ["free", "planted"])
 def test_checkpoint_only_in_the_parts_without_a_deadline(feet):
     """A warm-started solve with a time budget calls the checkpoint only in the cold
-    re-solve of an unreachable ending; its answer is the same with or without one."""
+    re-solve after a stall (the answer then is the cold solve's with the same pass
+    budget); its answer is the same with or without one."""
     solver = ComIkSolver("v50")
     for request in _far_requests(feet, 3):
         cold = solver.solve(**request)
@@ -183,7 +184,10 @@ def test_checkpoint_only_in_the_parts_without_a_deadline(feet):
         warm = solver.solve(**request, initial=cold, max_iterations=3, time_budget=1.0,
                             checkpoint=lambda: calls.append(1))
         assert _same(warm, solver.solve(**request, initial=cold, max_iterations=3, time_budget=1.0))
-        assert (len(calls) > 0) == (str(warm.status) == "unreachable")
+        if calls:
+            assert _same(warm, solver.solve(**request, max_iterations=3))
+        else:
+            assert str(warm.status) != "unreachable"
         reachable = dict(request, com=cold.com)  # a COM the solver itself reached
         calls.clear()
         solver.solve(**reachable, max_iterations=50, time_budget=1.0, checkpoint=lambda: calls.append(1))

@@ -160,9 +160,10 @@ class ComIkSolver:
         p0, h0 = self._initial_position(stance, initial)
         run = self._run(stance, p0, h0, rpy, d, budget, deadline, checkpoint)
         if initial is not None and run.stalled:
-            # the verdict of the request alone: the cold solve's, with its own full budget
+            # the verdict of the request alone: the cold solve's, with the same pass budget
+            # (no deadline: a time budget would make it depend on the machine)
             run = self._run(stance, self._initial_position(stance, None)[0], self._initial_inverse_jacobian,
-                            rpy, d, self.max_iterations, math.inf, checkpoint)
+                            rpy, d, budget, math.inf, checkpoint)
         result = self._result(run, stance, rpy, d, target)
         result.solve_time = time.perf_counter() - started
         return result

@@ -272,8 +272,8 @@ class StanceModes:
         run.state = (key, run.h, surface.chord) if run.h is not None else None
         if initial is not None and run.stalled:
             # as the paper's solver: an unreachable verdict and its posture are the request's
-            # alone, the cold solve's with the full pass budget
-            return self.solve(com, torso_rpy, spec, None, upper_body, None, None, started, checkpoint)
+            # alone, the cold solve's with the same pass budget (and no deadline)
+            return self.solve(com, torso_rpy, spec, None, upper_body, max_iterations, None, started, checkpoint)
         result = self._result(run, ps, spec, rpy, target)
         result.solve_time = time.perf_counter() - started
         return result
