@@ -15,9 +15,9 @@ closer. A start on a limit can itself be such a corner: where the closest sample
 on one, the closest sample on none is searched from too (if its COM is within
 ``SECOND_START_MARGIN`` of the first answer), and the closer answer kept — over 900 far
 targets that brought the answers within 1 mm of the thorough multi-start search the
-solver used before (issue 9) from 98.8 % of targets to 99.4 %, at 1 % more median time
-and a fifth more at p95. Either way the choice depends on the request alone, not on
-any warm start.
+solver used before (issue 9) from 98.8 % of targets to 99.4 %; in the bench the median
+unreachable solve went from 14.7× to about 16× a reachable one, p95 from 28× to 33–39×.
+Either way the choice depends on the request alone, not on any warm start.
 """
 from __future__ import annotations
 

@@ -181,11 +181,20 @@ def _own_samples(space: TorsoSpace, stance: Stance) -> _OwnSamples:
     frames = stance.frames
     m = np.array([frames[0].m, frames[1].m]).reshape(2, 3, 3)
     p, keep, flags = _leg_samples(_pair_grid(space.legs), m, np.array([frames[0].q, frames[1].q]))
-    for found, joint in zip(flags, (4, 3, 1)):
-        if not found.all():  # a leg without any sample: the joint that rules it out
-            return _OwnSamples(np.empty((2, 3, 0)), np.empty((2, 0), dtype=bool),
-                               space.legs[found.tolist().index(False)].names[joint])
+    joint = _ruling_joint(space.legs, flags)
+    if joint:
+        return _OwnSamples(np.empty((2, 3, 0)), np.empty((2, 0), dtype=bool), joint)
     return _OwnSamples(p, keep, "")
+
+
+def _ruling_joint(legs: tuple[LegBodies, LegBodies], flags: tuple) -> str:
+    """For one stance's flags of :func:`_leg_samples` ((2,) each), the joint that rules
+    out a leg without any sample: its ankle roll, else its ankle pitch, else its hip
+    pitch (the ankle above the hip); "" when both legs have samples."""
+    for found, joint in zip(flags, (4, 3, 1)):
+        if not found.all():
+            return legs[int(np.argmin(found))].names[joint]
+    return ""
 
 
 def _leg_samples(g: _PairGrid, m: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, tuple]:
@@ -280,15 +289,13 @@ def stance_bindings(space: TorsoSpace, frames: tuple[LegFrame, LegFrame]) -> lis
     for first in range(0, len(m), _ROWS_PER_CHUNK):
         rows = slice(first, first + _ROWS_PER_CHUNK)
         p, keep, flags = _leg_samples(g, m[rows], q[rows])
-        decided = np.zeros(len(p), dtype=bool)
-        for found, joint in zip(flags, (4, 3, 1)):  # a leg without any sample, as _own_samples
-            for i in np.flatnonzero(~found.all(-1) & ~decided).tolist():
-                names[first + i] = legs[int(np.argmin(found[i]))].names[joint]
-                decided[i] = True
+        decided = ~flags[2].all(-1)  # a leg without any sample (keep ⊆ ok ⊆ fits)
+        for i in np.flatnonzero(decided).tolist():
+            names[first + i] = _ruling_joint(legs, tuple(found[i] for found in flags))
         over = _violation(space, m[rows, ::-1], q[rows, ::-1], n[rows, ::-1], p, keep).reshape(len(p), -1)
         nearest = over.argmin(-1)
         miss = over[np.arange(len(p)), nearest]
-        for i in np.flatnonzero(~decided & (miss > 0.0) & (miss >= _NEAR_MISS)).tolist():
+        for i in np.flatnonzero(~decided & (miss >= _NEAR_MISS)).tolist():
             leg, sample = divmod(int(nearest[i]), keep.shape[-1])
             row = tuple(LegFrame(tuple(m[first + i, k].ravel().tolist()), tuple(q[first + i, k].tolist()),
                                  tuple(n[first + i, k].tolist())) for k in (0, 1))
