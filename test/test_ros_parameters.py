@@ -117,9 +117,13 @@ def test_runtime_changes_take_effect_at_the_next_tick(graph):
     target = (0.012, -0.045, 0.205)
     for name, value in zip(("target_com_x", "target_com_y", "target_com_z"), target):
         assert graph.set("com_ik", name, value).successful
-    assert p.spin_until(lambda: p.measured_error(target) < 0.5e-3
+    def reported_target() -> list[float]:
+        return [float(v) for v in p.ik_status[-1].values["target"].split(",")]
+
+    # the status goes out at status_rate: the last one may still be the old target's "converged"
+    assert p.spin_until(lambda: p.measured_error(target) < 0.5e-3 and np.allclose(reported_target(), target)
                         and p.ik_status[-1].values["status"] == "converged", 6.0)
-    np.testing.assert_allclose([float(v) for v in p.ik_status[-1].values["target"].split(",")], target)
+    np.testing.assert_allclose(reported_target(), target)
 
     assert graph.set("com_ik", "body_pitch", 0.1).successful
     assert p.spin_until(lambda: p.ik_status[-1].values["torso_rpy"].split(",")[1].strip() == "0.1000", 3.0)
