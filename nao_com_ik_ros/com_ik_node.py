@@ -68,6 +68,9 @@ class ComIkNode(Node):
         #: The solver's share of each of those ticks (0.0 when a final answer was held; a
         #: solve that goes on over several ticks counts its slice in each).
         self.solve_durations: collections.deque[float] = collections.deque(maxlen=10000)
+        #: The CPU time (s) this thread spent on each of those ticks: beside the wall-clock
+        #: duration it tells the node's own work from time the OS gave other processes.
+        self.tick_cpu_durations: collections.deque[float] = collections.deque(maxlen=10000)
 
         qos = command_qos()
         self._joints = conversions.JointStateWriter(LEG_JOINT_NAMES)
@@ -162,12 +165,13 @@ class ComIkNode(Node):
         return self.get_clock().now().to_msg()
 
     def _on_tick(self) -> None:
-        started = time.perf_counter()
+        started, cpu_started = time.perf_counter(), time.thread_time()
         out = self.controller.tick()
         stamp = self._stamp()
         self._publish_command(out, stamp)
         self._publish_status(out, stamp)
         self.tick_durations.append(time.perf_counter() - started)
+        self.tick_cpu_durations.append(time.thread_time() - cpu_started)
         self.solve_durations.append(out.solve_time)
         self._log_solver_transitions(out)
 

@@ -8,7 +8,8 @@ feeding it joint_states, as the launch file starts them. Another process publish
 COM target every message, so every tick solves a new command; every tenth message also a
 new torso pitch) and records when each ``joint_commands`` message arrives. Reported: the
 tick time measured inside the node's timer callback (the whole callback: solver tick +
-building and publishing joint_commands, ~/com and ~/status) and the solver's share, and
+building and publishing joint_commands, ~/com and ~/status), its CPU time on the node's
+thread (what the OS spent on the tick, not on other processes) and the solver's share, and
 the rate and the largest gap of joint_commands as the other process received them.
 Targets: tick p99 <= 2 ms, joint_commands >= 95 Hz, no gap over 50 ms. Not a test: the
 numbers depend on the machine, which is printed with them.
@@ -130,8 +131,10 @@ def main(argv=None) -> int:
             if not cleared and time.monotonic() >= measure_from:
                 ik.tick_durations.clear()
                 ik.solve_durations.clear()
+                ik.tick_cpu_durations.clear()
                 cleared = True
         ticks = list(ik.tick_durations)
+        cpu = [1000.0 * t for t in ik.tick_cpu_durations]
         solves = [s for s in ik.solve_durations if s > 0.0]
     finally:
         for n in nodes:
@@ -156,6 +159,10 @@ def main(argv=None) -> int:
     print(f"  whole tick : p50 {_percentile(ms, 50):.3f} ms  p90 {_percentile(ms, 90):.3f} ms  "
           f"p99 {_percentile(ms, 99):.3f} ms  max {max(ms) if ms else float('nan'):.3f} ms  "
           f"mean {statistics.fmean(ms) if ms else float('nan'):.3f} ms")
+    if cpu:
+        print(f"  its CPU time: p50 {_percentile(cpu, 50):.3f} ms  p90 {_percentile(cpu, 90):.3f} ms  "
+              f"p99 {_percentile(cpu, 99):.3f} ms  max {max(cpu):.3f} ms (where far below the whole "
+              f"tick, the OS was running other processes)")
     if solve_ms:
         print(f"  solver part: {len(solve_ms)} ticks solved; p50 {_percentile(solve_ms, 50):.3f} ms  "
               f"p99 {_percentile(solve_ms, 99):.3f} ms  max {max(solve_ms):.3f} ms")
