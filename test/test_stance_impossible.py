@@ -16,6 +16,7 @@ from nao_com_ik_ros.solver.stance_mode_feasibility import StanceGeometry
 from nao_com_ik_ros.solver.stance_modes import modes_of, solve_stance
 from nao_com_ik_ros.solver.stance_postures import StancePostures
 from nao_com_ik_ros.solver.stance_spec import stance_spec
+from nao_com_ik_ros.solver.stance_verdict import verdicts_for
 
 SOLVER = ComIkSolver(model="v40")
 MODES = modes_of(SOLVER)
@@ -116,14 +117,15 @@ def _verdict(com, rpy, kw):
 
 
 def test_proved_verdicts_name_the_field_the_projections_name(monkeypatch: pytest.MonkeyPatch) -> None:
-    """Every request answered both ways: with the geometric proofs, and with them switched
-    off (the projections alone decide, as before): the same verdict and field."""
+    """Every request answered both ways: with the geometric proofs and the sampled check, and
+    with every refusal before the projections switched off (witnesses and projections alone
+    decide): the same verdict and field."""
     requests = _requests(np.random.default_rng(12), 150)
     with_proofs = [_verdict(*r)[0] for r in requests]
-    monkeypatch.setattr(MODES.geometry, "impossible", lambda *args, **kwargs: None)
+    monkeypatch.setattr(verdicts_for(MODES.geometry), "proofs", False)
     without = [_verdict(*r)[0] for r in requests]
     assert with_proofs == without
-    assert sum(v != "posture" for v in with_proofs) >= 75  # mostly impossible: the proofs were exercised
+    assert sum(v != "posture" for v in with_proofs) >= 70  # mostly impossible: the proofs were exercised
 
 
 def test_proved_impossible_stances_raise_naming_the_field() -> None:

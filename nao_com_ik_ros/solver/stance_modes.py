@@ -64,6 +64,7 @@ from .stance_postures import StanceEvaluation, StanceModel, StancePostures
 from .stance_results import StanceResult, as_paper_result
 from .stance_mode_feasibility import StanceGeometry
 from .stance_spec import StanceSpec, stance_spec
+from .stance_verdict import verdicts_for
 from .torso_update import placement_for_fixed_com
 from .validation import finite_vector, leg_joint_angles, positive
 
@@ -352,17 +353,29 @@ class StanceModes:
         nominal_guess = surface.calibrate(nominal, *guess) if ps.planted else guess
         tries = [ev] if within else []
         tries.append(surface.at(nominal, guess=nominal_guess))
+        witness, near = None, ()
+        if not tries[-1].feasible:
+            # the stance in doubt: decided from the geometry where it can be (stance_verdict):
+            # a refusal needs no projections, a witness is the start they may fail to find
+            verdict = verdicts_for(self.geometry).decide(ps)
+            if verdict.impossible is not None:
+                raise self._infeasible(ps, spec, rpy, f"{verdict.impossible}; binding at the start: {binding}")
+            witness, near = verdict.posture, verdict.near
         for dz in (-0.02, -0.04, 0.015):
             tries.append(surface.at((nominal[0], nominal[1], nominal[2] + dz), guess=nominal_guess))
-        if any(start.violation != math.inf for start in tries):
-            # a stance the geometry rules out needs no projections: none could find a posture
-            # (where every start is infinitely far, they give up at once and it saves nothing)
-            proved = self.geometry.impossible(ps.roll, ps.pitch, ps.ankles, ps.planted, ps.fixed_yaw, ps.fixed_hyp,
-                                              ps.yaw_targets)
-            if proved is not None:
-                raise self._infeasible(ps, spec, rpy, f"{proved}; binding at the start: {binding}")
         for start in tries:
             found = self._project(surface, start)
+            if found is not None:
+                return found
+        if witness is not None:
+            return witness
+        for c in near:  # undecided: a closer look from the samples nearest to fitting
+            start = surface.at(c.p, guess=surface.calibrate(c.p, c.psi, c.hyp) if ps.planted else None)
+            found = self._project(surface, start)
+            if found is not None:
+                return found
+        if near:
+            found = verdicts_for(self.geometry).closer_look(ps)
             if found is not None:
                 return found
         raise self._infeasible(ps, spec, rpy, f"binding: {binding}")
@@ -382,18 +395,19 @@ class StanceModes:
         distance) if it is impossible even with the torso upright, else the other foot's
         yaw if a planted stance with parallel feet exists, else the torso orientation."""
         def possible(roll: float, pitch: float, yaws: tuple[float, float]) -> bool:
-            if self.geometry.impossible(roll, pitch, spec.ankles, ps.planted, 0.0, ps.fixed_hyp, yaws) is not None:
-                return False  # ruled out by the geometry: the projections below would fail too
             trial = StancePostures(self.sm, roll, pitch, spec.ankles, ps.planted, 0.0, ps.fixed_hyp, yaws,
                                    ps.fixed_moment, ps.target)
             surface = PostureSurface(trial)
             nominal = self._nominal_position(trial, 0.5 * (yaws[0] + yaws[1]))
             guess = surface.calibrate(nominal, 0.5 * (yaws[0] + yaws[1]), 0.0) if ps.planted else (0.0, 0.0)
-            for dz in (0.0, -0.02, -0.04):
-                start = surface.at((nominal[0], nominal[1], nominal[2] + dz), guess=guess)
-                if start.violation != math.inf and self._project(surface, start) is not None:
-                    return True
-            return False
+            starts = [surface.at((nominal[0], nominal[1], nominal[2] + dz), guess=guess) for dz in (0.0, -0.02, -0.04)]
+            if any(start.feasible for start in starts):
+                return True
+            verdict = verdicts_for(self.geometry).decide(trial, likely=True)  # a witness or a refusal
+            if verdict.posture is not None or verdict.impossible is not None:
+                return verdict.posture is not None
+            return (any(start.violation != math.inf and self._project(surface, start) is not None for start in starts)
+                    or verdicts_for(self.geometry).closer_look(trial) is not None)
 
         ankle_field = ("ankle_distance" if spec.support == "double" and spec.other_ankle[0] == 0.0
                        else "other_ankle")
