@@ -352,6 +352,7 @@ def refusal_check(count: int = 2000, seed: int = 3, model: str = "v40") -> dict:
     rng = np.random.default_rng(seed)
     counts = {"requests": count, "postures": 0, "refused": 0, "false": 0}
     kinds: dict = {}
+    false: list = []
     for i in range(count):
         com, rpy, kw = _random_request(rng, i % 2 == 1)
         try:
@@ -361,7 +362,7 @@ def refusal_check(count: int = 2000, seed: int = 3, model: str = "v40") -> dict:
         except InfeasibleStanceError as error:
             message = str(error)
         counts["refused"] += 1
-        kind = ("sampled" if "no sample of the legs" in message else
+        kind = ("zoomed" if "(zoomed in)" in message else "sampled" if "no sample of the legs" in message else
                 "projections" if "(binding:" in message else "proved")
         spec = stance_spec(kw["feet"], kw["support"], None, kw["other_ankle"], kw.get("other_foot_yaw"))
         ps = StancePostures(modes.sm, rpy[0], rpy[1], spec.ankles, spec.feet == "planted",
@@ -372,7 +373,10 @@ def refusal_check(count: int = 2000, seed: int = 3, model: str = "v40") -> dict:
         k[0] += 1
         k[1] += found
         counts["false"] += found
+        if found:
+            false.append((com, rpy, kw, kind))
     counts["by_kind"] = kinds
+    counts["false_requests"] = false
     print(f"  refusals against a thorough search ({count} random requests, half absurd): {counts['refused']} "
           f"refused, a posture found for {counts['false']} of them; by kind (refused, posture found): {kinds}")
     return counts

@@ -81,6 +81,7 @@ DAMPING = 1e-6  #: λ of section 2's step, relative to tr(AᵀA)/3
 _FAR = 1e3
 _HALVINGS = 5
 _CLAMP_STEPS = 4  #: least-norm steps back onto the linearised limits per trial step
+NEAR_STEPS = 20  #: projection steps from each sample nearest to fitting an undecided stance
 
 
 class _Run:
@@ -354,10 +355,11 @@ class StanceModes:
         tries = [ev] if within else []
         tries.append(surface.at(nominal, guess=nominal_guess))
         witness, near = None, ()
+        verdicts = verdicts_for(self.geometry)
         if not tries[-1].feasible:
             # the stance in doubt: decided from the geometry where it can be (stance_verdict):
             # a refusal needs no projections, a witness is the start they may fail to find
-            verdict = verdicts_for(self.geometry).decide(ps)
+            verdict = verdicts.decide(ps)
             if verdict.impossible is not None:
                 raise self._infeasible(ps, spec, rpy, f"{verdict.impossible}; binding at the start: {binding}")
             witness, near = verdict.posture, verdict.near
@@ -369,16 +371,25 @@ class StanceModes:
                 return found
         if witness is not None:
             return witness
-        for c in near:  # undecided: a closer look from the samples nearest to fitting
-            start = surface.at(c.p, guess=surface.calibrate(c.p, c.psi, c.hyp) if ps.planted else None)
-            found = self._project(surface, start)
-            if found is not None:
-                return found
-        if near:
-            found = verdicts_for(self.geometry).closer_look(ps)
+        if near:  # undecided: a closer look, from the samples nearest to fitting, then finer ones
+            found = self._project_near(surface, near)
+            if found is None:
+                found, closer = verdicts.closer_look(ps)
+                found = found or self._project_near(surface, closer)
             if found is not None:
                 return found
         raise self._infeasible(ps, spec, rpy, f"binding: {binding}")
+
+    def _project_near(self, surface: PostureSurface, near: Sequence) -> Optional[StanceEvaluation]:
+        """:meth:`_project` (``NEAR_STEPS`` steps) from each sampled start of ``near``
+        (``stance_witness.Candidate``), planted ones completed from their (ψ, h)."""
+        ps = surface.ps
+        for c in near:
+            start = surface.at(c.p, guess=surface.calibrate(c.p, c.psi, c.hyp) if ps.planted else None)
+            found = self._project(surface, start, NEAR_STEPS)
+            if found is not None:
+                return found
+        return None
 
     def _infeasible(self, ps: StancePostures, spec: StanceSpec, rpy: tuple[float, float, float],
                     why: str) -> InfeasibleStanceError:
@@ -406,8 +417,12 @@ class StanceModes:
             verdict = verdicts_for(self.geometry).decide(trial, likely=True)  # a witness or a refusal
             if verdict.posture is not None or verdict.impossible is not None:
                 return verdict.posture is not None
-            return (any(start.violation != math.inf and self._project(surface, start) is not None for start in starts)
-                    or verdicts_for(self.geometry).closer_look(trial) is not None)
+            if any(start.violation != math.inf and self._project(surface, start) is not None for start in starts):
+                return True
+            if self._project_near(surface, verdict.near) is not None:
+                return True
+            found, closer = verdicts_for(self.geometry).closer_look(trial)
+            return found is not None or self._project_near(surface, closer) is not None
 
         ankle_field = ("ankle_distance" if spec.support == "double" and spec.other_ankle[0] == 0.0
                        else "other_ankle")

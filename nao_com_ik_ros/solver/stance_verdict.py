@@ -19,6 +19,7 @@ Anything else is left undecided (``Verdict(None, None)``) for the caller's proje
 """
 from __future__ import annotations
 
+import math
 import weakref
 from typing import NamedTuple, Optional
 
@@ -30,6 +31,9 @@ from .stance_witness import Candidate, PostureSampler
 #: rad: a sampler's nearest miss this far from fitting refuses the stance (measured: module doc)
 FAR_MISS = 0.25
 CLOSER_FREE, CLOSER_PLANTED = (17, 13, 9), (13, 9, 7, 19)  #: the closer look's grids
+FAR_REFINED = 0.08  #: rad: the same after zooming in on the nearest samples (measured likewise)
+REFINE_LEVELS = 3  #: levels of ``PostureSampler.refine``
+CLOSER_STARTS = 10  #: the closer look's least violating grid samples handed back as starts
 NEAR_STARTS = 4  #: an undecided stance's least violating samples handed back as starts for projections
 
 
@@ -51,7 +55,8 @@ class StanceVerdicts:
         self.sampler = PostureSampler(sm)
         self.sampler.keep_nearest = NEAR_STARTS
         self._closer: Optional[PostureSampler] = None
-        self.far_miss = FAR_MISS  #: rad (an attribute so that a test can switch the sampled check off)
+        self.far_miss = FAR_MISS  #: rad (attributes so that a test can move them)
+        self.far_refined = FAR_REFINED
         self.proofs = True  #: False: no refusal at all (a test's reference: witnesses and projections only)
 
     def decide(self, ps: StancePostures, likely: bool = False) -> Verdict:
@@ -68,7 +73,7 @@ class StanceVerdicts:
                 why = g._cells(*args, ps.fixed_yaw, ps.fixed_hyp, ps.yaw_targets)
                 if why is not None:
                     return Verdict(None, why, True)
-        found = self.witness(ps)
+        found = self.witness(ps, refine_below=self.far_miss)
         if found is not None:
             return Verdict(found, None)
         if not self.proofs:
@@ -77,28 +82,52 @@ class StanceVerdicts:
             why = g._cells(*args, ps.fixed_yaw, ps.fixed_hyp, ps.yaw_targets)
             if why is not None:
                 return Verdict(None, why, True)
-        miss = self.sampler.miss
-        if miss >= self.far_miss:
+        miss, zoomed = self.sampler.miss, self.sampler.refined
+        if miss >= (self.far_refined if zoomed else self.far_miss):
             return Verdict(None, f"no sample of the legs' joint spaces inside their limits comes within "
-                                 f"{miss:.3f} rad of fitting both legs")
+                                 f"{miss:.3f} rad of fitting both legs" + (" (zoomed in)" if zoomed else ""))
         return Verdict(None, None, near=tuple(self.sampler.nearest))
 
-    def closer_look(self, ps: StancePostures) -> Optional[StanceEvaluation]:
-        """:meth:`witness` with grids twice as fine in every direction (an undecided stance's
-        last look before it is refused: several ms)."""
+    def closer_look(self, ps: StancePostures) -> tuple[Optional[StanceEvaluation], tuple[Candidate, ...]]:
+        """:meth:`witness` with grids about twice as fine in every direction (an undecided
+        stance's last look before it is refused: several ms), and when it finds none, its
+        least violating samples (zoomed in on) as starts for projections."""
         if self._closer is None:
             self._closer = PostureSampler(self.sm, CLOSER_FREE, CLOSER_PLANTED)
-        return self.witness(ps, self._closer)
+            self._closer.keep_nearest = CLOSER_STARTS
+        found = self.witness(ps, self._closer)
+        return found, () if found is not None else tuple(self._closer.nearest)
 
-    def witness(self, ps: StancePostures, sampler: Optional[PostureSampler] = None) -> Optional[StanceEvaluation]:
-        """A posture of ``ps``'s stance from the sampler, checked exactly; None if none found."""
+    def witness(self, ps: StancePostures, sampler: Optional[PostureSampler] = None,
+                refine_below: float = math.inf) -> Optional[StanceEvaluation]:
+        """A posture of ``ps``'s stance from the sampler, checked exactly; None if none found.
+        When the samples miss by less than ``refine_below`` (rad), also from finer samples
+        around the nearest ones (``PostureSampler.refine``)."""
         sampler = self.sampler if sampler is None else sampler
+        sampler.refined = False
+        found = self._sampled(ps, sampler)
+        if found is None and sampler.miss < refine_below:
+            sampler.refined = True
+            found = self._checked(ps, sampler.refine(REFINE_LEVELS))
+        return found
+
+    def _checked(self, ps: StancePostures, candidates: list[Candidate]) -> Optional[StanceEvaluation]:
+        """The first of ``candidates`` the exact evaluation confirms as a posture, or None."""
+        surface = PostureSurface(ps) if ps.planted else None
+        for c in candidates:
+            if surface is None:
+                ev = ps.evaluate(c.p)
+            else:  # the chord Jacobian at the candidate, then (ψ, h) completed to hold both yaws
+                ev = surface.at(c.p, guess=surface.calibrate(c.p, c.psi, c.hyp))
+            if ev.feasible:
+                return ev
+        return None
+
+    def _sampled(self, ps: StancePostures, sampler: PostureSampler) -> Optional[StanceEvaluation]:
+        """:meth:`witness` from the sampler's grids alone."""
         if not ps.planted:
             c = sampler.free(ps.roll, ps.pitch, ps.fixed_yaw, ps.fixed_hyp, ps.ankles)
-            if c is None:
-                return None
-            ev = ps.evaluate(c.p)
-            return ev if ev.feasible else None
+            return None if c is None else self._checked(ps, [c])
         yl, yr = ps.yaw_targets
         if ps.pitch == 0.0 and yl == yr:
             # no pitch: each foot's yaw is the torso's for any hip roll at h = 0 (stance_modes'
@@ -108,13 +137,7 @@ class StanceVerdicts:
                 ev = ps.evaluate((*c.p, yl, 0.0))
                 if ev.feasible and max(abs(e) for e in ps.yaw_error(ev)) <= YAW_TOLERANCE:
                     return ev
-        surface = PostureSurface(ps)
-        for c in sampler.planted(ps.roll, ps.pitch, ps.ankles, ps.yaw_targets):
-            # the chord Jacobian at the candidate, then (ψ, h) completed to hold both yaws there
-            ev = surface.at(c.p, guess=surface.calibrate(c.p, c.psi, c.hyp))
-            if ev.feasible:
-                return ev
-        return None
+        return self._checked(ps, sampler.planted(ps.roll, ps.pitch, ps.ankles, ps.yaw_targets))
 
 
 _VERDICTS: "weakref.WeakKeyDictionary[StanceGeometry, StanceVerdicts]" = weakref.WeakKeyDictionary()

@@ -50,6 +50,8 @@ _REACH_LEVER = 0.1  #: m: a leg out of reach by this much misses by 1 rad
 _MARGIN = 1e-4  #: rad (m of reach) a sample keeps inside every limit: the exact check moves it a little
 _YAW_KEEP = 1e-5  #: rad: a planted sample's yaw error after its secant steps, for the exact check
 _CANDIDATES = 3  #: planted crossings handed to the exact check, least violated first
+_REFINED = 3  #: samples :meth:`PostureSampler.refine` zooms in on
+_SHRINK = 3.0  #: how much finer each level of :meth:`PostureSampler.refine` samples
 
 
 class Candidate(NamedTuple):
@@ -62,7 +64,7 @@ class Candidate(NamedTuple):
 
 
 class _Grid(NamedTuple):
-    """Both legs' joint-space samples on a leading axis of two, flattened: (2, N) each."""
+    """Joint-space samples, last axis the samples ((2, N) each: both legs' grids)."""
 
     cos_r: np.ndarray
     sin_r: np.ndarray
@@ -70,6 +72,15 @@ class _Grid(NamedTuple):
     s: np.ndarray
     beta: np.ndarray
     t: np.ndarray
+    roll: np.ndarray
+
+
+def _rows(legs: Sequence, r: np.ndarray, k: np.ndarray, t: np.ndarray) -> _Grid:
+    """Samples at hip roll r, knee k and hip-pitch fraction t (C,) as a grid of (C, 1) rows."""
+    l1, l2 = legs[0].thigh, legs[0].tibia
+    s = np.sqrt(l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * np.cos(k))
+    beta = np.arctan2(l2 * np.sin(k), l1 + l2 * np.cos(k))
+    return _Grid(*(a[:, None] for a in (np.cos(r), np.sin(r), k, s, beta, t, r)))
 
 
 def _grid(sm: StanceModel, rolls: int, knees: int, fractions: int) -> _Grid:
@@ -84,8 +95,14 @@ def _grid(sm: StanceModel, rolls: int, knees: int, fractions: int) -> _Grid:
         l1, l2 = leg.thigh, leg.tibia
         s = np.sqrt(l1 * l1 + l2 * l2 + 2.0 * l1 * l2 * np.cos(k))
         beta = np.arctan2(l2 * np.sin(k), l1 + l2 * np.cos(k))
-        rows.append((np.cos(r)[ri], np.sin(r)[ri], k[ki], s[ki], beta[ki], t[ti]))
+        rows.append((np.cos(r)[ri], np.sin(r)[ri], k[ki], s[ki], beta[ki], t[ti], r[ri]))
     return _Grid(*(np.stack(column) for column in zip(*rows)))
+
+
+def _steps(sm: StanceModel, rolls: int, knees: int, fractions: int) -> np.ndarray:
+    """The grid's spacing per leg: (2, 3) hip roll, knee, fraction."""
+    return np.array([[(leg.upper[0] - leg.lower[0]) / (rolls - 1), (leg.upper[2] - max(leg.lower[2], 0.0)) / (knees - 1),
+                      0.96 / (fractions - 1)] for leg in sm.legs])
 
 
 def _hyp_transpose(axis: np.ndarray, h: np.ndarray) -> np.ndarray:
@@ -126,8 +143,14 @@ class PostureSampler:
         lower, upper = np.array([leg.lower for leg in sm.legs]).T, np.array([leg.upper for leg in sm.legs]).T
         self._bounds = (lower, upper, 0.5 * (upper + lower)[:, ::-1], 0.5 * (upper - lower)[:, ::-1])  # (5, 2)
         self.hyp_range = (sm.hyp_lower, sm.hyp_upper)
+        self._knee_range = np.array([[max(leg.lower[2], 0.0) + _INSET, leg.upper[2] - _INSET] for leg in sm.legs])
+        self._roll_range = np.array([[leg.lower[0] + _INSET, leg.upper[0] - _INSET] for leg in sm.legs])
         self._free = _grid(sm, *free_grid)
         self._planted = _grid(sm, *planted_grid[:3])
+        self._free_steps, self._planted_steps = _steps(sm, *free_grid), _steps(sm, *planted_grid[:3])
+        self.legs = sm.legs
+        self._state: Optional[tuple] = None  #: what :meth:`refine` needs of the last call
+        self.refined = False  #: set by the caller: :attr:`miss` is after :meth:`refine`
         lo, hi = self.hyp_range
         self._hyps = np.linspace(lo + _INSET, hi - _INSET, planted_grid[3])
         self._hyp_t = np.stack([_hyp_transpose(a, self._hyps) for a in self.axes])  # (2, H, 3, 3)
@@ -150,7 +173,7 @@ class PostureSampler:
         whether inside the leg's own limits (…, N), and Φ (…, N)."""
         lo, hi = lim.lo, lim.hi
         n0, n1, n2 = n[..., 0, None], n[..., 1, None], n[..., 2, None]
-        cos_r, sin_r, knee, s, beta, t = g
+        cos_r, sin_r, knee, s, beta, t, _ = g
         a = -np.arcsin(np.clip(cos_r * n1 + sin_r * n2, -1.0, 1.0))
         phi = np.arctan2(n0, cos_r * n2 - sin_r * n1)
         b_lo = np.maximum(lo[1] + _MARGIN, phi - knee - (hi[3] - _MARGIN))
@@ -201,6 +224,10 @@ class PostureSampler:
         worst = np.where(keep, worst, np.inf)
         leg, sample = divmod(int(np.argmin(worst)), worst.shape[1])
         self.miss = float(worst[leg, sample])
+        best = np.unravel_index(np.argsort(worst, axis=None)[:_REFINED], worst.shape)
+        g = self._free
+        self._state = ("free", (m, q, psi, hyp), best[0], g.roll[best], g.knee[best], g.t[best], None,
+                       self._free_steps[best[0]], None)
         if self.keep_nearest:
             flat = np.argsort(worst, axis=None)[:self.keep_nearest]
             self.nearest = [Candidate(tuple(p[i // worst.shape[1], :, i % worst.shape[1]].tolist()), psi, hyp,
@@ -226,6 +253,11 @@ class PostureSampler:
                                           targets[:, None, None], targets[::-1, None, None], lim)
         score = np.where(keep, np.maximum(worst, np.abs(e)), np.inf)
         self.miss = float(score.min())
+        best = np.unravel_index(np.argsort(score, axis=None)[:_REFINED], score.shape)
+        pg = self._planted
+        self._state = ("planted", (rt, a, targets), best[0], pg.roll[best[0], best[2]], pg.knee[best[0], best[2]],
+                       pg.t[best[0], best[2]], self._hyps[best[1]], self._planted_steps[best[0]],
+                       (self._hyps[1] - self._hyps[0]))
         if self.keep_nearest:
             flat = np.unravel_index(np.argsort(score, axis=None)[:self.keep_nearest], score.shape)
             self.nearest = [Candidate(tuple(p[i, j, :, k].tolist()), float(psi[i, j, k]), float(self._hyps[j]),
@@ -251,6 +283,76 @@ class PostureSampler:
         psis = psi[leg, row, sample] + dpsi * u[:, 0]
         return [Candidate(tuple(ps[i].tolist()), float(psis[i]), float(hs[i]), float(-ends[i]))
                 for i in range(len(hs))]
+
+    # ------------------------------------------------------------------ zooming in
+
+    def refine(self, levels: int) -> list[Candidate]:
+        """Finer samples around the last call's least violating ones (adaptive refinement:
+        each level a 3ᵈ pattern, d = 3 joint parameters, 4 with planted h, its spacing the
+        last one's over :data:`_SHRINK`, around the best few so far). Returns postures to
+        check (the best sample once it fits with margin) and leaves :attr:`miss` at the
+        least violation seen (rad; planted: the larger of it and the yaw error)."""
+        if self._state is None:
+            return []
+        mode, frame, legs, r, k, t, h, steps, dh = self._state
+        planted = mode == "planted"
+        d = 4 if planted else 3
+        pattern = np.array(np.meshgrid(*([(-1.0, 0.0, 1.0)] * d), indexing="ij")).reshape(d, -1).T  # (3ᵈ, d)
+        spacing = np.concatenate([steps, np.full((len(legs), 1), dh)], axis=1) if planted else steps.copy()
+        centre = np.stack([r, k, t] + ([h] if planted else []), axis=1)  # (K, d)
+        lo_h, hi_h = self.hyp_range
+        grid_nearest = list(self.nearest)
+        for _ in range(levels):
+            spacing = spacing / _SHRINK
+            points = (centre[:, None, :] + pattern[None] * spacing[:, None, :]).reshape(-1, d)
+            leg = np.repeat(legs, len(pattern))
+            points[:, 0] = np.clip(points[:, 0], self._roll_range[leg, 0], self._roll_range[leg, 1])
+            points[:, 1] = np.clip(points[:, 1], self._knee_range[leg, 0], self._knee_range[leg, 1])
+            points[:, 2] = np.clip(points[:, 2], 0.0, 1.0)
+            if planted:
+                points[:, 3] = np.clip(points[:, 3], lo_h + _INSET, hi_h - _INSET)
+            score, fit, p, psi, hyp = self._points(mode, frame, leg, points)
+            order = np.argsort(score)[:len(legs)]
+            self.miss = min(self.miss, float(score[order[0]]))
+            good = np.flatnonzero(fit <= -_MARGIN)
+            if len(good):
+                best = good[np.argsort(fit[good])[:_CANDIDATES]]
+                return [Candidate(tuple(p[i].tolist()), float(psi[i]), float(hyp[i]), float(-fit[i])) for i in best]
+            centre, legs = points[order], leg[order]
+            spacing = np.repeat(spacing, len(pattern), axis=0)[order]
+            # the least violating so far: better starts for projections than the grid's
+            self.nearest = [Candidate(tuple(p[i].tolist()), float(psi[i]), float(hyp[i]), -float(score[i]))
+                            for i in order.tolist() if np.isfinite(score[i])] + grid_nearest
+        return []
+
+    def _points(self, mode: str, frame: tuple, leg: np.ndarray, points: np.ndarray):
+        """Samples at (hip roll, knee, fraction[, h]) points (C, d) of legs ``leg`` (C,): the
+        score (the miss of each), a fit (≤ −margin: worth the exact check), p (C, 3), ψ, h."""
+        g = _rows(self.legs, points[:, 0], points[:, 1], points[:, 2])
+        lim = self._limits(leg, 1)
+        if mode == "free":
+            m, q, psi, hyp = frame
+            m_s, q_s, m_o, q_o = m[leg], q[leg], m[1 - leg], q[1 - leg]
+            v, keep, _ = self._samples(g, m_s[:, :, 2], lim)  # (C, 3, 1)
+            p = np.matmul(m_s.swapaxes(-1, -2), q_s[:, :, None] - v)
+            worst, _, _ = self._violation(q_o[:, :, None] - np.matmul(m_o, p), m_o[:, :, 2], lim)
+            score = np.where(keep, worst, np.inf)[:, 0]
+            return score, score, p[:, :, 0], np.full(len(leg), psi), np.full(len(leg), hyp)
+        rt, a, targets = frame
+        h = points[:, 3]
+        ht = np.stack([_hyp_transpose(axis, h) for axis in self.axes])  # (2, C, 3, 3)
+        hips = np.einsum("lcij,lj->lci", ht, self.origins)
+        m = ht @ rt
+        c = np.arange(len(h))
+        own_m, own_hip, other_m, other_hip = m[leg, c], hips[leg, c], m[1 - leg, c], hips[1 - leg, c]
+        v, keep, phi = self._samples(g, own_m[:, :, 2], lim)  # (C, 3, 1)
+        e, worst, psi, p = self._evaluate(own_m, own_hip, other_m, other_hip, v, phi, g, a[leg], a[1 - leg],
+                                          targets[leg][:, None], targets[1 - leg][:, None], lim)
+        e, worst = e[:, 0], worst[:, 0]
+        # the exact check moves (ψ, h) by about the yaw error, each joint by up to ~3 times that
+        score = np.where(keep[:, 0], np.maximum(worst, np.abs(e)), np.inf)
+        fit = np.where(keep[:, 0], worst + 3.0 * np.abs(e), np.inf)
+        return score, fit, p[:, :, 0], psi[:, 0], h
 
     def _evaluate(self, m_s: np.ndarray, hip_s: np.ndarray, m_o: np.ndarray, hip_o: np.ndarray, v: np.ndarray,
                   phi: np.ndarray, g: _Grid, ankle_s: np.ndarray, ankle_o: np.ndarray, target_s: np.ndarray,
