@@ -221,13 +221,15 @@ class TorsoSpace:
 
     def correct(self, stance: Stance, ev: Evaluation, gradients: list[list[float]],
                 steps: int = 5) -> Optional[Evaluation]:
-        """Bring a point just outside the feasible set back in: :meth:`_newton_step`s along
-        the given constraint ``gradients`` (those of a nearby point: a chord method); None
-        if that fails."""
-        for _ in range(steps):
+        """Bring a point just outside the feasible set back in: ``steps`` :meth:`_newton_step`s
+        along the given constraint ``gradients`` (those of a nearby point: a chord method),
+        then one along gradients taken where it has got to (the chord converges only
+        linearly; the fresh step saves the searches' bisection one time in five); None if
+        that fails."""
+        for k in range(steps + 1):
             if ev.feasible:
                 return ev
-            ev = self._newton_step(stance, ev, gradients)
+            ev = self._newton_step(stance, ev, gradients if k < steps else None)
             if ev is None:
                 return None
         return ev if ev.feasible else None
