@@ -227,25 +227,29 @@ def _unreachable_figures(solver, rows: dict, seed: int, count: int = 60) -> dict
         print(f"  {LABELS[kind]:<44} unreachable ({count} targets 4 cm–2 m beyond): median {f['median_ms']:.2f} ms, "
               f"p95 {f['p95_ms']:.2f} ms, max {f['max_ms']:.2f} ms, passes median {f['passes_median']:.0f} "
               f"{f['statuses']}")
-    times = []
+    times, how = [], {}
     while len(times) < count:  # planted stances with no posture: a random torso roll/pitch and ankle distance
         rpy = rng.uniform(-np.pi, np.pi, 2).tolist()
         d = float(np.exp(rng.uniform(np.log(1e-3), 0.0)))
         start = time.perf_counter()
         try:
             solve_stance(solver, (0.0, -d / 2.0, 0.2), rpy, feet="planted", ankle_distance=d)
-        except InfeasibleStanceError:
+        except InfeasibleStanceError as error:
             times.append(time.perf_counter() - start)
+            kind = refusal_kind(str(error))
+            how[kind] = how.get(kind, 0) + 1
     times = np.array(times)
     out["impossible_planted"] = {"median_ms": float(np.median(times) * 1e3),
-                                 "p95_ms": float(np.percentile(times, 95) * 1e3), "max_ms": float(times.max() * 1e3)}
+                                 "p95_ms": float(np.percentile(times, 95) * 1e3), "max_ms": float(times.max() * 1e3),
+                                 "kinds": how}
     print(f"  impossible planted stance decided ({count}, InfeasibleStanceError): median "
-          f"{np.median(times) * 1e3:.2f} ms, p95 {np.percentile(times, 95) * 1e3:.2f} ms, max {times.max() * 1e3:.2f} ms")
+          f"{np.median(times) * 1e3:.2f} ms, p95 {np.percentile(times, 95) * 1e3:.2f} ms, max {times.max() * 1e3:.2f} ms"
+          f" {how}")
     # the other stance modes' impossible stances: a random torso roll/pitch and the other ankle
     # 1 mm–1 m away (mostly sideways; lifted up to 0.2 m in single support)
     for name, feet, support in (("step", "planted", "double"), ("single", "planted", "left"),
                                 ("free", "free", "left")):
-        times = []
+        times, how = [], {}
         while len(times) < count:
             rpy = rng.uniform(-np.pi, np.pi, 2).tolist() + ([0.0] if feet == "free" else [])
             d, angle = float(np.exp(rng.uniform(np.log(1e-3), 0.0))), float(rng.normal(0.0, 0.5))
@@ -254,14 +258,16 @@ def _unreachable_figures(solver, rows: dict, seed: int, count: int = 60) -> dict
             start = time.perf_counter()
             try:
                 solve_stance(solver, (0.0, -d / 2.0, 0.2), rpy, feet=feet, support=support, other_ankle=other)
-            except InfeasibleStanceError:
+            except InfeasibleStanceError as error:
                 times.append(time.perf_counter() - start)
+                kind = refusal_kind(str(error))
+                how[kind] = how.get(kind, 0) + 1
         times = np.array(times)
         f = out["impossible_" + name] = {"median_ms": float(np.median(times) * 1e3),
                                           "p95_ms": float(np.percentile(times, 95) * 1e3),
-                                          "max_ms": float(times.max() * 1e3)}
+                                          "max_ms": float(times.max() * 1e3), "kinds": how}
         print(f"  impossible {feet}-feet {support}-support stance ({name}, {count}): median {f['median_ms']:.2f} ms, "
-              f"p95 {f['p95_ms']:.2f} ms, max {f['max_ms']:.2f} ms")
+              f"p95 {f['p95_ms']:.2f} ms, max {f['max_ms']:.2f} ms {how}")
     return out
 
 
@@ -309,6 +315,17 @@ def thorough_search(modes, ps, sampler, starts: int = 12, steps: int = 40):
     return None
 
 
+def refusal_kind(message: str) -> str:
+    """How a stance was refused, from its error message: "proved" (the geometry's necessary
+    conditions, or the ankles beyond the legs' span), "sampled" (the sampler's nearest miss),
+    "zoomed" (the same after zooming in), "projections" (undecided: the projections failed)."""
+    if "(zoomed in)" in message:
+        return "zoomed"
+    if "no sample of the legs" in message:
+        return "sampled"
+    return "projections" if "(binding:" in message else "proved"
+
+
 def _random_request(rng: np.random.Generator, absurd: bool) -> tuple:
     """One stance-mode request: absurd (torso roll/pitch ±π, ankles 1 mm–1 m apart, other
     foot yaw ±π) or plausible (roll/pitch ~ N(0, 0.3), the other ankle near its usual place)."""
@@ -344,6 +361,7 @@ def refusal_check(count: int = 2000, seed: int = 3, model: str = "v40") -> dict:
     from .solver import ComIkSolver
     from .solver.stance_modes import modes_of, solve_stance
     from .solver.stance_spec import stance_spec
+    from .solver.stance_verdict import verdicts_for
     from .solver.stance_witness import PostureSampler
 
     solver = ComIkSolver(model=model)
@@ -362,8 +380,7 @@ def refusal_check(count: int = 2000, seed: int = 3, model: str = "v40") -> dict:
         except InfeasibleStanceError as error:
             message = str(error)
         counts["refused"] += 1
-        kind = ("zoomed" if "(zoomed in)" in message else "sampled" if "no sample of the legs" in message else
-                "projections" if "(binding:" in message else "proved")
+        kind = refusal_kind(message)
         spec = stance_spec(kw["feet"], kw["support"], None, kw["other_ankle"], kw.get("other_foot_yaw"))
         ps = StancePostures(modes.sm, rpy[0], rpy[1], spec.ankles, spec.feet == "planted",
                             rpy[2] if len(rpy) == 3 else 0.0, solver.hip_yaw_pitch, spec.foot_yaw_targets,
@@ -377,6 +394,8 @@ def refusal_check(count: int = 2000, seed: int = 3, model: str = "v40") -> dict:
             false.append((com, rpy, kw, kind))
     counts["by_kind"] = kinds
     counts["false_requests"] = false
+    counts["verdicts"] = dict(verdicts_for(modes.geometry).counts)
     print(f"  refusals against a thorough search ({count} random requests, half absurd): {counts['refused']} "
-          f"refused, a posture found for {counts['false']} of them; by kind (refused, posture found): {kinds}")
+          f"refused, a posture found for {counts['false']} of them; by kind (refused, posture found): {kinds}; "
+          f"verdicts without iterating (stances and their blame's variants): {counts['verdicts']}")
     return counts

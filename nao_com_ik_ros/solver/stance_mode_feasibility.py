@@ -5,8 +5,8 @@ free feet) has no posture when a *necessary* condition on every posture fails. E
 below follows from the closed-form leg (``leg_kinematics``, eq. 9–14) and bounds that hold
 between grid points (Lipschitz widths), so a stance refused here has no posture at all
 and the projections of ``stance_modes`` are skipped; a stance that passes them all is left
-to those projections, which find a posture or fail as before. Verdicts and postures are
-therefore those of the projections wherever a posture exists.
+to ``stance_verdict`` (a sampled witness posture, or the sampled check) and then to those
+projections. Verdicts and postures are those of the projections wherever they find a posture.
 
 **One leg over its flat sole.** With the sole flat, W's vertical seen in the pelvis frame P,
 n = Rhyp(h)ᵀ·R₀ᵀ·e_z (R₀ = Ry(θ)·Rx(φ); the torso yaw ψ does not change it), fixes for each

@@ -64,7 +64,7 @@ from .stance_postures import StanceEvaluation, StanceModel, StancePostures
 from .stance_results import StanceResult, as_paper_result
 from .stance_mode_feasibility import StanceGeometry
 from .stance_spec import StanceSpec, stance_spec
-from .stance_verdict import verdicts_for
+from .stance_verdict import project_from, verdicts_for
 from .torso_update import placement_for_fixed_com
 from .validation import finite_vector, leg_joint_angles, positive
 
@@ -81,7 +81,6 @@ DAMPING = 1e-6  #: λ of section 2's step, relative to tr(AᵀA)/3
 _FAR = 1e3
 _HALVINGS = 5
 _CLAMP_STEPS = 4  #: least-norm steps back onto the linearised limits per trial step
-NEAR_STEPS = 20  #: projection steps from each sample nearest to fitting an undecided stance
 
 
 class _Run:
@@ -372,24 +371,13 @@ class StanceModes:
         if witness is not None:
             return witness
         if near:  # undecided: a closer look, from the samples nearest to fitting, then finer ones
-            found = self._project_near(surface, near)
+            found = project_from(self._project, surface, near)
             if found is None:
                 found, closer = verdicts.closer_look(ps)
-                found = found or self._project_near(surface, closer)
+                found = found or project_from(self._project, surface, closer)
             if found is not None:
                 return found
         raise self._infeasible(ps, spec, rpy, f"binding: {binding}")
-
-    def _project_near(self, surface: PostureSurface, near: Sequence) -> Optional[StanceEvaluation]:
-        """:meth:`_project` (``NEAR_STEPS`` steps) from each sampled start of ``near``
-        (``stance_witness.Candidate``), planted ones completed from their (ψ, h)."""
-        ps = surface.ps
-        for c in near:
-            start = surface.at(c.p, guess=surface.calibrate(c.p, c.psi, c.hyp) if ps.planted else None)
-            found = self._project(surface, start, NEAR_STEPS)
-            if found is not None:
-                return found
-        return None
 
     def _infeasible(self, ps: StancePostures, spec: StanceSpec, rpy: tuple[float, float, float],
                     why: str) -> InfeasibleStanceError:
@@ -411,18 +399,20 @@ class StanceModes:
             surface = PostureSurface(trial)
             nominal = self._nominal_position(trial, 0.5 * (yaws[0] + yaws[1]))
             guess = surface.calibrate(nominal, 0.5 * (yaws[0] + yaws[1]), 0.0) if ps.planted else (0.0, 0.0)
-            starts = [surface.at((nominal[0], nominal[1], nominal[2] + dz), guess=guess) for dz in (0.0, -0.02, -0.04)]
-            if any(start.feasible for start in starts):
-                return True
+            starts = []
+            for dz in (0.0, -0.02, -0.04):  # one at a time: the first is usually a posture
+                starts.append(surface.at((nominal[0], nominal[1], nominal[2] + dz), guess=guess))
+                if starts[-1].feasible:
+                    return True
             verdict = verdicts_for(self.geometry).decide(trial, likely=True)  # a witness or a refusal
             if verdict.posture is not None or verdict.impossible is not None:
                 return verdict.posture is not None
             if any(start.violation != math.inf and self._project(surface, start) is not None for start in starts):
                 return True
-            if self._project_near(surface, verdict.near) is not None:
+            if project_from(self._project, surface, verdict.near) is not None:
                 return True
             found, closer = verdicts_for(self.geometry).closer_look(trial)
-            return found is not None or self._project_near(surface, closer) is not None
+            return found is not None or project_from(self._project, surface, closer) is not None
 
         ankle_field = ("ankle_distance" if spec.support == "double" and spec.other_ankle[0] == 0.0
                        else "other_ankle")

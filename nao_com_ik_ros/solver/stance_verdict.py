@@ -1,27 +1,39 @@
 """Whether a stance-mode stance has a posture, decided without iterating where it can be.
 
-Three answers, from the fastest:
+The answers, cheapest first (``StanceModes._feasible_start`` asks when neither the start
+nor the nominal torso position is a posture; ``_blame`` asks for its variants):
 
 1. **impossible, proved**: ``stance_mode_feasibility.StanceGeometry``'s necessary conditions
-   fail (the hips' reach first, a few µs; then its cells);
+   fail (the hips' reach first, a few µs; then its cells, 0.05–0.5 ms);
 2. **possible, witnessed**: ``stance_witness.PostureSampler`` finds a sample of the legs'
    joint spaces inside every limit, and the exact evaluation there (``StancePostures``;
-   planted: ``PostureSurface.at``, which holds both feet's yaws to 1e-7 rad) confirms it:
-   that posture is returned, a proof that one exists;
-3. **impossible, sampled**: no proof either way, and the sampler's nearest miss is farther
-   than :data:`FAR_MISS` from fitting. A posture could still hide in a sliver between the
-   samples, so this one is a measured check, like the paper mode's
-   (``stance_feasibility``): against a thorough search (many starts, many projection
-   steps) over thousands of random requests, half of them absurd, see
-   ``test/test_stance_verdict.py`` and the README.
+   planted: ``PostureSurface.at``, which holds both feet's yaws to 1e-7 rad) confirms it.
+   That posture is returned: a proof that one exists, and the start the projections use
+   when theirs fail (before the witnesses, 471 of 2,116 refusals over 4,000 random requests
+   had a posture, all of them refused because the projections from the nominal torso
+   position failed);
+3. **impossible, sampled**: no proof either way, and the sampler's nearest miss m (the other
+   leg's worst limit violation, rad, a leg's reach over a 0.1 m lever; planted, at least the
+   other foot's yaw error) is m ≥ :data:`FAR_MISS`; or, after zooming in on the nearest
+   samples (``PostureSampler.refine``, :data:`REFINE_LEVELS` levels, each 3× finer), still
+   m ≥ :data:`FAR_REFINED`. A posture could still hide in a sliver between the samples, so
+   this is a measured check, like the paper mode's (``stance_feasibility``): over 4,000
+   random requests, half of them absurd (``stance_benchmark.refusal_check``), a thorough
+   search (a dense sampler, then 40 projection steps from each of its 12 nearest samples
+   and 5 nominal torso heights) found a posture for none of the 220 sampled refusals and
+   3 of the 229 zoomed ones at FAR_REFINED = 0.05 (hence 0.08).
 
-Anything else is left undecided (``Verdict(None, None)``) for the caller's projections.
+Anything else is undecided (``Verdict(None, None, near=…)``): the caller projects from
+its tries, then from the nearest samples, then takes a closer look (:meth:`closer_look`:
+finer grids, zoomed in, and projections from its nearest samples); only
+when all of that fails is the stance refused.
 """
 from __future__ import annotations
 
 import math
 import weakref
-from typing import NamedTuple, Optional
+from collections import Counter
+from typing import Callable, NamedTuple, Optional, Sequence
 
 from .planted_surface import YAW_TOLERANCE, PostureSurface
 from .stance_mode_feasibility import StanceGeometry
@@ -29,11 +41,12 @@ from .stance_postures import StanceEvaluation, StanceModel, StancePostures
 from .stance_witness import Candidate, PostureSampler
 
 #: rad: a sampler's nearest miss this far from fitting refuses the stance (measured: module doc)
-FAR_MISS = 0.25
-CLOSER_FREE, CLOSER_PLANTED = (17, 13, 9), (13, 9, 7, 19)  #: the closer look's grids
-FAR_REFINED = 0.08  #: rad: the same after zooming in on the nearest samples (measured likewise)
+FAR_MISS = 0.6
+CLOSER_FREE, CLOSER_PLANTED = (17, 13, 9), (11, 8, 6, 20)  #: the closer look's grids
+FAR_REFINED = 0.12  #: rad: the same after zooming in on the nearest samples (measured likewise)
 REFINE_LEVELS = 3  #: levels of ``PostureSampler.refine``
-CLOSER_STARTS = 10  #: the closer look's least violating grid samples handed back as starts
+CLOSER_STARTS = 8  #: the closer look's least violating grid samples handed back as starts
+NEAR_STEPS = 8  #: projection steps from each of those starts
 NEAR_STARTS = 4  #: an undecided stance's least violating samples handed back as starts for projections
 
 
@@ -58,11 +71,20 @@ class StanceVerdicts:
         self.far_miss = FAR_MISS  #: rad (attributes so that a test can move them)
         self.far_refined = FAR_REFINED
         self.proofs = True  #: False: no refusal at all (a test's reference: witnesses and projections only)
+        #: how often each verdict was reached: "proved", "witness", "sampled", "zoomed", "undecided"
+        self.counts: Counter = Counter()
 
     def decide(self, ps: StancePostures, likely: bool = False) -> Verdict:
         """The verdict on ``ps``'s stance (its target and upper body only shape the witness).
         ``likely``: a posture is expected (a variant of a refused stance): the sampler first,
         else the proofs first (the cells cost about as much as the samples)."""
+        verdict = self._decide(ps, likely)
+        kind = ("witness" if verdict.posture is not None else "undecided" if verdict.impossible is None else
+                "proved" if verdict.proved else "zoomed" if self.sampler.refined else "sampled")
+        self.counts[kind] += 1
+        return verdict
+
+    def _decide(self, ps: StancePostures, likely: bool) -> Verdict:
         g = self.geometry
         args = (ps.roll, ps.pitch, ps.ankles, ps.planted)
         if self.proofs:
@@ -89,9 +111,10 @@ class StanceVerdicts:
         return Verdict(None, None, near=tuple(self.sampler.nearest))
 
     def closer_look(self, ps: StancePostures) -> tuple[Optional[StanceEvaluation], tuple[Candidate, ...]]:
-        """:meth:`witness` with grids about twice as fine in every direction (an undecided
-        stance's last look before it is refused: several ms), and when it finds none, its
-        least violating samples (zoomed in on) as starts for projections."""
+        """:meth:`witness` with finer grids (:data:`CLOSER_FREE`, :data:`CLOSER_PLANTED`; an
+        undecided stance's last look before it is refused: a few ms), and when it finds none,
+        its least violating samples (zoomed in on, then the grid's) as starts for projections.
+        The sampler keeps state between calls: one solver is not for several threads at once."""
         if self._closer is None:
             self._closer = PostureSampler(self.sm, CLOSER_FREE, CLOSER_PLANTED)
             self._closer.keep_nearest = CLOSER_STARTS
@@ -149,3 +172,16 @@ def verdicts_for(geometry: StanceGeometry) -> StanceVerdicts:
     if verdicts is None:
         verdicts = _VERDICTS[geometry] = StanceVerdicts(geometry.sm, geometry)
     return verdicts
+
+
+def project_from(project: Callable[[PostureSurface, StanceEvaluation, int], Optional[StanceEvaluation]],
+                 surface: PostureSurface, near: Sequence[Candidate]) -> Optional[StanceEvaluation]:
+    """``project`` (``StanceModes._project``, :data:`NEAR_STEPS` steps) from each sampled
+    start of ``near``, planted ones completed from their (ψ, h); the first posture found."""
+    ps = surface.ps
+    for c in near:
+        start = surface.at(c.p, guess=surface.calibrate(c.p, c.psi, c.hyp) if ps.planted else None)
+        found = project(surface, start, NEAR_STEPS)
+        if found is not None:
+            return found
+    return None
