@@ -404,15 +404,11 @@ class StanceModes:
                 starts.append(surface.at((nominal[0], nominal[1], nominal[2] + dz), guess=guess))
                 if starts[-1].feasible:
                     return True
-            verdict = verdicts_for(self.geometry).decide(trial, likely=True)  # a witness or a refusal
+            # the field is a hint, not a verdict: the quick checks, then the projections as ever
+            verdict = verdicts_for(self.geometry).decide(trial, quick=True)
             if verdict.posture is not None or verdict.impossible is not None:
                 return verdict.posture is not None
-            if any(start.violation != math.inf and self._project(surface, start) is not None for start in starts):
-                return True
-            if project_from(self._project, surface, verdict.near) is not None:
-                return True
-            found, closer = verdicts_for(self.geometry).closer_look(trial)
-            return found is not None or project_from(self._project, surface, closer) is not None
+            return any(start.violation != math.inf and self._project(surface, start) is not None for start in starts)
 
         ankle_field = ("ankle_distance" if spec.support == "double" and spec.other_ankle[0] == 0.0
                        else "other_ankle")

@@ -74,15 +74,49 @@ class StanceVerdicts:
         #: how often each verdict was reached: "proved", "witness", "sampled", "zoomed", "undecided"
         self.counts: Counter = Counter()
 
-    def decide(self, ps: StancePostures, likely: bool = False) -> Verdict:
+    def decide(self, ps: StancePostures, likely: bool = False, quick: bool = False) -> Verdict:
         """The verdict on ``ps``'s stance (its target and upper body only shape the witness).
-        ``likely``: a posture is expected (a variant of a refused stance): the sampler first,
-        else the proofs first (the cells cost about as much as the samples)."""
-        verdict = self._decide(ps, likely)
+        ``likely``: a posture is expected: the sampler first, else the proofs first (the cells
+        cost about as much as the samples). ``quick`` (a refused stance's variants, which only
+        pick the field the error names): the free-feet samples alone (planted stances only
+        with no pitch and parallel feet, taken as free feet at h = 0), then the cells."""
+        verdict = self._quick(ps) if quick else self._decide(ps, likely)
         kind = ("witness" if verdict.posture is not None else "undecided" if verdict.impossible is None else
                 "proved" if verdict.proved else "zoomed" if self.sampler.refined else "sampled")
         self.counts[kind] += 1
         return verdict
+
+    def _quick(self, ps: StancePostures) -> Verdict:
+        """:meth:`decide` with ``quick``: the hips' proof, a free-feet witness (zoomed in on;
+        planted only where the pitch is 0 and the feet parallel: stance_modes' doc), the
+        cells, and for those stances the sampled check."""
+        g = self.geometry
+        args = (ps.roll, ps.pitch, ps.ankles, ps.planted)
+        self.sampler.refined = False
+        if self.proofs:
+            why = g._hips(*args, ps.fixed_yaw, ps.yaw_targets)
+            if why is not None:
+                return Verdict(None, why, True)
+        # free feet, or planted with no pitch and parallel feet: the free-feet samples (at h = 0,
+        # ψ at the feet's yaw) are the whole check, as StanceGeometry.impossible takes them
+        as_free = not ps.planted or (ps.pitch == 0.0 and ps.yaw_targets[0] == ps.yaw_targets[1])
+        if as_free:
+            found = self._sampled(ps, self.sampler, planted_grid=False)
+            if found is None and self.sampler.miss < self.far_miss:
+                self.sampler.refined = True
+                found = self._checked(ps, self.sampler.refine(REFINE_LEVELS))
+            if found is not None:
+                return Verdict(found, None)
+        if not self.proofs:
+            return Verdict(None, None)
+        why = g._cells(*args, ps.fixed_yaw, ps.fixed_hyp, ps.yaw_targets)
+        if why is not None:
+            return Verdict(None, why, True)
+        miss, zoomed = self.sampler.miss, self.sampler.refined
+        if as_free and miss >= (self.far_refined if zoomed else self.far_miss):
+            return Verdict(None, f"no sample of the legs' joint spaces inside their limits comes within "
+                                 f"{miss:.3f} rad of fitting both legs" + (" (zoomed in)" if zoomed else ""))
+        return Verdict(None, None)
 
     def _decide(self, ps: StancePostures, likely: bool) -> Verdict:
         g = self.geometry
@@ -146,8 +180,10 @@ class StanceVerdicts:
                 return ev
         return None
 
-    def _sampled(self, ps: StancePostures, sampler: PostureSampler) -> Optional[StanceEvaluation]:
-        """:meth:`witness` from the sampler's grids alone."""
+    def _sampled(self, ps: StancePostures, sampler: PostureSampler,
+                 planted_grid: bool = True) -> Optional[StanceEvaluation]:
+        """:meth:`witness` from the sampler's grids alone (``planted_grid`` False: planted
+        stances only by the free-feet shortcut)."""
         if not ps.planted:
             c = sampler.free(ps.roll, ps.pitch, ps.fixed_yaw, ps.fixed_hyp, ps.ankles)
             return None if c is None else self._checked(ps, [c])
@@ -160,6 +196,8 @@ class StanceVerdicts:
                 ev = ps.evaluate((*c.p, yl, 0.0))
                 if ev.feasible and max(abs(e) for e in ps.yaw_error(ev)) <= YAW_TOLERANCE:
                     return ev
+        if not planted_grid:
+            return None
         return self._checked(ps, sampler.planted(ps.roll, ps.pitch, ps.ankles, ps.yaw_targets))
 
 
