@@ -83,6 +83,11 @@ _HALVINGS = 5
 _CLAMP_STEPS = 4  #: least-norm steps back onto the linearised limits per trial step
 
 
+class _OutOfTime(Exception):
+    """A run's deadline passed in the middle of a pass: the best posture so far stands
+    (``max_iterations``), as when it passes between two."""
+
+
 class _Run:
     """Iteration state of one stance solve."""
 
@@ -91,8 +96,10 @@ class _Run:
         self.surface, self.ps = surface, surface.ps
         self.tolerance, self.budget, self.deadline = tolerance, budget, deadline
         # called between passes (ComIkSolver.solve); a run with a deadline is bounded by it.
-        # Also at each posture looked at: a constrained step here takes up to a millisecond
-        self.checkpoint = surface.checkpoint = checkpoint if deadline == math.inf else None
+        # Also at each posture looked at: a constrained step here takes up to a millisecond,
+        # so there a deadline, once a posture is held, ends the run (see _OutOfTime)
+        self.checkpoint = checkpoint if deadline == math.inf else None
+        surface.checkpoint = self.checkpoint if deadline == math.inf else self._check_deadline
         self.passes = 0
         self.best: Optional[StanceEvaluation] = None
         self.best_error = math.inf
@@ -100,6 +107,10 @@ class _Run:
         self.stalled = False
         self.h: Optional[tuple[float, ...]] = None
         self.state: Optional[tuple] = None  #: (stance key, H, chord) for a warm start
+
+    def _check_deadline(self) -> None:
+        if self.best is not None and time.perf_counter() > self.deadline:
+            raise _OutOfTime
 
     def out_of_budget(self) -> bool:
         if self.passes >= self.budget or (self.deadline != math.inf and time.perf_counter() > self.deadline):
@@ -269,7 +280,10 @@ class StanceModes:
             surface.chord = chord
         run = _Run(surface, solver.tolerance, budget, deadline, checkpoint)
         ev = self._feasible_start(surface, p0, guess, spec, rpy, calibrate=chord is None)
-        self._descend(run, ev, h0)
+        try:
+            self._descend(run, ev, h0)
+        except _OutOfTime:
+            pass  # the best posture so far, not final (run.stalled stays False)
         run.state = (key, run.h, surface.chord) if run.h is not None else None
         if initial is not None and run.stalled:
             # as the paper's solver: an unreachable verdict and its posture are the request's
@@ -477,6 +491,7 @@ class StanceModes:
             if run.out_of_budget():
                 run.h = h
                 return
+            run.h = h  # what a warm start takes on, should the deadline pass in this pass
             c, p = ev.com, ev.p
             dp = _matvec(h, (t[0] - c[0], t[1] - c[1], t[2] - c[2]))
             trial = surface.at((p[0] + dp[0], p[1] + dp[1], p[2] + dp[2]), near=ev)
