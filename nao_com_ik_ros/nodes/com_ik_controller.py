@@ -415,8 +415,9 @@ class ComIkController:
         the request: a warm-started solve that ends unreachable is the solver's cold
         re-solve, and should a warm chain stop gaining (less than STALL_IMPROVEMENT over a
         tick, or STALL_GAIN over STALL_TICKS ticks far from the tolerance) the request is
-        solved cold. No tick solves for longer than its time budget (up to the solver's
-        next pass): a cold solve that needs more runs on in the next ticks' slices
+        solved cold. No tick solves for longer than its time budget (up to the end of the
+        solver's pass in the paper's mode, of the posture it looks at in the stance modes):
+        a cold solve that needs more runs on in the next ticks' slices
         (``sliced_solve``), while the last posture is held with status "max_iterations";
         a new command or parameter cancels it.
         """
