@@ -9,7 +9,12 @@ whole-body FK (``kinematics.forward_kinematics``). Every solve starts from the d
 start. Then, per kind, unreachable targets (those COMs moved 4 cm–2 m in random
 directions) and impossible stances (planted double support, step stance, single support,
 free feet: a random torso roll/pitch and other ankle until ``InfeasibleStanceError``), one
-solve each. Prints figures; asserts nothing.
+solve each, with how each was refused (``refusal_kind``). Prints figures; asserts nothing.
+
+:func:`refusal_check` (minutes; not part of the bench) solves random requests, half of
+them absurd, and searches every refused stance again with :func:`thorough_search`: the
+count of refusals it finds a posture for is the false-refusal measurement of
+``solver/stance_verdict.py``.
 """
 from __future__ import annotations
 
@@ -277,7 +282,7 @@ if __name__ == "__main__":  # pragma: no cover
 
 # ---------------------------------------------------------------------- refusals against a thorough search
 
-def thorough_search(modes, ps, sampler, starts: int = 12, steps: int = 40):
+def thorough_search(modes, ps, sampler, starts: int = 16, steps: int = 40):
     """A posture of ``ps``'s stance by a search far more thorough than a solve's: a dense
     sampler (``stance_witness.PostureSampler`` with fine grids), then ``steps`` projection
     steps (``StanceModes._project``) from each of its ``starts`` least violating samples and
@@ -366,7 +371,7 @@ def refusal_check(count: int = 2000, seed: int = 3, model: str = "v40") -> dict:
 
     solver = ComIkSolver(model=model)
     modes = modes_of(solver)
-    dense = PostureSampler(modes.sm, (25, 20, 12), (13, 10, 6, 30))
+    dense = PostureSampler(modes.sm, (31, 25, 15), (17, 12, 8, 40))  # finer than any grid a solve uses
     rng = np.random.default_rng(seed)
     counts = {"requests": count, "postures": 0, "refused": 0, "false": 0}
     kinds: dict = {}

@@ -151,3 +151,21 @@ def test_a_witnessed_stance_is_solved_not_refused() -> None:
         solved += 1
         assert all(math.isfinite(v) for v in result.joint_positions.values())
     assert solved >= 10
+
+
+def test_solve_refusals_are_cross_checked_by_a_reference_search() -> None:
+    """The same through solve(): every InfeasibleStanceError, whichever way it was reached
+    (proved, sampled, zoomed in, or the projections after an undecided verdict), is a
+    stance the reference search cannot find a posture for either, and names a field."""
+    rng = np.random.default_rng(31)
+    refused = 0
+    for i in range(60):
+        com, rpy, kw = _random_request(rng, i % 2 == 1)
+        try:
+            solve_stance(SOLVER, com, rpy, **kw)
+            continue
+        except InfeasibleStanceError as error:
+            assert error.field in {"other_ankle", "ankle_distance", "torso_rpy", "other_foot_yaw"}
+        refused += 1
+        assert not _reference_search(_postures(com, rpy, kw), rng, 800), (i, rpy, kw)
+    assert refused >= 15

@@ -9,19 +9,21 @@ nor the nominal torso position is a posture; ``_blame`` asks for its variants):
    joint spaces inside every limit, and the exact evaluation there (``StancePostures``;
    planted: ``PostureSurface.at``, which holds both feet's yaws to 1e-7 rad) confirms it.
    That posture is returned: a proof that one exists, and the start the projections use
-   when theirs fail (before the witnesses, 471 of 2,116 refusals over 4,000 random requests
-   had a posture, all of them refused because the projections from the nominal torso
-   position failed);
+   when theirs fail;
 3. **impossible, sampled**: no proof either way, and the sampler's nearest miss m (the other
    leg's worst limit violation, rad, a leg's reach over a 0.1 m lever; planted, at least the
    other foot's yaw error) is m ≥ :data:`FAR_MISS`; or, after zooming in on the nearest
    samples (``PostureSampler.refine``, :data:`REFINE_LEVELS` levels, each 3× finer), still
    m ≥ :data:`FAR_REFINED`. A posture could still hide in a sliver between the samples, so
-   this is a measured check, like the paper mode's (``stance_feasibility``): over 4,000
-   random requests, half of them absurd (``stance_benchmark.refusal_check``), a thorough
-   search (a dense sampler, then 40 projection steps from each of its 12 nearest samples
-   and 5 nominal torso heights) found a posture for none of the 220 sampled refusals and
-   3 of the 229 zoomed ones at FAR_REFINED = 0.05 (hence 0.08).
+   this is a measured check, like the paper mode's (``stance_feasibility``):
+   ``stance_benchmark.refusal_check`` solves 4,000 random requests, half of them absurd,
+   and searches every refused stance again (a sampler far denser than any here, then 40
+   projection steps from each of its 16 nearest samples and 5 nominal torso heights). With
+   the thresholds here (seed 79): of 1,629 refusals it found a posture for 6 (0.37 %):
+   none of 1,138 proved, none of 36 sampled, 1 of 258 zoomed in, 5 of 197 refused by the
+   projections after an undecided verdict. Before this module, 471 of 2,116 (22 %), all
+   by the projections (seed 11). Lower thresholds refused postures: 2 of 216 at
+   FAR_MISS = 0.25, 3 of 229 at FAR_REFINED = 0.05.
 
 Anything else is undecided (``Verdict(None, None, near=…)``): the caller projects from
 its tries, then from the nearest samples, then takes a closer look (:meth:`closer_look`:
@@ -42,10 +44,10 @@ from .stance_witness import Candidate, PostureSampler
 
 #: rad: a sampler's nearest miss this far from fitting refuses the stance (measured: module doc)
 FAR_MISS = 0.6
-CLOSER_FREE, CLOSER_PLANTED = (17, 13, 9), (11, 8, 6, 20)  #: the closer look's grids
+CLOSER_FREE, CLOSER_PLANTED = (17, 13, 9), (13, 10, 6, 30)  #: the closer look's grids
 FAR_REFINED = 0.12  #: rad: the same after zooming in on the nearest samples (measured likewise)
 REFINE_LEVELS = 3  #: levels of ``PostureSampler.refine``
-CLOSER_STARTS = 8  #: the closer look's least violating grid samples handed back as starts
+CLOSER_STARTS = 10  #: the closer look's least violating grid samples handed back as starts
 NEAR_STEPS = 8  #: projection steps from each of those starts
 NEAR_STARTS = 4  #: an undecided stance's least violating samples handed back as starts for projections
 

@@ -32,6 +32,15 @@ both legs are inside their limits with e small. Every witness is checked by the 
 exact evaluation (``planted_surface.PostureSurface.at`` completes (ψ, h) to the 1e-7 rad
 of the planted yaws), so a witness is a posture, never a guess.
 
+**Zooming in** (:meth:`PostureSampler.refine`): around the few least violating samples, a
+3ᵈ pattern (d = 3 joint parameters r, k, fraction; 4 with planted h) at a third of the
+grid's spacing, then around the best of those at a ninth, and so on: branch-and-bound's
+refinement of the cells that survive, without the bound. A sample that fits with margin
+(planted: violation + 3·|yaw error| ≤ −1e-4 rad, the completion moving each joint by about
+that) goes to the exact check; the least violation seen is the sampler's :attr:`miss`.
+
+The miss of a sample is the other leg's largest limit violation there (rad), a leg out of
+reach counting its excess over a 0.1 m lever; planted, at least the other foot's yaw error.
 Sampling can miss a posture (a thin sliver of the feasible set); a miss proves nothing.
 """
 from __future__ import annotations
