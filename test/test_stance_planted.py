@@ -110,9 +110,13 @@ def test_planted_bad_input_names_the_field():
     with pytest.raises(InvalidInputError) as e:
         solve_stance(SOLVER, (0.0, -0.05, 0.2), (0.0,), feet="planted")
     assert e.value.field == "torso_rpy"
+    # the shared HipYawPitch turns the feet apart: 2.5 rad is beyond it (proved from the
+    # geometry), 1.5 rad is not (a posture with HipYawPitch ≈ 0.74 rad) and must not be refused
     with pytest.raises(InfeasibleStanceError) as e:
-        solve_stance(SOLVER, (0.0, -0.05, 0.2), (0.0, 0.0), feet="planted", other_foot_yaw=1.5)
+        solve_stance(SOLVER, (0.0, -0.05, 0.2), (0.0, 0.0), feet="planted", other_foot_yaw=2.5)
     assert e.value.field == "other_foot_yaw"
+    turned = solve_stance(SOLVER, (0.0, -0.05, 0.2), (0.0, 0.0), feet="planted", other_foot_yaw=1.5)
+    assert_stance_result(SOLVER, turned, "planted", "double", (0.0, -0.1, 0.0), 1.5)
     with pytest.raises(InfeasibleStanceError) as e:
         solve_stance(SOLVER, (0.0, -0.05, 0.2), (0.0, 0.0), feet="planted", ankle_distance=0.6)
     assert e.value.field == "ankle_distance"
