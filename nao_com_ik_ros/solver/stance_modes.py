@@ -27,9 +27,13 @@ posture looked at is completed by the (ψ, h) that hold the feet's yaws
    :class:`InfeasibleStanceError` names the field (``other_ankle`` or ``ankle_distance``
    if no posture exists even with the torso upright, else ``other_foot_yaw`` if one exists
    with parallel feet, else ``torso_rpy``); ankles farther apart than the legs can span
-   are refused from geometry alone, and so is any stance (or, for the field, its upright
-   or parallel-feet variant) that ``stance_mode_feasibility``'s necessary conditions rule
-   out: no projection is tried there, since none could find a posture;
+   are refused from geometry alone. Where neither the start nor the nominal torso
+   position is a posture, ``stance_verdict`` decides first: a stance (or, for the field,
+   its upright or parallel-feet variant) that ``stance_mode_feasibility``'s necessary
+   conditions rule out, or whose joint-space samples miss by far, is refused without
+   projections; a sampled posture is the start should the projections fail; an
+   undecided stance is refused only after projections from its nearest samples and a
+   closer look with finer ones;
 2. the free descent: p ← p + H·(X_tc − X_c) (eq. 8), H ≈ (∂X_c/∂p)⁻¹ from the model at a
    nominal stance, refined by Broyden's update after every pass;
 3. where a step would leave the feasible set or stops lowering the error, the constrained
