@@ -16,7 +16,7 @@ nor the nominal torso position is a posture; ``_blame`` asks for its variants):
    samples (``PostureSampler.refine``, :data:`REFINE_LEVELS` levels, each 3× finer), still
    m ≥ :data:`FAR_REFINED`. A posture could still hide in a sliver between the samples, so
    this is a measured check, like the paper mode's (``stance_feasibility``):
-   ``stance_benchmark.refusal_check`` solves 4,000 random requests, half of them absurd,
+   ``stance_refusal_check.refusal_check`` solves 4,000 random requests, half of them absurd,
    and searches every refused stance again (a sampler far denser than any here, then 40
    projection steps from each of its 16 nearest samples and 5 nominal torso heights). With
    the thresholds here (seed 79): of 1,629 refusals it found a posture for 6 (0.37 %):
