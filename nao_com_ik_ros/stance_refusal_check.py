@@ -68,7 +68,7 @@ def refusal_kind(message: str) -> str:
     return "projections" if "(binding:" in message else "proved"
 
 
-def _random_request(rng: np.random.Generator, absurd: bool) -> tuple:
+def random_request(rng: np.random.Generator, absurd: bool) -> tuple:
     """One stance-mode request: absurd (torso roll/pitch ±π, ankles 1 mm–1 m apart, other
     foot yaw ±π) or plausible (roll/pitch ~ N(0, 0.3), the other ankle near its usual place)."""
     feet = "planted" if rng.random() < 0.6 else "free"
@@ -114,7 +114,7 @@ def refusal_check(count: int = 2000, seed: int = 3, model: str = "v40") -> dict:
     kinds: dict = {}
     false: list = []
     for i in range(count):
-        com, rpy, kw = _random_request(rng, i % 2 == 1)
+        com, rpy, kw = random_request(rng, i % 2 == 1)
         try:
             solve_stance(solver, com, rpy, **kw)
             counts["postures"] += 1

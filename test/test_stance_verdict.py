@@ -15,7 +15,7 @@ from nao_com_ik_ros.solver.stance_modes import modes_of, solve_stance
 from nao_com_ik_ros.solver.stance_postures import StancePostures
 from nao_com_ik_ros.solver.stance_spec import stance_spec
 from nao_com_ik_ros.solver.stance_verdict import verdicts_for
-from nao_com_ik_ros.stance_benchmark import _random_request
+from nao_com_ik_ros.stance_refusal_check import random_request
 
 from test_stance_impossible import _random_postures
 
@@ -95,7 +95,7 @@ def test_refusals_are_cross_checked_by_a_reference_search() -> None:
     rng = np.random.default_rng(21)
     refused = 0
     for i in range(90):
-        com, rpy, kw = _random_request(rng, i % 2 == 1)
+        com, rpy, kw = random_request(rng, i % 2 == 1)
         ps = _postures(com, rpy, kw)
         verdict = VERDICTS.decide(ps)
         if verdict.impossible is None:
@@ -109,7 +109,7 @@ def test_witnesses_are_postures_of_the_stance() -> None:
     rng = np.random.default_rng(22)
     found = 0
     for i in range(120):
-        com, rpy, kw = _random_request(rng, i % 3 == 0)
+        com, rpy, kw = random_request(rng, i % 3 == 0)
         ps = _postures(com, rpy, kw)
         ev = VERDICTS.witness(ps)
         if ev is not None:
@@ -140,7 +140,7 @@ def test_a_witnessed_stance_is_solved_not_refused() -> None:
     rng = np.random.default_rng(23)
     solved = 0
     for i in range(150):
-        com, rpy, kw = _random_request(rng, True)
+        com, rpy, kw = random_request(rng, True)
         ps = _postures(com, rpy, kw)
         if VERDICTS.witness(ps) is None:
             continue
@@ -160,7 +160,7 @@ def test_solve_refusals_are_cross_checked_by_a_reference_search() -> None:
     rng = np.random.default_rng(31)
     refused = 0
     for i in range(60):
-        com, rpy, kw = _random_request(rng, i % 2 == 1)
+        com, rpy, kw = random_request(rng, i % 2 == 1)
         try:
             solve_stance(SOLVER, com, rpy, **kw)
             continue
