@@ -243,20 +243,33 @@ def _violation(space: TorsoSpace, om: np.ndarray, oq: np.ndarray, on: np.ndarray
     reach = np.sqrt(s2) - (l1 + l2)
     if not (keep & (reach <= 0.0)).any():  # (an impossible stance, mostly) no angles to check
         return np.where(keep, 1.0 + reach, np.inf)
-    a = np.empty((5,) + s2.shape)  # the other leg's five angles, joint by joint
+    rows = (slice(None),) + (None,) * (s2.ndim - 2)  # (5, 2, 1) ranges across any leading axes
+    angles, _, _ = limit_excess(ox, oy, oz, s2, on0, on1, on2, g.middle[rows], g.half[rows], l1, l2)
+    return np.where(keep, np.where(reach > 0.0, 1.0 + reach, angles), np.inf)
+
+
+def limit_excess(x: np.ndarray, y: np.ndarray, z: np.ndarray, s2: np.ndarray, n0: np.ndarray, n1: np.ndarray,
+                 n2: np.ndarray, middle: np.ndarray, half: np.ndarray, thigh: float,
+                 tibia: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A leg's closed form (``leg_kinematics.leg_angles``) on arrays, from its ankle seen
+    from its hip (x, y, z), s2 = x² + y² + z², and W's vertical (n0, n1, n2) in its pelvis
+    frame (broadcast against x): the largest of |angle − middle| − half over its five
+    joints (rad, ≤ 0 inside every limit; ``middle`` and ``half`` (5, …) broadcast likewise),
+    and the hip roll's cos and sin. The reach is the caller's (the angles mean nothing
+    beyond it)."""
+    l1, l2 = thigh, tibia
+    a = np.empty((5,) + s2.shape)  # the leg's five angles, joint by joint
     roll, pitch, knee, ankle_pitch, ankle_roll = a
     ck = np.clip((s2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0, 1.0)
     np.arccos(ck, out=knee)
-    rho = np.maximum(np.hypot(oy, oz), 1e-12)  # the ankle's distance from the hip-roll axis
-    cr, sr = -oz / rho, oy / rho  # cos and sin of the hip roll atan2(y, −z)
-    np.arctan2(oy, -oz, out=roll)
-    np.subtract(np.arctan2(-ox, rho), np.arctan2(l2 * np.sqrt(1.0 - ck * ck), l1 + l2 * ck), out=pitch)
-    np.subtract(np.arctan2(on0, cr * on2 - sr * on1) - pitch, knee, out=ankle_pitch)
-    np.negative(np.arcsin(np.clip(cr * on1 + sr * on2, -1.0, 1.0)), out=ankle_roll)
-    rows = (slice(None),) + (None,) * (s2.ndim - 2)  # (5, 2, 1) ranges across any leading axes
-    a -= g.middle[rows]  # the largest of max(a − upper, lower − a) = |a − middle| − half
-    angles = (np.abs(a, out=a) - g.half[rows]).max(axis=0)
-    return np.where(keep, np.where(reach > 0.0, 1.0 + reach, angles), np.inf)
+    rho = np.maximum(np.hypot(y, z), 1e-12)  # the ankle's distance from the hip-roll axis
+    cr, sr = -z / rho, y / rho  # cos and sin of the hip roll atan2(y, −z)
+    np.arctan2(y, -z, out=roll)
+    np.subtract(np.arctan2(-x, rho), np.arctan2(l2 * np.sqrt(1.0 - ck * ck), l1 + l2 * ck), out=pitch)
+    np.subtract(np.arctan2(n0, cr * n2 - sr * n1) - pitch, knee, out=ankle_pitch)
+    np.negative(np.arcsin(np.clip(cr * n1 + sr * n2, -1.0, 1.0)), out=ankle_roll)
+    a -= middle  # the largest of max(a − upper, lower − a) = |a − middle| − half
+    return (np.abs(a, out=a) - half).max(axis=0), cr, sr
 
 
 def _sample(space: TorsoSpace, stance: Stance) -> Samples:

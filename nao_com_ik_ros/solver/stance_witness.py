@@ -50,6 +50,7 @@ from typing import NamedTuple, Optional, Sequence
 
 import numpy as np
 
+from .stance_feasibility import limit_excess
 from .stance_postures import StanceModel
 
 _ROLLS, _KNEES, _FRACTIONS = 9, 7, 5  #: samples per leg (free feet): hip roll, knee, hip-pitch fraction
@@ -201,17 +202,8 @@ class PostureSampler:
         x, y, z = v[..., 0, :], v[..., 1, :], v[..., 2, :]
         s2 = x * x + y * y + z * z
         reach = np.sqrt(s2) - (l1 + l2)
-        ck = np.clip((s2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2), -1.0, 1.0)
-        knee = np.arccos(ck)
-        rho = np.maximum(np.hypot(y, z), 1e-12)
-        cr, sr = -z / rho, y / rho
-        pitch = np.arctan2(-x, rho) - np.arctan2(l2 * np.sqrt(1.0 - ck * ck), l1 + l2 * ck)
-        n0, n1, n2 = n[..., 0, None], n[..., 1, None], n[..., 2, None]
-        mid, half = lim.mid, lim.half
-        worst = np.abs(np.arctan2(y, -z) - mid[0]) - half[0]
-        for j, angle in ((1, pitch), (2, knee), (3, np.arctan2(n0, cr * n2 - sr * n1) - pitch - knee),
-                         (4, -np.arcsin(np.clip(cr * n1 + sr * n2, -1.0, 1.0)))):
-            worst = np.maximum(worst, np.abs(angle - mid[j]) - half[j])
+        worst, cr, sr = limit_excess(x, y, z, s2, n[..., 0, None], n[..., 1, None], n[..., 2, None],
+                                     lim.mid, lim.half, l1, l2)
         return np.maximum(worst, reach * (1.0 / _REACH_LEVER)), cr, sr
 
     # ------------------------------------------------------------------ free feet
