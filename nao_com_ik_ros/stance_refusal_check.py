@@ -103,7 +103,6 @@ def refusal_check(count: int = 2000, seed: int = 3, model: str = "v40") -> dict:
     from .solver import ComIkSolver
     from .solver.stance_modes import modes_of, solve_stance
     from .solver.stance_spec import stance_spec
-    from .solver.stance_verdict import verdicts_for
     from .solver.stance_witness import PostureSampler
 
     solver = ComIkSolver(model=model)
@@ -136,7 +135,7 @@ def refusal_check(count: int = 2000, seed: int = 3, model: str = "v40") -> dict:
             false.append((com, rpy, kw, kind))
     counts["by_kind"] = kinds
     counts["false_requests"] = false
-    counts["verdicts"] = dict(verdicts_for(modes.geometry).counts)
+    counts["verdicts"] = dict(modes.verdicts.counts)
     print(f"  refusals against a thorough search ({count} random requests, half absurd): {counts['refused']} "
           f"refused, a posture found for {counts['false']} of them; by kind (refused, posture found): {kinds}; "
           f"verdicts without iterating (stances and their blame's variants): {counts['verdicts']}")

@@ -16,7 +16,6 @@ from nao_com_ik_ros.solver.stance_mode_feasibility import StanceGeometry
 from nao_com_ik_ros.solver.stance_modes import modes_of, solve_stance
 from nao_com_ik_ros.solver.stance_postures import StancePostures
 from nao_com_ik_ros.solver.stance_spec import stance_spec
-from nao_com_ik_ros.solver.stance_verdict import verdicts_for
 
 SOLVER = ComIkSolver(model="v40")
 MODES = modes_of(SOLVER)
@@ -122,7 +121,7 @@ def test_proved_verdicts_name_the_field_the_projections_name(monkeypatch: pytest
     decide): the same verdict and field."""
     requests = _requests(np.random.default_rng(12), 150)
     with_proofs = [_verdict(*r)[0] for r in requests]
-    monkeypatch.setattr(verdicts_for(MODES.geometry), "proofs", False)
+    monkeypatch.setattr(MODES.verdicts, "proofs", False)
     without = [_verdict(*r)[0] for r in requests]
     assert with_proofs == without
     assert sum(v != "posture" for v in with_proofs) >= 70  # mostly impossible: the proofs were exercised

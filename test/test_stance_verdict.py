@@ -14,7 +14,6 @@ from nao_com_ik_ros.solver.planted_surface import YAW_TOLERANCE, PostureSurface
 from nao_com_ik_ros.solver.stance_modes import modes_of, solve_stance
 from nao_com_ik_ros.solver.stance_postures import StancePostures
 from nao_com_ik_ros.solver.stance_spec import stance_spec
-from nao_com_ik_ros.solver.stance_verdict import verdicts_for
 from nao_com_ik_ros.stance_refusal_check import random_request
 
 from test_stance_impossible import _random_postures
@@ -22,7 +21,7 @@ from test_stance_impossible import _random_postures
 SOLVER = ComIkSolver(model="v40")
 MODES = modes_of(SOLVER)
 SM = MODES.sm
-VERDICTS = verdicts_for(MODES.geometry)
+VERDICTS = MODES.verdicts
 
 
 def _postures(com, rpy, kw) -> StancePostures:

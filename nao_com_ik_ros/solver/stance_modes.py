@@ -68,7 +68,7 @@ from .stance_results import StanceResult, as_paper_result
 from .stance_mode_feasibility import StanceGeometry
 from .stance_spec import StanceSpec, stance_spec
 from .stance_steps import LIMIT_MARGIN, Linearisation, qp_step, restore_step
-from .stance_verdict import project_from, verdicts_for
+from .stance_verdict import StanceVerdicts, project_from
 from .torso_update import placement_for_fixed_com
 from .validation import finite_vector, leg_joint_angles, positive
 
@@ -100,8 +100,10 @@ class _Run:
         # called between passes (ComIkSolver.solve); a run with a deadline is bounded by it.
         # Also at each posture looked at: a constrained step here takes up to a millisecond,
         # so there a deadline, once a posture is held, ends the run (see _OutOfTime)
-        self.checkpoint = checkpoint if deadline == math.inf else None
-        surface.checkpoint = self.checkpoint if deadline == math.inf else self._check_deadline
+        if deadline == math.inf:
+            self.checkpoint = surface.checkpoint = checkpoint
+        else:
+            self.checkpoint, surface.checkpoint = None, self._check_deadline
         self.passes = 0
         self.best: Optional[StanceEvaluation] = None
         self.best_error = math.inf
@@ -157,6 +159,7 @@ class StanceModes:
         self.solver = solver
         self.sm = StanceModel(solver.model)
         self.geometry = StanceGeometry(self.sm)  #: proofs that a stance has no posture
+        self.verdicts = StanceVerdicts(self.sm, self.geometry)  #: decides a stance before any projection
         self._nominal_h = self._nominal_inverse_jacobian()
 
     # ------------------------------------------------------------------ public
@@ -290,7 +293,7 @@ class StanceModes:
         tries = [ev] if within else []
         tries.append(surface.at(nominal, guess=nominal_guess))
         witness, near = None, ()
-        verdicts = verdicts_for(self.geometry)
+        verdicts = self.verdicts
         if not tries[-1].feasible:
             # the stance in doubt: decided from the geometry where it can be (stance_verdict):
             # a refusal needs no projections, a witness is the start they may fail to find
@@ -341,7 +344,7 @@ class StanceModes:
                 if starts[-1].feasible:
                     return True
             # the field is a hint, not a verdict: the quick checks, then the projections as ever
-            verdict = verdicts_for(self.geometry).decide(trial, quick=True)
+            verdict = self.verdicts.decide(trial, quick=True)
             if verdict.posture is not None or verdict.impossible is not None:
                 return verdict.posture is not None
             return any(start.violation != math.inf and self._project(surface, start) is not None for start in starts)

@@ -33,7 +33,6 @@ when all of that fails is the stance refused.
 from __future__ import annotations
 
 import math
-import weakref
 from collections import Counter
 from typing import Callable, NamedTuple, Optional, Sequence
 
@@ -201,17 +200,6 @@ class StanceVerdicts:
         if not planted_grid:
             return None
         return self._checked(ps, sampler.planted(ps.roll, ps.pitch, ps.ankles, ps.yaw_targets))
-
-
-_VERDICTS: "weakref.WeakKeyDictionary[StanceGeometry, StanceVerdicts]" = weakref.WeakKeyDictionary()
-
-
-def verdicts_for(geometry: StanceGeometry) -> StanceVerdicts:
-    """The :class:`StanceVerdicts` of one solver's geometry (built on first use, kept with it)."""
-    verdicts = _VERDICTS.get(geometry)
-    if verdicts is None:
-        verdicts = _VERDICTS[geometry] = StanceVerdicts(geometry.sm, geometry)
-    return verdicts
 
 
 def project_from(project: Callable[[PostureSurface, StanceEvaluation, int], Optional[StanceEvaluation]],
