@@ -51,3 +51,37 @@ def sole_in_plane(side: str, ankle_xy, yaw: float, version: str = "v50") -> np.n
     corners = sole_outline(side, version)
     rotated = corners @ np.array([[c, s], [-s, c]])
     return rotated + np.asarray(ankle_xy, dtype=float)[:2]
+
+
+#: m: the sole's bottom to the ankle joint centre (the URDF's ``l_sole``/``r_sole`` plane);
+#: a swing sole lifted less than this above the other foot's sole still meets its foot body
+SOLE_BELOW_ANKLE = 0.04511
+
+
+def sole_separation(corners_a: np.ndarray, corners_b: np.ndarray) -> float:
+    """How far apart two convex outlines (K×2, m) are in the ground plane, by the separating
+    axis theorem over both outlines' edge normals: positive, a gap at least this wide
+    separates them; zero or negative, they overlap (by at least −value along every axis)."""
+    best = -np.inf
+    for poly in (corners_a, corners_b):
+        edges = np.roll(poly, -1, axis=0) - poly
+        normals = np.column_stack((edges[:, 1], -edges[:, 0]))
+        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+        pa, pb = corners_a @ normals.T, corners_b @ normals.T  # (K, axes) projections
+        gaps = np.maximum(pb.min(axis=0) - pa.max(axis=0), pa.min(axis=0) - pb.max(axis=0))
+        best = max(best, float(gaps.max()))
+    return best
+
+
+def soles_overlap(left_ankle, left_yaw: float, right_ankle, right_yaw: float,
+                  version: str = "v50") -> float | None:
+    """The depth (m, > 0) by which the two soles overlap for the ankles at ``left_ankle`` and
+    ``right_ankle`` (x, y, z in W) and the feet turned by their yaws about the vertical, or
+    None when they do not. Soles whose heights differ by :data:`SOLE_BELOW_ANKLE` or more
+    (a swing foot lifted over the other) pass over each other and do not overlap."""
+    left, right = np.asarray(left_ankle, dtype=float), np.asarray(right_ankle, dtype=float)
+    if len(left) > 2 and len(right) > 2 and abs(left[2] - right[2]) >= SOLE_BELOW_ANKLE:
+        return None
+    separation = sole_separation(sole_in_plane("L", left, left_yaw, version),
+                                 sole_in_plane("R", right, right_yaw, version))
+    return None if separation > 0.0 else -separation
