@@ -30,6 +30,6 @@ def test_a_turned_foot_overlaps_where_a_straight_one_does_not():
 def test_separation_is_the_gap_between_parallel_soles():
     a = sole_in_plane("L", (0.0, 0.0), 0.0)
     b = sole_in_plane("R", (0.0, -0.15), 0.0)
-    assert sole_separation(a, b) == pytest.approx(0.15 - 0.0474 - 0.0406)
+    assert sole_separation(a, b) == pytest.approx(0.15 - 0.0406 - 0.0406)  # both inner edges 40.6 mm from their ankles
     turned = sole_in_plane("R", (0.0, -0.15), math.pi / 2)
     assert sole_separation(a, turned) < sole_separation(a, b)
