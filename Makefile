@@ -36,7 +36,7 @@ test: $(TEST_VENV)/.installed
 
 bench: $(RUN_VENV)/.installed
 	$(RUN_VENV)/bin/python -m nao_com_ik_ros bench
-	$(LOCAL_DDS) $(RUN_VENV)/bin/python -m nao_com_ik_ros.node_benchmark
+	$(LOCAL_DDS) $(RUN_VENV)/bin/python -m nao_com_ik_ros.bench.node_benchmark
 
 figures: $(RUN_VENV)/.installed
 	$(RUN_VENV)/bin/python -m nao_com_ik_ros.visualization.make_figures docs/figures

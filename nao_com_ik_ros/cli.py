@@ -16,8 +16,7 @@ from .exceptions import InvalidInputError
 from .model import LEG_JOINT_NAMES, MODEL_VERSIONS
 from .solver import ComIkResult, ComIkSolver
 from .solver.paper_cases import PAPER_CASES, paper_to_w
-from .solver.stance_modes import solve_stance
-from .solver.stance_spec import FEET_MODES, SUPPORT_MODES
+from .solver.stances.stance_spec import FEET_MODES, SUPPORT_MODES
 
 PAPER_HELP = (
     "take a paper input (section 5) mapped into W: a paper (x, y, z, α, β, γ, d) in mm is the "
@@ -141,7 +140,7 @@ def _stance_text(result: ComIkResult) -> str:
 
 
 def _requests(args: argparse.Namespace) -> dict[str, tuple]:
-    """label → (com, torso_rpy, stance keywords of :func:`solve_stance`)."""
+    """label → (com, torso_rpy, stance keywords of :meth:`ComIkSolver.solve`)."""
     if args.paper:
         for flag, value in (("--com", args.com), ("--rpy", args.rpy), ("--ankle-distance", args.ankle_distance),
                             ("--other-ankle", args.other_ankle), ("--other-foot-yaw", args.other_foot_yaw)):
@@ -178,7 +177,7 @@ def _requests(args: argparse.Namespace) -> dict[str, tuple]:
 def _solve(args: argparse.Namespace) -> int:
     solver = ComIkSolver(model=args.model, tolerance=args.tolerance,
                          max_iterations=args.max_iterations, hip_yaw_pitch=args.hip_yaw_pitch)
-    results = {label: solve_stance(solver, com, rpy, **stance)
+    results = {label: solver.solve(com, rpy, **stance)
                for label, (com, rpy, stance) in _requests(args).items()}
     if args.json:
         if len(results) == 1:
@@ -204,7 +203,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     args = _parser().parse_args(argv)
     try:
         if args.command == "bench":
-            from .benchmark import run_benchmark
+            from .bench.solver_benchmark import run_benchmark
 
             run_benchmark(model=args.model, targets=args.targets, batch=args.batch, seed=args.seed)
             return 0

@@ -17,8 +17,8 @@ import pytest
 from nao_com_ik_ros.kinematics.forward_kinematics import body_poses, com_in_support, com_in_torso
 from nao_com_ik_ros.kinematics.rotations import axis_angle_matrix, rpy_to_matrix
 from nao_com_ik_ros.model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES, NaoModel, load_model
-from nao_com_ik_ros.solver.array_ops import SCALAR
-from nao_com_ik_ros.solver.leg_kinematics import LegBodies, LegFrame, solve_leg
+from nao_com_ik_ros.solver.numerics.array_ops import SCALAR
+from nao_com_ik_ros.solver.legs.leg_kinematics import LegBodies, LegFrame, solve_leg
 
 #: ``shared/`` beside the clone (CI has it; a user's checkout may not).
 SHARED_DIR = pathlib.Path(__file__).resolve().parents[2] / "shared"

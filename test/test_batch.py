@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-pytest.importorskip("nao_com_ik_ros.solver.batch")
+pytest.importorskip("nao_com_ik_ros.solver.batch.paper_batch")
 
 from helpers_solver import assert_feasible_joints, assert_feasible_stance, random_reachable_targets  # noqa: E402
 from nao_com_ik_ros import ComIkSolver, InvalidInputError  # noqa: E402

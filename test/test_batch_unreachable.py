@@ -6,10 +6,10 @@ import pytest
 
 from test_batch import assert_feasible_rows
 from nao_com_ik_ros import ComIkSolver
-from nao_com_ik_ros.benchmark import random_reachable_targets, random_unreachable_targets
-from nao_com_ik_ros.solver import batch as batch_module
-from nao_com_ik_ros.solver.batch_constrained import _NEAREST, _TAIL, step
-from nao_com_ik_ros.solver.feasible_set import LIMIT_MARGIN, REACH_MARGIN
+from nao_com_ik_ros.bench.solver_benchmark import random_reachable_targets, random_unreachable_targets
+from nao_com_ik_ros.solver.batch import paper_batch as batch_module
+from nao_com_ik_ros.solver.batch.constrained import _NEAREST, _TAIL, step
+from nao_com_ik_ros.solver.stances.feasible_set import LIMIT_MARGIN, REACH_MARGIN
 
 SOLVERS = {(version, hyp): ComIkSolver(version, hip_yaw_pitch=hyp) for version, hyp in
            (("v40", 0.0), ("v50", 0.0), ("v40", -0.25))}

@@ -20,13 +20,13 @@ def solver(request):
 
 
 def _stance(solver, target):
-    return solver.space.stance((0.0, 0.0, 0.0), rpy_entries(*target.torso_rpy), target.ankle_distance,
-                               solver._zero_pose_moment)
+    return solver.paper.space.stance((0.0, 0.0, 0.0), rpy_entries(*target.torso_rpy), target.ankle_distance,
+                               solver.paper.zero_pose_moment)
 
 
 def _central(solver, stance, p, direction):
     """(∂COM/∂direction, ∂g/∂direction) by central differences of the closed form."""
-    space = solver.space
+    space = solver.paper.space
     plus = space.evaluate(stance, tuple(p + STEP * direction))
     minus = space.evaluate(stance, tuple(p - STEP * direction))
     com = (np.array(space.com(stance, plus)) - np.array(space.com(stance, minus))) / (2 * STEP)
@@ -36,7 +36,7 @@ def _central(solver, stance, p, direction):
 
 def test_linearisation_matches_central_differences_inside(solver):
     """Away from full stretch every entry of J and G is the derivative of the closed form."""
-    space, checked = solver.space, 0
+    space, checked = solver.paper.space, 0
     for target in random_reachable_targets(40, seed=71, model=solver.model.version):
         stance = _stance(solver, target)
         ev = space.evaluate(stance, tuple(target.torso_position))
@@ -56,8 +56,8 @@ def test_linearisation_matches_central_differences_inside(solver):
 def test_linearisation_at_full_stretch(solver):
     """With a leg straight: along the reach sphere J and G are the closed form's derivatives,
     along its normal J is the model's nominal one (the closed form's is infinite there)."""
-    space, checked = solver.space, 0
-    nominal = np.linalg.inv(np.reshape(solver._initial_inverse_jacobian, (3, 3)))
+    space, checked = solver.paper.space, 0
+    nominal = np.linalg.inv(np.reshape(solver.paper.initial_inverse_jacobian, (3, 3)))
     for target in random_reachable_targets(40, seed=72, model=solver.model.version):
         stance = _stance(solver, target)
         inside = space.evaluate(stance, tuple(target.torso_position))

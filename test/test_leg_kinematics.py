@@ -11,8 +11,8 @@ from helpers_solver import leg_frame_for
 from nao_com_ik_ros.kinematics.forward_kinematics import body_poses
 from nao_com_ik_ros.kinematics.rotations import axis_angle_matrix
 from nao_com_ik_ros.model import load_model
-from nao_com_ik_ros.solver.array_ops import ARRAY, SCALAR
-from nao_com_ik_ros.solver.leg_kinematics import SOLVED_SUFFIXES, LegBodies, solve_leg
+from nao_com_ik_ros.solver.numerics.array_ops import ARRAY, SCALAR
+from nao_com_ik_ros.solver.legs.leg_kinematics import SOLVED_SUFFIXES, LegBodies, solve_leg
 
 VERSIONS = ("v33", "v40", "v50")
 
@@ -172,8 +172,8 @@ def test_scalar_and_array_ops_agree(side, hip_yaw_pitch):
 
 def test_leg_angles_agree_with_solve_leg():
     """``leg_angles`` (the feasibility checks' closed form) gives solve_leg's angles."""
-    from nao_com_ik_ros.solver.array_ops import ARRAY
-    from nao_com_ik_ros.solver.leg_kinematics import leg_angles
+    from nao_com_ik_ros.solver.numerics.array_ops import ARRAY
+    from nao_com_ik_ros.solver.legs.leg_kinematics import leg_angles
 
     model = load_model("v50")
     rng = np.random.default_rng(3)

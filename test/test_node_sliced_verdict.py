@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from nao_com_ik_ros import ComIkSolver
-from nao_com_ik_ros import benchmark as bench
+from nao_com_ik_ros.bench import solver_benchmark as bench
 from nao_com_ik_ros.kinematics.rotations import rpy_to_quaternion
 from nao_com_ik_ros.model import LEG_JOINT_NAMES
 from nao_com_ik_ros.nodes.com_ik_controller import WARN, ComIkController, ComIkSettings

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from nao_com_ik_ros import ComIkSolver
-from nao_com_ik_ros import benchmark as bench
+from nao_com_ik_ros.bench import solver_benchmark as bench
 from nao_com_ik_ros.model import LEG_JOINT_NAMES
 from nao_com_ik_ros.nodes.sliced_solve import SlicedRunner, call_within
 

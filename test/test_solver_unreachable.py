@@ -17,8 +17,8 @@ from nao_com_ik_ros import ComIkSolver, InfeasibleStanceError, InvalidInputError
 from nao_com_ik_ros.kinematics.forward_kinematics import com_in_support
 from nao_com_ik_ros.kinematics.rotations import rpy_to_matrix
 from nao_com_ik_ros.model import LEG_JOINT_NAMES, load_model
-from nao_com_ik_ros.solver.array_ops import ARRAY
-from nao_com_ik_ros.solver.leg_kinematics import LegBodies, solve_leg
+from nao_com_ik_ros.solver.numerics.array_ops import ARRAY
+from nao_com_ik_ros.solver.legs.leg_kinematics import LegBodies, solve_leg
 
 MODEL = "v50"
 SOLVER = ComIkSolver(MODEL)
@@ -35,7 +35,7 @@ class Reference:
         self.frames = [leg_frame_for(leg, self.rotation, ankle)
                        for leg, ankle in zip(self.legs, (np.zeros(3), np.array([0.0, -d, 0.0])))]
         self.mass = nao.total_mass
-        upper = SOLVER._zero_pose_moment  # torso, head, arms at 0, pelvis, legs' mass at the hips
+        upper = SOLVER.paper.zero_pose_moment  # torso, head, arms at 0, pelvis, legs' mass at the hips
         self.offset = self.rotation @ upper / self.mass
         reach = nao.legs.thigh_length + nao.legs.tibia_length
         hips = [self.rotation @ leg.hip_origin for leg in self.legs]
@@ -182,20 +182,20 @@ def test_far_targets_are_not_left_at_a_corner_of_their_first_start(model, com, r
     """As close as the best of the constrained searches from each of the ten closest
     samples (to 0.5 mm)."""
     from nao_com_ik_ros.kinematics.rotations import rpy_entries
-    from nao_com_ik_ros.solver.constrained_search import constrained_descent
-    from nao_com_ik_ros.solver.outer_iteration import Run
-    from nao_com_ik_ros.solver.stance_feasibility import sample_postures
+    from nao_com_ik_ros.solver.iteration.constrained_search import constrained_descent
+    from nao_com_ik_ros.solver.iteration.outer_iteration import Run
+    from nao_com_ik_ros.solver.verdicts.stance_feasibility import sample_postures
 
     solver = ComIkSolver(model)
-    space = solver.space
-    stance = space.stance(com, rpy_entries(*rpy), d, solver._zero_pose_moment)
+    space = solver.paper.space
+    stance = space.stance(com, rpy_entries(*rpy), d, solver.paper.zero_pose_moment)
     samples = sample_postures(space, stance)
     starts = samples.p[samples.interior]
     errors = [math.dist(space.com(stance, space.evaluate(stance, tuple(p))), com) for p in starts.tolist()]
     best = math.inf
     for k in np.argsort(errors)[:10].tolist():
-        run = Run(space, stance, solver.tolerance, 50, math.inf, solver._initial_inverse_jacobian,
-                  solver._initial_inverse_jacobian)
+        run = Run(space, stance, solver.tolerance, 50, math.inf, solver.paper.initial_inverse_jacobian,
+                  solver.paper.initial_inverse_jacobian)
         constrained_descent(run, space.evaluate(stance, tuple(starts[k].tolist())))
         best = min(best, run.best_error)
     r = solver.solve(com, rpy, d)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from nao_com_ik_ros import ComIkSolver, InvalidInputError
-from nao_com_ik_ros.solver.stance_results import PaperResult, StanceResult
+from nao_com_ik_ros.solver.results.stance_results import PaperResult, StanceResult
 
 from test_stance_helpers import assert_stance_result
 

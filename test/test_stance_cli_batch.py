@@ -7,8 +7,6 @@ import numpy as np
 import pytest
 
 from nao_com_ik_ros import ComIkSolver, cli
-from nao_com_ik_ros.solver.stance_batch import solve_stance_batch
-from nao_com_ik_ros.solver.stance_modes import solve_stance
 
 from test_stance_helpers import assert_stance_result
 
@@ -30,7 +28,7 @@ def test_cli_planted_json(capsys):
     assert out["status"] == "converged" and len(out["torso_rpy"]) == 3 and out["torso_rpy"][:2] == [0.0, 0.15]
     assert all(abs(y) < 2e-7 for y in out["foot_yaw"])
     assert out["support_margin"] > 0 and len(out["support_polygon"]) >= 4
-    direct = solve_stance(SOLVER, (0.02, -0.05, 0.2), (0.0, 0.15), feet="planted")
+    direct = SOLVER.solve((0.02, -0.05, 0.2), (0.0, 0.15), feet="planted")
     assert out["torso_rpy"][2] == pytest.approx(direct.torso_rpy[2], abs=1e-12)
 
 
@@ -77,12 +75,12 @@ def test_cli_errors_exit_2(capsys, args, flag):
 def test_batch_planted_per_row_other_ankle_and_infeasible_row():
     coms = np.array([[0.02, -0.05, 0.2], [0.04, -0.055, 0.2], [0.0, -0.3, 0.2], [0.0, 0.0, 0.2]])
     others = np.array([[0.0, -0.1, 0.0], [0.04, -0.11, 0.0], [0.0, -0.6, 0.0], [0.0, -0.1, 0.0]])
-    b = solve_stance_batch(SOLVER, coms, np.tile([0.0, 0.1], (4, 1)), feet="planted", other_ankle=others)
+    b = SOLVER.solve_batch(coms, np.tile([0.0, 0.1], (4, 1)), feet="planted", other_ankle=others)
     assert list(b.status[:2]) == ["converged", "converged"]
     assert b.status[2] == "infeasible_stance" and "ankle_distance" in b.reason(2)
     assert b.status[3] in ("converged", "unreachable")
     for i in (0, 1, 3):
-        single = solve_stance(SOLVER, coms[i], (0.0, 0.1), feet="planted", other_ankle=others[i])
+        single = SOLVER.solve(coms[i], (0.0, 0.1), feet="planted", other_ankle=others[i])
         np.testing.assert_allclose(b.joint_positions[i], [single.joint_positions[n] for n in b.joint_names])
         assert b.torso_rpy[i][2] == pytest.approx(single.torso_rpy[2]) and b.support_margin[i] == pytest.approx(
             single.support_margin)
@@ -92,10 +90,10 @@ def test_batch_planted_per_row_other_ankle_and_infeasible_row():
 
 def test_batch_paper_stance_goes_to_the_vectorised_solver():
     coms = np.array([[0.0, -0.05, 0.2], [0.01, -0.04, 0.21]])
-    b = solve_stance_batch(SOLVER, coms, np.zeros((2, 3)), 0.1)
+    b = SOLVER.solve_batch(coms, np.zeros((2, 3)), 0.1)
     ref = SOLVER.solve_batch(coms, np.zeros((2, 3)), np.full(2, 0.1))
     np.testing.assert_array_equal(b.joint_positions, ref.joint_positions)
     for i in range(2):
-        single = solve_stance(SOLVER, coms[i], (0.0, 0.0, 0.0), ankle_distance=0.1)
+        single = SOLVER.solve(coms[i], (0.0, 0.0, 0.0), ankle_distance=0.1)
         assert b.support_margin[i] == pytest.approx(single.support_margin, abs=1e-6)
         np.testing.assert_allclose(b.foot_yaw[i], single.foot_yaw, atol=1e-6)

@@ -11,14 +11,13 @@ import pytest
 
 from nao_com_ik_ros import ComIkSolver, InfeasibleStanceError
 from nao_com_ik_ros.kinematics.rotations import rpy_entries
-from nao_com_ik_ros.solver.leg_kinematics import leg_frame
-from nao_com_ik_ros.solver.stance_mode_feasibility import StanceGeometry
-from nao_com_ik_ros.solver.stance_modes import modes_of, solve_stance
-from nao_com_ik_ros.solver.stance_postures import StancePostures
-from nao_com_ik_ros.solver.stance_spec import stance_spec
+from nao_com_ik_ros.solver.legs.leg_kinematics import leg_frame
+from nao_com_ik_ros.solver.verdicts.stance_mode_feasibility import StanceGeometry
+from nao_com_ik_ros.solver.stances.stance_postures import StancePostures
+from nao_com_ik_ros.solver.stances.stance_spec import stance_spec
 
 SOLVER = ComIkSolver(model="v40")
-MODES = modes_of(SOLVER)
+MODES = SOLVER.stance_modes
 SM = MODES.sm
 STANCE_FIELDS = {"other_ankle", "ankle_distance", "torso_rpy", "other_foot_yaw"}
 
@@ -107,7 +106,7 @@ def _requests(rng: np.random.Generator, count: int):
 
 def _verdict(com, rpy, kw):
     try:
-        result = solve_stance(SOLVER, com, rpy, **kw)
+        result = SOLVER.solve(com, rpy, **kw)
     except InfeasibleStanceError as error:
         assert isinstance(error, ValueError)
         assert error.field in STANCE_FIELDS
@@ -143,7 +142,7 @@ def test_proved_impossible_stances_raise_naming_the_field() -> None:
                                            spec.foot_yaw_targets)
         assert proved is not None, (kw, rpy)
         with pytest.raises(InfeasibleStanceError) as info:
-            solve_stance(SOLVER, com, rpy, **kw)
+            SOLVER.solve(com, rpy, **kw)
         assert isinstance(info.value, ValueError)
         assert info.value.field == field, (kw, rpy, str(info.value))
 

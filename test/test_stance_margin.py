@@ -8,8 +8,7 @@ import pytest
 
 from nao_com_ik_ros import ComIkSolver
 from nao_com_ik_ros.kinematics.sole_outline import sole_outline
-from nao_com_ik_ros.solver.stance_modes import solve_stance
-from nao_com_ik_ros.solver.support_polygon import convex_hull, signed_distance, support_polygon
+from nao_com_ik_ros.solver.stances.support_polygon import convex_hull, signed_distance, support_polygon
 
 SOLVER = ComIkSolver(model="v50")
 
@@ -38,7 +37,7 @@ def test_double_support_polygon_and_margin_by_hand():
     """Planted feet at pitch 0: both yaws 0, so the polygon is the rectangle x ∈ [−0.06, 0.10],
     y ∈ [−d − 0.0474, 0.0474]; the COM's margin is its distance to the nearest side."""
     d = 0.1
-    r = solve_stance(SOLVER, (0.02, -0.05, 0.2), (0.0, 0.0), ankle_distance=d, feet="planted")
+    r = SOLVER.solve((0.02, -0.05, 0.2), (0.0, 0.0), ankle_distance=d, feet="planted")
     assert str(r.status) == "converged"
     expected = np.array([[-0.06, -d - 0.0474], [0.10, -d - 0.0474], [0.10, 0.0474], [-0.06, 0.0474]])
     got = np.asarray(r.support_polygon)
@@ -52,13 +51,13 @@ def test_double_support_polygon_and_margin_by_hand():
 
 def test_single_support_margin_sign():
     """Left support: the polygon is the left sole alone; a COM beside it is unstable."""
-    inside = solve_stance(SOLVER, (0.01, -0.01, 0.21), (0.0, 0.0), feet="planted", support="left",
+    inside = SOLVER.solve((0.01, -0.01, 0.21), (0.0, 0.0), feet="planted", support="left",
                           other_ankle=(0.0, -0.1, 0.02))
     assert str(inside.status) == "converged"
     x, y = inside.com[:2]
     assert inside.support_margin == pytest.approx(min(x + 0.06, 0.10 - x, y + 0.0406, 0.0474 - y), abs=1e-12)
     assert inside.support_margin > 0
-    outside = solve_stance(SOLVER, (0.01, -0.06, 0.21), (0.0, 0.0), feet="planted", support="left",
+    outside = SOLVER.solve((0.01, -0.06, 0.21), (0.0, 0.0), feet="planted", support="left",
                            other_ankle=(0.0, -0.1, 0.02))
     assert outside.com[1] < -0.0406
     assert outside.support_margin == pytest.approx(outside.com[1] + 0.0406, abs=1e-12)
@@ -67,7 +66,7 @@ def test_single_support_margin_sign():
 
 
 def test_paper_results_carry_the_margin_too():
-    r = solve_stance(SOLVER, (0.0, -0.05, 0.2), (0.0, 0.0, 0.0), ankle_distance=0.1)
+    r = SOLVER.solve((0.0, -0.05, 0.2), (0.0, 0.0, 0.0), ankle_distance=0.1)
     assert r.feet == "free" and r.support == "double" and r.other_ankle == (0.0, -0.1, 0.0)
     polygon = support_polygon([("L", (0.0, 0.0), r.foot_yaw[0]), ("R", (0.0, -0.1), r.foot_yaw[1])])
     np.testing.assert_allclose(r.support_polygon, polygon)

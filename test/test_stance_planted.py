@@ -7,9 +7,8 @@ import numpy as np
 import pytest
 
 from nao_com_ik_ros import ComIkSolver, InfeasibleStanceError, InvalidInputError
-from nao_com_ik_ros.solver.stance_modes import solve_stance
-from nao_com_ik_ros.solver.stance_postures import StanceModel, StancePostures
-from nao_com_ik_ros.stance_benchmark import random_stance_targets
+from nao_com_ik_ros.solver.stances.stance_postures import StanceModel, StancePostures
+from nao_com_ik_ros.bench.stance_benchmark import random_stance_targets
 from scipy.optimize import least_squares
 
 from test_stance_helpers import assert_stance_result
@@ -23,7 +22,7 @@ def test_issue_example_feet_stay_planted():
     free = SOLVER.solve(com=(0.01, -0.03, 0.2), torso_rpy=(0.1, 0.25, 0.05), ankle_distance=0.1)
     assert math.degrees(free.foot_yaw[0]) == pytest.approx(6.9, abs=0.05)
     assert math.degrees(free.foot_yaw[1]) == pytest.approx(7.2, abs=0.05)
-    r = solve_stance(SOLVER, (0.01, -0.03, 0.2), (0.1, 0.25), ankle_distance=0.1, feet="planted")
+    r = SOLVER.solve((0.01, -0.03, 0.2), (0.1, 0.25), ankle_distance=0.1, feet="planted")
     assert_stance_result(SOLVER, r, "planted", "double", (0.0, -0.1, 0.0))
     assert r.torso_rpy[:2] == (0.1, 0.25) and r.torso_rpy[2] != 0.0
     assert str(r.status) == "unreachable" and r.binding_joint == "LHipRoll"
@@ -36,7 +35,7 @@ def test_planted_random_targets_by_independent_fk():
     targets = random_stance_targets("v50", "planted", 520, seed=11)
     converged = 0
     for t in targets:
-        r = solve_stance(SOLVER, t.com, t.torso_rpy, feet="planted", other_ankle=t.spec.other_ankle)
+        r = SOLVER.solve(t.com, t.torso_rpy, feet="planted", other_ankle=t.spec.other_ankle)
         assert_stance_result(SOLVER, r, "planted", "double", t.spec.other_ankle)
         converged += str(r.status) == "converged"
     assert converged == len(targets)
@@ -47,7 +46,7 @@ def test_planted_needs_hip_yaw_pitch_when_pitched():
     reaches a generic COM (5 equations, 4 unknowns); the solver's has HipYawPitch ≠ 0.
     With pitch 0 the planted posture is the paper's with torso yaw 0 and HipYawPitch 0."""
     target, rpy, d = (0.0, -0.055, 0.21), (-0.09, -0.22), 0.12
-    r = solve_stance(SOLVER, target, rpy, ankle_distance=d, feet="planted")
+    r = SOLVER.solve(target, rpy, ankle_distance=d, feet="planted")
     assert str(r.status) == "converged" and abs(r.joint_positions["LHipYawPitch"]) > 5e-3
     sm = StanceModel(SOLVER.model)
     ps = StancePostures(sm, rpy[0], rpy[1], ((0, 0, 0), (0, -d, 0)), True, 0.0, 0.0, (0.0, 0.0),
@@ -59,14 +58,14 @@ def test_planted_needs_hip_yaw_pitch_when_pitched():
     fit = least_squares(residual, list(r.torso_position) + [r.torso_rpy[2]], xtol=1e-15, ftol=1e-15)
     assert np.abs(fit.fun).max() > 1e-4  # no exact solution with HipYawPitch 0
 
-    flat = solve_stance(SOLVER, (0.01, -0.05, 0.2), (0.05, 0.0), feet="planted")
+    flat = SOLVER.solve((0.01, -0.05, 0.2), (0.05, 0.0), feet="planted")
     paper = SOLVER.solve((0.01, -0.05, 0.2), (0.05, 0.0, 0.0), 0.1)
     assert abs(flat.torso_rpy[2]) < 1e-6 and abs(flat.joint_positions["LHipYawPitch"]) < 1e-6
     assert flat.com == pytest.approx(paper.com, abs=1e-3)
 
 
 def test_planted_other_foot_yaw_and_step():
-    r = solve_stance(SOLVER, (0.03, -0.05, 0.2), (0.0, 0.15), feet="planted", other_ankle=(0.05, -0.11, 0.0),
+    r = SOLVER.solve((0.03, -0.05, 0.2), (0.0, 0.15), feet="planted", other_ankle=(0.05, -0.11, 0.0),
                      other_foot_yaw=0.12)
     assert_stance_result(SOLVER, r, "planted", "double", (0.05, -0.11, 0.0), 0.12)
     assert str(r.status) == "converged"
@@ -74,7 +73,7 @@ def test_planted_other_foot_yaw_and_step():
 
 def test_planted_unreachable_is_closest_feasible_and_names_the_binding():
     for com in ((0.0, -0.05, 0.35), (0.2, -0.05, 0.2), (0.0, 0.3, 0.15), (1e6, -1e6, 1e6)):
-        r = solve_stance(SOLVER, com, (0.0, 0.2), feet="planted")
+        r = SOLVER.solve(com, (0.0, 0.2), feet="planted")
         assert_stance_result(SOLVER, r, "planted", "double", (0.0, -0.1, 0.0))
         assert str(r.status) == "unreachable"
         assert r.binding_joint and r.binding_joint in r.reason or "leg" in r.reason
@@ -82,13 +81,13 @@ def test_planted_unreachable_is_closest_feasible_and_names_the_binding():
 
 
 def test_planted_torso_rpy_forms_and_warm_start():
-    a = solve_stance(SOLVER, (0.01, -0.05, 0.2), (0.05, 0.1), feet="planted")
-    b = solve_stance(SOLVER, (0.01, -0.05, 0.2), (0.05, 0.1, 0.3), feet="planted")  # yaw: a guess only
+    a = SOLVER.solve((0.01, -0.05, 0.2), (0.05, 0.1), feet="planted")
+    b = SOLVER.solve((0.01, -0.05, 0.2), (0.05, 0.1, 0.3), feet="planted")  # yaw: a guess only
     assert a.torso_rpy[2] == pytest.approx(b.torso_rpy[2], abs=1e-5)
-    warm = solve_stance(SOLVER, (0.012, -0.05, 0.2), (0.05, 0.1), initial=a, feet="planted")
+    warm = SOLVER.solve((0.012, -0.05, 0.2), (0.05, 0.1), initial=a, feet="planted")
     assert_stance_result(SOLVER, warm, "planted", "double", (0.0, -0.1, 0.0))
     assert warm.iterations <= a.iterations
-    by_angles = solve_stance(SOLVER, (0.012, -0.05, 0.2), (0.05, 0.1), initial=a.joint_positions, feet="planted")
+    by_angles = SOLVER.solve((0.012, -0.05, 0.2), (0.05, 0.1), initial=a.joint_positions, feet="planted")
     assert str(by_angles.status) == "converged"
 
 
@@ -105,20 +104,20 @@ def test_planted_bad_input_names_the_field():
     ]
     for kw, field in cases:
         with pytest.raises(InvalidInputError) as e:
-            solve_stance(SOLVER, (0.0, -0.05, 0.2), (0.0, 0.0), **kw)
+            SOLVER.solve((0.0, -0.05, 0.2), (0.0, 0.0), **kw)
         assert e.value.field == field, (kw, e.value)
     with pytest.raises(InvalidInputError) as e:
-        solve_stance(SOLVER, (0.0, -0.05, 0.2), (0.0,), feet="planted")
+        SOLVER.solve((0.0, -0.05, 0.2), (0.0,), feet="planted")
     assert e.value.field == "torso_rpy"
     # the shared HipYawPitch turns the feet apart: 2.5 rad is beyond it (proved from the
     # geometry), 1.5 rad is not (a posture with HipYawPitch ≈ 0.74 rad) and must not be refused
     with pytest.raises(InfeasibleStanceError) as e:
-        solve_stance(SOLVER, (0.0, -0.05, 0.2), (0.0, 0.0), feet="planted", other_foot_yaw=2.5)
+        SOLVER.solve((0.0, -0.05, 0.2), (0.0, 0.0), feet="planted", other_foot_yaw=2.5)
     assert e.value.field == "other_foot_yaw"
-    turned = solve_stance(SOLVER, (0.0, -0.05, 0.2), (0.0, 0.0), feet="planted", other_foot_yaw=1.5)
+    turned = SOLVER.solve((0.0, -0.05, 0.2), (0.0, 0.0), feet="planted", other_foot_yaw=1.5)
     assert_stance_result(SOLVER, turned, "planted", "double", (0.0, -0.1, 0.0), 1.5)
     with pytest.raises(InfeasibleStanceError) as e:
-        solve_stance(SOLVER, (0.0, -0.05, 0.2), (0.0, 0.0), feet="planted", ankle_distance=0.6)
+        SOLVER.solve((0.0, -0.05, 0.2), (0.0, 0.0), feet="planted", ankle_distance=0.6)
     assert e.value.field == "ankle_distance"
 
 

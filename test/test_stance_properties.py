@@ -8,7 +8,6 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from nao_com_ik_ros import ComIkSolver, InfeasibleStanceError, InvalidInputError
-from nao_com_ik_ros.solver.stance_modes import solve_stance
 
 from test_stance_helpers import assert_stance_result
 
@@ -42,7 +41,7 @@ def stances(draw):
 def test_any_stance_input_gives_a_feasible_posture_or_a_clear_error(com, stance):
     feet, support, other, yaw, rpy = stance
     try:
-        r = solve_stance(SOLVER, com, rpy, feet=feet, support=support, other_ankle=other, other_foot_yaw=yaw)
+        r = SOLVER.solve(com, rpy, feet=feet, support=support, other_ankle=other, other_foot_yaw=yaw)
     except InfeasibleStanceError as e:
         assert e.field in STANCE_FIELDS and str(e)
         event(f"infeasible stance ({e.field})")
@@ -72,7 +71,7 @@ def test_bad_stance_input_names_the_field(which, bad):
     if which in ("feet", "support") and bad is None:
         kw[which] = None
     try:
-        solve_stance(SOLVER, kw.pop("com"), kw.pop("torso_rpy"), **kw)
+        SOLVER.solve(kw.pop("com"), kw.pop("torso_rpy"), **kw)
     except InvalidInputError as e:
         assert e.field == which, (which, bad, e)
     else:

@@ -5,8 +5,7 @@ import numpy as np
 import pytest
 
 from nao_com_ik_ros import ComIkSolver, InfeasibleStanceError, InvalidInputError
-from nao_com_ik_ros.solver.stance_modes import solve_stance
-from nao_com_ik_ros.stance_benchmark import random_stance_targets
+from nao_com_ik_ros.bench.stance_benchmark import random_stance_targets
 
 from test_stance_helpers import assert_stance_result
 
@@ -17,7 +16,7 @@ def test_step_stances_planted_by_independent_fk():
     targets = random_stance_targets("v40", "step", 250, seed=5)
     for t in targets:
         s = t.spec
-        r = solve_stance(SOLVER, t.com, t.torso_rpy, feet="planted", other_ankle=s.other_ankle,
+        r = SOLVER.solve(t.com, t.torso_rpy, feet="planted", other_ankle=s.other_ankle,
                          other_foot_yaw=s.other_foot_yaw)
         assert_stance_result(SOLVER, r, "planted", "double", s.other_ankle, s.other_foot_yaw)
         assert str(r.status) == "converged", (t, r.reason)
@@ -30,7 +29,7 @@ def test_single_support_planted_by_independent_fk():
     lifted = 0
     for t in targets:
         s = t.spec
-        r = solve_stance(SOLVER, t.com, t.torso_rpy, feet="planted", support=s.support,
+        r = SOLVER.solve(t.com, t.torso_rpy, feet="planted", support=s.support,
                          other_ankle=s.other_ankle, other_foot_yaw=s.other_foot_yaw)
         assert_stance_result(SOLVER, r, "planted", s.support, s.other_ankle, s.other_foot_yaw)
         assert str(r.status) == "converged", (t, r.reason)
@@ -48,21 +47,21 @@ def test_free_feet_step_and_single_support_by_independent_fk():
         rpy = tuple(rng.uniform(-0.15, 0.15, 3))
         mid = 0.5 * np.array(other) if support == "double" else 0.2 * np.array(other)
         com = (mid[0] + rng.uniform(-0.02, 0.03), mid[1] + rng.uniform(-0.02, 0.02), rng.uniform(0.17, 0.23))
-        r = solve_stance(SOLVER, com, rpy, feet="free", support=support, other_ankle=other)
+        r = SOLVER.solve(com, rpy, feet="free", support=support, other_ankle=other)
         assert_stance_result(SOLVER, r, "free", support, other)
         assert r.torso_rpy == pytest.approx(rpy, abs=0)
 
 
 def test_single_support_frames_and_shorthand():
     """W's origin is the support ankle; ankle_distance d is (0, −d, 0), (0, +d, 0) for right."""
-    left = solve_stance(SOLVER, (0.01, -0.01, 0.21), (0.0, 0.05), feet="planted", support="left", ankle_distance=0.1)
+    left = SOLVER.solve((0.01, -0.01, 0.21), (0.0, 0.05), feet="planted", support="left", ankle_distance=0.1)
     assert left.other_ankle == (0.0, -0.1, 0.0)
     assert_stance_result(SOLVER, left, "planted", "left", (0.0, -0.1, 0.0))
-    right = solve_stance(SOLVER, (0.01, 0.01, 0.21), (0.0, 0.05), feet="planted", support="right",
+    right = SOLVER.solve((0.01, 0.01, 0.21), (0.0, 0.05), feet="planted", support="right",
                          other_ankle=(0.0, 0.1, 0.02))
     assert_stance_result(SOLVER, right, "planted", "right", (0.0, 0.1, 0.02))
     # mirror images: the right-support posture is the left-support one reflected in x–z
-    mirrored = solve_stance(SOLVER, (0.01, -0.01, 0.21), (0.0, 0.05), feet="planted", support="left",
+    mirrored = SOLVER.solve((0.01, -0.01, 0.21), (0.0, 0.05), feet="planted", support="left",
                             other_ankle=(0.0, -0.1, 0.02))
     assert right.com_error == pytest.approx(mirrored.com_error, abs=2e-5)
     assert right.torso_rpy[2] == pytest.approx(-mirrored.torso_rpy[2], abs=1e-5)
@@ -71,7 +70,7 @@ def test_single_support_frames_and_shorthand():
 
 def test_double_support_step_equals_paper_for_the_paper_stance():
     """other_ankle (0, −d, 0) in free double support is the paper's own solve."""
-    a = solve_stance(SOLVER, (0.0, -0.05, 0.2), (0.0, 0.1, 0.05), other_ankle=(0.0, -0.1, 0.0))
+    a = SOLVER.solve((0.0, -0.05, 0.2), (0.0, 0.1, 0.05), other_ankle=(0.0, -0.1, 0.0))
     b = SOLVER.solve((0.0, -0.05, 0.2), (0.0, 0.1, 0.05), 0.1)
     assert a.joint_positions == b.joint_positions
     assert a.support == "double" and a.feet == "free" and a.support_margin > 0
@@ -79,14 +78,14 @@ def test_double_support_step_equals_paper_for_the_paper_stance():
 
 def test_stance_errors():
     with pytest.raises(InvalidInputError) as e:
-        solve_stance(SOLVER, (0.0, -0.05, 0.2), support="left", other_ankle=(0.0, -0.1, -0.01))
+        SOLVER.solve((0.0, -0.05, 0.2), support="left", other_ankle=(0.0, -0.1, -0.01))
     assert e.value.field == "other_ankle"
     with pytest.raises(InvalidInputError) as e:
-        solve_stance(SOLVER, (0.0, -0.05, 0.2), other_ankle=(0.0, 0.0, 0.0))
+        SOLVER.solve((0.0, -0.05, 0.2), other_ankle=(0.0, 0.0, 0.0))
     assert e.value.field == "other_ankle"
     with pytest.raises(InfeasibleStanceError) as e:
-        solve_stance(SOLVER, (0.0, -0.05, 0.2), support="left", other_ankle=(0.0, -0.1, 0.3))
+        SOLVER.solve((0.0, -0.05, 0.2), support="left", other_ankle=(0.0, -0.1, 0.3))
     assert e.value.field == "other_ankle"
     with pytest.raises(InfeasibleStanceError) as e:
-        solve_stance(SOLVER, (0.0, -0.05, 0.2), (1.3, 0.0, 0.0), support="left", other_ankle=(0.0, -0.1, 0.01))
+        SOLVER.solve((0.0, -0.05, 0.2), (1.3, 0.0, 0.0), support="left", other_ankle=(0.0, -0.1, 0.01))
     assert e.value.field == "torso_rpy"

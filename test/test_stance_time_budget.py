@@ -15,9 +15,8 @@ import time
 import numpy as np
 import pytest
 
-from nao_com_ik_ros.solver import stance_modes
+from nao_com_ik_ros.solver.iteration import stance_search
 from nao_com_ik_ros.solver.com_ik_solver import ComIkSolver
-from nao_com_ik_ros.solver.stance_modes import solve_stance
 
 from test_stance_helpers import assert_stance_result
 
@@ -44,26 +43,26 @@ def interruptions(monkeypatch):
     """How often a solve ended within a pass (the module's private exception, counted)."""
     seen = []
 
-    class Counted(stance_modes._OutOfTime):
+    class Counted(stance_search.OutOfTime):
         def __init__(self, *args):
             super().__init__(*args)
             seen.append(1)
 
-    monkeypatch.setattr(stance_modes, "_OutOfTime", Counted)
+    monkeypatch.setattr(stance_search, "OutOfTime", Counted)
     return seen
 
 
 @pytest.mark.parametrize("stance, target", CASES)
 def test_a_deadline_within_a_pass_returns_the_best_posture_so_far(stance, target, stepping_clock, interruptions):
     rpy = (0.05, -0.1)
-    closest = solve_stance(SOLVER, target, rpy, **stance)  # no budget: the verdict
+    closest = SOLVER.solve(target, rpy, **stance)  # no budget: the verdict
     assert str(closest.status) == "unreachable"
-    ample = solve_stance(SOLVER, target, rpy, time_budget=1e3, **stance)  # the clock read as under a budget
+    ample = SOLVER.solve(target, rpy, time_budget=1e3, **stance)  # the clock read as under a budget
     assert str(ample.status) == "unreachable" and ample.com_error == closest.com_error
     readings = ample.solve_time / TICK  # the clock readings a budgeted solve takes to the end
     statuses = set()
     for fraction in np.linspace(0.02, 0.95, 24):
-        result = solve_stance(SOLVER, target, rpy, time_budget=fraction * readings * TICK, **stance)
+        result = SOLVER.solve(target, rpy, time_budget=fraction * readings * TICK, **stance)
         statuses.add(str(result.status))
         support = stance.get("support", "double")
         other = stance.get("other_ankle", (0.0, -stance.get("ankle_distance", 0.1), 0.0))
@@ -76,6 +75,6 @@ def test_a_deadline_within_a_pass_returns_the_best_posture_so_far(stance, target
 
 def test_without_a_deadline_no_pass_is_cut(stepping_clock, interruptions):
     stance, target = CASES[0]
-    result = solve_stance(SOLVER, target, (0.05, -0.1), **stance)
+    result = SOLVER.solve(target, (0.05, -0.1), **stance)
     assert str(result.status) == "unreachable"
     assert not interruptions

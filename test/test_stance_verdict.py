@@ -10,16 +10,15 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from nao_com_ik_ros import ComIkSolver, InfeasibleStanceError
-from nao_com_ik_ros.solver.planted_surface import YAW_TOLERANCE, PostureSurface
-from nao_com_ik_ros.solver.stance_modes import modes_of, solve_stance
-from nao_com_ik_ros.solver.stance_postures import StancePostures
-from nao_com_ik_ros.solver.stance_spec import stance_spec
-from nao_com_ik_ros.stance_refusal_check import random_request
+from nao_com_ik_ros.solver.stances.planted_surface import YAW_TOLERANCE, PostureSurface
+from nao_com_ik_ros.solver.stances.stance_postures import StancePostures
+from nao_com_ik_ros.solver.stances.stance_spec import stance_spec
+from nao_com_ik_ros.bench.stance_refusal_check import random_request
 
 from test_stance_impossible import _random_postures
 
 SOLVER = ComIkSolver(model="v40")
-MODES = modes_of(SOLVER)
+MODES = SOLVER.stance_modes
 SM = MODES.sm
 VERDICTS = MODES.verdicts
 
@@ -85,7 +84,7 @@ def _reference_search(ps: StancePostures, rng: np.random.Generator, samples: int
         if ev.violation != math.inf:
             tried.append((ev.violation, ev))
     tried.sort(key=lambda item: item[0])
-    return any(MODES._project(surface, ev, 30) is not None for _, ev in tried[:12])
+    return any(MODES.project(surface, ev, 30) is not None for _, ev in tried[:12])
 
 
 def test_refusals_are_cross_checked_by_a_reference_search() -> None:
@@ -144,7 +143,7 @@ def test_a_witnessed_stance_is_solved_not_refused() -> None:
         if VERDICTS.witness(ps) is None:
             continue
         try:
-            result = solve_stance(SOLVER, com, rpy, **kw)
+            result = SOLVER.solve(com, rpy, **kw)
         except InfeasibleStanceError as error:  # pragma: no cover - the failure this test is for
             raise AssertionError(f"{rpy} {kw}: refused although a posture exists: {error}") from None
         solved += 1
@@ -161,7 +160,7 @@ def test_solve_refusals_are_cross_checked_by_a_reference_search() -> None:
     for i in range(60):
         com, rpy, kw = random_request(rng, i % 2 == 1)
         try:
-            solve_stance(SOLVER, com, rpy, **kw)
+            SOLVER.solve(com, rpy, **kw)
             continue
         except InfeasibleStanceError as error:
             assert error.field in {"other_ankle", "ankle_distance", "torso_rpy", "other_foot_yaw"}

@@ -16,7 +16,7 @@ separate ones on the same targets.)
 The same problem for every library, NAO V4.0, the package's own model data (the URDF of
 ``model.urdf_export``, root link ``torso``):
 
-* targets: ``benchmark.random_reachable_targets`` (reachable double-support postures made
+* targets: ``bench.solver_benchmark.random_reachable_targets`` (reachable double-support postures made
   by forward kinematics; seed 1 as in ``python -m nao_com_ik_ros bench``), in the support
   frame W (origin at the left ankle joint centre, x forward, z up, right ankle at (0, −d, 0));
 * constraints: both ankle frames (``LAnkleRoll_link``/``RAnkleRoll_link``, origin at the
@@ -93,7 +93,7 @@ try:
 except ImportError:  # run from a checkout without the package installed
     sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
-from nao_com_ik_ros.benchmark import Targets, machine_description, random_reachable_targets
+from nao_com_ik_ros.bench.solver_benchmark import Targets, machine_description, random_reachable_targets
 from nao_com_ik_ros.kinematics.forward_kinematics import body_poses, com_in_torso
 from nao_com_ik_ros.kinematics.rotations import rpy_to_matrix, rpy_to_quaternion
 from nao_com_ik_ros.model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES, NaoModel

@@ -4,7 +4,7 @@
 * :mod:`.mujoco_model` — the MJCF text of a NAO built from the package's model data;
 * :mod:`.physics_nao` — :class:`~.physics_nao.PhysicsNao`, a MuJoCo rigid-body simulation
   with ground contact, centre of pressure, slips and falls (needs ``mujoco``);
-* :mod:`.benchmark` — its real-time factor (``python -m nao_com_ik_ros.sim.benchmark``).
+* ``bench.sim_benchmark`` — its real-time factor (``python -m nao_com_ik_ros.bench.sim_benchmark``).
 
 The node logic on top (JointState commands, problem reporting, the kinematic fallback) is
 :mod:`nao_com_ik_ros.nodes.simulated_nao_physics`.

@@ -1,12 +1,12 @@
-"""The iterative COM solver and its parts.
+"""The iterative COM solver, in layers (each importing only those before it):
 
-``com_ik_solver`` (the solver) runs ``outer_iteration`` (eq. 8, closed-form legs of
-``leg_kinematics``) and, where limits bind, ``constrained_search`` (``active_set`` steps
-on the linearised ``feasible_set``, ``restarts``); ``stance_feasibility`` decides whether
-a stance admits any posture; ``batch`` does it all on arrays; ``results`` holds what
-comes back.
+``numerics`` → ``legs`` (closed-form legs, eq. 9–14, and derivatives) → ``stances`` (the
+stance, its postures and constraints, the support polygon) → ``verdicts`` (does a stance
+admit a posture) → ``iteration`` (eq. 8 with Broyden's correction, constrained steps,
+restarts) → ``results`` → ``modes`` (one request, paper's stance or any other) → ``batch``
+(many requests) → ``com_ik_solver`` (:class:`ComIkSolver`, the facade).
 """
 from .com_ik_solver import ComIkSolver
-from .results import BatchResult, ComIkResult, SolveStatus
+from .results.result_types import BatchResult, ComIkResult, SolveStatus
 
 __all__ = ["BatchResult", "ComIkResult", "ComIkSolver", "SolveStatus"]

@@ -48,9 +48,7 @@ def paper_results(model: str = "v50") -> tuple[ComIkSolver, dict]:
 
 def single_support_result(solver: ComIkSolver):
     """Standing on the left foot, the right foot lifted 20 mm, feet planted (yaw 0)."""
-    from ..solver.stance_modes import solve_stance
-
-    return solve_stance(solver, (0.01, -0.01, 0.21), (0.0, 0.05), feet="planted", support="left",
+    return solver.solve((0.01, -0.01, 0.21), (0.0, 0.05), feet="planted", support="left",
                         other_ankle=(0.0, -0.1, 0.02))
 
 

@@ -1,0 +1,277 @@
+"""Solve times of the stance modes beside the paper's mode (``python -m nao_com_ik_ros bench``).
+
+Targets are random reachable postures of each stance made by forward kinematics: a random
+torso roll and pitch (and yaw, free feet), a random stance, a random torso position near
+the nominal one; in planted mode the torso yaw and ``HipYawPitch`` that hold both feet's
+yaws are found by Newton's method; the posture is kept when every joint is inside its
+limits, and the target COM is computed from the joint angles by the independent
+whole-body FK (``kinematics.forward_kinematics``). Every solve starts from the default
+start. Then, per kind, unreachable targets (those COMs moved 4 cm–2 m in random
+directions) and impossible stances (planted double support, step stance, single support,
+free feet: a random torso roll/pitch and other ankle until ``InfeasibleStanceError``), one
+solve each, with how each was refused (``stance_refusal_check.refusal_kind``). Prints
+figures; asserts nothing. Whether those refusals are right is ``stance_refusal_check``'s
+measurement (minutes; not part of the bench).
+"""
+from __future__ import annotations
+
+import math
+import time
+from typing import NamedTuple, Optional
+
+import numpy as np
+
+from ..kinematics.forward_kinematics import com_in_torso
+from ..kinematics.rotations import rpy_to_matrix
+from ..solver.stances.stance_postures import StanceModel, StancePostures
+from ..solver.stances.stance_spec import StanceSpec, stance_spec
+from .stance_refusal_check import refusal_kind
+
+KINDS = ("paper", "planted", "step", "single")
+
+
+class StanceTarget(NamedTuple):
+    """One reachable request and the posture that reaches it."""
+
+    com: tuple[float, float, float]  #: target COM in W (m)
+    torso_rpy: tuple[float, ...]  #: (roll, pitch) planted, (roll, pitch, yaw) free
+    spec: StanceSpec
+    joint_positions: dict  #: the 12 leg joints reaching it
+    torso_position: tuple[float, float, float]
+    torso_yaw: float
+
+
+def _random_spec(kind: str, rng: np.random.Generator) -> StanceSpec:
+    if kind == "paper":
+        return stance_spec("free", "double", ankle_distance=float(rng.uniform(0.08, 0.16)))
+    if kind == "planted":
+        return stance_spec("planted", "double", ankle_distance=float(rng.uniform(0.08, 0.16)))
+    if kind == "step":
+        other = (float(rng.uniform(-0.06, 0.06)), -float(rng.uniform(0.08, 0.14)), 0.0)
+        return stance_spec("planted", "double", other_ankle=other, other_foot_yaw=float(rng.uniform(-0.15, 0.15)))
+    support = "left" if rng.uniform() < 0.5 else "right"
+    sign = -1.0 if support == "left" else 1.0
+    other = (float(rng.uniform(-0.04, 0.04)), sign * float(rng.uniform(0.09, 0.13)), float(rng.uniform(0.0, 0.04)))
+    return stance_spec("planted", support, other_ankle=other, other_foot_yaw=float(rng.uniform(-0.1, 0.1)))
+
+
+def _plant(ps: StancePostures, p: np.ndarray) -> Optional[tuple[float, float]]:
+    """(ψ, h) holding both feet's yaws with the torso at p, by Newton's method."""
+    psi, h = 0.5 * sum(ps.yaw_targets), 0.0
+    for _ in range(12):
+        ev = ps.evaluate((*p, psi, h))
+        err = np.array(ps.yaw_error(ev))
+        if np.abs(err).max() < 1e-13:
+            return psi, h
+        jac = np.empty((2, 2))
+        for k, (dpsi, dh) in enumerate(((1e-7, 0.0), (0.0, 1e-7))):
+            probe = ps.evaluate((*p, psi + dpsi, h + dh))
+            jac[:, k] = (np.array(ps.yaw_error(probe)) - err) / 1e-7
+        try:
+            dpsi, dh = np.linalg.solve(jac, -err)
+        except np.linalg.LinAlgError:
+            return None
+        psi, h = psi + dpsi, h + dh
+    return None
+
+
+def random_stance_targets(model_name: str, kind: str, count: int, seed: int = 0) -> list[StanceTarget]:
+    """``count`` reachable targets of ``kind`` ("paper" | "planted" | "step" | "single")."""
+    from ..model import load_model
+
+    model = load_model(model_name)
+    sm = StanceModel(model)
+    rng = np.random.default_rng(seed)
+    out: list[StanceTarget] = []
+    while len(out) < count:
+        spec = _random_spec(kind, rng)
+        planted = spec.feet == "planted"
+        roll, pitch = float(rng.uniform(-0.2, 0.2)), float(rng.uniform(-0.2, 0.25))
+        yaw = 0.0 if planted else float(rng.uniform(-0.3, 0.3))
+        ps = StancePostures(sm, roll, pitch, spec.ankles, planted, yaw, 0.0, spec.foot_yaw_targets,
+                            sm.fixed_moment(None), (0.0, 0.0, 0.0))
+        r = ps.rotation(yaw)
+        mid = 0.5 * (np.array(spec.ankles[0]) + np.array(spec.ankles[1]))
+        if spec.support != "double":  # over the support foot, mostly
+            mid = 0.7 * np.array(spec.ankles[0 if spec.support == "left" else 1]) + 0.3 * mid
+        p = (mid + np.array([0.0, 0.0, sm.nominal_hip_height]) - r @ np.array([0.0, 0.0, model.legs.hip_offset_z])
+             + rng.uniform([-0.03, -0.02, -0.04], [0.03, 0.02, 0.01]))
+        if planted:
+            solved = _plant(ps, p)
+            if solved is None:
+                continue
+            yaw, h = solved
+            ev = ps.evaluate((*p, yaw, h))
+        else:
+            ev = ps.evaluate(tuple(p))
+        if not ev.feasible:
+            continue
+        q = ps.joint_positions(ev)
+        com = p + rpy_to_matrix(roll, pitch, yaw) @ com_in_torso(model, q)  # the independent FK
+        rpy = (roll, pitch) if planted else (roll, pitch, yaw)
+        out.append(StanceTarget(tuple(float(v) for v in com), rpy, spec, q, tuple(float(v) for v in p), yaw))
+    return out
+
+
+def _solve_kwargs(t: StanceTarget) -> dict:
+    s = t.spec
+    if s.is_paper:
+        return {"ankle_distance": -s.other_ankle[1]}
+    kw = {"feet": s.feet, "support": s.support, "other_ankle": s.other_ankle}
+    if s.feet == "planted":
+        kw["other_foot_yaw"] = s.other_foot_yaw
+    return kw
+
+
+def _trajectory(kind: str, steps: int) -> tuple[list, tuple, dict]:
+    """A node-like COM trajectory (a slow sway) for one stance, each solve warm-started."""
+    k = np.arange(steps)
+    coms = np.stack([0.01 + 0.02 * np.sin(k / 30.0), -0.05 + 0.025 * np.cos(k / 20.0),
+                     0.2 + 0.01 * np.sin(k / 15.0)], -1)
+    if kind == "paper":
+        return coms.tolist(), (0.05, 0.1, 0.0), {"ankle_distance": 0.1}
+    if kind == "planted":
+        return coms.tolist(), (0.05, 0.1), {"feet": "planted"}
+    if kind == "step":
+        return (coms + [0.02, 0.0, 0.0]).tolist(), (0.05, 0.1), {"feet": "planted", "other_ankle": (0.04, -0.1, 0.0)}
+    single = np.stack([0.01 + 0.015 * np.sin(k / 30.0), -0.02 + 0.008 * np.cos(k / 20.0),
+                       0.21 + 0.005 * np.sin(k / 15.0)], -1)  # reachable all along (v40, v50)
+    return single.tolist(), (0.0, 0.05), {"feet": "planted", "support": "left", "other_ankle": (0.0, -0.1, 0.02)}
+
+
+LABELS = {"paper": "paper's mode (free feet, double)", "planted": "planted, double support",
+          "step": "planted, step stance", "single": "planted, single support (swing foot lifted)"}
+
+
+def run_stance_benchmark(model: str = "v40", targets: int = 200, seed: int = 1, repeats: int = 3,
+                         steps: int = 400) -> dict:
+    """Per stance kind: cold solves of random reachable targets (median / p99 time, passes;
+    best of ``repeats`` runs each, as the paper's benchmark) and a warm-started trajectory
+    (each solve from the previous result, as the node does). Prints one line per figure."""
+    from ..solver import ComIkSolver
+
+    solver = ComIkSolver(model=model)
+    figures: dict = {}
+    print(f"stance modes (model {model}, tolerance {solver.tolerance * 1e3:.1f} mm, planted foot yaws to "
+          f"1e-7 rad): {targets} random reachable targets per kind by FK, default start, best of {repeats}; "
+          f"then a {steps}-step trajectory per kind, each solve warm-started from the last; the kinds "
+          f"interleaved target by target, so the machine's load drifts alike for all")
+    rows = {kind: random_stance_targets(model, kind, targets, seed) for kind in KINDS}
+    cold = {kind: ([], [], [0]) for kind in KINDS}  # times, passes, converged
+    for i in range(targets):
+        for kind in KINDS:
+            t = rows[kind][i]
+            kw = _solve_kwargs(t)
+            best = math.inf
+            for _ in range(repeats):
+                start = time.perf_counter()
+                r = solver.solve(t.com, t.torso_rpy, **kw)
+                best = min(best, time.perf_counter() - start)
+            times, passes, converged = cold[kind]
+            times.append(best)
+            passes.append(r.iterations)
+            converged[0] += r.status.value == "converged"
+    paths = {kind: _trajectory(kind, steps) for kind in KINDS}
+    warm = {kind: ([], [], [None]) for kind in KINDS}  # times, passes, previous result
+    for i in range(steps):
+        for kind in KINDS:
+            coms, rpy, kw = paths[kind]
+            times, passes, previous = warm[kind]
+            start = time.perf_counter()
+            previous[0] = solver.solve(coms[i], rpy, initial=previous[0], **kw)
+            times.append(time.perf_counter() - start)
+            passes.append(previous[0].iterations)
+    for kind in KINDS:
+        times, passes, (converged,) = (np.array(cold[kind][0]), np.array(cold[kind][1]), cold[kind][2])
+        w, wp = np.array(warm[kind][0]), np.array(warm[kind][1])
+        f = figures[kind] = {
+            "median_us": float(np.median(times) * 1e6), "p99_us": float(np.percentile(times, 99) * 1e6),
+            "passes_median": float(np.median(passes)), "passes_p99": float(np.percentile(passes, 99)),
+            "converged": converged, "targets": targets,
+            "warm_median_us": float(np.median(w) * 1e6), "warm_p99_us": float(np.percentile(w, 99) * 1e6),
+            "warm_passes_median": float(np.median(wp))}
+        print(f"  {LABELS[kind]:<44} cold: median {f['median_us']:6.1f} µs, p99 {f['p99_us']:6.1f} µs, passes "
+              f"median {f['passes_median']:.0f} / p99 {f['passes_p99']:.0f}, converged {converged}/{targets}; "
+              f"warm: median {f['warm_median_us']:6.1f} µs, p99 {f['warm_p99_us']:6.1f} µs, passes "
+              f"{f['warm_passes_median']:.0f}")
+    base = figures["paper"]
+    for kind in KINDS[1:]:
+        figures[kind]["cold_ratio"] = figures[kind]["median_us"] / base["median_us"]
+        figures[kind]["warm_ratio"] = figures[kind]["warm_median_us"] / base["warm_median_us"]
+    print("  median time against the paper's mode (cold / warm): " + ", ".join(
+        f"{kind} {figures[kind]['cold_ratio']:.1f}× / {figures[kind]['warm_ratio']:.1f}×" for kind in KINDS[1:]))
+    figures["unreachable"] = _unreachable_figures(solver, rows, seed)
+    return figures
+
+
+def _unreachable_figures(solver, rows: dict, seed: int, count: int = 60) -> dict:
+    """Unreachable targets (the reachable ones moved 4 cm–2 m in random directions) and
+    impossible planted stances, one solve each; prints one line per kind."""
+    from ..exceptions import InfeasibleStanceError
+
+    rng = np.random.default_rng(seed + 7)
+    out: dict = {}
+    for kind in KINDS:
+        times, passes, statuses = [], [], []
+        for t in rows[kind][:count]:
+            direction = rng.normal(size=3)
+            com = np.array(t.com) + direction / np.linalg.norm(direction) * rng.uniform(0.04, 2.0)
+            start = time.perf_counter()
+            r = solver.solve(com.tolist(), t.torso_rpy, **_solve_kwargs(t))
+            times.append(time.perf_counter() - start)
+            passes.append(r.iterations)
+            statuses.append(r.status.value)
+        times = np.array(times)
+        f = out[kind] = {"median_ms": float(np.median(times) * 1e3), "p95_ms": float(np.percentile(times, 95) * 1e3),
+                         "max_ms": float(times.max() * 1e3), "passes_median": float(np.median(passes)),
+                         "statuses": {k: statuses.count(k) for k in sorted(set(statuses))}}
+        print(f"  {LABELS[kind]:<44} unreachable ({count} targets 4 cm–2 m beyond): median {f['median_ms']:.2f} ms, "
+              f"p95 {f['p95_ms']:.2f} ms, max {f['max_ms']:.2f} ms, passes median {f['passes_median']:.0f} "
+              f"{f['statuses']}")
+    times, how = [], {}
+    while len(times) < count:  # planted stances with no posture: a random torso roll/pitch and ankle distance
+        rpy = rng.uniform(-np.pi, np.pi, 2).tolist()
+        d = float(np.exp(rng.uniform(np.log(1e-3), 0.0)))
+        start = time.perf_counter()
+        try:
+            solver.solve((0.0, -d / 2.0, 0.2), rpy, feet="planted", ankle_distance=d)
+        except InfeasibleStanceError as error:
+            times.append(time.perf_counter() - start)
+            kind = refusal_kind(str(error))
+            how[kind] = how.get(kind, 0) + 1
+    times = np.array(times)
+    out["impossible_planted"] = {"median_ms": float(np.median(times) * 1e3),
+                                 "p95_ms": float(np.percentile(times, 95) * 1e3), "max_ms": float(times.max() * 1e3),
+                                 "kinds": how}
+    print(f"  impossible planted stance decided ({count}, InfeasibleStanceError): median "
+          f"{np.median(times) * 1e3:.2f} ms, p95 {np.percentile(times, 95) * 1e3:.2f} ms, max {times.max() * 1e3:.2f} ms"
+          f" {how}")
+    # the other stance modes' impossible stances: a random torso roll/pitch and the other ankle
+    # 1 mm–1 m away (mostly sideways; lifted up to 0.2 m in single support)
+    for name, feet, support in (("step", "planted", "double"), ("single", "planted", "left"),
+                                ("free", "free", "left")):
+        times, how = [], {}
+        while len(times) < count:
+            rpy = rng.uniform(-np.pi, np.pi, 2).tolist() + ([0.0] if feet == "free" else [])
+            d, angle = float(np.exp(rng.uniform(np.log(1e-3), 0.0))), float(rng.normal(0.0, 0.5))
+            lift = float(rng.uniform(0.0, 0.2)) if support != "double" else 0.0
+            other = (d * math.sin(angle) + (0.01 if support == "double" else 0.0), -d * math.cos(angle), lift)
+            start = time.perf_counter()
+            try:
+                solver.solve((0.0, -d / 2.0, 0.2), rpy, feet=feet, support=support, other_ankle=other)
+            except InfeasibleStanceError as error:
+                times.append(time.perf_counter() - start)
+                kind = refusal_kind(str(error))
+                how[kind] = how.get(kind, 0) + 1
+        times = np.array(times)
+        f = out["impossible_" + name] = {"median_ms": float(np.median(times) * 1e3),
+                                          "p95_ms": float(np.percentile(times, 95) * 1e3),
+                                          "max_ms": float(times.max() * 1e3), "kinds": how}
+        print(f"  impossible {feet}-feet {support}-support stance ({name}, {count}): median {f['median_ms']:.2f} ms, "
+              f"p95 {f['p95_ms']:.2f} ms, max {f['max_ms']:.2f} ms {how}")
+    return out
+
+
+if __name__ == "__main__":  # pragma: no cover
+    run_stance_benchmark()
+

@@ -1,0 +1,249 @@
+"""Many COM targets at once (trajectories, look-up tables, workspace maps, benchmarks).
+
+The same passes as the single solve — closed-form legs, COM, Broyden-corrected eq. 8 —
+run on numpy arrays of all targets still iterating (``array_ops.ARRAY``). A step past a
+limit is clamped back onto the feasible set on the arrays too (Newton steps along the
+most violated constraint's gradient), so reachable targets whose path touches a limit
+stay vectorised. A row whose error stops falling (an unreachable target, most likely) is
+finished by the constrained search on arrays too (``batch_unreachable``,
+``batch_constrained``, ``batch_rows``): the single solver's trust-region active-set search and its
+restarts from joint-space samples, over all such rows at once. So every row is what
+``PaperMode.solve`` guarantees: a feasible posture, converged or honestly not. Only a
+handful of such rows, or a row for which no feasible posture was found at all (its
+stance may admit none), is finished by ``PaperMode.solve`` itself.
+
+A batch never fails as a whole for a row's sake. A row whose stance admits no
+double-support posture gets status ``infeasible_stance``, the nominal bent-knee posture
+(inside every limit) at the nominal torso position, and its reason in
+``BatchResult.stance_reasons``. Only input wrong for the whole call raises: shapes,
+non-finite numbers, an ankle distance ≤ 0.
+"""
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ...exceptions import InfeasibleStanceError, InvalidInputError
+from ...model import LEG_JOINT_NAMES
+from ..numerics.array_ops import ARRAY
+from .rows import Rows, com_of, legs_at
+from .unreachable import finish
+from ..stances.feasible_set import LIMIT_MARGIN, PROBE_STEP, REACH_MARGIN
+from ..legs.leg_kinematics import LegFrame, LegSolution, leg_angles, leg_frames, solve_leg
+from ..results.result_types import BatchResult, SolveStatus
+from ..verdicts.stance_feasibility import stance_bindings
+from ..iteration.torso_update import broyden_update, torso_shift
+from ..stances.validation import finite_array
+
+if TYPE_CHECKING:
+    from ..modes.paper_mode import PaperMode
+
+_FAR = 1e3  #: m: targets beyond are searched for at this distance, in their direction (as solve())
+#: hand-over rows from which the constrained search runs on arrays: below, its fixed cost
+#: (numpy's per-call overhead over some ten passes) exceeds the single solver's ~1–2 ms
+#: per row (measured break-even: 32–40 rows)
+_VECTORISED_FROM = 32
+_SCREENED_FROM = 4  #: rows without a posture from which their stances are checked on arrays
+_CLAMP_STEPS = 6  #: Newton steps of the vectorised clamp before a row goes to the single solver
+_SOLVED_COLUMNS = [i for i, name in enumerate(LEG_JOINT_NAMES) if not name.endswith("HipYawPitch")]
+
+
+def rpy_matrices(rpy: np.ndarray) -> np.ndarray:
+    """R = Rz(yaw)·Ry(pitch)·Rx(roll) for each row (N×3×3)."""
+    cr, cp, cy = np.cos(rpy).T
+    sr, sp, sy = np.sin(rpy).T
+    return np.stack([
+        np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], -1),
+        np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], -1),
+        np.stack([-sp, cp * sr, cp * cr], -1)], -2)
+
+
+def _take(frame: LegFrame, rows: np.ndarray) -> LegFrame:
+    return LegFrame(tuple(v[rows] for v in frame.m), tuple(v[rows] for v in frame.q),
+                    tuple(v[rows] for v in frame.n))
+
+
+def _legs_at(solver: "PaperMode", frames: list[LegFrame], p: np.ndarray) -> list[LegSolution]:
+    return [solve_leg(leg, fr, p[:, 0], p[:, 1], p[:, 2], ARRAY) for leg, fr in zip(solver.legs, frames)]
+
+
+def _feasible(solver: "PaperMode", legs: list[LegSolution]) -> np.ndarray:
+    angles = np.stack([a for sol in legs for a in sol[:5]], -1)
+    return ((legs[0].reach_excess <= 0) & (legs[1].reach_excess <= 0)
+            & np.all((angles >= np.array(solver.lower)) & (angles <= np.array(solver.upper)), axis=1))
+
+
+def _merge(legs: list[LegSolution], sub: list[LegSolution], rows: np.ndarray) -> list[LegSolution]:
+    """``legs`` with the entries at ``rows`` replaced by ``sub``'s."""
+    out = []
+    for sol, new in zip(legs, sub):
+        fields = []
+        for a, b in zip(tuple(sol[:6]) + tuple(sol.moment), tuple(new[:6]) + tuple(new.moment)):
+            a = a.copy()
+            a[rows] = b
+            fields.append(a)
+        out.append(LegSolution(*fields[:6], tuple(fields[6:])))
+    return out
+
+
+def _limit_values(solver: "PaperMode", frames: list[LegFrame], p: np.ndarray) -> np.ndarray:
+    """The 22 constraint values of ``feasible_set`` at N torso positions, plain (angle −
+    bound, reach excess), without the legs' mass moments: (N, 22)."""
+    angles, reach = [], []
+    for leg, fr in zip(solver.legs, frames):
+        a = leg_angles(leg, fr, p[:, 0], p[:, 1], p[:, 2], ARRAY)
+        angles += a[:5]
+        reach.append(a[5])
+    a = np.stack(angles, -1)
+    return np.concatenate([a - np.array(solver.upper), np.array(solver.lower) - a, np.stack(reach, -1)], -1)
+
+
+def _clamp(solver: "PaperMode", frames: list[LegFrame], p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The paper's limit clamping, generalised to the torso position and vectorised: Newton
+    steps along the gradient of each row's most violated constraint (reach first) until
+    every joint is inside its limits. Returns the clamped positions and which succeeded."""
+    p = p.copy()
+    rows = np.arange(len(p))
+    ok = np.zeros(len(p), dtype=bool)
+    for _ in range(_CLAMP_STEPS):
+        sub = [_take(fr, rows) for fr in frames]
+        g = _limit_values(solver, sub, p[rows])
+        inside = g.max(axis=1) <= 0.0
+        ok[rows[inside]] = True
+        rows, g = rows[~inside], g[~inside]
+        if not len(rows):
+            break
+        sub = [_take(fr, rows) for fr in frames]
+        worst = np.where(g[:, 20:].max(axis=1) > 0.0, 20 + np.argmax(g[:, 20:], axis=1), np.argmax(g, axis=1))
+        at = np.arange(len(rows))
+        value = g[at, worst]
+        grad = np.empty((len(rows), 3))
+        for k in range(3):
+            probe = p[rows].copy()
+            probe[:, k] += PROBE_STEP
+            grad[:, k] = (_limit_values(solver, sub, probe)[at, worst] - value) / PROBE_STEP
+        margin = np.where(worst < 20, LIMIT_MARGIN, REACH_MARGIN)
+        size = np.einsum("ij,ij->i", grad, grad)
+        p[rows] -= ((value + margin) / np.where(size > 0.0, size, np.inf))[:, None] * grad
+    return p, ok
+
+
+def _impossible_stances(solver: "PaperMode", hand: np.ndarray, rotation: np.ndarray, d: np.ndarray,
+                        frames: list[LegFrame]) -> dict[int, str]:
+    """Of the rows without a posture, those whose stance the single solver would refuse,
+    with the constraint it names, from the same checks on arrays: the nominal torso
+    position infeasible, then no sample fitting both legs (``stance_bindings``). The rest
+    (a possible stance, a near miss, ankles beyond any span) are the single solver's."""
+    rows = hand[d[hand] <= solver.max_ankle_distance]
+    if len(rows) < _SCREENED_FROM:
+        return {}
+    nominal = np.array([solver.nominal_torso_position(tuple(rotation[i].ravel().tolist()), float(d[i]))
+                        for i in rows.tolist()])
+    sub = [_take(fr, rows) for fr in frames]
+    rows = rows[~_feasible(solver, _legs_at(solver, sub, nominal))]
+    names = stance_bindings(solver.space, tuple(_take(fr, rows) for fr in frames))
+    return {int(i): name for i, name in zip(rows.tolist(), names) if name is not None}
+
+
+def solve_batch(solver: "PaperMode", coms: Any, torso_rpys: Any, ankle_distances: Any) -> BatchResult:
+    """Solve N targets: ``coms`` (N, 3) m, ``torso_rpys`` (N, 3) rad, ``ankle_distances`` (N,) m."""
+    target = finite_array("coms", coms, (-1, 3))
+    n = len(target)
+    rpy = finite_array("torso_rpys", torso_rpys, (n, 3))
+    d = finite_array("ankle_distances", ankle_distances, (n,))
+    if (d <= 0).any():
+        raise InvalidInputError("ankle_distances", f"must be > 0 (first bad row {int(np.argmax(d <= 0))})")
+
+    rotation = rpy_matrices(rpy)
+    ankles = (np.zeros((n, 3)), np.stack([np.zeros(n), -d, np.zeros(n)], -1))
+    frames = all_frames = [leg_frames(rotation, ankle, hyp.T, np.array(hip))
+                           for ankle, hyp, hip in zip(ankles, solver.hyp_rotations, solver.hips_in_pelvis)]
+    offset = all_offset = rotation @ solver.zero_pose_moment / solver.mass
+    p = target - rotation @ np.array(solver.nominal_com_t)  # eq. 8 from the nominal posture, as solve()
+    h = tuple(np.full(n, v) for v in solver.initial_inverse_jacobian)
+
+    joints = np.zeros((n, len(LEG_JOINT_NAMES)))
+    joints[:, 0] = joints[:, 6] = solver.hip_yaw_pitch
+    com_out, error_out, torso_out = np.zeros((n, 3)), np.full(n, np.inf), np.zeros((n, 3))
+    passes = np.zeros(n, dtype=int)
+    status = np.full(n, SolveStatus.MAX_ITERATIONS.value, dtype=object)
+    hand_over = np.zeros(n, dtype=bool)
+    mass = solver.mass
+
+    # the rows still iterating here, and their state
+    rows, goal = np.arange(n), target
+    previous_norm = np.full(n, np.inf)
+    last: tuple[np.ndarray, np.ndarray] | None = None  # (p, COM) of the previous pass
+    for k in range(solver.max_iterations):
+        legs = _legs_at(solver, frames, p)
+        feasible = _feasible(solver, legs)
+        if not feasible.all():  # eq. 8 asked for a torso position past a limit: clamp it
+            out = np.flatnonzero(~feasible)
+            clamped, ok = _clamp(solver, [_take(fr, out) for fr in frames], p[out])
+            back = out[ok]
+            if len(back):
+                p = p.copy()
+                p[back] = clamped[ok]
+                legs = _merge(legs, _legs_at(solver, [_take(fr, back) for fr in frames], p[back]), back)
+                feasible[back] = True
+        angles = np.stack([a for sol in legs for a in sol[:5]], -1)
+        com = p + offset + (np.stack(legs[0].moment, -1) + np.stack(legs[1].moment, -1)) / mass
+        err = goal - com
+        norm = np.sqrt(np.einsum("ij,ij->i", err, err))
+        if last is not None:
+            h = broyden_update(h, tuple((p - last[0]).T), tuple((com - last[1]).T), ARRAY)
+        good = feasible & (norm < previous_norm)
+        hand_over[rows[~good]] = True  # stopped contracting: the constrained search
+        kept = rows[good]
+        joints[kept[:, None], _SOLVED_COLUMNS] = angles[good]
+        com_out[kept], error_out[kept], torso_out[kept], passes[kept] = com[good], norm[good], p[good], k + 1
+        done = good & (norm <= solver.tolerance)
+        status[rows[done]] = SolveStatus.CONVERGED.value
+        keep = good & ~done
+        rows, goal, p, com, err = rows[keep], goal[keep], p[keep], com[keep], err[keep]
+        if not len(rows):
+            break
+        frames = [_take(fr, keep) for fr in frames]
+        offset, h, previous_norm = offset[keep], tuple(v[keep] for v in h), norm[keep]
+        last = (p, com)
+        p = p + np.stack(torso_shift(h, tuple(err.T)), -1)  # eq. 8, Broyden-corrected
+    hand_over[rows] = True  # pass budget used up here: the constrained search finishes the job
+
+    hand = np.flatnonzero(hand_over)
+    if len(hand) >= _VECTORISED_FROM:  # the constrained search on arrays (``batch_unreachable``)
+        scale = np.linalg.norm(target[hand], axis=1)  # far targets iterated on at _FAR, as solve()
+        goal = target[hand] * np.minimum(1.0, _FAR / np.maximum(scale, 1e-300))[:, None]
+        sub = Rows.of([_take(fr, hand) for fr in all_frames], all_offset[hand], goal)
+        nominal = np.full((len(hand), 3), np.nan)  # needed only where eq. 8 never had a feasible posture
+        for k in np.flatnonzero(~np.isfinite(error_out[hand])):
+            nominal[k] = solver.nominal_torso_position(tuple(rotation[hand[k]].ravel().tolist()), float(d[hand[k]]))
+        done = finish(solver, sub, torso_out[hand], error_out[hand], passes[hand], nominal)
+        ok, solved = hand[~done.scalar], ~done.scalar
+        legs = legs_at(solver, sub.take(solved), done.p[solved])
+        joints[ok[:, None], _SOLVED_COLUMNS] = np.stack(legs[:5]).transpose(2, 1, 0).reshape(len(ok), 10)
+        com_out[ok] = com_of(solver, sub.take(solved), done.p[solved], legs)
+        torso_out[ok], passes[ok], status[ok] = done.p[solved], done.passes[solved], done.status[solved]
+        e = target[ok] - com_out[ok]
+        error_out[ok] = np.hypot(np.hypot(e[:, 0], e[:, 1]), e[:, 2])  # no overflow for far targets
+        hand = hand[done.scalar]
+
+    reasons: dict[int, str] = {}
+    bindings = _impossible_stances(solver, hand, rotation, d, all_frames)
+    for i in hand:  # no feasible posture found yet: the single solver decides the stance
+        try:
+            binding = bindings.get(int(i))
+            if binding is not None:  # the single solver's verdict, from the same samples
+                raise solver.infeasible_stance(tuple(rpy[i].tolist()), float(d[i]), binding)
+            r = solver.solve(target[i].tolist(), rpy[i].tolist(), float(d[i]))
+        except InfeasibleStanceError as error:
+            status[i], reasons[int(i)] = SolveStatus.INFEASIBLE_STANCE.value, str(error)
+            joints[i], torso_out[i], com_out[i] = solver.nominal_posture(rotation[i], float(d[i]))
+            error_out[i], passes[i] = float(np.linalg.norm(target[i] - com_out[i])), 0
+            continue
+        joints[i] = [r.joint_positions[name] for name in LEG_JOINT_NAMES]
+        com_out[i], error_out[i], torso_out[i] = r.com, r.com_error, r.torso_position
+        passes[i], status[i] = r.iterations, r.status.value
+    return BatchResult(status=status.astype(str), com_error=error_out, iterations=passes,
+                       joint_positions=joints, joint_names=LEG_JOINT_NAMES, com=com_out,
+                       torso_position=torso_out, stance_reasons=reasons)

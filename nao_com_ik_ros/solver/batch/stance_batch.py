@@ -1,0 +1,146 @@
+"""Many targets in one stance mode: ``solve_batch`` with the stance keywords.
+
+One stance (``feet``, ``support``, ``other_foot_yaw``) for the whole batch; ``other_ankle``
+may be one position for all rows or one per row ((N, 3)), ``ankle_distances`` likewise.
+The paper's own stance goes to the paper's vectorised batch solver; any other stance is
+solved row by row by :class:`StanceModes` (each row what a single solve gives). The
+batch never fails as a whole for a row's sake: a row whose stance admits no posture gets
+the status ``infeasible_stance`` (its reason in ``stance_reasons``), the nominal leg
+posture and NaN for its COM.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Callable, Optional
+
+import numpy as np
+
+from ...exceptions import InfeasibleStanceError, InvalidInputError
+from ...kinematics.forward_kinematics import body_poses
+from ...kinematics.rotations import rpy_to_matrix
+from ...model import LEG_JOINT_NAMES, NaoModel
+from ..results.result_types import BatchResult, SolveStatus
+from ..stances.stance_postures import NOMINAL_ANKLE_PITCH, NOMINAL_HIP_PITCH, NOMINAL_KNEE
+from ..stances.stance_spec import stance_spec
+from ..stances.support_polygon import stability_margin, support_polygon
+from ..stances.validation import finite_array
+from .paper_batch import solve_batch
+
+if TYPE_CHECKING:
+    from ..modes.paper_mode import PaperMode
+    from ..modes.stance_modes import StanceModes
+
+
+@dataclass
+class StanceBatchResult(BatchResult):
+    """:class:`BatchResult` with each row's stance fields: ``feet``, ``support``,
+    ``other_ankle`` (N, 3), ``torso_rpy`` (N, 3; planted: the yaw solved), ``foot_yaw``
+    (N, 2) and ``support_margin`` (N,; NaN where the stance is infeasible). For the paper's
+    stance (the vectorised path) the last two are worked out by FK when first read."""
+
+    feet: str = "free"
+    support: str = "double"
+    other_ankle: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    torso_rpy: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    _foot_yaw: Optional[np.ndarray] = field(default=None, repr=False)
+    _support_margin: Optional[np.ndarray] = field(default=None, repr=False)
+    _model: Optional[NaoModel] = field(default=None, repr=False, compare=False)
+
+    def _worked_out(self) -> None:
+        if self._support_margin is None:
+            n = len(self.status)
+            self._foot_yaw, self._support_margin = np.zeros((n, 2)), np.full(n, np.nan)
+            _paper_margins(self, self.other_ankle, self._model)
+
+    @property
+    def foot_yaw(self) -> np.ndarray:
+        self._worked_out()
+        return self._foot_yaw
+
+    @property
+    def support_margin(self) -> np.ndarray:
+        self._worked_out()
+        return self._support_margin
+
+
+def _nominal_row() -> list[float]:
+    leg = [0.0, 0.0, NOMINAL_HIP_PITCH, NOMINAL_KNEE, NOMINAL_ANKLE_PITCH, 0.0]
+    return leg + leg
+
+
+def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceModes"], coms: Any, torso_rpys: Any, ankle_distances: Any = None, *,
+                       feet: str = "free", support: str = "double", other_ankle: Any = None,
+                       other_foot_yaw: Optional[float] = None) -> StanceBatchResult:
+    """Solve N targets: ``coms`` (N, 3), ``torso_rpys`` (N, 3) — (N, 2) also in planted mode —
+    and either ``ankle_distances`` (N,) or a scalar, or ``other_ankle`` (3,) or (N, 3).
+    ``solver`` solves the paper's stance; ``stance_modes()`` gives the solver of the others."""
+    target = finite_array("coms", coms, (-1, 3))
+    n = len(target)
+    rpy = np.asarray(torso_rpys, dtype=float) if torso_rpys is not None else np.zeros((n, 3))
+    if rpy.ndim != 2 or rpy.shape[0] != n or rpy.shape[1] not in ((2, 3) if feet == "planted" else (3,)):
+        raise InvalidInputError("torso_rpys", f"expected shape (N, 3){' or (N, 2)' if feet == 'planted' else ''}, "
+                                              f"got {rpy.shape}")
+    rpy = finite_array("torso_rpys", rpy, (n, rpy.shape[1]))
+    if other_ankle is not None and ankle_distances is not None:
+        raise InvalidInputError("other_ankle", "give either ankle_distances or other_ankle, not both")
+    if other_ankle is not None:
+        others = np.asarray(other_ankle, dtype=float)
+        others = finite_array("other_ankle", np.broadcast_to(others, (n, 3)) if others.shape == (3,) else others,
+                              (n, 3))
+        specs = [stance_spec(feet, support, None, tuple(o.tolist()), other_foot_yaw) for o in others]
+    else:
+        d = np.broadcast_to(np.asarray(0.1 if ankle_distances is None else ankle_distances, dtype=float), (n,))
+        d = finite_array("ankle_distances", d, (n,))
+        if (d <= 0).any():
+            raise InvalidInputError("ankle_distances", f"must be > 0 (first bad row {int(np.argmax(d <= 0))})")
+        specs = [stance_spec(feet, support, float(v), None, other_foot_yaw) for v in d]
+    other = np.array([s.other_ankle for s in specs]).reshape(n, 3)
+    margin = np.full(n, np.nan)
+    foot_yaw = np.zeros((n, 2))
+    solved_rpy = np.zeros((n, 3))
+    solved_rpy[:, :rpy.shape[1]] = rpy
+    if all(s.is_paper for s in specs):  # the paper's vectorised batch
+        b = solve_batch(solver, target, rpy, -other[:, 1])
+        return StanceBatchResult(**{k: getattr(b, k) for k in BatchResult.__dataclass_fields__}, feet=feet,
+                                 support=support, other_ankle=other, torso_rpy=solved_rpy, _model=solver.model)
+
+    modes = stance_modes()
+    joints = np.zeros((n, len(LEG_JOINT_NAMES)))
+    com, torso = np.full((n, 3), np.nan), np.full((n, 3), np.nan)
+    error, passes = np.full(n, np.inf), np.zeros(n, dtype=int)
+    status = np.empty(n, dtype=object)
+    reasons: dict[int, str] = {}
+    for i, spec in enumerate(specs):
+        try:
+            r = modes.solve(target[i].tolist(), rpy[i].tolist(), spec)
+        except InfeasibleStanceError as e:
+            status[i] = SolveStatus.INFEASIBLE_STANCE.value
+            reasons[i] = str(e)
+            joints[i] = _nominal_row()
+            continue
+        joints[i] = [r.joint_positions[name] for name in LEG_JOINT_NAMES]
+        com[i], error[i], torso[i], passes[i] = r.com, r.com_error, r.torso_position, r.iterations
+        status[i] = r.status.value
+        solved_rpy[i] = r.torso_rpy
+        foot_yaw[i] = r.foot_yaw
+        margin[i] = r.support_margin
+    return StanceBatchResult(status=status.astype(str), com_error=error, iterations=passes, joint_positions=joints,
+                             joint_names=LEG_JOINT_NAMES, com=com, torso_position=torso, stance_reasons=reasons,
+                             feet=feet, support=support, other_ankle=other, torso_rpy=solved_rpy,
+                             _foot_yaw=foot_yaw, _support_margin=margin)
+
+
+def _paper_margins(out: StanceBatchResult, other: np.ndarray, model: NaoModel) -> None:
+    """Foot yaws and margins of the paper's batch rows, from each row's posture by FK."""
+    for i in range(len(out.status)):
+        if out.status[i] == SolveStatus.INFEASIBLE_STANCE.value:
+            continue
+        poses = body_poses(model, dict(zip(out.joint_names, out.joint_positions[i])))
+        r = rpy_to_matrix(*out.torso_rpy[i])
+        yaws = []
+        for side in "LR":
+            x = r @ poses[side + "AnkleRoll"][0][:, 0]
+            yaws.append(float(np.arctan2(x[1], x[0])))
+        out._foot_yaw[i] = yaws
+        polygon = support_polygon([("L", (0.0, 0.0), yaws[0]), ("R", other[i][:2], yaws[1])], model.version)
+        out._support_margin[i] = stability_margin(out.com[i], polygon)

@@ -1,0 +1,138 @@
+"""The stance modes' first-order model and the two steps taken on it (section 2).
+
+At a posture of a stance (``planted_surface``: a function of the torso position p alone)
+:class:`Linearisation` takes the COM X_c(p) and the constraints g(p) ≤ 0 (joint limits and
+reach, ``StancePostures.values``) with their Jacobians by forward differences (each probe
+a posture of its own, planted ones completed to hold the feet's yaws). On it:
+
+    z = argmin ‖r + A·z‖² + λs‖z‖²  s.t.  b + B·z ≤ 0          (:func:`qp_step`)
+
+section 2's damped step with the limits linearised (r the COM residual, A = ∂X_c/∂p, b and
+B the constraints and their gradients), by a small primal active set; and the paper's clamp
+generalised, a least-norm step back onto the violated constraints along their gradients
+(:func:`restore_step`). ``stance_modes`` runs the search with them.
+"""
+from __future__ import annotations
+
+import math
+from typing import Optional
+
+import numpy as np
+
+from ..numerics.small_systems import inverse_3x3 as _inverse
+from ..numerics.small_systems import solve_small as _solve_small
+from ..stances.planted_surface import PostureSurface
+from ..stances.stance_postures import StanceEvaluation
+
+LIMIT_MARGIN = 1e-9  #: rad (m for reach) kept inside a bound by a correction
+PROBE = 1e-6  #: forward-difference step (m, rad)
+
+
+class Linearisation:
+    """COM and constraints and their gradients in p at one posture (forward differences)."""
+
+    def __init__(self, surface: PostureSurface, ev: StanceEvaluation) -> None:
+        ps = surface.ps
+        c0 = np.array(ev.com)
+        g0 = np.array(ps.values(ev))
+        jc = np.empty((3, 3))
+        jg = np.empty((len(g0), 3))
+        for k in range(3):
+            step = PROBE
+            for _ in range(2):
+                p = list(ev.p)
+                p[k] += step
+                probe = surface.at(p, near=ev)
+                if probe.legs[0].reach_excess <= 0.0 and probe.legs[1].reach_excess <= 0.0 \
+                        and probe.violation != math.inf:
+                    break
+                step = -step
+            jc[:, k] = (np.array(probe.com) - c0) / step
+            jg[:, k] = (np.array(ps.values(probe)) - g0) / step
+        self.ev, self.com, self.g, self.jc, self.jg = ev, c0, g0, jc, jg
+        self.rows = jg.tolist()  #: the constraint gradients by rows, as floats
+
+
+def qp_step(a: np.ndarray, r: np.ndarray, b: np.ndarray, bg: np.ndarray, damping: float) -> np.ndarray:
+    """min ‖r + A·z‖² + λs‖z‖²  s.t.  b + B·z ≤ 0, by a small primal active set (the current
+    point z = 0 is feasible: b ≤ 0). On plain floats: three unknowns, a few dozen rows."""
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = a.tolist()
+    r0, r1, r2 = r.tolist()
+    q = [[a00 * a00 + a10 * a10 + a20 * a20, a00 * a01 + a10 * a11 + a20 * a21, a00 * a02 + a10 * a12 + a20 * a22],
+         [0.0, a01 * a01 + a11 * a11 + a21 * a21, a01 * a02 + a11 * a12 + a21 * a22],
+         [0.0, 0.0, a02 * a02 + a12 * a12 + a22 * a22]]
+    q[1][0], q[2][0], q[2][1] = q[0][1], q[0][2], q[1][2]
+    lam = damping * ((q[0][0] + q[1][1] + q[2][2]) / 3.0 + 1e-300)
+    for i in range(3):
+        q[i][i] += lam
+    qi = _inverse(q)
+    c = (a00 * r0 + a10 * r1 + a20 * r2, a01 * r0 + a11 * r1 + a21 * r2, a02 * r0 + a12 * r1 + a22 * r2)
+    free = [-(qi[i][0] * c[0] + qi[i][1] * c[1] + qi[i][2] * c[2]) for i in range(3)]
+    rows, bounds = bg.tolist(), b.tolist()
+    size = [math.sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) + 1e-300 for g in rows]
+    working: list[int] = []
+    step = free
+    for _ in range(9):
+        worst, most = -1, -math.inf
+        for i, (g, bound, length) in enumerate(zip(rows, bounds, size)):
+            if i in working:
+                continue
+            excess = (bound + g[0] * step[0] + g[1] * step[1] + g[2] * step[2]) / length
+            if excess > most:
+                worst, most = i, excess
+        if most <= 1e-12:
+            return np.array(step)
+        if len(working) == 3:
+            break
+        working.append(worst)
+        while working:
+            w = [[qi[i][0] * rows[k][0] + qi[i][1] * rows[k][1] + qi[i][2] * rows[k][2] for i in range(3)]
+                 for k in working]  # columns of Q⁻¹·G_Wᵀ
+            gram = [[wa[0] * rows[k][0] + wa[1] * rows[k][1] + wa[2] * rows[k][2] for wa in w] for k in working]
+            rhs = [rows[k][0] * free[0] + rows[k][1] * free[1] + rows[k][2] * free[2] + bounds[k] for k in working]
+            mu = _solve_small(gram, rhs)
+            if mu is None:  # nearly dependent rows: least squares, as ever
+                mu = np.linalg.lstsq(np.array(gram), np.array(rhs), rcond=None)[0].tolist()
+            if min(mu) >= 0.0:
+                step = [free[i] - sum(m * wa[i] for m, wa in zip(mu, w)) for i in range(3)]
+                break
+            del working[mu.index(min(mu))]
+        else:
+            step = free
+    # cycling or degenerate: the longest fraction of the free step that stays inside
+    fraction = 1.0
+    for g, bound in zip(rows, bounds):
+        growth = g[0] * free[0] + g[1] * free[1] + g[2] * free[2]
+        if growth > 0.0:
+            fraction = min(fraction, -bound / growth)
+    return np.array(free) * max(0.0, fraction)
+
+
+def restore_step(surface: PostureSurface, ev: StanceEvaluation,
+                 lin: Linearisation) -> Optional[StanceEvaluation]:
+    """One least-norm step from ``ev`` onto the violated constraints along ``lin``'s
+    gradients (the paper's clamp, on the torso position)."""
+    ps = surface.ps
+    g = ps.values(ev)
+    violated = [i for i in (20, 21) if g[i] > 0.0] or [i for i, v in enumerate(g) if v > 0.0]
+    if not violated:
+        return ev
+    rows = lin.rows
+    c = [g[i] + LIMIT_MARGIN for i in violated]
+    mu = None
+    if len(violated) <= 3:  # on floats: z = Aᵀ(AAᵀ)⁻¹c, A the violated rows
+        a = [rows[i] for i in violated]
+        gram = [[u[0] * v[0] + u[1] * v[1] + u[2] * v[2] + (1e-18 if u is v else 0.0) for v in a] for u in a]
+        mu = _solve_small(gram, c)
+    if mu is not None:
+        step = [sum(m * rows[i][k] for m, i in zip(mu, violated)) for k in range(3)]
+    else:
+        a, cc = lin.jg[violated], np.array(c)
+        try:
+            step = (a.T @ np.linalg.solve(a @ a.T + 1e-18 * np.eye(len(cc)), cc)).tolist()
+        except np.linalg.LinAlgError:
+            step = np.linalg.lstsq(a, cc, rcond=None)[0].tolist()
+    if not all(math.isfinite(v) for v in step):
+        return None
+    p = ev.p
+    return surface.at((p[0] - step[0], p[1] - step[1], p[2] - step[2]), near=ev)

@@ -1,0 +1,368 @@
+"""The paper's mode: COM inverse kinematics for NAO in double support, free feet (section 4).
+
+Unknown: the torso position p in W (its orientation and the two ankles are given).
+A solve:
+
+1. checks the stance: a torso orientation and ankle distance that admit no
+   double-support posture at all raise :class:`InfeasibleStanceError`, decided from the
+   legs' joint ranges (``stance_feasibility``);
+2. iterates the paper's passes (``outer_iteration``): both legs in closed form for the
+   torso at p (eq. 9–14), the whole-body COM X_c, and the torso shift of eq. 8 corrected
+   by a Broyden estimate of how much the legs' own motion makes the COM lag the torso;
+3. where a step would leave the feasible set (a joint past a limit, a leg out of reach),
+   continues with the damped active-set search on the linearised limits
+   (``constrained_search``) to the feasible posture whose COM is closest: converged if
+   that is within tolerance, else unreachable with the binding joint named.
+
+Every posture returned comes out of step 2's closed form at a torso position where every
+joint is inside its limits: soles flat and ankles in place by construction.
+"""
+from __future__ import annotations
+
+import math
+import time
+from typing import Any, Callable, Mapping, Optional, Sequence
+
+import numpy as np
+
+from ...exceptions import InfeasibleStanceError, InvalidInputError
+from ...kinematics.forward_kinematics import body_poses, com_in_torso, mass_moment
+from ...kinematics.rotations import axis_angle_matrix, rpy_entries
+from ...model import LEG_JOINT_NAMES, MODEL_VERSIONS, UPPER_BODY_JOINT_NAMES, NaoModel, load_model
+from ..iteration.constrained_search import constrained_descent
+from ..iteration.outer_iteration import Outcome, Run
+from ..iteration.restarts import SECOND_START_MARGIN, restart_point, starts
+from ..iteration.torso_update import placement_for_fixed_com
+from ..legs.leg_kinematics import LegBodies, LegFrame, LegSolution
+from ..results.result_types import ComIkResult, Explanation, InitialGuess, SolveStatus
+from ..stances.feasible_set import Stance, TorsoSpace, Vector
+from ..stances.validation import finite_vector, leg_joint_angles, pass_budget, positive
+from ..verdicts.stance_feasibility import feasible_start
+from ..verdicts.stance_feasibility import max_ankle_distance as widest_span
+
+__all__ = ["FAR_OUTSIDE", "NOMINAL_ANKLE_PITCH", "NOMINAL_HIP_PITCH", "NOMINAL_KNEE", "PaperMode"]
+
+#: The nominal bent-knee stance solves start from (rad).
+NOMINAL_HIP_PITCH, NOMINAL_KNEE, NOMINAL_ANKLE_PITCH = -0.45, 0.9, -0.45
+_UPRIGHT_RANGES: dict[tuple[str, float], tuple[float, float]] = {}  # per model and HipYawPitch
+_DEFAULT_DISTANCE = object()  # ankle_distance not given: 0.1 m in the paper's stance
+_FAR = 1e3  # m: targets beyond are iterated on at this distance, in their direction
+_IMPROVEMENT = 1e-6  # m: a restart must beat the first optimum by this much to count
+#: m: a COM error this large where eq. 8 meets the boundary means a target far outside
+FAR_OUTSIDE = 0.05
+
+
+class PaperMode:
+    """Wang & Ou's iterative COM inverse kinematics in the paper's stance: free feet, double
+    support, the right ankle at (0, −d, 0).
+
+    Parameters: ``model`` "v33" | "v40" | "v50"; ``tolerance`` COM error (m) to stop at;
+    ``max_iterations`` pass budget; ``hip_yaw_pitch`` the fixed shared HipYawPitch (rad).
+    The model's leg bodies, joint bounds, mass and nominal stance are public attributes:
+    the batch solver evaluates the same legs on arrays.
+    """
+
+    def __init__(self, model: str = "v50", tolerance: float = 5e-4, max_iterations: int = 50,
+                 hip_yaw_pitch: float = 0.0) -> None:
+        if not isinstance(model, str) or model not in MODEL_VERSIONS:
+            raise InvalidInputError(
+                "model", f"unknown NAO model {model!r}; expected one of {', '.join(MODEL_VERSIONS)}")
+        self.model: NaoModel = load_model(model)
+        self.tolerance = positive("tolerance", tolerance)
+        self.max_iterations = pass_budget("max_iterations", max_iterations)
+        hyp = float(hip_yaw_pitch) if isinstance(hip_yaw_pitch, (int, float, np.floating)) else math.nan
+        joint = self.model.joints["LHipYawPitch"]
+        if not (joint.lower <= hyp <= joint.upper):
+            raise InvalidInputError(
+                "hip_yaw_pitch", f"must be within [{joint.lower:.4f}, {joint.upper:.4f}] rad, "
+                f"got {hip_yaw_pitch!r}")
+        self.hip_yaw_pitch = hyp
+        self.legs = (LegBodies.from_model(self.model, "L"), LegBodies.from_model(self.model, "R"))
+        self.hyp_rotations = tuple(axis_angle_matrix(leg.hip_yaw_pitch_axis, hyp) for leg in self.legs)
+        hyp_transposed = tuple(None if hyp == 0.0 else tuple(h.T.ravel().tolist())
+                               for h in self.hyp_rotations)
+        self.hips_in_pelvis = tuple(tuple((h.T @ leg.hip_origin).tolist())
+                                     for h, leg in zip(self.hyp_rotations, self.legs))
+        self.mass = self.model.total_mass
+        self.space = TorsoSpace(self.legs, hyp_transposed, self.hips_in_pelvis, self.mass)
+        self.max_ankle_distance = widest_span(self.space, self.model.legs.hip_offset_y)
+        self.lower, self.upper = self.space.lower, self.space.upper
+        self._fixed_moment_cache: dict[tuple[float, ...], np.ndarray] = {}
+        self._upright_range: Optional[tuple[float, float]] = None  # see _upright_ankle_distances
+        self.zero_pose_moment: Optional[np.ndarray] = None
+        self.zero_pose_moment = self._fixed_moment(None)
+        self.nominal_com_t = tuple(self._nominal_com_in_torso().tolist())
+        self.initial_inverse_jacobian = self._nominal_inverse_jacobian()
+        self._upright_ankle_distances()  # now, not in the first impossible request's time
+
+    # ------------------------------------------------------------------ the solve
+
+    def solve(self, com: Sequence[float], torso_rpy: Sequence[float], ankle_distance: Any,
+              initial: InitialGuess = None, upper_body: Optional[Mapping[str, float]] = None,
+              max_iterations: Optional[int] = None, time_budget: Optional[float] = None,
+              checkpoint: Optional[Callable[[], None]] = None) -> ComIkResult:
+        """Leg angles putting the whole-body COM at ``com`` (m, in W) in the paper's stance.
+
+        ``torso_rpy`` is the torso orientation in W (R = Rz·Ry·Rx, rad), ``ankle_distance``
+        the distance d (m) of the right ankle at (0, −d, 0); the other arguments are
+        :meth:`ComIkSolver.solve`'s. A warm-started solve that ends ``unreachable``
+        returns the cold solve's answer. Raises :class:`InvalidInputError` on bad input
+        and :class:`InfeasibleStanceError` when no double-support posture exists."""
+        started = time.perf_counter()
+        target = finite_vector("com", com, 3)
+        rpy = finite_vector("torso_rpy", torso_rpy, 3)
+        d = positive("ankle_distance", ankle_distance)
+        if d > self.max_ankle_distance:
+            raise InfeasibleStanceError(
+                "ankle_distance", f"no double-support posture exists with the ankles {d} m apart: "
+                f"more than the legs can ever span ({self.max_ankle_distance:.4f} m, both straight out sideways)")
+        budget = self.max_iterations if max_iterations is None else pass_budget("max_iterations", max_iterations)
+        deadline = math.inf
+        if time_budget is not None:
+            deadline = started + positive("time_budget", time_budget)
+        stance = self.space.stance(_within_reach_of_numbers(target), rpy_entries(*rpy), d,
+                                   self._fixed_moment(upper_body))
+        p0, h0 = self.initial_position(stance, initial)
+        run = self._run(stance, p0, h0, rpy, d, budget, deadline, checkpoint)
+        if initial is not None and run.stalled:
+            # the verdict of the request alone: the cold solve's, with the same pass budget
+            # (no deadline: a time budget would make it depend on the machine)
+            run = self._run(stance, self.initial_position(stance, None)[0], self.initial_inverse_jacobian,
+                            rpy, d, budget, math.inf, checkpoint)
+        result = self._result(run, stance, rpy, d, target)
+        result.solve_time = time.perf_counter() - started
+        return result
+
+    def describe_binding(self, name: str, angles: Mapping[str, float]) -> str:
+        """"LAnkleRoll at its lower limit (-22.79°)", or what a stretched leg means."""
+        if name.endswith("Leg"):
+            return f"{'left' if name[0] == 'L' else 'right'} leg fully stretched (ankle out of reach)"
+        joint = self.model.joints[name]
+        value = angles[name]
+        which = "upper" if abs(joint.upper - value) < abs(value - joint.lower) else "lower"
+        bound = joint.upper if which == "upper" else joint.lower
+        return f"{name} at its {which} limit ({math.degrees(bound):.2f}°)"
+
+    # ------------------------------------------------------------------ the search
+
+    def _run(self, stance: Stance, p0: Vector, h0: tuple[float, ...], rpy: tuple[float, float, float],
+             d: float, budget: int, deadline: float, checkpoint: Optional[Callable[[], None]] = None) -> Run:
+        """One search from p0: eq. 8 while free, the constrained search where a limit binds,
+        and restarts where the feasible set has several local optima."""
+        run = Run(self.space, stance, self.tolerance, budget, deadline, h0, self.initial_inverse_jacobian,
+                  checkpoint)
+        ev = self.space.evaluate(stance, p0)
+        if not ev.feasible:
+            check = feasible_start(self.space, stance, self.nominal_torso_position(stance.r, d))
+            if check.start is None:
+                raise self.infeasible_stance(rpy, d, check.binding)
+            ev = check.start
+        outcome = run.free_descent(ev)
+        if outcome is Outcome.BOUNDARY and run.best_error <= FAR_OUTSIDE and run.blocked is not None:
+            # the paper's clamp: eq. 8's step cut back onto the feasible set, and on from there
+            clamped = self.space.retract(stance, run.best, run.blocked, tolerance=1e-7)
+            if clamped is not run.best:
+                outcome = run.free_descent(clamped)
+        if outcome is not Outcome.BOUNDARY:
+            return run
+        if run.best_error > FAR_OUTSIDE:
+            # far outside the feasible set several corners may each be a local optimum: start
+            # from the closest of the sampled postures (see ``restarts``), not the first met
+            seeds = starts(self.space, stance, run.best_error)
+            constrained_descent(run, run.best if seeds.best is None else seeds.best)
+            if seeds.free is not None and seeds.free_error < run.best_error + SECOND_START_MARGIN \
+                    and run.best_error > run.tolerance and not run.out_of_budget():
+                constrained_descent(run, seeds.free)  # the first start's limit may be a corner
+        elif constrained_descent(run, run.best) is Outcome.STALLED:
+            self._restart(run)
+        return run
+
+    def _restart(self, run: Run) -> None:
+        """Where the optimum found may be a local one (see ``restarts``), search again from
+        the closest sampled posture, and keep the closer answer."""
+        seed = restart_point(self.space, run.stance, run.best_error - _IMPROVEMENT)
+        if seed is None or run.out_of_budget():
+            return
+        outcome = constrained_descent(run, seed)
+        run.stalled = outcome is not Outcome.CONVERGED
+
+    def infeasible_stance(self, rpy: tuple[float, float, float], d: float, binding: str) -> InfeasibleStanceError:
+        """Which input makes double support impossible: the ankle distance if it is
+        impossible even with the torso upright, else the orientation."""
+        lowest, highest = self._upright_ankle_distances()
+        if not lowest <= d <= highest:
+            return InfeasibleStanceError(
+                "ankle_distance", f"no double-support posture exists with the ankles {d:.4f} m apart "
+                f"(binding: {binding}; upright, the ankles can be {lowest:.4f}–{highest:.4f} m apart)")
+        return InfeasibleStanceError(
+            "torso_rpy", f"no double-support posture exists with the torso at roll/pitch/yaw "
+            f"{[round(v, 4) for v in rpy]} rad and the ankles {d:.4f} m apart (binding: {binding})")
+
+    def _upright_ankle_distances(self) -> tuple[float, float]:
+        """The ankle distances (m) at which an upright torso admits double support, found
+        once per model by bisection on the stance check (an interval: the legs spread by
+        hip roll)."""
+        key = (self.model.version, self.hip_yaw_pitch)
+        if self._upright_range is None:
+            self._upright_range = _UPRIGHT_RANGES.get(key)
+        if self._upright_range is None:
+            def possible(d: float) -> bool:
+                upright = self.space.stance((0.0, 0.0, 0.0), rpy_entries(0.0, 0.0, 0.0), d, self.zero_pose_moment)
+                return feasible_start(self.space, upright, self.nominal_torso_position(upright.r, d)).start is not None
+
+            def edge(inside: float, outside: float) -> float:
+                while abs(outside - inside) > 1e-5:
+                    mid = 0.5 * (inside + outside)
+                    inside, outside = (mid, outside) if possible(mid) else (inside, mid)
+                return inside
+
+            lowest = 0.0 if possible(1e-6) else edge(0.1, 1e-6)
+            self._upright_range = _UPRIGHT_RANGES[key] = (lowest, edge(0.1, self.max_ankle_distance))
+        return self._upright_range
+
+    # ------------------------------------------------------------------ set-up
+
+    def _fixed_moment(self, upper_body: Optional[Mapping[str, float]]) -> np.ndarray:
+        """Σ m·r in the torso frame of everything that moves with the torso: torso, head,
+        arms (at ``upper_body`` angles), both pelvis bodies; plus the legs' mass at the hips."""
+        if not upper_body and self.zero_pose_moment is not None:
+            return self.zero_pose_moment
+        angles = tuple(float((upper_body or {}).get(n, 0.0)) for n in UPPER_BODY_JOINT_NAMES)
+        if upper_body:
+            unknown = set(upper_body) - set(UPPER_BODY_JOINT_NAMES) - set(LEG_JOINT_NAMES)
+            if unknown:
+                raise InvalidInputError("upper_body", f"unknown joint names {sorted(unknown)}")
+            if not all(math.isfinite(a) for a in angles):
+                raise InvalidInputError("upper_body", "joint angles must be finite")
+        cached = self._fixed_moment_cache.get(angles)
+        if cached is not None:
+            return cached
+        model = self.model
+        # taken as given, not clamped: they are measured (or the zero pose, where the elbow
+        # rolls sit 2° outside their limits), and only their mass distribution matters here
+        q = dict(zip(UPPER_BODY_JOINT_NAMES, angles))
+        q["LHipYawPitch"] = q["RHipYawPitch"] = self.hip_yaw_pitch
+        moment = mass_moment(model, q, UPPER_BODY_JOINT_NAMES + ("LHipYawPitch", "RHipYawPitch"))
+        for leg in self.legs:
+            moment = moment + leg.moving_mass * leg.hip_origin
+        if len(self._fixed_moment_cache) > 64:
+            self._fixed_moment_cache.clear()
+        self._fixed_moment_cache[angles] = moment
+        return moment
+
+    def _nominal_com_in_torso(self) -> np.ndarray:
+        q = {}
+        for side in "LR":
+            q[side + "HipYawPitch"] = self.hip_yaw_pitch
+            q[side + "HipPitch"] = NOMINAL_HIP_PITCH
+            q[side + "KneePitch"] = NOMINAL_KNEE
+            q[side + "AnklePitch"] = NOMINAL_ANKLE_PITCH
+        return com_in_torso(self.model, q)
+
+    def nominal_torso_position(self, r: tuple[float, ...], d: float) -> Vector:
+        """Torso position that puts the hips' midpoint above the ankles' at the nominal
+        height (``r`` the torso rotation T→W, 9 entries)."""
+        legs = self.model.legs
+        height = legs.thigh_length * math.cos(NOMINAL_HIP_PITCH) + legs.tibia_length * math.cos(
+            NOMINAL_HIP_PITCH + NOMINAL_KNEE)
+        hz = legs.hip_offset_z
+        return (-r[2] * hz, -d / 2.0 - r[5] * hz, height - r[8] * hz)
+
+    def nominal_posture(self, rotation: np.ndarray, d: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The nominal bent-knee leg angles (12, LEG_JOINT_NAMES order; inside every limit),
+        the nominal torso position for this orientation and the COM they give in W — what
+        a batch row with no feasible posture holds."""
+        side = (self.hip_yaw_pitch, 0.0, NOMINAL_HIP_PITCH, NOMINAL_KNEE, NOMINAL_ANKLE_PITCH, 0.0)
+        p = np.array(self.nominal_torso_position(tuple(rotation.ravel().tolist()), d))
+        return np.array(side + side), p, p + rotation @ np.array(self.nominal_com_t)
+
+    def _nominal_inverse_jacobian(self) -> tuple[float, ...]:
+        """(∂X_c/∂p)⁻¹ by central differences at the nominal upright stance."""
+        stance = self.space.stance((0.0, 0.0, 0.0), rpy_entries(0.0, 0.0, 0.0), 0.1, self.zero_pose_moment)
+        p = np.array(self.nominal_torso_position(stance.r, 0.1))
+        jac = np.empty((3, 3))
+        for i in range(3):
+            dp = np.zeros(3)
+            dp[i] = 1e-5
+            plus = self.space.com(stance, self.space.evaluate(stance, tuple((p + dp).tolist())))
+            minus = self.space.com(stance, self.space.evaluate(stance, tuple((p - dp).tolist())))
+            jac[:, i] = (np.array(plus) - np.array(minus)) / 2e-5
+        return tuple(np.linalg.inv(jac).ravel().tolist())
+
+    def initial_position(self, stance: Stance, initial: InitialGuess) -> tuple[Vector, tuple[float, ...]]:
+        if isinstance(initial, ComIkResult):
+            return tuple(float(v) for v in initial.torso_position), initial.inverse_jacobian
+        h0 = self.initial_inverse_jacobian
+        if initial is None:
+            # eq. 8 from the nominal bent-knee posture: the torso placed so that, were the COM
+            # fixed in the body, it would be on target
+            return placement_for_fixed_com(stance.r, self.nominal_com_t, stance.target), h0
+        q = leg_joint_angles(initial)
+        q["LHipYawPitch"] = q["RHipYawPitch"] = self.hip_yaw_pitch
+        # the left sole flat at W's origin under the given angles fixes the torso position
+        left_ankle = body_poses(self.model, q)["LAnkleRoll"][1]
+        return tuple((-stance.rotation @ left_ankle).tolist()), h0
+
+    # ------------------------------------------------------------------ results
+
+    def _result(self, run: Run, stance: Stance, rpy: tuple[float, float, float],
+                d: float, target: Vector) -> ComIkResult:
+        best = run.best
+        left, right = best.legs
+        hyp = self.hip_yaw_pitch
+        joint_positions = dict(zip(LEG_JOINT_NAMES, (hyp, *left[:5], hyp, *right[:5])))
+        com = self.space.com(stance, best)
+        tx, ty, tz = target
+        error = math.hypot(tx - com[0], ty - com[1], tz - com[2])
+        status = (SolveStatus.CONVERGED if error <= self.tolerance else
+                  SolveStatus.UNREACHABLE if run.stalled else SolveStatus.MAX_ITERATIONS)
+        space = self.space
+
+        def explain() -> Explanation:
+            bindings = space.bindings(best, at_least_one=status is SolveStatus.UNREACHABLE)
+            return Explanation(
+                reason=self._reason(run, status, error, bindings),
+                foot_yaw=(_foot_yaw(stance.frames[0], left), _foot_yaw(stance.frames[1], right)),
+                binding_joint=bindings[0] if bindings else None,
+                error_history=[math.hypot(tx - c[0], ty - c[1], tz - c[2]) for c in run.history])
+
+        return ComIkResult(
+            status=status, joint_positions=joint_positions, com_error=error, com=np.array(com),
+            iterations=run.passes, torso_position=np.array(best.p), target=np.array(target),
+            torso_rpy=rpy, ankle_distance=d, model=self.model.version, _explain=explain,
+            # a warm start inherits H only from a free descent: secants taken along a clamped
+            # boundary describe the boundary, not the COM's response to the torso
+            inverse_jacobian=run.h if run.free else self.initial_inverse_jacobian)
+
+    def _reason(self, run: Run, status: SolveStatus, error: float, bindings: list[str]) -> str:
+        """The human-readable outcome of a solve ending in ``status``."""
+        if status is SolveStatus.CONVERGED:
+            return f"COM within {error * 1e3:.3f} mm after {run.passes} passes"
+        angles = {}
+        for leg, sol in zip(self.legs, run.best.legs):
+            angles.update(zip(leg.names, sol[:5]))
+        binding = "; ".join(self.describe_binding(b, angles) for b in bindings)
+        if status is SolveStatus.UNREACHABLE:
+            return (f"target COM unreachable: {binding or 'the feasible set ends here'}; the closest "
+                    f"feasible COM is {error * 1e3:.2f} mm from the target")
+        why = f" ({binding})" if binding else ""
+        return (f"pass or time budget used up after {run.passes} passes with the COM "
+                f"{error * 1e3:.2f} mm from the target{why}")
+
+
+def _foot_yaw(frame: LegFrame, sol: LegSolution) -> float:
+    """Yaw of the sole about W's z: the foot's x axis Mᵀ·Rx(roll)·Ry(φ)·e_x in W."""
+    phi = sol.pitch + sol.knee + sol.ankle_pitch
+    ca, sa, cp, sp = math.cos(sol.roll), math.sin(sol.roll), math.cos(phi), math.sin(phi)
+    m = frame.m
+    v = (cp, sa * sp, -ca * sp)
+    return math.atan2(m[1] * v[0] + m[4] * v[1] + m[7] * v[2], m[0] * v[0] + m[3] * v[1] + m[6] * v[2])
+
+
+def _within_reach_of_numbers(target: Vector) -> Vector:
+    """The target, or for one farther than _FAR the point at _FAR in its direction: the
+    closest feasible posture is the same to rounding, and squares of 1e155 m overflow."""
+    norm = math.hypot(*target)
+    if norm <= _FAR:
+        return target
+    return tuple(v / norm * _FAR for v in target)

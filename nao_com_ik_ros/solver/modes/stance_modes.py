@@ -1,0 +1,380 @@
+"""Solving the stance modes: planted feet, step stances, single support.
+
+A posture of a stance (``stance_spec``) is a function of u (``stance_postures``): the
+torso position p and, in planted mode, also the torso yaw ψ and the shared
+``HipYawPitch`` h. For every u both legs come from the paper's closed form (eq. 9–14), so
+soles are parallel to the ground and ankles in place by construction. The conditions are
+the COM on target (3) and, planted, each foot's yaw on its own (2): 5 equations for 5
+unknowns, or 3 for 3 with free feet.
+
+Why planted feet need h: with h = 0 a leg below the torso is Rx(hip roll)·Ry(·)·Rx(ankle
+roll), and a flat sole under a torso Rz(ψ)·Ry(θ)·Rx(φ) has the yaw ψ + atan(−tan(φ + hip
+roll)·sin θ). With θ ≠ 0 both feet at one yaw force equal hip rolls, a condition on p
+that leaves 5 equations for 4 unknowns (p, ψ): a generic COM target has no planted
+posture with h = 0 (over 120 random reachable planted targets the best one misses by
+0.8 mm median, 3.5 mm at the 95th percentile, a mrad of foot yaw counted as 0.1 mm). With
+h free the system is square and has exact solutions (|h| median 0.007 rad, ≤ 0.053). With
+θ = 0 the foot yaw equals ψ for any hip roll, so parallel planted feet are the paper's
+posture with ψ = 0 and h = 0.
+
+A solve iterates on the torso position p only, as the paper's does; in planted mode each
+posture looked at is completed by the (ψ, h) that hold the feet's yaws
+(``planted_surface``), so the planted postures are a 3-D surface over p like the paper's:
+
+1. a feasible start: the torso placed by eq. 8 from the nominal bent-knee posture; if a
+   joint or a leg's reach is violated there (or at the nominal torso position and a few
+   heights), Newton steps along the violated constraints' gradients bring it inside, else
+   :class:`InfeasibleStanceError` names the field (``other_ankle`` or ``ankle_distance``
+   if no posture exists even with the torso upright, else ``other_foot_yaw`` if one exists
+   with parallel feet, else ``torso_rpy``); ankles farther apart than the legs can span
+   are refused from geometry alone. Where neither the start nor the nominal torso
+   position is a posture, ``stance_verdict`` decides first: a stance (or, for the field,
+   its upright or parallel-feet variant) that ``stance_mode_feasibility``'s necessary
+   conditions rule out, or whose joint-space samples miss by far, is refused without
+   projections; a sampled posture is the start should the projections fail; an
+   undecided stance is refused only after projections from its nearest samples and a
+   closer look with finer ones;
+2. the free descent: p ← p + H·(X_tc − X_c) (eq. 8), H ≈ (∂X_c/∂p)⁻¹ from the model at a
+   nominal stance, refined by Broyden's update after every pass;
+3. where a step would leave the feasible set or stops lowering the error, the constrained
+   search (its model and steps in ``stance_steps``): linearise the COM and the constraints
+   g(p) ≤ 0 (forward differences), take
+   section 2's damped least-squares step within the linearised limits (a small
+   active-set QP), pull the result back onto the limits along the linearised constraints
+   (the paper's clamp, generalised), and keep it only if the error falls (else halve it).
+   It ends at the tolerance (converged) or at a constrained optimum (unreachable: the
+   closest feasible posture, with the binding joints named).
+
+Every returned posture comes out of the closed form at a u inside every limit, with (in
+planted mode) both foot yaws within ``YAW_TOLERANCE`` of theirs.
+"""
+from __future__ import annotations
+
+import math
+import time
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, Sequence
+
+import numpy as np
+
+from ...exceptions import InfeasibleStanceError, InvalidInputError
+from ...kinematics.forward_kinematics import body_poses
+from ...kinematics.rotations import rpy_entries
+from ...model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES
+from ..iteration.stance_search import OutOfTime, StanceRun, descend
+from ..iteration.stance_steps import Linearisation, restore_step
+from ..iteration.torso_update import placement_for_fixed_com
+from ..results.result_types import ComIkResult, Explanation, SolveStatus
+from ..results.stance_results import StanceResult
+from ..stances.planted_surface import PostureSurface
+from ..stances.stance_postures import StanceEvaluation, StanceModel, StancePostures
+from ..stances.stance_spec import StanceSpec
+from ..stances.validation import finite_vector, leg_joint_angles, positive
+from ..verdicts.stance_mode_feasibility import StanceGeometry
+from ..verdicts.stance_verdict import StanceVerdicts, project_from
+
+if TYPE_CHECKING:
+    from .paper_mode import PaperMode
+
+BINDING_TOLERANCE = 1e-4  #: rad (or 0.1 mm of reach) within which a constraint binds
+_FAR = 1e3
+
+
+class StanceModes:
+    """The stance-mode solves for one solver's settings: ``solver`` the :class:`PaperMode`
+    whose model, tolerance, pass budget and fixed HipYawPitch they share."""
+
+    def __init__(self, solver: "PaperMode") -> None:
+        self.solver = solver
+        self.sm = StanceModel(solver.model)
+        self.geometry = StanceGeometry(self.sm)  #: proofs that a stance has no posture
+        self.verdicts = StanceVerdicts(self.sm, self.geometry)  #: decides a stance before any projection
+        self._nominal_h = self._nominal_inverse_jacobian()
+
+    # ------------------------------------------------------------------ public
+
+    def solve(self, com: Sequence[float], torso_rpy: Sequence[float], spec: StanceSpec,
+              initial: Any = None, upper_body: Optional[Mapping[str, float]] = None,
+              max_iterations: Optional[int] = None, time_budget: Optional[float] = None,
+              started: Optional[float] = None, checkpoint: Optional[Callable[[], None]] = None) -> StanceResult:
+        """One solve of the stance ``spec`` (see :meth:`ComIkSolver.solve`)."""
+        started = time.perf_counter() if started is None else started
+        solver = self.solver
+        target = finite_vector("com", com, 3)
+        planted = spec.feet == "planted"
+        rpy, yaw_given = self._rpy(torso_rpy, planted)
+        budget = solver.max_iterations if max_iterations is None else _budget(max_iterations)
+        deadline = math.inf if time_budget is None else started + positive("time_budget", time_budget)
+        if upper_body:
+            _check_upper_body(upper_body)
+        norm = math.hypot(*target)
+        goal = target if norm <= _FAR else tuple(v / norm * _FAR for v in target)
+        yaw_targets = spec.foot_yaw_targets
+        psi0 = rpy[2] if (not planted or yaw_given) else 0.5 * (yaw_targets[0] + yaw_targets[1])
+        hyp0 = solver.hip_yaw_pitch
+        ps = StancePostures(self.sm, rpy[0], rpy[1], spec.ankles, planted, rpy[2] if not planted else psi0,
+                            hyp0 if not planted else 0.0, yaw_targets, self.sm.fixed_moment(upper_body), goal)
+        surface = PostureSurface(ps)
+        legs = solver.model.legs
+        span = 2.0 * (abs(legs.hip_offset_y) + legs.thigh_length + legs.tibia_length)
+        if math.dist(*spec.ankles) > span:  # decided from geometry alone: no torso reaches both
+            field = "ankle_distance" if spec.support == "double" and spec.other_ankle[0] == 0.0 else "other_ankle"
+            raise InfeasibleStanceError(
+                field, f"the ankles are {math.dist(*spec.ankles):.4f} m apart, more than the legs can ever "
+                f"span ({span:.4f} m: both straight out sideways)")
+        key = (planted, rpy[0], rpy[1], spec.ankles, yaw_targets)
+        p0, guess, h0 = self._start(ps, goal, psi0, initial)
+        chord = None
+        if h0 is not None:  # a warm start of the same stance: its H and chord carry over
+            if h0[0] == key:
+                h0, chord = h0[1], h0[2]
+            else:
+                h0 = None
+        if chord is not None:
+            surface.chord = chord
+        run = StanceRun(surface, solver.tolerance, budget, deadline, checkpoint)
+        ev = self._feasible_start(surface, p0, guess, spec, rpy, calibrate=chord is None)
+        try:
+            descend(run, ev, self._nominal_h if h0 is None else h0)
+        except OutOfTime:
+            pass  # the best posture so far, not final (run.stalled stays False)
+        run.state = (key, run.h, surface.chord) if run.h is not None else None
+        if initial is not None and run.stalled:
+            # as the paper's solver: an unreachable verdict and its posture are the request's
+            # alone, the cold solve's with the same pass budget (and no deadline)
+            return self.solve(com, torso_rpy, spec, None, upper_body, max_iterations, None, started, checkpoint)
+        result = self._result(run, ps, spec, rpy, target)
+        result.solve_time = time.perf_counter() - started
+        return result
+
+    # ------------------------------------------------------------------ set-up
+
+    @staticmethod
+    def _rpy(torso_rpy: Any, planted: bool) -> tuple[tuple[float, float, float], bool]:
+        """(roll, pitch, yaw) and whether a yaw was given: planted mode takes (roll, pitch),
+        or three values whose yaw is only the starting guess."""
+        if planted:
+            try:
+                size = len(torso_rpy)
+            except TypeError:
+                size = 0
+            if size == 2:
+                roll, pitch = finite_vector("torso_rpy", list(torso_rpy) + [0.0], 3)[:2]
+                return (roll, pitch, 0.0), False
+        return finite_vector("torso_rpy", torso_rpy, 3), True
+
+    def _nominal_inverse_jacobian(self) -> tuple[float, ...]:
+        """(∂X_c/∂p)⁻¹ by central differences at the nominal upright stance."""
+        ps = StancePostures(self.sm, 0.0, 0.0, ((0.0, 0.0, 0.0), (0.0, -0.1, 0.0)), False, 0.0,
+                            self.solver.hip_yaw_pitch, (0.0, 0.0), self.sm.fixed_moment(None), (0.0, -0.05, 0.2))
+        p = np.array(self.nominal_position(ps, 0.0))
+        jac = np.empty((3, 3))
+        for k in range(3):
+            dp = np.zeros(3)
+            dp[k] = 1e-5
+            jac[:, k] = (np.array(ps.evaluate(tuple(p + dp)).com) - np.array(ps.evaluate(tuple(p - dp)).com)) / 2e-5
+        return tuple(np.linalg.inv(jac).ravel().tolist())
+
+    def nominal_position(self, ps: StancePostures, psi: float) -> tuple[float, float, float]:
+        """The torso with the hips' midpoint above the ankles' at the nominal height."""
+        r = ps.rotation(psi)
+        hip_mid = r @ np.array([0.0, 0.0, self.solver.model.legs.hip_offset_z])
+        mid = 0.5 * (np.array(ps.ankles[0]) + np.array(ps.ankles[1]))
+        return tuple((mid + np.array([0.0, 0.0, self.sm.nominal_hip_height]) - hip_mid).tolist())
+
+    def _start(self, ps: StancePostures, goal: Sequence[float], psi0: float,
+               initial: Any) -> tuple[tuple[float, float, float], tuple[float, float], Optional[tuple]]:
+        """Starting torso position, (ψ, h) guess and H (None: the nominal one)."""
+        hyp0 = ps.fixed_hyp if not ps.planted else 0.0
+        if initial is None:
+            # eq. 8 from the nominal posture: the torso where the COM would be on target were
+            # it fixed in the body
+            r = rpy_entries(ps.roll, ps.pitch, psi0)
+            return placement_for_fixed_com(r, self.sm.nominal_com_in_torso, goal), (psi0, hyp0), None
+        if isinstance(initial, ComIkResult):
+            psi = float(initial.torso_rpy[2]) if ps.planted else ps.fixed_yaw
+            hyp = float(initial.joint_positions["LHipYawPitch"]) if ps.planted else ps.fixed_hyp
+            state = getattr(initial, "stance_state", None)
+            h = state if isinstance(state, tuple) and len(state) == 3 else None
+            return tuple(float(v) for v in initial.torso_position), (psi, hyp), h
+        q = leg_joint_angles(initial)
+        hyp = q.get("LHipYawPitch", hyp0) if ps.planted else ps.fixed_hyp
+        q["LHipYawPitch"] = q["RHipYawPitch"] = hyp
+        # the support ankle at its place under the given angles fixes the torso position
+        side = "R" if ps.ankles[1] == (0.0, 0.0, 0.0) and ps.ankles[0] != (0.0, 0.0, 0.0) else "L"
+        ankle = body_poses(self.solver.model, q)[side + "AnkleRoll"][1]
+        support = np.array(ps.ankles[0 if side == "L" else 1])
+        return tuple((support - ps.rotation(psi0) @ ankle).tolist()), (psi0, hyp), None
+
+    def _feasible_start(self, surface: PostureSurface, p0: tuple[float, float, float], guess: tuple[float, float],
+                        spec: StanceSpec, rpy: tuple[float, float, float], calibrate: bool = True) -> StanceEvaluation:
+        ps = surface.ps
+        start_guess = surface.calibrate(p0, *guess) if ps.planted and calibrate else guess
+        ev = surface.at(p0, guess=start_guess)
+        if ev.feasible:
+            return ev
+        binding = ev.binding
+        # far from any posture (a leg out of reach, or the yaws not holdable there): the
+        # calibration there means nothing either; start again at the nominal torso position
+        within = ev.violation != math.inf and ev.legs[0].reach_excess <= 0.0 and ev.legs[1].reach_excess <= 0.0
+        nominal = self.nominal_position(ps, guess[0])
+        nominal_guess = surface.calibrate(nominal, *guess) if ps.planted else guess
+        tries = [ev] if within else []
+        tries.append(surface.at(nominal, guess=nominal_guess))
+        witness, near = None, ()
+        verdicts = self.verdicts
+        if not tries[-1].feasible:
+            # the stance in doubt: decided from the geometry where it can be (stance_verdict):
+            # a refusal needs no projections, a witness is the start they may fail to find
+            verdict = verdicts.decide(ps)
+            if verdict.impossible is not None:
+                raise self._infeasible(ps, spec, rpy, f"{verdict.impossible}; binding at the start: {binding}")
+            witness, near = verdict.posture, verdict.near
+        for dz in (-0.02, -0.04, 0.015):
+            tries.append(surface.at((nominal[0], nominal[1], nominal[2] + dz), guess=nominal_guess))
+        for start in tries:
+            found = self.project(surface, start)
+            if found is not None:
+                return found
+        if witness is not None:
+            return witness
+        if near:  # undecided: a closer look, from the samples nearest to fitting, then finer ones
+            found = project_from(self.project, surface, near)
+            if found is None:
+                found, closer = verdicts.closer_look(ps)
+                found = found or project_from(self.project, surface, closer)
+            if found is not None:
+                return found
+        raise self._infeasible(ps, spec, rpy, f"binding: {binding}")
+
+    def _infeasible(self, ps: StancePostures, spec: StanceSpec, rpy: tuple[float, float, float],
+                    why: str) -> InfeasibleStanceError:
+        """The error for a stance without posture, naming the field :meth:`_blame` picks."""
+        return InfeasibleStanceError(
+            self._blame(ps, spec, rpy),
+            f"no {spec.feet}-feet {spec.support}-support posture exists with the torso at roll/pitch "
+            f"{[round(v, 4) for v in rpy[:2]]} rad and the other ankle at {list(spec.other_ankle)}"
+            + (f", the other foot's yaw {spec.other_foot_yaw} rad" if spec.feet == "planted" else "")
+            + f" ({why})")
+
+    def _blame(self, ps: StancePostures, spec: StanceSpec, rpy: tuple[float, float, float]) -> str:
+        """Which input makes the stance impossible: the other ankle's place (or the ankle
+        distance) if it is impossible even with the torso upright, else the other foot's
+        yaw if a planted stance with parallel feet exists, else the torso orientation."""
+        def possible(roll: float, pitch: float, yaws: tuple[float, float]) -> bool:
+            trial = StancePostures(self.sm, roll, pitch, spec.ankles, ps.planted, 0.0, ps.fixed_hyp, yaws,
+                                   ps.fixed_moment, ps.target)
+            surface = PostureSurface(trial)
+            nominal = self.nominal_position(trial, 0.5 * (yaws[0] + yaws[1]))
+            guess = surface.calibrate(nominal, 0.5 * (yaws[0] + yaws[1]), 0.0) if ps.planted else (0.0, 0.0)
+            starts = []
+            for dz in (0.0, -0.02, -0.04):  # one at a time: the first is usually a posture
+                starts.append(surface.at((nominal[0], nominal[1], nominal[2] + dz), guess=guess))
+                if starts[-1].feasible:
+                    return True
+            # the field is a hint, not a verdict: the quick checks, then the projections as ever
+            verdict = self.verdicts.decide(trial, quick=True)
+            if verdict.posture is not None or verdict.impossible is not None:
+                return verdict.posture is not None
+            return any(start.violation != math.inf and self.project(surface, start) is not None for start in starts)
+
+        ankle_field = ("ankle_distance" if spec.support == "double" and spec.other_ankle[0] == 0.0
+                       else "other_ankle")
+        if not possible(0.0, 0.0, (0.0, 0.0) if ps.planted else ps.yaw_targets):
+            return ankle_field
+        if ps.planted and spec.other_foot_yaw != 0.0 and possible(rpy[0], rpy[1], (0.0, 0.0)):
+            return "other_foot_yaw"
+        return "torso_rpy"
+
+    def project(self, surface: PostureSurface, ev: StanceEvaluation, steps: int = 8) -> Optional[StanceEvaluation]:
+        """Newton steps (least norm) onto g ≤ −margin for the violated constraints, the
+        gradients taken afresh at every step; None if that fails."""
+        for _ in range(steps):
+            if ev.feasible:
+                return ev
+            if ev.violation == math.inf or not all(math.isfinite(v) for v in ev.u):
+                return None
+            ev = restore_step(surface, ev, Linearisation(surface, ev))
+            if ev is None:
+                return None
+        return ev if ev.feasible else None
+
+    # ------------------------------------------------------------------ results
+
+    def _result(self, run: StanceRun, ps: StancePostures, spec: StanceSpec, rpy: tuple[float, float, float],
+                target: tuple[float, ...]) -> StanceResult:
+        best = run.best
+        error = math.dist(best.com, target)
+        status = (SolveStatus.CONVERGED if error <= run.tolerance else
+                  SolveStatus.UNREACHABLE if run.stalled else SolveStatus.MAX_ITERATIONS)
+        joints = ps.joint_positions(best)
+        solved_rpy = (rpy[0], rpy[1], best.psi)
+        history = list(run.history)
+        solver = self.solver
+
+        def explain() -> Explanation:
+            bindings = self._bindings(ps, best, status is SolveStatus.UNREACHABLE)
+            if status is SolveStatus.CONVERGED:
+                reason = f"COM within {error * 1e3:.3f} mm after {run.passes} passes"
+            else:
+                described = "; ".join(solver.describe_binding(b, joints) for b in bindings)
+                if status is SolveStatus.UNREACHABLE:
+                    reason = (f"target COM unreachable: {described or 'the feasible set ends here'}; the "
+                              f"closest feasible COM is {error * 1e3:.2f} mm from the target")
+                else:
+                    why = f" ({described})" if described else ""
+                    reason = (f"pass or time budget used up after {run.passes} passes with the COM "
+                              f"{error * 1e3:.2f} mm from the target{why}")
+            return Explanation(reason=reason, foot_yaw=best.yaw, binding_joint=bindings[0] if bindings else None,
+                               error_history=_non_increasing(history))
+
+        return StanceResult(
+            status=status, joint_positions=joints, com_error=error, com=np.array(best.com),
+            iterations=run.passes, torso_position=np.array(best.p), target=np.array(target),
+            torso_rpy=solved_rpy, ankle_distance=spec.ankle_distance, model=solver.model.version,
+            _explain=explain, inverse_jacobian=self._nominal_h,
+            feet=spec.feet, support=spec.support, other_ankle=spec.other_ankle,
+            other_foot_yaw=spec.other_foot_yaw if spec.feet == "planted" else None,
+            ankles=spec.ankles, bearing=spec.bearing, stance_state=getattr(run, "state", None))
+
+    @staticmethod
+    def _bindings(ps: StancePostures, ev: StanceEvaluation, at_least_one: bool) -> list[str]:
+        g = ps.values(ev)
+        names = ps.constraint_names()
+        slack = []
+        for i, (v, name) in enumerate(zip(g, names)):
+            room = -v / 0.1 if 20 <= i < 22 else -v  # reach slack (m) over a 0.1 m lever
+            slack.append((room, name))
+        slack.sort()
+        binding = []
+        for room, name in slack:
+            if room < BINDING_TOLERANCE and name not in binding:
+                binding.append(name)
+        return binding or ([slack[0][1]] if at_least_one else [])
+
+
+def _non_increasing(history: list[float]) -> list[float]:
+    out, low = [], math.inf
+    for v in history:
+        low = min(low, v)
+        out.append(low)
+    return out
+
+
+def _check_upper_body(upper_body: Mapping[str, float]) -> None:
+    if not isinstance(upper_body, Mapping):
+        raise InvalidInputError("upper_body", "expected a mapping of joint names to angles (rad)")
+    unknown = set(upper_body) - set(UPPER_BODY_JOINT_NAMES) - set(LEG_JOINT_NAMES)
+    if unknown:
+        raise InvalidInputError("upper_body", f"unknown joint names {sorted(unknown)}")
+    try:
+        finite = all(math.isfinite(float(v)) for v in upper_body.values())
+    except (TypeError, ValueError):
+        finite = False
+    if not finite:
+        raise InvalidInputError("upper_body", "joint angles must be finite numbers")
+
+
+def _budget(value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise InvalidInputError("max_iterations", f"must be an integer ≥ 1, got {value!r}")
+    return int(value)

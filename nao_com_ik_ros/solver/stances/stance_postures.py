@@ -1,0 +1,402 @@
+"""Postures of a general stance as functions of the torso pose and ``HipYawPitch``.
+
+The paper's solver (``feasible_set``) fixes the torso orientation, ``HipYawPitch`` and
+the right ankle at (0, −d, 0). The stance modes (``stance_spec``) need more freedom:
+
+- any two ankle positions in W (step stances; a swing foot above the ground), each sole
+  parallel to the ground;
+- in planted mode the torso yaw ψ and ``HipYawPitch`` h as unknowns beside the torso
+  position p, so that each foot's yaw can be held.
+
+The unknown is u = (p_x, p_y, p_z) or, planted, u = (p_x, p_y, p_z, ψ, h). For every u the
+two legs come from the same closed form as the paper's (``leg_kinematics.solve_leg``,
+eq. 9–14): soles parallel to W's ground and ankles in place by construction, whatever u.
+:meth:`StancePostures.evaluate` returns that posture, its whole-body COM, each foot's yaw
+and its constraint values g(u) (joint limits, leg reach and, planted, h's limits):
+
+    g[0:10]  = angle − upper,  g[10:20] = lower − angle   (rad)
+    g[20:22] = reach excess (m)
+    g[22:24] = h − upper, lower − h   (rad; planted only)
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping, Optional, Sequence
+
+import numpy as np
+
+from ...kinematics.forward_kinematics import com_in_torso, mass_moment
+from ...kinematics.rotations import rpy_entries
+from ...model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES, NaoModel
+from ..legs.leg_kinematics import LegBodies, LegFrame, LegSolution, leg_frame, scalar_leg_solver
+
+#: The nominal bent-knee stance (rad), as the paper's solver's.
+NOMINAL_HIP_PITCH, NOMINAL_KNEE, NOMINAL_ANKLE_PITCH = -0.45, 0.9, -0.45
+
+
+def _axis_rotation(axis: Sequence[float], angle: float) -> tuple[float, ...]:
+    """Rodrigues (eq. 3) as 9 floats, row-major: rotation by ``angle`` about unit ``axis``."""
+    x, y, z = axis
+    c, s = math.cos(angle), math.sin(angle)
+    v = 1.0 - c
+    return (x * x * v + c, x * y * v - z * s, x * z * v + y * s,
+            y * x * v + z * s, y * y * v + c, y * z * v - x * s,
+            z * x * v - y * s, z * y * v + x * s, z * z * v + c)
+
+
+def foot_yaw(frame: LegFrame, sol: LegSolution) -> float:
+    """Yaw of the sole about W's z: the foot's x axis Mᵀ·Rx(roll)·Ry(φ)·e_x in W."""
+    phi = sol.pitch + sol.knee + sol.ankle_pitch
+    ca, sa, cp, sp = math.cos(sol.roll), math.sin(sol.roll), math.cos(phi), math.sin(phi)
+    m = frame.m
+    v0, v1, v2 = cp, sa * sp, -ca * sp
+    return math.atan2(m[1] * v0 + m[4] * v1 + m[7] * v2, m[0] * v0 + m[3] * v1 + m[6] * v2)
+
+
+def _yaw_at_roll(m: tuple, n: tuple, roll: float) -> float:
+    """Foot yaw for hip roll ``roll``: the sole's total pitch φ from the vertical n seen
+    below the hip roll (eq. 9, 14), then :func:`foot_yaw`'s formula."""
+    ca, sa = math.cos(roll), math.sin(roll)
+    phi = math.atan2(n[0], -sa * n[1] + ca * n[2])
+    cp, sp = math.cos(phi), math.sin(phi)
+    v0, v1, v2 = cp, sa * sp, -ca * sp
+    return math.atan2(m[1] * v0 + m[4] * v1 + m[7] * v2, m[0] * v0 + m[3] * v1 + m[6] * v2)
+
+
+def _cross(a: Sequence[float], b: Sequence[float], scale: float) -> tuple[float, float, float]:
+    """scale · (a × b)."""
+    return (scale * (a[1] * b[2] - a[2] * b[1]), scale * (a[2] * b[0] - a[0] * b[2]),
+            scale * (a[0] * b[1] - a[1] * b[0]))
+
+
+def wrap(a: float) -> float:
+    """``a`` wrapped into (−π, π]."""
+    if -math.pi < a <= math.pi:
+        return a
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+@dataclass(slots=True)
+class StanceEvaluation:
+    """The posture at one u."""
+
+    u: tuple[float, ...]
+    psi: float  #: torso yaw (rad)
+    hyp: float  #: HipYawPitch (rad)
+    legs: tuple[LegSolution, LegSolution]
+    frames: tuple[LegFrame, LegFrame]
+    com: tuple[float, float, float]
+    yaw: tuple[float, float]  #: (left, right) foot yaw about W's z (rad)
+    violation: float  #: largest constraint violation (≤ 0: feasible)
+    binding: str  #: the constraint of largest value
+
+    @property
+    def feasible(self) -> bool:
+        return self.violation <= 0.0
+
+    @property
+    def p(self) -> tuple[float, float, float]:
+        return self.u[0], self.u[1], self.u[2]
+
+
+class StanceModel:
+    """What a stance solve needs of one NAO model, built once per solver."""
+
+    def __init__(self, model: NaoModel) -> None:
+        self.model = model
+        self.legs = (LegBodies.from_model(model, "L"), LegBodies.from_model(model, "R"))
+        #: ``solve_leg`` on floats, each leg's constants bound once (the same result to the bit)
+        self.leg_solvers = (scalar_leg_solver(self.legs[0]), scalar_leg_solver(self.legs[1]))
+        self.mass = model.total_mass
+        hyp = model.joints["LHipYawPitch"]
+        self.hyp_lower, self.hyp_upper = hyp.lower, hyp.upper
+        self.names = self.legs[0].names + self.legs[1].names
+        self.lower = self.legs[0].lower + self.legs[1].lower
+        self.upper = self.legs[0].upper + self.legs[1].upper
+        self._moments: dict[tuple[float, ...], tuple[float, float, float]] = {}
+        self._zero_moment: Optional[tuple[float, float, float]] = None
+        self.hip_origins = tuple(tuple(float(v) for v in leg.hip_origin) for leg in self.legs)
+        self.pelvis_coms = tuple(tuple(float(v) for v in leg.pelvis_com) for leg in self.legs)
+        # rotation by h about a leg's HipYawPitch axis n: R·x = e + a·cos h + b·sin h with
+        # e = n(n·x), a = x − e, b = n × x (Rodrigues, eq. 3); its transpose turns by −h
+        self.axis_terms, self.hip_terms = [], []
+        self.axes = tuple(tuple(float(v) for v in leg.hip_yaw_pitch_axis) for leg in self.legs)
+        pelvis = np.zeros((3, 3))
+        for leg, o, c in zip(self.legs, self.hip_origins, self.pelvis_coms):
+            n = np.array(leg.hip_yaw_pitch_axis)
+            nn = tuple(np.outer(n, n).ravel().tolist())
+            # entries of −[n]× above and below the diagonal, row-major: (0,1) (0,2) (1,0) (1,2) (2,0) (2,1)
+            cross = (n[2], -n[1], -n[2], n[0], n[1], -n[0])
+            self.axis_terms.append((nn, tuple(float(x) for x in cross)))
+            o_, c_ = np.array(o), np.array(c)
+            e_o = n * (n @ o_)
+            self.hip_terms.append((tuple(e_o.tolist()), tuple((o_ - e_o).tolist()), tuple(np.cross(n, o_).tolist())))
+            e_c = n * (n @ c_)
+            pelvis += leg.pelvis_mass * np.array([o_ + e_c, c_ - e_c, np.cross(n, c_)])
+        self.pelvis_terms = tuple(tuple(row.tolist()) for row in pelvis)
+        zero_moment = tuple((pelvis[0] + pelvis[1]).tolist())
+        self.pelvis_at_zero = ([(None, o) for o in self.hip_origins], zero_moment)
+        self._zero_moment = self.fixed_moment(None)
+        q = {}
+        for side in "LR":
+            q[side + "HipPitch"] = NOMINAL_HIP_PITCH
+            q[side + "KneePitch"] = NOMINAL_KNEE
+            q[side + "AnklePitch"] = NOMINAL_ANKLE_PITCH
+        self.nominal_com_in_torso = tuple(com_in_torso(model, q).tolist())
+        legs = model.legs
+        self.nominal_hip_height = (legs.thigh_length * math.cos(NOMINAL_HIP_PITCH)
+                                   + legs.tibia_length * math.cos(NOMINAL_HIP_PITCH + NOMINAL_KNEE))
+
+    def fixed_moment(self, upper_body: Optional[Mapping[str, float]]) -> tuple[float, float, float]:
+        """Σ m·r (torso frame) of the torso, head and arms at ``upper_body`` angles, and of the
+        legs' moving mass at the hips — everything but the pelvis bodies, which turn with h."""
+        if not upper_body and self._zero_moment is not None:
+            return self._zero_moment
+        angles = tuple(float((upper_body or {}).get(n, 0.0)) for n in UPPER_BODY_JOINT_NAMES)
+        cached = self._moments.get(angles)
+        if cached is not None:
+            return cached
+        model = self.model
+        moment = mass_moment(model, dict(zip(UPPER_BODY_JOINT_NAMES, angles)), UPPER_BODY_JOINT_NAMES)
+        for leg in self.legs:
+            moment = moment + leg.moving_mass * leg.hip_origin
+        if len(self._moments) > 64:
+            self._moments.clear()
+        result = tuple(float(v) for v in moment)
+        self._moments[angles] = result
+        return result
+
+
+class StancePostures:
+    """Postures, COM, foot yaws and constraints of one stance, as functions of u."""
+
+    def __init__(self, sm: StanceModel, roll: float, pitch: float, ankles: tuple[Sequence[float], Sequence[float]],
+                 planted: bool, yaw: float, hyp: float, yaw_targets: tuple[float, float],
+                 fixed_moment: tuple[float, float, float], target: Sequence[float]) -> None:
+        self.sm = sm
+        self.roll, self.pitch = roll, pitch
+        self.ankles = ankles if all(type(v) is float for a in ankles for v in a) else tuple(
+            tuple(float(v) for v in a) for a in ankles)
+        self.planted = planted
+        self.fixed_yaw, self.fixed_hyp = yaw, hyp
+        self.yaw_targets = yaw_targets
+        self.fixed_moment = fixed_moment
+        self.target = target if type(target) is tuple and all(type(v) is float for v in target) else tuple(
+            float(v) for v in target)
+        self.size = 5 if planted else 3
+        self.constraint_count = 24 if planted else 22
+
+    def _pelvis(self, h: float) -> tuple:
+        """Per leg (HipYawPitch T→P as 9 floats or None, hip in P), and the pelvis bodies'
+        moment (torso frame) at h."""
+        if h == 0.0:
+            return self.sm.pelvis_at_zero
+        c, s = math.cos(h), math.sin(h)
+        v = 1.0 - c
+        per_leg = []
+        for (nn, cross), (e_o, a_o, b_o) in zip(self.sm.axis_terms, self.sm.hip_terms):
+            # Rᵀ = R(−h) = c·I − s·[n]× + (1 − c)·n·nᵀ, row-major
+            rt = (c + v * nn[0], s * cross[0] + v * nn[1], s * cross[1] + v * nn[2],
+                  s * cross[2] + v * nn[3], c + v * nn[4], s * cross[3] + v * nn[5],
+                  s * cross[4] + v * nn[6], s * cross[5] + v * nn[7], c + v * nn[8])
+            per_leg.append((rt, (e_o[0] + c * a_o[0] - s * b_o[0], e_o[1] + c * a_o[1] - s * b_o[1],
+                                 e_o[2] + c * a_o[2] - s * b_o[2])))
+        e, a, b = self.sm.pelvis_terms
+        moment = (e[0] + c * a[0] + s * b[0], e[1] + c * a[1] + s * b[1], e[2] + c * a[2] + s * b[2])
+        return per_leg, moment
+
+    def unknowns(self, p: Sequence[float], psi: float, hyp: float) -> tuple[float, ...]:
+        return (float(p[0]), float(p[1]), float(p[2]), float(psi), float(hyp)) if self.planted else \
+            (float(p[0]), float(p[1]), float(p[2]))
+
+    def evaluate(self, u: Sequence[float]) -> StanceEvaluation:
+        px, py, pz = u[0], u[1], u[2]
+        if self.planted:
+            psi, h = u[3], u[4]
+        else:
+            psi, h = self.fixed_yaw, self.fixed_hyp
+        r = rpy_entries(self.roll, self.pitch, psi)
+        per_leg, (qx, qy, qz) = self._pelvis(h)
+        solve_left, solve_right = self.sm.leg_solvers
+        frames = (leg_frame(r, self.ankles[0], per_leg[0][0], per_leg[0][1]),
+                  leg_frame(r, self.ankles[1], per_leg[1][0], per_leg[1][1]))
+        left, right = solve_left(frames[0], px, py, pz), solve_right(frames[1], px, py, pz)
+        fx, fy, fz = self.fixed_moment
+        fx, fy, fz = fx + qx, fy + qy, fz + qz
+        k = 1.0 / self.sm.mass
+        (lx, ly, lz), (rx, ry, rz) = left.moment, right.moment
+        com = (px + (r[0] * fx + r[1] * fy + r[2] * fz + lx + rx) * k,
+               py + (r[3] * fx + r[4] * fy + r[5] * fz + ly + ry) * k,
+               pz + (r[6] * fx + r[7] * fy + r[8] * fz + lz + rz) * k)
+        yaw = (foot_yaw(frames[0], left), foot_yaw(frames[1], right))
+        violation, binding = self._violation(left, right, h)
+        return StanceEvaluation(tuple(u), psi, h, (left, right), frames, com, yaw, violation, binding)
+
+    def yaws(self, u: Sequence[float], sensitivity: bool = False):
+        """The two feet's yaws at u (planted), without the rest of the legs: hip roll from the
+        ankle's place and the sole's total pitch φ are all a foot's yaw depends on.
+
+        With ``sensitivity`` also ∂yaw/∂p of each foot (3 floats each): p moves the yaw only
+        through the hip roll a = atan2(y, −z) of the ankle seen from the hip, so
+        ∂yaw/∂p = ∂yaw/∂a · ∂a/∂p with ∂a/∂p = (z·M₁ − y·M₂)/(y² + z²) exactly, and ∂yaw/∂a
+        by a difference in a alone."""
+        return self._yaws(u, sensitivity)
+
+    def _yaws(self, u: Sequence[float], sensitivity: bool = False):
+        """:meth:`yaws` in one flat piece (the planted completion's inner loop): M = Rhypᵀ·Rᵀ,
+        the ankle seen from the hip, the hip roll, φ and the yaw, for both legs."""
+        px, py, pz, psi, h = u
+        r0, r1, r2, r3, r4, r5, r6, r7, r8 = rpy_entries(self.roll, self.pitch, psi)
+        c, s = math.cos(h), math.sin(h)
+        v = 1.0 - c
+        out, grads = [], []
+        for (nn, cross), (e_o, a_o, b_o), (ax, ay, az) in zip(self.sm.axis_terms, self.sm.hip_terms, self.ankles):
+            h0, h1, h2 = c + v * nn[0], s * cross[0] + v * nn[1], s * cross[1] + v * nn[2]
+            h3, h4, h5 = s * cross[2] + v * nn[3], c + v * nn[4], s * cross[3] + v * nn[5]
+            h6, h7, h8 = s * cross[4] + v * nn[6], s * cross[5] + v * nn[7], c + v * nn[8]
+            m0, m1, m2 = h0 * r0 + h1 * r1 + h2 * r2, h0 * r3 + h1 * r4 + h2 * r5, h0 * r6 + h1 * r7 + h2 * r8
+            m3, m4, m5 = h3 * r0 + h4 * r1 + h5 * r2, h3 * r3 + h4 * r4 + h5 * r5, h3 * r6 + h4 * r7 + h5 * r8
+            m6, m7, m8 = h6 * r0 + h7 * r1 + h8 * r2, h6 * r3 + h7 * r4 + h8 * r5, h6 * r6 + h7 * r7 + h8 * r8
+            dx, dy, dz = ax - px, ay - py, az - pz
+            y = m3 * dx + m4 * dy + m5 * dz - (e_o[1] + c * a_o[1] - s * b_o[1])
+            z = m6 * dx + m7 * dy + m8 * dz - (e_o[2] + c * a_o[2] - s * b_o[2])
+            roll = math.atan2(y, -z)
+            ca, sa = math.cos(roll), math.sin(roll)
+            phi = math.atan2(m2, -sa * m5 + ca * m8)
+            cp, sp = math.cos(phi), math.sin(phi)
+            w1, w2 = sa * sp, -ca * sp
+            yaw = math.atan2(m1 * cp + m4 * w1 + m7 * w2, m0 * cp + m3 * w1 + m6 * w2)
+            out.append(yaw)
+            if sensitivity:
+                m = (m0, m1, m2, m3, m4, m5, m6, m7, m8)
+                dyaw = (_yaw_at_roll(m, (m2, m5, m8), roll + 1e-7) - yaw) / 1e-7
+                k = dyaw / (y * y + z * z)
+                grads.append((k * (z * m3 - y * m6), k * (z * m4 - y * m7), k * (z * m5 - y * m8)))
+        if sensitivity:
+            return (out[0], out[1]), (grads[0], grads[1])
+        return out[0], out[1]
+
+    def yaw_jacobian(self, u: Sequence[float]) -> tuple:
+        """Both feet's yaws at u = (p, ψ, h) and their exact derivatives, in one pass:
+        (yaw_L, yaw_R) and, per foot, (∂yaw/∂p_x, ∂yaw/∂p_y, ∂yaw/∂p_z, ∂yaw/∂ψ, ∂yaw/∂h).
+
+        Everything a foot's yaw depends on is v (the ankle seen from the hip in P), n (W's
+        vertical in P) and M (W→P): hip roll a = atan2(v_y, −v_z), the sole's total pitch
+        φ = atan2(n_x, −sin a·n_y + cos a·n_z), the foot's x axis X = Mᵀ·Rx(a)·Ry(φ)·e_x.
+        A torso shift dp moves v by −M·dp; a torso yaw dψ turns M by Rz(−dψ) on the right
+        (v by −n × w, w = M·(ankle − p), and X by dψ about W's z); a HipYawPitch dh turns M
+        by −dh about the joint's axis n_h on the left (v by −n_h × v, n by −n_h × n)."""
+        px, py, pz, psi, h = u
+        r0, r1, r2, r3, r4, r5, r6, r7, r8 = rpy_entries(self.roll, self.pitch, psi)
+        c, s = math.cos(h), math.sin(h)
+        v_ = 1.0 - c
+        yaws, jacobians = [], []
+        for (nn, cross), (e_o, a_o, b_o), ankle, axis in zip(self.sm.axis_terms, self.sm.hip_terms, self.ankles,
+                                                             self.sm.axes):
+            h0, h1, h2 = c + v_ * nn[0], s * cross[0] + v_ * nn[1], s * cross[1] + v_ * nn[2]
+            h3, h4, h5 = s * cross[2] + v_ * nn[3], c + v_ * nn[4], s * cross[3] + v_ * nn[5]
+            h6, h7, h8 = s * cross[4] + v_ * nn[6], s * cross[5] + v_ * nn[7], c + v_ * nn[8]
+            m = (h0 * r0 + h1 * r1 + h2 * r2, h0 * r3 + h1 * r4 + h2 * r5, h0 * r6 + h1 * r7 + h2 * r8,
+                 h3 * r0 + h4 * r1 + h5 * r2, h3 * r3 + h4 * r4 + h5 * r5, h3 * r6 + h4 * r7 + h5 * r8,
+                 h6 * r0 + h7 * r1 + h8 * r2, h6 * r3 + h7 * r4 + h8 * r5, h6 * r6 + h7 * r7 + h8 * r8)
+            d = (ankle[0] - px, ankle[1] - py, ankle[2] - pz)
+            w = (m[0] * d[0] + m[1] * d[1] + m[2] * d[2], m[3] * d[0] + m[4] * d[1] + m[5] * d[2],
+                 m[6] * d[0] + m[7] * d[1] + m[8] * d[2])
+            hip = (e_o[0] + c * a_o[0] - s * b_o[0], e_o[1] + c * a_o[1] - s * b_o[1], e_o[2] + c * a_o[2] - s * b_o[2])
+            v = (w[0] - hip[0], w[1] - hip[1], w[2] - hip[2])
+            n = (m[2], m[5], m[8])
+            roll = math.atan2(v[1], -v[2])
+            ca, sa = math.cos(roll), math.sin(roll)
+            n1p, n2p = ca * n[1] + sa * n[2], -sa * n[1] + ca * n[2]
+            phi = math.atan2(n[0], n2p)
+            cp, sp = math.cos(phi), math.sin(phi)
+            vf = (cp, sa * sp, -ca * sp)
+            x0 = m[0] * vf[0] + m[3] * vf[1] + m[6] * vf[2]
+            x1 = m[1] * vf[0] + m[4] * vf[1] + m[7] * vf[2]
+            yaws.append(math.atan2(x1, x0))
+            yz2, nn2, xx2 = v[1] * v[1] + v[2] * v[2], n[0] * n[0] + n2p * n2p, x0 * x0 + x1 * x1
+
+            def dyaw(dv, dn, direct):
+                da = (-v[2] * dv[1] + v[1] * dv[2]) / yz2
+                dphi = (n2p * dn[0] - n[0] * (-n1p * da - sa * dn[1] + ca * dn[2])) / nn2
+                dvf = (-sp * dphi, ca * sp * da + sa * cp * dphi, sa * sp * da - ca * cp * dphi)
+                dx0 = m[0] * dvf[0] + m[3] * dvf[1] + m[6] * dvf[2] + direct[0]
+                dx1 = m[1] * dvf[0] + m[4] * dvf[1] + m[7] * dvf[2] + direct[1]
+                return (x0 * dx1 - x1 * dx0) / xx2
+
+            zero = (0.0, 0.0, 0.0)
+            row = [dyaw((-m[k], -m[3 + k], -m[6 + k]), zero, zero) for k in range(3)]
+            row.append(dyaw(_cross(n, w, -1.0), zero, (-x1, x0, 0.0)))  # ∂/∂ψ
+            a = axis
+            nxv = _cross(a, vf, 1.0)  # n_h × v_f, then into W
+            direct = (m[0] * nxv[0] + m[3] * nxv[1] + m[6] * nxv[2], m[1] * nxv[0] + m[4] * nxv[1] + m[7] * nxv[2],
+                      0.0)
+            row.append(dyaw(_cross(a, v, -1.0), _cross(a, n, -1.0), direct))  # ∂/∂h
+            jacobians.append(tuple(row))
+        return (yaws[0], yaws[1]), (jacobians[0], jacobians[1])
+
+    def _violation(self, left: LegSolution, right: LegSolution, h: float) -> tuple[float, str]:
+        lo, hi = self.sm.lower, self.sm.upper
+        if (left.reach_excess <= 0.0 and right.reach_excess <= 0.0
+                and lo[0] <= left[0] <= hi[0] and lo[1] <= left[1] <= hi[1]
+                and lo[2] <= left[2] <= hi[2] and lo[3] <= left[3] <= hi[3]
+                and lo[4] <= left[4] <= hi[4] and lo[5] <= right[0] <= hi[5]
+                and lo[6] <= right[1] <= hi[6] and lo[7] <= right[2] <= hi[7]
+                and lo[8] <= right[3] <= hi[8] and lo[9] <= right[4] <= hi[9]
+                and (not self.planted or self.sm.hyp_lower <= h <= self.sm.hyp_upper)):
+            return -1.0, ""  # the common case, checked flat
+        worst, binding = -math.inf, ""
+        for side, sol in (("L", left), ("R", right)):
+            if sol.reach_excess > 0.0:
+                return sol.reach_excess, side + "Leg"
+        names = self.sm.names
+        angles = left[:5] + right[:5]
+        for j in range(10):
+            a = angles[j]
+            v = a - hi[j] if a - hi[j] > lo[j] - a else lo[j] - a
+            if v > worst:
+                worst, binding = v, names[j]
+        if self.planted:
+            v = max(h - self.sm.hyp_upper, self.sm.hyp_lower - h)
+            if v > worst:
+                worst, binding = v, "LHipYawPitch"
+        return worst, binding
+
+    def values(self, ev: StanceEvaluation) -> list[float]:
+        """g(u) of the module doc."""
+        left, right = ev.legs
+        angles = left[:5] + right[:5]
+        g = ([a - u for a, u in zip(angles, self.sm.upper)] + [lo - a for a, lo in zip(angles, self.sm.lower)]
+             + [left.reach_excess, right.reach_excess])
+        if self.planted:
+            g += [ev.hyp - self.sm.hyp_upper, self.sm.hyp_lower - ev.hyp]
+        return g
+
+    def constraint_names(self) -> list[str]:
+        names = list(self.sm.names) * 2 + ["LLeg", "RLeg"]
+        return names + ["LHipYawPitch", "LHipYawPitch"] if self.planted else names
+
+    def yaw_error(self, ev: StanceEvaluation) -> tuple[float, float]:
+        """Each foot's yaw less the one the planted stance holds (rad)."""
+        return (wrap(ev.yaw[0] - self.yaw_targets[0]), wrap(ev.yaw[1] - self.yaw_targets[1]))
+
+    def residual(self, ev: StanceEvaluation) -> list[float]:
+        """F(u): COM − target (m) and, planted, the foot-yaw errors (rad)."""
+        t = self.target
+        r = [ev.com[0] - t[0], ev.com[1] - t[1], ev.com[2] - t[2]]
+        if self.planted:
+            r += list(self.yaw_error(ev))
+        return r
+
+    def com_error(self, ev: StanceEvaluation) -> float:
+        t = self.target
+        return math.sqrt((ev.com[0] - t[0]) ** 2 + (ev.com[1] - t[1]) ** 2 + (ev.com[2] - t[2]) ** 2)
+
+    def joint_positions(self, ev: StanceEvaluation) -> dict[str, float]:
+        left, right = ev.legs
+        h = ev.hyp
+        return dict(zip(LEG_JOINT_NAMES, (h, *left[:5], h, *right[:5])))
+
+    def rotation(self, psi: float) -> np.ndarray:
+        return np.array(rpy_entries(self.roll, self.pitch, psi)).reshape(3, 3)
