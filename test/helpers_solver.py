@@ -18,6 +18,8 @@ from nao_com_ik_ros.kinematics.forward_kinematics import body_poses, com_in_supp
 from nao_com_ik_ros.kinematics.rotations import axis_angle_matrix, rpy_to_matrix
 from nao_com_ik_ros.model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES, NaoModel, load_model
 from nao_com_ik_ros.solver.numerics.array_ops import SCALAR
+from nao_com_ik_ros.solver.stances.sole_overlap import paper_stance_overlap, stance_overlap
+from nao_com_ik_ros.solver.stances.stance_spec import stance_spec
 from nao_com_ik_ros.solver.legs.leg_kinematics import LegBodies, LegFrame, solve_leg
 
 #: ``shared/`` beside the clone (CI has it; a user's checkout may not).
@@ -211,7 +213,8 @@ def random_reachable_targets(count: int, seed: int, model: str | NaoModel = "v50
                              d_range: tuple[float, float] = (0.08, 0.2)) -> list[ReachableTarget]:
     """``count`` reachable targets made by FK: a random torso orientation and ankle distance,
     a torso position scattered around the nominal stance, both legs solved in closed form and
-    kept only when every joint is inside its limits; the target is that posture's COM."""
+    kept only when every joint is inside its limits; the target is that posture's COM. Stances
+    whose soles overlap (checked at the torso's yaw, as the solver does) are not drawn."""
     model = load_model(model) if isinstance(model, str) else model
     rng = np.random.default_rng(seed)
     out: list[ReachableTarget] = []
@@ -225,7 +228,7 @@ def random_reachable_targets(count: int, seed: int, model: str | NaoModel = "v50
         p = nominal_torso_position(model, rpy_to_matrix(*rpy), d) + rng.uniform(
             (-0.04, -0.03, -0.06), (0.04, 0.03, 0.025))
         joints = legs_at(model, p, rpy, d, hip_yaw_pitch)
-        if joints is None:
+        if joints is None or paper_stance_overlap(d, rpy[2], model.version) is not None:
             continue
         out.append(ReachableTarget(com_in_support(model, joints), rpy, d, joints, p))
     return out
@@ -247,3 +250,12 @@ def paper_to_w_reference(x, y, z, alpha, beta, gamma, d):
     """DESIGN §1 by hand: W com (y, −(x + d), z) mm → m; roll = γ, pitch = −β, yaw = α."""
     com = np.array([y, -(x + d), z]) * 1e-3
     return com, (gamma, -beta, alpha), d * 1e-3
+
+
+def soles_overlap_in(torso_rpy, stance: Mapping) -> bool:
+    """Whether a request's soles overlap as the solver checks them (at the yaws known
+    before solving): such a stance is refused whatever the legs could do."""
+    spec = stance_spec(stance.get("feet", "free"), stance.get("support", "double"), stance.get("ankle_distance"),
+                       stance.get("other_ankle"), stance.get("other_foot_yaw"))
+    return stance_overlap(spec, float(torso_rpy[2]) if len(torso_rpy) > 2 else 0.0) is not None
+

@@ -10,7 +10,7 @@ import pytest
 from hypothesis import HealthCheck, assume, event, example, given, settings
 from hypothesis import strategies as st
 
-from helpers_solver import assert_feasible_result, legs_at, nominal_torso_position
+from helpers_solver import assert_feasible_result, legs_at, nominal_torso_position, paper_stance_overlap
 from nao_com_ik_ros import ComIkSolver, InfeasibleStanceError, InvalidInputError
 from nao_com_ik_ros.kinematics.forward_kinematics import com_in_support
 from nao_com_ik_ros.kinematics.rotations import rpy_to_matrix
@@ -133,7 +133,7 @@ def test_displaced_reachable_targets_give_feasible_postures(dx, dy, dz, roll, pi
     rpy = (roll, pitch, yaw)
     p = nominal_torso_position(model, rpy_to_matrix(*rpy), d) + np.array([dx, dy, dz])
     joints = legs_at(model, p, rpy, d)
-    assume(joints is not None)
+    assume(joints is not None and paper_stance_overlap(d, yaw) is None)  # overlapping soles are refused
     target = com_in_support(model, joints) + np.asarray(offset)
     result = SOLVER.solve(target, rpy, d)
     assert_feasible_result(SOLVER, result, rpy, d)

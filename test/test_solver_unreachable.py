@@ -12,7 +12,8 @@ import math
 import numpy as np
 import pytest
 
-from helpers_solver import assert_feasible_joints, assert_feasible_result, leg_frame_for, random_reachable_targets
+from helpers_solver import (assert_feasible_joints, assert_feasible_result, leg_frame_for, paper_stance_overlap,
+                            random_reachable_targets)
 from nao_com_ik_ros import ComIkSolver, InfeasibleStanceError, InvalidInputError
 from nao_com_ik_ros.kinematics.forward_kinematics import com_in_support
 from nao_com_ik_ros.kinematics.rotations import rpy_to_matrix
@@ -153,8 +154,11 @@ def test_impossible_stances_have_no_posture_at_all():
         d = float(np.exp(rng.uniform(math.log(0.01), math.log(0.5))))
         try:
             r = SOLVER.solve((0.0, -d / 2, 0.2), rpy, d)
-        except InfeasibleStanceError:
+        except InfeasibleStanceError as error:
             verdicts += 1
+            if paper_stance_overlap(d, rpy[2]) is not None:  # refused for the soles alone
+                assert error.field == "ankle_distance" and "soles overlap" in str(error)
+                continue
             assert not len(Reference(rpy, d).feasible_points()), (rpy, d)
             continue
         assert_feasible_result(SOLVER, r, rpy, d)
@@ -171,8 +175,8 @@ def test_impossible_stance_names_the_field(rpy, d, field):
 
 # Far targets whose closest sample sits on a limit, a corner the search from there cannot
 # leave: the search from the closest sample on no limit ends 1–7 mm closer (rounded inputs).
-CORNER_TARGETS = [("v40", (0.773067, 0.593171, 0.691253), (-0.186718, 0.20782, -0.188514), 0.081077),
-                  ("v33", (-0.49148, -0.357589, -0.835563), (-0.054701, -0.159549, 0.098834), 0.113366),
+# (A fifth, v40 at d = 0.081077 m, has soles overlapping: refused since.)
+CORNER_TARGETS = [("v33", (-0.49148, -0.357589, -0.835563), (-0.054701, -0.159549, 0.098834), 0.113366),
                   ("v33", (-0.603829, 1.079577, 0.088736), (0.103079, -0.215586, -0.214922), 0.085219),
                   ("v50", (0.941152, 0.112184, 0.800963), (-0.101727, 0.074078, -0.27179), 0.184264)]
 
@@ -205,8 +209,8 @@ def test_far_targets_are_not_left_at_a_corner_of_their_first_start(model, com, r
 
 # Stances the sampled check refused before its nearest misses were looked at more closely
 # (a wide stance, a steep torso): each has postures, in thin slivers between the samples.
-SLIVER_STANCES = [((-0.333094, 0.13325, 0.344358), 0.238493), ((-0.373068, 1.897261, -0.258759), 0.002676),
-                  ((0.222875, -0.050622, -0.077647), 0.241895), ((-2.594644, -1.170977, -0.098785), 0.017258),
+# (Two more, at d = 2.7 mm and 17.3 mm, have soles overlapping: refused since.)
+SLIVER_STANCES = [((-0.333094, 0.13325, 0.344358), 0.238493), ((0.222875, -0.050622, -0.077647), 0.241895),
                   ((-0.175964, -1.166782, 1.153246), 0.252524), ((0.357276, 0.172772, 0.011635), 0.237684)]
 
 

@@ -111,11 +111,12 @@ def test_planted_bad_input_names_the_field():
     assert e.value.field == "torso_rpy"
     # the shared HipYawPitch turns the feet apart: 2.5 rad is beyond it (proved from the
     # geometry), 1.5 rad is not (a posture with HipYawPitch ≈ 0.74 rad) and must not be refused
+    # (the ankles 0.15 m apart: at 0.1 m a foot turned by 1.5 rad overlaps the other sole)
     with pytest.raises(InfeasibleStanceError) as e:
-        SOLVER.solve((0.0, -0.05, 0.2), (0.0, 0.0), feet="planted", other_foot_yaw=2.5)
-    assert e.value.field == "other_foot_yaw"
-    turned = SOLVER.solve((0.0, -0.05, 0.2), (0.0, 0.0), feet="planted", other_foot_yaw=1.5)
-    assert_stance_result(SOLVER, turned, "planted", "double", (0.0, -0.1, 0.0), 1.5)
+        SOLVER.solve((0.0, -0.05, 0.2), (0.0, 0.0), feet="planted", other_foot_yaw=2.5, ankle_distance=0.15)
+    assert e.value.field == "other_foot_yaw" and "soles overlap" not in str(e.value)
+    turned = SOLVER.solve((0.0, -0.05, 0.2), (0.0, 0.0), feet="planted", other_foot_yaw=1.5, ankle_distance=0.15)
+    assert_stance_result(SOLVER, turned, "planted", "double", (0.0, -0.15, 0.0), 1.5)
     with pytest.raises(InfeasibleStanceError) as e:
         SOLVER.solve((0.0, -0.05, 0.2), (0.0, 0.0), feet="planted", ankle_distance=0.6)
     assert e.value.field == "ankle_distance"

@@ -7,6 +7,7 @@ import pytest
 from nao_com_ik_ros import ComIkSolver, InfeasibleStanceError, InvalidInputError
 from nao_com_ik_ros.bench.stance_benchmark import random_stance_targets
 
+from helpers_solver import soles_overlap_in
 from test_stance_helpers import assert_stance_result
 
 SOLVER = ComIkSolver(model="v40")
@@ -47,6 +48,8 @@ def test_free_feet_step_and_single_support_by_independent_fk():
         rpy = tuple(rng.uniform(-0.15, 0.15, 3))
         mid = 0.5 * np.array(other) if support == "double" else 0.2 * np.array(other)
         com = (mid[0] + rng.uniform(-0.02, 0.03), mid[1] + rng.uniform(-0.02, 0.02), rng.uniform(0.17, 0.23))
+        if soles_overlap_in(rpy, dict(support=support, other_ankle=other)):
+            continue  # refused: test_sole_overlap_refusal
         r = SOLVER.solve(com, rpy, feet="free", support=support, other_ankle=other)
         assert_stance_result(SOLVER, r, "free", support, other)
         assert r.torso_rpy == pytest.approx(rpy, abs=0)

@@ -15,6 +15,7 @@ from nao_com_ik_ros.solver.stances.stance_postures import StancePostures
 from nao_com_ik_ros.solver.stances.stance_spec import stance_spec
 from nao_com_ik_ros.bench.stance_refusal_check import random_request
 
+from helpers_solver import soles_overlap_in
 from test_stance_impossible import _random_postures
 
 SOLVER = ComIkSolver(model="v40")
@@ -137,10 +138,10 @@ def test_a_witnessed_stance_is_solved_not_refused() -> None:
     position failed)."""
     rng = np.random.default_rng(23)
     solved = 0
-    for i in range(150):
+    for i in range(400):  # many witnessed random stances have soles overlapping
         com, rpy, kw = random_request(rng, True)
         ps = _postures(com, rpy, kw)
-        if VERDICTS.witness(ps) is None:
+        if VERDICTS.witness(ps) is None or soles_overlap_in(rpy, kw):  # overlapping soles are refused
             continue
         try:
             result = SOLVER.solve(com, rpy, **kw)
@@ -164,6 +165,9 @@ def test_solve_refusals_are_cross_checked_by_a_reference_search() -> None:
             continue
         except InfeasibleStanceError as error:
             assert error.field in {"other_ankle", "ankle_distance", "torso_rpy", "other_foot_yaw"}
+            if soles_overlap_in(rpy, kw):  # refused for the soles alone, whatever the legs could do
+                assert "soles overlap" in str(error) and error.field in {"other_ankle", "ankle_distance", "other_foot_yaw"}
+                continue
         refused += 1
         assert not _reference_search(_postures(com, rpy, kw), rng, 800), (i, rpy, kw)
     assert refused >= 15

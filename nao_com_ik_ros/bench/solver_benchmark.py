@@ -2,7 +2,8 @@
 
 Reachable targets are random double-support postures made by forward kinematics: a
 random torso orientation, ankle distance and torso position, the legs solved in closed
-form, kept when every joint is inside its limits, and the target COM computed from the
+form, kept when every joint is inside its limits and the soles do not overlap (both feet
+at the torso's yaw, as a solve checks), and the target COM computed from the
 joint angles by the independent whole-body FK (``kinematics.forward_kinematics``).
 Unreachable targets are such a posture's COM moved 4 cm to 2 m in a random direction;
 impossible stances are torso orientations up to ±π and ankle distances from 1 mm to 1 m
@@ -24,6 +25,7 @@ from ..kinematics.forward_kinematics import com_in_support
 from ..kinematics.rotations import rpy_entries
 from ..model import LEG_JOINT_NAMES
 from ..solver import ComIkSolver
+from ..solver.stances.sole_overlap import paper_stance_overlap
 
 
 class Targets(NamedTuple):
@@ -49,8 +51,8 @@ def random_reachable_targets(solver: ComIkSolver, count: int, seed: int = 0,
         p = np.array(solver.paper.nominal_torso_position(stance.r, d)) + rng.uniform(
             [-0.03, -0.025, -0.04], [0.03, 0.025, 0.02])
         ev = space.evaluate(stance, tuple(p.tolist()))
-        if not ev.feasible:
-            continue
+        if not ev.feasible or paper_stance_overlap(d, rpy[2], solver.model.version) is not None:
+            continue  # a stance whose soles overlap is not one a robot can take (refused)
         q = {"LHipYawPitch": solver.hip_yaw_pitch, "RHipYawPitch": solver.hip_yaw_pitch}
         for leg, sol in zip(space.legs, ev.legs):
             q.update(zip(leg.names, (float(a) for a in sol[:5])))

@@ -24,6 +24,7 @@ import numpy as np
 from ..kinematics.forward_kinematics import com_in_torso
 from ..kinematics.rotations import rpy_to_matrix
 from ..solver.stances.stance_postures import StanceModel, StancePostures
+from ..solver.stances.sole_overlap import sole_overlap
 from ..solver.stances.stance_spec import StanceSpec, stance_spec
 from .stance_refusal_check import refusal_kind
 
@@ -104,8 +105,9 @@ def random_stance_targets(model_name: str, kind: str, count: int, seed: int = 0)
             ev = ps.evaluate((*p, yaw, h))
         else:
             ev = ps.evaluate(tuple(p))
-        if not ev.feasible:
-            continue
+        yaws = spec.foot_yaw_targets if planted else (yaw, yaw)
+        if not ev.feasible or sole_overlap(spec.ankles, yaws, model_name) is not None:
+            continue  # a stance whose soles overlap is not one a robot can take (refused)
         q = ps.joint_positions(ev)
         com = p + rpy_to_matrix(roll, pitch, yaw) @ com_in_torso(model, q)  # the independent FK
         rpy = (roll, pitch) if planted else (roll, pitch, yaw)

@@ -16,6 +16,7 @@ URDF's ``l_sole``/``r_sole`` plane, 0.04511 m below the ankle centre.
 """
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
 import numpy as np
@@ -78,10 +79,27 @@ def soles_overlap(left_ankle, left_yaw: float, right_ankle, right_yaw: float,
     """The depth (m, > 0) by which the two soles overlap for the ankles at ``left_ankle`` and
     ``right_ankle`` (x, y, z in W) and the feet turned by their yaws about the vertical, or
     None when they do not. Soles whose heights differ by :data:`SOLE_BELOW_ANKLE` or more
-    (a swing foot lifted over the other) pass over each other and do not overlap."""
-    left, right = np.asarray(left_ankle, dtype=float), np.asarray(right_ankle, dtype=float)
+    (a swing foot lifted over the other) pass over each other and do not overlap.
+
+    :func:`sole_separation` for two rectangles, in plain floats (a solve checks every
+    stance with it): the axes are each sole's own x and y, and the depth is the least
+    overlap of the projections along them."""
+    left, right = [float(v) for v in left_ankle], [float(v) for v in right_ankle]
     if len(left) > 2 and len(right) > 2 and abs(left[2] - right[2]) >= SOLE_BELOW_ANKLE:
         return None
-    separation = sole_separation(sole_in_plane("L", left, left_yaw, version),
-                                 sole_in_plane("R", right, right_yaw, version))
+    soles = (_placed(_outline(version, "L"), left, float(left_yaw)),
+             _placed(_outline(version, "R"), right, float(right_yaw)))
+    separation = -math.inf
+    for yaw in (left_yaw, right_yaw):
+        c, s = math.cos(yaw), math.sin(yaw)
+        for ux, uy in ((c, s), (-s, c)):  # the sole's x and y axes: its edges' normals
+            a = [ux * x + uy * y for x, y in soles[0]]
+            b = [ux * x + uy * y for x, y in soles[1]]
+            separation = max(separation, min(b) - max(a), min(a) - max(b))
     return None if separation > 0.0 else -separation
+
+
+def _placed(corners, ankle, yaw: float) -> list[tuple[float, float]]:
+    """Corners (ankle frame) turned by ``yaw`` and moved to the ankle (as :func:`sole_in_plane`)."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return [(c * x - s * y + ankle[0], s * x + c * y + ankle[1]) for x, y in corners]

@@ -13,7 +13,8 @@ handful of such rows, or a row for which no feasible posture was found at all (i
 stance may admit none), is finished by ``PaperMode.solve`` itself.
 
 A batch never fails as a whole for a row's sake. A row whose stance admits no
-double-support posture gets status ``infeasible_stance``, the nominal bent-knee posture
+double-support posture (its soles overlapping, ``sole_overlap``, or no posture of the
+legs at all) gets status ``infeasible_stance``, the nominal bent-knee posture
 (inside every limit) at the nominal torso position, and its reason in
 ``BatchResult.stance_reasons``. Only input wrong for the whole call raises: shapes,
 non-finite numbers, an ankle distance ≤ 0.
@@ -30,6 +31,7 @@ from ..numerics.array_ops import ARRAY
 from .rows import Rows, com_of, legs_at
 from .unreachable import finish
 from ..stances.feasible_set import LIMIT_MARGIN, PROBE_STEP, REACH_MARGIN
+from ..stances.sole_overlap import paper_stance_overlaps
 from ..legs.leg_kinematics import LegFrame, LegSolution, leg_angles, leg_frames, solve_leg
 from ..results.result_types import BatchResult, SolveStatus
 from ..verdicts.stance_feasibility import stance_bindings
@@ -146,6 +148,29 @@ def _impossible_stances(solver: "PaperMode", hand: np.ndarray, rotation: np.ndar
     return {int(i): name for i, name in zip(rows.tolist(), names) if name is not None}
 
 
+def _without_rows(solver: "PaperMode", target: np.ndarray, rpy: np.ndarray, d: np.ndarray,
+                  refused: dict[int, str]) -> BatchResult:
+    """The batch of the rows not ``refused`` (row → reason), and the refused ones as
+    ``infeasible_stance`` rows holding the nominal posture."""
+    n = len(target)
+    keep = np.setdiff1d(np.arange(n), np.fromiter(refused, dtype=int, count=len(refused)))
+    joints, torso, com = np.zeros((n, len(LEG_JOINT_NAMES))), np.zeros((n, 3)), np.zeros((n, 3))
+    error, passes = np.zeros(n), np.zeros(n, dtype=int)
+    status = np.full(n, SolveStatus.INFEASIBLE_STANCE.value, dtype=object)
+    reasons = dict(refused)
+    if len(keep):
+        part = solve_batch(solver, target[keep], rpy[keep], d[keep])
+        joints[keep], torso[keep], com[keep] = part.joint_positions, part.torso_position, part.com
+        error[keep], passes[keep], status[keep] = part.com_error, part.iterations, part.status
+        reasons.update({int(keep[i]): why for i, why in part.stance_reasons.items()})
+    rotation = rpy_matrices(rpy)
+    for i in refused:
+        joints[i], torso[i], com[i] = solver.nominal_posture(rotation[i], float(d[i]))
+        error[i] = float(np.linalg.norm(target[i] - com[i]))
+    return BatchResult(status=status.astype(str), com_error=error, iterations=passes, joint_positions=joints,
+                       joint_names=LEG_JOINT_NAMES, com=com, torso_position=torso, stance_reasons=reasons)
+
+
 def solve_batch(solver: "PaperMode", coms: Any, torso_rpys: Any, ankle_distances: Any) -> BatchResult:
     """Solve N targets: ``coms`` (N, 3) m, ``torso_rpys`` (N, 3) rad, ``ankle_distances`` (N,) m."""
     target = finite_array("coms", coms, (-1, 3))
@@ -154,6 +179,9 @@ def solve_batch(solver: "PaperMode", coms: Any, torso_rpys: Any, ankle_distances
     d = finite_array("ankle_distances", ankle_distances, (n,))
     if (d <= 0).any():
         raise InvalidInputError("ankle_distances", f"must be > 0 (first bad row {int(np.argmax(d <= 0))})")
+    overlapping = paper_stance_overlaps(rpy[:, 2], d, solver.model.version)
+    if overlapping:
+        return _without_rows(solver, target, rpy, d, overlapping)
 
     rotation = rpy_matrices(rpy)
     ankles = (np.zeros((n, 3)), np.stack([np.zeros(n), -d, np.zeros(n)], -1))

@@ -68,7 +68,8 @@ def _nominal_row() -> list[float]:
     return leg + leg
 
 
-def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceModes"], coms: Any, torso_rpys: Any, ankle_distances: Any = None, *,
+def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceModes"], coms: Any, torso_rpys: Any,
+                       ankle_distances: Any = None, *,
                        feet: str = "free", support: str = "double", other_ankle: Any = None,
                        other_foot_yaw: Optional[float] = None) -> StanceBatchResult:
     """Solve N targets: ``coms`` (N, 3), ``torso_rpys`` (N, 3) — (N, 2) also in planted mode —

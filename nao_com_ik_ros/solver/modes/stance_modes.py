@@ -27,17 +27,17 @@ posture looked at is completed by the (ψ, h) that hold the feet's yaws
    :class:`InfeasibleStanceError` names the field (``other_ankle`` or ``ankle_distance``
    if no posture exists even with the torso upright, else ``other_foot_yaw`` if one exists
    with parallel feet, else ``torso_rpy``); ankles farther apart than the legs can span
-   are refused from geometry alone. Where neither the start nor the nominal torso
-   position is a posture, ``stance_verdict`` decides first: a stance (or, for the field,
-   its upright or parallel-feet variant) that ``stance_mode_feasibility``'s necessary
-   conditions rule out, or whose joint-space samples miss by far, is refused without
+   and soles that overlap (``sole_overlap``) are refused from geometry alone. Where
+   neither the start nor the nominal torso position is a posture, ``stance_verdict``
+   decides first: a stance (or, for the field, its upright or parallel-feet variant) that
+   ``stance_mode_feasibility``'s necessary conditions rule out, or whose joint-space samples miss by far, is refused without
    projections; a sampled posture is the start should the projections fail; an
    undecided stance is refused only after projections from its nearest samples and a
    closer look with finer ones;
 2. the free descent: p ← p + H·(X_tc − X_c) (eq. 8), H ≈ (∂X_c/∂p)⁻¹ from the model at a
    nominal stance, refined by Broyden's update after every pass;
 3. where a step would leave the feasible set or stops lowering the error, the constrained
-   search (its model and steps in ``stance_steps``): linearise the COM and the constraints
+   search (``stance_search``; its model and steps in ``stance_steps``): linearise the COM and the constraints
    g(p) ≤ 0 (forward differences), take
    section 2's damped least-squares step within the linearised limits (a small
    active-set QP), pull the result back onto the limits along the linearised constraints
@@ -66,6 +66,7 @@ from ..iteration.torso_update import placement_for_fixed_com
 from ..results.result_types import ComIkResult, Explanation, SolveStatus
 from ..results.stance_results import StanceResult
 from ..stances.planted_surface import PostureSurface
+from ..stances.sole_overlap import known_yaws, overlap_error, sole_overlap
 from ..stances.stance_postures import StanceEvaluation, StanceModel, StancePostures
 from ..stances.stance_spec import StanceSpec
 from ..stances.validation import finite_vector, leg_joint_angles, positive
@@ -117,10 +118,14 @@ class StanceModes:
         legs = solver.model.legs
         span = 2.0 * (abs(legs.hip_offset_y) + legs.thigh_length + legs.tibia_length)
         if math.dist(*spec.ankles) > span:  # decided from geometry alone: no torso reaches both
-            field = "ankle_distance" if spec.support == "double" and spec.other_ankle[0] == 0.0 else "other_ankle"
             raise InfeasibleStanceError(
-                field, f"the ankles are {math.dist(*spec.ankles):.4f} m apart, more than the legs can ever "
+                spec.ankle_field, f"the ankles are {math.dist(*spec.ankles):.4f} m apart, more than the legs can ever "
                 f"span ({span:.4f} m: both straight out sideways)")
+        version, yaws = solver.model.version, known_yaws(spec, rpy[2])
+        depth = sole_overlap(spec.ankles, yaws, version)
+        if depth is not None:  # where only the other foot's turn makes them overlap, its yaw is to blame
+            turned = planted and spec.other_foot_yaw != 0.0 and sole_overlap(spec.ankles, (0.0, 0.0), version) is None
+            raise overlap_error("other_foot_yaw" if turned else spec.ankle_field, depth, spec.ankles, yaws, version)
         key = (planted, rpy[0], rpy[1], spec.ankles, yaw_targets)
         p0, guess, h0 = self._start(ps, goal, psi0, initial)
         chord = None
@@ -277,10 +282,8 @@ class StanceModes:
                 return verdict.posture is not None
             return any(start.violation != math.inf and self.project(surface, start) is not None for start in starts)
 
-        ankle_field = ("ankle_distance" if spec.support == "double" and spec.other_ankle[0] == 0.0
-                       else "other_ankle")
         if not possible(0.0, 0.0, (0.0, 0.0) if ps.planted else ps.yaw_targets):
-            return ankle_field
+            return spec.ankle_field
         if ps.planted and spec.other_foot_yaw != 0.0 and possible(rpy[0], rpy[1], (0.0, 0.0)):
             return "other_foot_yaw"
         return "torso_rpy"

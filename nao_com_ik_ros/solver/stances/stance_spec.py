@@ -57,6 +57,12 @@ class StanceSpec:
         return {"double": ("L", "R"), "left": ("L",), "right": ("R",)}[self.support]
 
     @property
+    def ankle_field(self) -> str:
+        """The input a refusal for the feet's placement names: ``ankle_distance`` for feet side
+        by side in double support, else ``other_ankle``."""
+        return "ankle_distance" if self.support == "double" and self.other_ankle[0] == 0.0 else "other_ankle"
+
+    @property
     def ankle_distance(self) -> float:
         return math.hypot(*self.other_ankle)
 
