@@ -29,14 +29,16 @@ from .paper_batch import solve_batch
 if TYPE_CHECKING:
     from ..modes.paper_mode import PaperMode
     from ..modes.stance_modes import StanceModes
+    from ..results.stance_results import StanceResult
 
 
 @dataclass
 class StanceBatchResult(BatchResult):
     """:class:`BatchResult` with each row's stance fields: ``feet``, ``support``,
     ``other_ankle`` (N, 3), ``torso_rpy`` (N, 3; planted: the yaw solved), ``foot_yaw``
-    (N, 2) and ``support_margin`` (N,; NaN where the stance is infeasible). For the paper's
-    stance (the vectorised path) the last two are worked out by FK when first read."""
+    (N, 2) and ``support_margin`` (N,; NaN where the stance is infeasible). Both are worked
+    out when first read: by FK for the paper's stance (the vectorised path), else from each
+    row's result."""
 
     feet: str = "free"
     support: str = "double"
@@ -45,12 +47,18 @@ class StanceBatchResult(BatchResult):
     _foot_yaw: Optional[np.ndarray] = field(default=None, repr=False)
     _support_margin: Optional[np.ndarray] = field(default=None, repr=False)
     _model: Optional[NaoModel] = field(default=None, repr=False, compare=False)
+    _rows: Optional[dict[int, "StanceResult"]] = field(default=None, repr=False, compare=False)
 
     def _worked_out(self) -> None:
         if self._support_margin is None:
             n = len(self.status)
             self._foot_yaw, self._support_margin = np.zeros((n, 2)), np.full(n, np.nan)
-            _paper_margins(self, self.other_ankle, self._model)
+            if self._rows is None:
+                _paper_margins(self, self.other_ankle, self._model)
+            else:
+                for i, r in self._rows.items():
+                    self._foot_yaw[i], self._support_margin[i] = r.foot_yaw, r.support_margin
+                self._rows = None
 
     @property
     def foot_yaw(self) -> np.ndarray:
@@ -96,8 +104,6 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
             raise InvalidInputError("ankle_distances", f"must be > 0 (first bad row {int(np.argmax(d <= 0))})")
         specs = [stance_spec(feet, support, float(v), None, other_foot_yaw) for v in d]
     other = np.array([s.other_ankle for s in specs]).reshape(n, 3)
-    margin = np.full(n, np.nan)
-    foot_yaw = np.zeros((n, 2))
     solved_rpy = np.zeros((n, 3))
     solved_rpy[:, :rpy.shape[1]] = rpy
     if all(s.is_paper for s in specs):  # the paper's vectorised batch
@@ -111,6 +117,7 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
     error, passes = np.full(n, np.inf), np.zeros(n, dtype=int)
     status = np.empty(n, dtype=object)
     reasons: dict[int, str] = {}
+    rows: dict[int, "StanceResult"] = {}  # their foot yaws and margins are worked out when read
     for i, spec in enumerate(specs):
         try:
             r = modes.solve(target[i].tolist(), rpy[i].tolist(), spec)
@@ -123,12 +130,10 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
         com[i], error[i], torso[i], passes[i] = r.com, r.com_error, r.torso_position, r.iterations
         status[i] = r.status.value
         solved_rpy[i] = r.torso_rpy
-        foot_yaw[i] = r.foot_yaw
-        margin[i] = r.support_margin
+        rows[i] = r
     return StanceBatchResult(status=status.astype(str), com_error=error, iterations=passes, joint_positions=joints,
                              joint_names=LEG_JOINT_NAMES, com=com, torso_position=torso, stance_reasons=reasons,
-                             feet=feet, support=support, other_ankle=other, torso_rpy=solved_rpy,
-                             _foot_yaw=foot_yaw, _support_margin=margin)
+                             feet=feet, support=support, other_ankle=other, torso_rpy=solved_rpy, _rows=rows)
 
 
 def _paper_margins(out: StanceBatchResult, other: np.ndarray, model: NaoModel) -> None:
