@@ -265,7 +265,10 @@ def run_benchmark(model: str = "v40", targets: int = 200, batch: int = 20000, se
           f"{_spread(reach_t)}; ratio median {ratio:.1f}×, p95 {np.percentile(unreach_t, 95) / np.median(reach_t):.1f}×"
           f" ({statuses.count('unreachable')} unreachable, {statuses.count('converged')} converged, "
           f"{statuses.count('max_iterations')} out of budget)")
-    print(f"impossible stance decided (200, InfeasibleStanceError): {_spread(impossible_t)}")
+    apart = np.array([paper_stance_overlap(float(d), float(r[2]), solver.model.version) is None
+                      for r, d in zip(impossible.torso_rpys, impossible.ankle_distances)])
+    print(f"impossible stance decided (200, InfeasibleStanceError): {_spread(impossible_t)}; the "
+          f"{int(apart.sum())} not for overlapping soles: {_spread(impossible_t[apart])}")
     print(f"batch: {batch} targets in {batch_time * 1e3:.0f} ms = {figures['batch_solves_per_s']:,.0f} "
           f"solves/s, converged {figures['batch_converged_fraction'] * 100:.2f} %, median passes "
           f"{figures['batch_passes_median']:.0f}")
@@ -275,4 +278,7 @@ def run_benchmark(model: str = "v40", targets: int = 200, batch: int = 20000, se
     from .stance_benchmark import run_stance_benchmark  # planted, step and single-support solve times
 
     figures["stance_modes"] = run_stance_benchmark(model=model, targets=targets, seed=seed)
+    from .stance_refusal_check import refusal_check  # false refusals of the stance modes
+
+    figures["refusals"] = refusal_check(2000, seed=11, model=model)
     return figures

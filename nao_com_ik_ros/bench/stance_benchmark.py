@@ -202,11 +202,60 @@ def run_stance_benchmark(model: str = "v40", targets: int = 200, seed: int = 1, 
         figures[kind]["warm_ratio"] = figures[kind]["warm_median_us"] / base["warm_median_us"]
     print("  median time against the paper's mode (cold / warm): " + ", ".join(
         f"{kind} {figures[kind]['cold_ratio']:.1f}× / {figures[kind]['warm_ratio']:.1f}×" for kind in KINDS[1:]))
-    figures["unreachable"] = _unreachable_figures(solver, rows, seed)
+    figures["batch"] = _batch_figures(solver, rows)
+    figures["unreachable"] = _unreachable_figures(solver, rows, seed, {k: figures[k]["median_us"] for k in KINDS})
     return figures
 
 
-def _unreachable_figures(solver, rows: dict, seed: int, count: int = 60) -> dict:
+def _batch_figures(solver, rows: dict, size: int = 2000) -> dict:
+    """Each kind's targets tiled to ``size`` rows and solved by ``solve_batch``, best of 3.
+    A batch takes one ``support`` and ``other_foot_yaw`` for all its rows: kinds whose
+    targets vary them (step, single) are solved in one batch per such group."""
+    rates = {}
+    for kind in KINDS:
+        tiled = [rows[kind][i % len(rows[kind])] for i in range(size)]
+        groups: dict = {}
+        for t in tiled:
+            kw = _solve_kwargs(t)
+            key = (kw.get("feet"), kw.get("support"), kw.get("other_foot_yaw"))
+            groups.setdefault(key, []).append(t)
+        best = math.inf
+        for _ in range(3):
+            elapsed = 0.0
+            for (feet, support, yaw), ts in groups.items():
+                coms = np.array([t.com for t in ts])
+                rpys = np.array([t.torso_rpy for t in ts])
+                start = time.perf_counter()
+                if feet is None:
+                    solver.solve_batch(coms, rpys, np.array([-t.spec.other_ankle[1] for t in ts]))
+                else:
+                    solver.solve_batch(coms, rpys, feet=feet, support=support, other_foot_yaw=yaw,
+                                       other_ankle=np.array([t.spec.other_ankle for t in ts]))
+                elapsed += time.perf_counter() - start
+            best = min(best, elapsed)
+        rates[kind] = {"solves_per_s": size / best, "batches": len(groups)}
+    base = rates["paper"]["solves_per_s"]
+    print(f"  batch ({size} rows per kind, its {len(rows['paper'])} targets tiled; best of 3): " + "; ".join(
+        f"{kind} {r['solves_per_s']:,.0f}/s ({r['solves_per_s'] / base * 100:.1f} % of the paper mode's"
+        + (f", {r['batches']} batches" if r["batches"] > 1 else "") + ")" for kind, r in rates.items()))
+    return rates
+
+
+def _impossible_line(label: str, times: list, how: dict, overlapped: list) -> dict:
+    """Figures and a printed line for impossible stances (times in s): all of them, and
+    those refused for something else than overlapping soles."""
+    times, overlapped = np.array(times), np.array(overlapped, dtype=bool)
+    rest = times[~overlapped]
+    f = {"median_ms": float(np.median(times) * 1e3), "p95_ms": float(np.percentile(times, 95) * 1e3),
+         "max_ms": float(times.max() * 1e3), "kinds": how,
+         "not_overlap_p95_ms": float(np.percentile(rest, 95) * 1e3) if len(rest) else math.nan,
+         "not_overlap_count": int(len(rest))}
+    print(f"  impossible {label}: median {f['median_ms']:.2f} ms, p95 {f['p95_ms']:.2f} ms, max {f['max_ms']:.2f} ms"
+          f" {how}; the {len(rest)} not for overlapping soles: p95 {f['not_overlap_p95_ms']:.2f} ms")
+    return f
+
+
+def _unreachable_figures(solver, rows: dict, seed: int, reachable_us: dict, count: int = 60) -> dict:
     """Unreachable targets (the reachable ones moved 4 cm–2 m in random directions) and
     impossible planted stances, one solve each; prints one line per kind."""
     from ..exceptions import InfeasibleStanceError
@@ -227,10 +276,11 @@ def _unreachable_figures(solver, rows: dict, seed: int, count: int = 60) -> dict
         f = out[kind] = {"median_ms": float(np.median(times) * 1e3), "p95_ms": float(np.percentile(times, 95) * 1e3),
                          "max_ms": float(times.max() * 1e3), "passes_median": float(np.median(passes)),
                          "statuses": {k: statuses.count(k) for k in sorted(set(statuses))}}
+        f["ratio"] = f["median_ms"] * 1e3 / reachable_us[kind]
         print(f"  {LABELS[kind]:<44} unreachable ({count} targets 4 cm–2 m beyond): median {f['median_ms']:.2f} ms, "
               f"p95 {f['p95_ms']:.2f} ms, max {f['max_ms']:.2f} ms, passes median {f['passes_median']:.0f} "
-              f"{f['statuses']}")
-    times, how = [], {}
+              f"{f['statuses']}; median {f['ratio']:.1f}× its reachable median")
+    times, how, overlapped = [], {}, []
     while len(times) < count:  # planted stances with no posture: a random torso roll/pitch and ankle distance
         rpy = rng.uniform(-np.pi, np.pi, 2).tolist()
         d = float(np.exp(rng.uniform(np.log(1e-3), 0.0)))
@@ -241,18 +291,14 @@ def _unreachable_figures(solver, rows: dict, seed: int, count: int = 60) -> dict
             times.append(time.perf_counter() - start)
             kind = refusal_kind(str(error))
             how[kind] = how.get(kind, 0) + 1
-    times = np.array(times)
-    out["impossible_planted"] = {"median_ms": float(np.median(times) * 1e3),
-                                 "p95_ms": float(np.percentile(times, 95) * 1e3), "max_ms": float(times.max() * 1e3),
-                                 "kinds": how}
-    print(f"  impossible planted stance decided ({count}, InfeasibleStanceError): median "
-          f"{np.median(times) * 1e3:.2f} ms, p95 {np.percentile(times, 95) * 1e3:.2f} ms, max {times.max() * 1e3:.2f} ms"
-          f" {how}")
+            overlapped.append(kind == "soles overlap")
+    out["impossible_planted"] = _impossible_line(f"planted stance decided ({count}, InfeasibleStanceError)",
+                                                 times, how, overlapped)
     # the other stance modes' impossible stances: a random torso roll/pitch and the other ankle
     # 1 mm–1 m away (mostly sideways; lifted up to 0.2 m in single support)
     for name, feet, support in (("step", "planted", "double"), ("single", "planted", "left"),
                                 ("free", "free", "left")):
-        times, how = [], {}
+        times, how, overlapped = [], {}, []
         while len(times) < count:
             rpy = rng.uniform(-np.pi, np.pi, 2).tolist() + ([0.0] if feet == "free" else [])
             d, angle = float(np.exp(rng.uniform(np.log(1e-3), 0.0))), float(rng.normal(0.0, 0.5))
@@ -265,12 +311,9 @@ def _unreachable_figures(solver, rows: dict, seed: int, count: int = 60) -> dict
                 times.append(time.perf_counter() - start)
                 kind = refusal_kind(str(error))
                 how[kind] = how.get(kind, 0) + 1
-        times = np.array(times)
-        f = out["impossible_" + name] = {"median_ms": float(np.median(times) * 1e3),
-                                          "p95_ms": float(np.percentile(times, 95) * 1e3),
-                                          "max_ms": float(times.max() * 1e3), "kinds": how}
-        print(f"  impossible {feet}-feet {support}-support stance ({name}, {count}): median {f['median_ms']:.2f} ms, "
-              f"p95 {f['p95_ms']:.2f} ms, max {f['max_ms']:.2f} ms {how}")
+                overlapped.append(kind == "soles overlap")
+        out["impossible_" + name] = _impossible_line(f"{feet}-feet {support}-support stance ({name}, {count})",
+                                                     times, how, overlapped)
     return out
 
 

@@ -60,7 +60,10 @@ def thorough_search(modes, ps, sampler, starts: int = 16, steps: int = 40):
 def refusal_kind(message: str) -> str:
     """How a stance was refused, from its error message: "proved" (the geometry's necessary
     conditions, or the ankles beyond the legs' span), "sampled" (the sampler's nearest miss),
-    "zoomed" (the same after zooming in), "projections" (undecided: the projections failed)."""
+    "zoomed" (the same after zooming in), "projections" (undecided: the projections failed),
+    "soles overlap" (the feet's placement alone)."""
+    if "the soles overlap by" in message:
+        return "soles overlap"
     if "(zoomed in)" in message:
         return "zoomed"
     if "no sample of the legs" in message:
@@ -121,6 +124,9 @@ def refusal_check(count: int = 2000, seed: int = 3, model: str = "v40") -> dict:
             message = str(error)
         counts["refused"] += 1
         kind = refusal_kind(message)
+        if kind == "soles overlap":  # refused whatever the legs could do: nothing to search for
+            kinds.setdefault(kind, [0, 0])[0] += 1
+            continue
         spec = stance_spec(kw["feet"], kw["support"], None, kw["other_ankle"], kw.get("other_foot_yaw"))
         ps = StancePostures(modes.sm, rpy[0], rpy[1], spec.ankles, spec.feet == "planted",
                             rpy[2] if len(rpy) == 3 else 0.0, solver.hip_yaw_pitch, spec.foot_yaw_targets,
@@ -135,8 +141,11 @@ def refusal_check(count: int = 2000, seed: int = 3, model: str = "v40") -> dict:
     counts["by_kind"] = kinds
     counts["false_requests"] = false
     counts["verdicts"] = dict(modes.verdicts.counts)
+    searched = counts["refused"] - kinds.get("soles overlap", [0])[0]
+    counts["false_fraction"] = counts["false"] / max(searched, 1)
     print(f"  refusals against a thorough search ({count} random requests, half absurd): {counts['refused']} "
-          f"refused, a posture found for {counts['false']} of them; by kind (refused, posture found): {kinds}; "
+          f"refused, {searched} of them not for overlapping soles, a posture found for {counts['false']} "
+          f"({counts['false_fraction'] * 100:.2f} %); by kind (refused, posture found): {kinds}; "
           f"verdicts without iterating (stances and their blame's variants): {counts['verdicts']}")
     return counts
 
