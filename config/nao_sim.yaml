@@ -1,11 +1,14 @@
-# Parameters of the simulated NAO (nao_com_ik_ros nao_sim_driver), read at start-up.
-# time_constant and status_rate may be changed while it runs (ros2 param set); the others are read-only.
-nao_sim:
+# Parameters of the simulated NAO (nao_com_ik_ros nao_sim_driver), read at start-up. Keyed /**
+# so they apply to the node under any name or namespace. time_constant, real_time_factor and
+# status_rate may be changed while it runs (ros2 param set); the others are read-only.
+/**:
   ros__parameters:
-    rate: 100.0                # Hz: simulation steps, joint_states, ~/com and ~/cop
+    rate: 100.0                # Hz of simulation time: each tick advances it by 1/rate s
+    real_time_factor: 1.0      # simulated s per wall-clock s (0.0: as fast as possible)
+    publish_clock: false       # true: publish /clock from simulation time (for use_sim_time:=true)
     model: "v50"               # NAO version: v33, v40 or v50
     time_constant: 0.03        # s: first-order servo lag (0.0: rate limit only)
     velocity_scale: 1.0        # x the model's joint velocity limits (the servo speed cap)
     initial_posture: "stand"   # "stand" (bent knees, soles flat, arms down) or "zero"
-    status_rate: 1.0           # Hz: ~/status (also sent at once when it changes)
+    status_rate: 1.0           # Hz: status on /diagnostics (a change of level is sent at once)
     physics: true              # MuJoCo rigid-body physics (false: kinematic servo model)

@@ -8,10 +8,13 @@ Subscribes (names relative to the node's namespace, ``~`` = the node's own):
   ``~/support``           std_msgs/String                  which feet bear weight: double, left, right
   ``~/other_ankle``       geometry_msgs/PointStamped       the other (swing) ankle in ``support``
   ``joint_states``        sensor_msgs/JointState           measured joints (arms/head in the COM)
-Publishes:
+Publishes, once enabled:
   ``joint_commands``      sensor_msgs/JointState           the 12 leg joints, positions, every tick
   ``~/com``               geometry_msgs/PointStamped       COM of the commanded posture (``support``)
-  ``~/status``            diagnostic_msgs/DiagnosticArray  one status ``<node>: solver``
+  ``~/stance``            std_msgs/String (latched)        the stance in force, one JSON object
+and always ``/diagnostics`` (diagnostic_msgs/DiagnosticArray, status ``<node>: solver``).
+Serves ``~/enable`` (std_srvs/SetBool): nothing is commanded until it is called with true
+(or parameter ``autostart``); false stops commanding.
 
 QoS: :mod:`nao_com_ik_ros.ros.qos`. Parameters: :class:`ComIkSettings` (``config/com_ik.yaml``),
 declared with descriptors; the ones not read-only may be set while the node runs. Behaviour
@@ -26,20 +29,22 @@ import sys
 import time
 
 import rclpy
-from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, QuaternionStamped
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, String
+from std_srvs.srv import SetBool
 
 from .exceptions import InvalidInputError
 from .model import LEG_JOINT_NAMES
-from .nodes.com_ik_controller import ERROR, ComIkController, ComIkSettings, Rejection, TickOutput
+from .nodes.com_ik_controller import ERROR, OK, STALE, ComIkController, ComIkSettings, Rejection, TickOutput
 from .nodes.node_support import LogThrottle, call_guarded
 from .ros import conversions
+from .ros.clock_watch import SimClockWatch
+from .ros.diagnostics import DiagnosticsPublisher
 from .ros.parameters import SettingsParameters
-from .ros.qos import command_qos, measurement_qos
+from .ros.qos import command_qos, latched_qos, measurement_qos
 
 NODE_NAME = "com_ik"
 SUPPORT_FRAME = "support"
@@ -59,10 +64,10 @@ class ComIkNode(Node):
             raise
         s = self.parameters.settings
         self._throttle = LogThrottle(1.0)
-        self._status_name = f"{self.get_name()}: solver"
-        self._last_status_key: tuple = (None, None, None, None)
-        self._last_status_time = -float("inf")
         self._previous_solver_status = None
+        self.enabled = False
+        self._last_out: TickOutput | None = None
+        self._published_stance = None
         #: Duration (s) of the last ticks' work (solve + publish), for the benchmark.
         self.tick_durations: collections.deque[float] = collections.deque(maxlen=10000)
         #: The solver's share of each of those ticks (0.0 when a final answer was held; a
@@ -77,7 +82,12 @@ class ComIkNode(Node):
         self._joint_pub = self.create_publisher(JointState, "joint_commands", qos)
         self._com = conversions.PointStampedWriter(SUPPORT_FRAME)
         self._com_pub = self.create_publisher(PointStamped, "~/com", qos)
-        self._status_pub = self.create_publisher(DiagnosticArray, "~/status", qos)
+        self._stance_pub = self.create_publisher(String, "~/stance", latched_qos())
+        self._clock_watch = SimClockWatch(self, "is a simulator publishing it? nao_sim does "
+                                                "with publish_clock:=true")
+        self.diagnostics = DiagnosticsPublisher(self, "solver", self.controller.hardware_id,
+                                                self._report, s.status_rate)
+        self.create_service(SetBool, "~/enable", self._on_enable)
         self.create_subscription(PointStamped, "~/target_com",
                                  lambda m: self._guarded("target_com", self._on_target, m), qos)
         self.create_subscription(QuaternionStamped, "~/body_orientation",
@@ -97,8 +107,14 @@ class ComIkNode(Node):
             f"NAO {s.model}, {s.rate:g} Hz, <= {s.max_passes_per_tick} passes / "
             f"{1000 * s.time_budget_per_tick:g} ms per tick, tolerance {1000 * s.tolerance:g} mm; "
             f"initial target ({t[0]:.3f}, {t[1]:.3f}, {t[2]:.3f}) m in '{SUPPORT_FRAME}', "
-            f"ankle distance {self.controller.ankle_distance:g} m, feet {s.feet}, support {s.support}, "
-            f"feedback {'on' if s.feedback else 'off'}")
+            f"ankle distance {self.controller.ankle_distance:g} m, feet {s.feet}, support "
+            f"{s.initial_support}, feedback {'on' if s.feedback else 'off'}")
+        if s.autostart:
+            self._enable(True)
+        else:
+            self.get_logger().info(f"commanding nothing until enabled: ros2 service call "
+                                   f"{self.resolve_service_name('~/enable')} std_srvs/srv/SetBool "
+                                   "'{data: true}'")
 
     def destroy_node(self) -> None:
         controller = getattr(self, "controller", None)
@@ -121,9 +137,31 @@ class ComIkNode(Node):
 
     def _apply_settings(self, settings: ComIkSettings) -> None:
         changed = self.controller.apply_settings(settings)
+        if "status_rate" in changed:
+            self.diagnostics.set_rate(settings.status_rate)
         if changed:
             self.get_logger().info("parameters now in force: " + ", ".join(
                 f"{name}={getattr(settings, name)}" for name in changed))
+
+    # --- enable ----------------------------------------------------------------------------
+
+    def _on_enable(self, request: SetBool.Request, response: SetBool.Response) -> SetBool.Response:
+        response.success, response.message = True, self._enable(bool(request.data))
+        return response
+
+    def _enable(self, on: bool) -> str:
+        """Start (from the measured posture) or stop commanding; returns what was done."""
+        if on == self.enabled:
+            return "already " + ("enabled" if on else "disabled")
+        if on:
+            message = "enabled: commanding from " + self.controller.start()
+        else:
+            self.controller.stop()
+            message = "disabled: joint_commands stopped (the robot holds the last command)"
+        self.enabled, self._last_out = on, None
+        self.get_logger().info(message)
+        self.diagnostics.send()
+        return message
 
     # --- inputs ----------------------------------------------------------------------------
 
@@ -157,7 +195,7 @@ class ComIkNode(Node):
             dropped = self._throttle.take_suppressed(key)
             more = f" ({dropped} more since the last report)" if dropped else ""
             self.get_logger().warning(f"{rejection.text}; keeping the previous command{more}")
-        self._publish_status(self.controller.status(), self._stamp(), force=True)
+        self.diagnostics.notice(self.controller.status_level())
 
     # --- the tick --------------------------------------------------------------------------
 
@@ -165,11 +203,14 @@ class ComIkNode(Node):
         return self.get_clock().now().to_msg()
 
     def _on_tick(self) -> None:
+        if not self.enabled:
+            return
         started, cpu_started = time.perf_counter(), time.thread_time()
         out = self.controller.tick()
         stamp = self._stamp()
         self._publish_command(out, stamp)
-        self._publish_status(out, stamp)
+        self.diagnostics.notice(self.controller.status_level())
+        self._last_out = out
         self.tick_durations.append(time.perf_counter() - started)
         self.tick_cpu_durations.append(time.thread_time() - cpu_started)
         self.solve_durations.append(out.solve_time)
@@ -182,30 +223,23 @@ class ComIkNode(Node):
         self._joint_pub.publish(self._joints.fill(stamp, positions))
         if out.com is not None:
             self._com_pub.publish(self._com.fill(stamp, out.com))
+        stance = self.controller.accepted_stance
+        if stance != self._published_stance:  # with the first posture in it, never before
+            self._stance_pub.publish(conversions.string(stance.to_json()))
+            self._published_stance = stance
 
-    def _publish_status(self, report, stamp, force: bool = False) -> None:
-        """``report``: a StatusReport, or a TickOutput whose status is built only if sent.
-
-        Sent at ``status_rate``, and at once when something gets worse (an input refused, a
-        new solver error, an unreachable verdict): under a flood of commands the status
-        would otherwise flap between "converged" and "not yet converged" every tick.
-        """
-        now = time.monotonic()
-        c = self.controller
-        key = (c.solver_status, c.input_error, c.joint_state_error, c.last_solve_error)
-        worse = key != self._last_status_key and (
-            c.solver_status == "unreachable" or c.last_solve_error is not None
-            or (c.input_error is not None and c.input_error is not self._last_status_key[1])
-            or (c.joint_state_error is not None and c.joint_state_error is not self._last_status_key[2]))
-        period = 1.0 / c.settings.status_rate
-        if not (force or worse) and now - self._last_status_time < period:
-            return
-        self._last_status_key, self._last_status_time = key, now
-        if isinstance(report, TickOutput):
-            report = report.status
-        status = conversions.diagnostic_status(report.level, self._status_name, report.message,
-                                               c.hardware_id, dict(report.values))
-        self._status_pub.publish(conversions.diagnostic_array(stamp, [status]))
+    def _report(self) -> tuple[int, str, dict]:
+        """The status on /diagnostics (built only when it goes out)."""
+        clock = self._clock_watch.problem()
+        if not self.enabled:
+            message = f"disabled: nothing commanded until {self.resolve_service_name('~/enable')}"
+            level, values = OK, {"enabled": "false"}
+        else:
+            status = self._last_out.status if self._last_out is not None else self.controller.status()
+            level, message, values = status.level, status.message, {"enabled": "true", **dict(status.values)}
+        if clock is not None:
+            level, message = max(level, STALE) if self.enabled else max(level, 1), f"{clock}; {message}"
+        return level, message, values
 
     def _log_solver_transitions(self, out: TickOutput) -> None:
         status = self.controller.solver_status

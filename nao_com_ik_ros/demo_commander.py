@@ -5,7 +5,9 @@ Starts ``com_ik`` and ``nao_sim`` in this process (one SingleThreadedExecutor; o
 through a list of COM targets, the paper's cases A-E mapped into W among them (paper
 input (x, y, z, alpha, beta, gamma, d) mm -> W target (y, -(x + d), z) mm, yaw = alpha,
 pitch = -beta, roll = gamma). For each target it prints one line: the target, the simulated robot's
-measured COM error (``nao_sim/com``) over time, and the solver status (``com_ik/status``).
+measured COM error (``nao_sim/com``) over time, and the solver status (com_ik's on
+``/diagnostics``). It enables com_ik first (``com_ik/enable``), which then starts from the
+robot's measured posture.
 
     python -m nao_com_ik_ros.demo_commander            # loop until Ctrl-C
     python -m nao_com_ik_ros.demo_commander --once     # one pass; exit 0 when every reachable
@@ -165,14 +167,14 @@ class Demo:
         self.pub_distance = self.node.create_publisher(Float64, "com_ik/ankle_distance", qos)
         self.node.create_subscription(PointStamped, "nao_sim/com", self._on_measured, qos)
         self.node.create_subscription(PointStamped, "com_ik/com", self._on_commanded, qos)
-        self.node.create_subscription(DiagnosticArray, "com_ik/status", self._on_status, qos)
-        self.node.create_subscription(DiagnosticArray, "nao_sim/status", self._on_sim_status, qos)
+        self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, qos)
         self.node.create_subscription(PointStamped, "nao_sim/cop", self._on_cop, qos)
         from rclpy.parameter_client import AsyncParameterClient
         from std_msgs.msg import String
-        from std_srvs.srv import Trigger
+        from std_srvs.srv import SetBool, Trigger
 
         self.reset_client = self.node.create_client(Trigger, "nao_sim/reset")
+        self.enable_client = self.node.create_client(SetBool, "com_ik/enable")
         self.pub_support = self.node.create_publisher(String, "com_ik/support", qos)
         self.pub_other_ankle = self.node.create_publisher(PointStamped, "com_ik/other_ankle", qos)
         self.parameters = AsyncParameterClient(self.node, "com_ik")
@@ -207,11 +209,17 @@ class Demo:
     def _on_commanded(self, msg) -> None:
         self.commanded = self._conversions.read_point_stamped(msg)[1]
 
-    def _on_status(self, msg) -> None:
-        statuses = self._conversions.read_diagnostic_array(msg)
-        if not statuses:
-            return
-        self.status_level, _name, self.status_message, _hw, self.status = statuses[0]
+    def _on_diagnostics(self, msg) -> None:
+        """com_ik's and nao_sim's statuses, told apart by name ("<node>: <task>")."""
+        for status in self._conversions.read_diagnostic_array(msg):
+            node = status[1].split(":")[0]
+            if node == "com_ik":
+                self._on_status(status)
+            elif node == "nao_sim":
+                self._on_sim_status(status)
+
+    def _on_status(self, status) -> None:
+        self.status_level, _name, self.status_message, _hw, self.status = status
         self.status_time = time.monotonic()
         self.rec.status_t.append(self.status_time - self.t0)
         self.rec.status_level.append(self.status_level)
@@ -227,8 +235,24 @@ class Demo:
         return False
 
     def wait_for_nodes(self, timeout: float) -> bool:
-        """Until both nodes are heard from (measured COM and solver status)."""
-        return self.spin(timeout, lambda: self.measured is not None and self.status is not None)
+        """Until both nodes are heard from (measured COM and com_ik's status)."""
+        return self.spin(timeout, lambda: self.measured is not None and self.status_time > -math.inf)
+
+    def enable(self, timeout: float) -> bool:
+        """Enable com_ik (``com_ik/enable``, std_srvs/SetBool): it starts commanding from the
+        measured posture."""
+        from std_srvs.srv import SetBool
+
+        if not self.spin(timeout, self.enable_client.service_is_ready):
+            return False
+        future = self.enable_client.call_async(SetBool.Request(data=True))
+        self.spin(timeout, future.done)
+        if not (future.done() and future.result().success):
+            return False
+        print(f"com_ik: {future.result().message}", flush=True)
+        # com_ik's first status with a posture, so the first step starts from where it holds
+        return self.spin(timeout, lambda: self.status is not None and self.commanded is not None
+                         and self.status.get("status", "none") != "none")
 
     def send(self, target: DemoTarget, settle: bool = True) -> None:
         """Publish ``target``'s stance, orientation and COM, in that order (com_ik checks an
@@ -268,12 +292,10 @@ class Demo:
         if future.done() and future.result().results[0].successful:
             self.feet_in_force = feet
 
-    def _on_sim_status(self, msg) -> None:
-        statuses = self._conversions.read_diagnostic_array(msg)
-        if statuses:
-            self.sim_level, _name, self.sim_message, _hw, values = statuses[0]
-            if statuses[0][0] >= 2 and "fallen" in self.sim_message:
-                self.fell = True
+    def _on_sim_status(self, status) -> None:
+        self.sim_level, _name, self.sim_message, _hw, _values = status
+        if status[0] >= 2 and "fallen" in self.sim_message:
+            self.fell = True
 
     def _on_cop(self, msg) -> None:
         self.physics = True  # only a physics simulator publishes a centre of pressure
@@ -462,7 +484,8 @@ def main(argv: Optional[Sequence[str]] = None,
         if not args.external:
             from .com_ik_node import ComIkNode
             from .nao_sim_driver import NaoSimDriver
-            nodes = [ComIkNode(), NaoSimDriver()]
+            # nao_sim follows the stance com_ik accepted, as the launch file remaps it
+            nodes = [ComIkNode(), NaoSimDriver(cli_args=["--ros-args", "-r", "stance:=com_ik/stance"])]
             for n in nodes:
                 executor.add_node(n)
         demo = Demo(args, executor, recording)
@@ -474,9 +497,14 @@ def main(argv: Optional[Sequence[str]] = None,
         if not args.external:
             print(f"watch it from another shell: {watch_hint(int(domain))}", flush=True)
         if not demo.wait_for_nodes(15.0):
-            print("no data from nao_sim/com and com_ik/status within 15 s; are the nodes running "
-                  "on this domain?", file=sys.stderr)
+            print("no data from nao_sim/com and com_ik on /diagnostics within 15 s; are the nodes "
+                  "running on this domain?", file=sys.stderr)
             return 1
+        if not demo.enable(10.0):
+            print("com_ik/enable did not answer with success within 10 s", file=sys.stderr)
+            return 1
+        # the first step ramps from the posture com_ik holds since it was enabled
+        demo.commanded_target = DemoTarget("enabled", tuple(demo.commanded))
         targets = demo_targets()
         if args.only:
             wanted = [w.strip() for w in args.only.split(",") if w.strip()]

@@ -4,17 +4,18 @@ Subscribes ``joint_commands`` (sensor_msgs/JointState; reliable, keep last 10): 
 targets for any of the 26 joints, clamped to the limits; unknown names are ignored with a
 throttled warning, malformed messages (mismatched arrays, duplicates, NaN/inf) rejected
 whole. LHipYawPitch/RHipYawPitch are one motor: commanding either moves both
-(LHipYawPitch wins a conflict).
-Publishes at ``rate``: ``joint_states`` (all 26 joints, position + velocity), ``~/com``
-(geometry_msgs/PointStamped, frame ``support``: the measured whole-body COM), with physics
-``~/cop`` (geometry_msgs/PointStamped, frame ``support``: the centre of pressure of the
-sole contact forces, on the floor), and, at ``status_rate`` or on change, ``~/status``
-(diagnostic_msgs/DiagnosticArray, ``<node>: servos``; with physics also the normal force
-under each sole, slips, lifts and falls). Serves ``~/reset`` (std_srvs/Trigger): the robot
-stands again in its initial posture. Subscribes ``com_ik/support`` (std_msgs/String, the
-command com_ik takes: which foot bears weight, so one command switches both nodes) and
-``com_ik/other_ankle`` / ``com_ik/ankle_distance`` (where the other ankle is meant to be:
-W's heading in a step stance for the kinematic model).
+(LHipYawPitch wins a conflict). Subscribes ``stance`` (std_msgs/String, reliable,
+transient local: com_ik's ``~/stance``; the launch file remaps it to ``com_ik/stance``):
+the stance com_ik accepted, whose support frame W the measured COM is expressed in.
+Each tick advances the simulation by a fixed 1/``rate`` s of simulation time; ticks run at
+``real_time_factor`` × real time (0: as fast as possible). Publishes each tick:
+``joint_states`` (all 26 joints, position + velocity), ``~/com`` (geometry_msgs/PointStamped,
+frame ``support``: the measured whole-body COM), with physics ``~/cop`` (the centre of
+pressure of the sole contact forces, on the floor), with ``publish_clock`` ``/clock``
+(rosgraph_msgs/Clock, simulation time, which then stamps every message); and its status
+``<node>: servos`` on ``/diagnostics`` (with physics also the normal force under each
+sole, slips, lifts and falls). Serves ``~/reset`` (std_srvs/Trigger): the robot stands
+again in its initial posture.
 With ``physics`` (the default) the robot is simulated by MuJoCo
 (:mod:`nao_com_ik_ros.sim.physics_nao`) and ``~/com`` is the true COM in the support foot's
 frame; without it, or without the ``mujoco`` module (said once at start-up), by the
@@ -26,29 +27,34 @@ Run: ``ros2 run nao_com_ik_ros nao_sim_driver`` or ``python -m nao_com_ik_ros.na
 """
 from __future__ import annotations
 
-import math
 import sys
 import time
 
 import rclpy
-from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from rclpy.time import Time
+from rosgraph_msgs.msg import Clock as ClockMessage
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64, String
+from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 from .exceptions import InvalidInputError
 from .nodes.node_support import LogThrottle, call_guarded
 from .nodes.simulated_nao import CommandProblem, SimSettings
 from .nodes.simulated_nao_physics import make_simulated_nao
+from .nodes.stance_command import StanceCommand
 from .ros import conversions
+from .ros.clock_watch import SimClockWatch
+from .ros.diagnostics import DiagnosticsPublisher
 from .ros.parameters import SettingsParameters
-from .ros.qos import command_qos
+from .ros.qos import clock_qos, command_qos, latched_qos
 
 NODE_NAME = "nao_sim"
 SUPPORT_FRAME = "support"
+STANCE_WAIT = 2.0  #: s of joint_commands without a stance before the log says so
 
 
 class NaoSimDriver(Node):
@@ -57,8 +63,7 @@ class NaoSimDriver(Node):
     def __init__(self, node_name: str = NODE_NAME, **kwargs) -> None:
         super().__init__(node_name, **kwargs)
         try:
-            self.parameters = SettingsParameters(self, SimSettings,
-                                                 apply=lambda s: self.sim.apply_settings(s))
+            self.parameters = SettingsParameters(self, SimSettings, apply=self._apply_settings)
             self.sim, note = make_simulated_nao(self.parameters.settings,
                                                 self.parameters.settings.physics)
         except InvalidInputError as exc:
@@ -68,39 +73,40 @@ class NaoSimDriver(Node):
             self.get_logger().warning(note)
         s = self.parameters.settings
         self._throttle = LogThrottle(1.0)
-        self._period = 1.0 / s.rate
-        self._last_step = None
-        self._status_name = f"{self.get_name()}: servos"
-        self._last_status = None
-        self._last_status_time = -float("inf")
+        self._dt = 1.0 / s.rate  #: s of simulation time per tick
+        self.sim_time = 0.0  #: s of simulation time since start-up
+        self._first_command: float | None = None
         self._joints = conversions.JointStateWriter(self.sim.joint_names())
 
         qos = command_qos()
         self._state_pub = self.create_publisher(JointState, "joint_states", qos)
         self._com = conversions.PointStampedWriter(SUPPORT_FRAME)
         self._com_pub = self.create_publisher(PointStamped, "~/com", qos)
-        self._status_pub = self.create_publisher(DiagnosticArray, "~/status", qos)
+        self._clock_pub = self.create_publisher(ClockMessage, "/clock", clock_qos()) \
+            if s.publish_clock else None
         self._cop, self._cop_pub = None, None
         if hasattr(self.sim, "cop"):
             self._cop = conversions.PointStampedWriter(SUPPORT_FRAME)
             self._cop_pub = self.create_publisher(PointStamped, "~/cop", qos)
         self.create_subscription(JointState, "joint_commands",
                                  lambda m: self._guarded("joint_commands", self._on_command, m), qos)
-        # The weight-bearing foot follows com_ik's support command: one command for both nodes.
-        self.create_subscription(String, "com_ik/support",
-                                 lambda m: self._guarded("support", self._on_support, m), qos)
-        # ... and where the other ankle is meant to be, which fixes W's heading in a step stance
-        self.create_subscription(PointStamped, "com_ik/other_ankle",
-                                 lambda m: self._guarded("other_ankle", self._on_other_ankle, m), qos)
-        self.create_subscription(Float64, "com_ik/ankle_distance",
-                                 lambda m: self._guarded("ankle_distance", self._on_ankle_distance, m), qos)
+        self.create_subscription(String, "stance",
+                                 lambda m: self._guarded("stance", self._on_stance, m), latched_qos())
         self.create_service(Trigger, "~/reset", self._on_reset)
-        self._timer = self.create_timer(self._period, lambda: self._guarded("tick", self._on_tick))
+        self._clock_watch = SimClockWatch(
+            self, "nao_sim stamps with /clock only when it publishes it: publish_clock:=true")
+        self.diagnostics = DiagnosticsPublisher(self, "servos", self.sim.hardware_id, self._report,
+                                                s.status_rate)
+        self._timer = None
+        self._start_ticking(s.real_time_factor)
+        pace = "as fast as possible" if s.real_time_factor == 0 else f"{s.real_time_factor:g}x real time"
         self.get_logger().info(
             f"simulated NAO {s.model} ({'MuJoCo physics' if self.physics else 'kinematic servos'}): "
-            f"{len(self.sim.joint_names())} joints, {s.rate:g} Hz, servo "
-            f"time constant {s.time_constant:g} s, velocity limits x{s.velocity_scale:g}, initial "
-            f"posture '{s.initial_posture}'")
+            f"{len(self.sim.joint_names())} joints, {s.rate:g} Hz of simulation time, {pace}"
+            f"{', publishing /clock' if s.publish_clock else ''}; servo time constant "
+            f"{s.time_constant:g} s, velocity limits x{s.velocity_scale:g}, initial posture "
+            f"'{s.initial_posture}'; following the stance on "
+            f"{self.resolve_topic_name('stance')}")
 
     @property
     def settings(self) -> SimSettings:
@@ -115,25 +121,40 @@ class NaoSimDriver(Node):
     def _guarded(self, what: str, function, *args) -> None:
         call_guarded(self.get_logger(), self._throttle, what, function, *args)
 
+    def _start_ticking(self, real_time_factor: float) -> None:
+        """Tick on the wall clock (steady: never on the ROS clock this node may publish)."""
+        if self._timer is not None:
+            self.destroy_timer(self._timer)
+        period = self._dt / real_time_factor if real_time_factor > 0 else 1e-6
+        self._timer = self.create_timer(period, lambda: self._guarded("tick", self._on_tick),
+                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def _apply_settings(self, settings: SimSettings) -> None:
+        old = self.sim.settings
+        self.sim.apply_settings(settings)
+        if settings.real_time_factor != old.real_time_factor:
+            self._start_ticking(settings.real_time_factor)
+        if settings.status_rate != old.status_rate:
+            self.diagnostics.set_rate(settings.status_rate)
+
     def _on_command(self, msg: JointState) -> None:
+        if self._first_command is None:
+            self._first_command = time.monotonic()
         problem = self.sim.command(*conversions.read_joint_state(msg))
         if problem is not None:
-            self._report(problem)
+            self._report_problem(problem)
 
-    def _on_support(self, msg: String) -> None:
-        problem = self.sim.set_support(conversions.read_string(msg))
-        if problem is not None:
-            self._report(problem)
-
-    def _on_other_ankle(self, msg: PointStamped) -> None:
-        xyz = conversions.read_point_stamped(msg)[1]
-        if all(math.isfinite(v) for v in xyz):
-            self.sim.set_other_ankle(xyz)
-
-    def _on_ankle_distance(self, msg: Float64) -> None:
-        d = conversions.read_float64(msg)
-        if math.isfinite(d) and d > 0.0:
-            self.sim.set_other_ankle((0.0, d if self.sim.support == "right" else -d, 0.0))
+    def _on_stance(self, msg: String) -> None:
+        try:
+            stance = StanceCommand.from_json(conversions.read_string(msg))
+        except InvalidInputError as exc:
+            if self._throttle.ready("stance"):
+                self.get_logger().warning(f"ignoring the stance message: {exc}")
+            return
+        if stance != self.sim.stance:
+            self.sim.follow_stance(stance)
+            self.get_logger().info(f"following com_ik's stance: support {stance.support}, other ankle "
+                                   f"{tuple(round(v, 4) for v in stance.other_ankle)} m")
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         try:
@@ -141,28 +162,30 @@ class NaoSimDriver(Node):
         except Exception as exc:  # noqa: BLE001  a failed reset must not stop the node
             response.success, response.message = False, f"reset failed: {type(exc).__name__}: {exc}"
             return response
-        self._last_step = None
         self.get_logger().info("reset: standing in the initial posture")
-        self._publish_status(force=True)
+        self.diagnostics.send()
         response.success, response.message = True, "standing in the initial posture"
         return response
 
-    def _report(self, problem: CommandProblem) -> None:
+    def _report_problem(self, problem: CommandProblem) -> None:
         key = f"{problem.rejected}:{problem.field}"
         if self._throttle.ready(key):
             dropped = self._throttle.take_suppressed(key)
             more = f" ({dropped} more since the last report)" if dropped else ""
             self.get_logger().warning(problem.text + more)
-        self._publish_status(force=True)
+        self.diagnostics.notice(self.sim.status_level())
+
+    def _stamp(self):
+        if self._clock_pub is not None:
+            return Time(nanoseconds=round(self.sim_time * 1e9)).to_msg()
+        return self.get_clock().now().to_msg()
 
     def _on_tick(self) -> None:
-        now = time.monotonic()
-        # Real elapsed time (the servos keep wall-clock pace under timer jitter), capped so a
-        # stalled process does not teleport the joints.
-        dt = self._period if self._last_step is None else min(now - self._last_step, 5 * self._period)
-        self._last_step = now
-        self.sim.step(dt)
-        stamp = self.get_clock().now().to_msg()
+        self.sim.step(self._dt)
+        self.sim_time += self._dt
+        stamp = self._stamp()
+        if self._clock_pub is not None:
+            self._clock_pub.publish(ClockMessage(clock=stamp))
         servos = self.sim.servos
         self._state_pub.publish(self._joints.fill(stamp, servos.positions, servos.velocities))
         self._com_pub.publish(self._com.fill(stamp, self.sim.measured_com()))
@@ -170,18 +193,21 @@ class NaoSimDriver(Node):
             cop = self.sim.cop()
             if cop is not None:  # no sole on the floor: no centre of pressure
                 self._cop_pub.publish(self._cop.fill(stamp, cop))
-        self._publish_status()
+        self.diagnostics.notice(self.sim.status_level())
+        if (self.sim.stance is None and self._first_command is not None
+                and time.monotonic() - self._first_command > STANCE_WAIT):
+            self.get_logger().warning(
+                f"joint_commands arrive but no stance on {self.resolve_topic_name('stance')}: "
+                "measuring in double support (remap stance to com_ik's ~/stance)", once=True)
 
-    def _publish_status(self, force: bool = False) -> None:
+    def _report(self) -> tuple[int, str, dict]:
+        """The status on /diagnostics (built only when it goes out)."""
         level, message, values = self.sim.status()
-        now = time.monotonic()
-        period = 1.0 / self.sim.settings.status_rate
-        if not force and (level, message) == self._last_status and now - self._last_status_time < period:
-            return
-        self._last_status, self._last_status_time = (level, message), now
-        status = conversions.diagnostic_status(level, self._status_name, message,
-                                               self.sim.hardware_id, dict(values))
-        self._status_pub.publish(conversions.diagnostic_array(self.get_clock().now().to_msg(), [status]))
+        values = {**dict(values), "sim_time_s": f"{self.sim_time:.3f}"}
+        clock = self._clock_watch.problem()
+        if clock is not None:
+            level, message = max(level, 1), f"{clock}; {message}"
+        return level, message, values
 
 
 def main(args=None) -> int:

@@ -8,7 +8,8 @@ feeding it joint_states, as the launch file starts them. Another process publish
 COM target every message, so every tick solves a new command; every tenth message also a
 new torso pitch) and records when each ``joint_commands`` message arrives. Reported: the
 tick time measured inside the node's timer callback (the whole callback: solver tick +
-building and publishing joint_commands, ~/com and ~/status), its CPU time on the node's
+building and publishing joint_commands and ~/com; the status on /diagnostics goes out
+at status_rate), its CPU time on the node's
 thread (what the OS spent on the tick, not on other processes) and the solver's share, and
 the rate and the largest gap of joint_commands as the other process received them.
 Targets: tick p99 <= 2 ms, joint_commands >= 95 Hz, no gap over 50 ms. Not a test: the
@@ -114,13 +115,15 @@ def main(argv=None) -> int:
          str(args.seconds), "--flood-rate", str(args.flood_rate), "--warmup", str(args.warmup)],
         stdout=subprocess.PIPE, text=True)
     sim = None if args.no_sim else subprocess.Popen(
-        [sys.executable, "-m", "nao_com_ik_ros.nao_sim_driver"], stdout=subprocess.DEVNULL,
+        [sys.executable, "-m", "nao_com_ik_ros.nao_sim_driver", "--ros-args", "-r",
+         "stance:=com_ik/stance"], stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL)
     rclpy.init()
     nodes = []
     try:
         executor = SingleThreadedExecutor()
-        ik = ComIkNode(parameter_overrides=[Parameter("feet", value=args.feet)])
+        ik = ComIkNode(parameter_overrides=[Parameter("feet", value=args.feet),
+                                            Parameter("autostart", value=True)])
         nodes.append(ik)
         for n in nodes:
             executor.add_node(n)

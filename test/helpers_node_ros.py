@@ -7,6 +7,7 @@ never hear each other and nothing goes on the network.
 from __future__ import annotations
 
 import itertools
+import json
 import math
 import os
 import pathlib
@@ -22,11 +23,13 @@ from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64
+from std_msgs.msg import Float64, String
+from std_srvs.srv import SetBool
 
 from nao_com_ik_ros.model import LEG_JOINT_NAMES, load_model
 from nao_com_ik_ros.ros import conversions
 from nao_com_ik_ros.ros.local_network import keep_traffic_local
+from nao_com_ik_ros.ros.qos import latched_qos
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
@@ -58,6 +61,11 @@ def qos() -> QoSProfile:
     return QoSProfile(depth=10)
 
 
+def sim_follows(ik: str = "com_ik") -> list[str]:
+    """nao_sim's node arguments that make it follow com_ik ``ik``'s stance, as the launch file does."""
+    return ["--ros-args", "-r", f"stance:={ik}/stance"]
+
+
 class Status:
     """One received DiagnosticStatus, decoded."""
 
@@ -72,7 +80,8 @@ class Status:
 class Probe:
     """A test node recording com_ik/nao_sim outputs and publishing commands.
 
-    ``ns`` is the namespace the nodes run in, ``ik`` the com_ik node's name.
+    ``ns`` is the namespace the nodes run in, ``ik`` the com_ik node's name. Their statuses
+    come from ``/diagnostics``, told apart by name (``"<node>: ..."``).
     """
 
     def __init__(self, executor, ns: str = "", ik: str = "com_ik", sim: str = "nao_sim",
@@ -89,13 +98,16 @@ class Probe:
         self.ik_com_frames: set[str] = set()
         self.measured: list[tuple[float, float, float]] = []
         self.measured_frames: set[str] = set()
+        self.stances: list[dict] = []
+        self.diagnostics_times: dict[str, list[float]] = {}
+        self.ik, self.sim = ik, sim
         n = self.node
         n.create_subscription(JointState, prefix + commands_topic, self._on_command, qos())
         n.create_subscription(JointState, prefix + states_topic, self.states.append, qos())
-        n.create_subscription(DiagnosticArray, f"{prefix}{ik}/status",
-                              lambda m: self.ik_status.extend(Status(s) for s in m.status), qos())
-        n.create_subscription(DiagnosticArray, f"{prefix}{sim}/status",
-                              lambda m: self.sim_status.extend(Status(s) for s in m.status), qos())
+        n.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, qos())
+        n.create_subscription(String, f"{prefix}{ik}/stance",
+                              lambda m: self.stances.append(json.loads(m.data)), latched_qos())
+        self.enable_client = n.create_client(SetBool, f"{prefix}{ik}/enable")
         n.create_subscription(PointStamped, f"{prefix}{ik}/com", self._on_ik_com, qos())
         n.create_subscription(PointStamped, f"{prefix}{sim}/com", self._on_measured, qos())
         self.pub_target = n.create_publisher(PointStamped, f"{prefix}{ik}/target_com", qos())
@@ -104,6 +116,26 @@ class Probe:
         self.pub_commands = n.create_publisher(JointState, prefix + commands_topic, qos())
         self.pub_states = n.create_publisher(JointState, prefix + states_topic, qos())
         executor.add_node(self.node)
+
+    def _on_diagnostics(self, msg) -> None:
+        for status in msg.status:
+            st = Status(status)
+            node = st.name.split(":")[0]
+            self.diagnostics_times.setdefault(node, []).append(time.monotonic())
+            if node == self.ik:
+                self.ik_status.append(st)
+            elif node == self.sim:
+                self.sim_status.append(st)
+
+    def enable(self, on: bool = True, timeout: float = 10.0) -> str:
+        """Call com_ik's ``~/enable`` (std_srvs/SetBool); returns its message."""
+        assert self.spin_until(self.enable_client.service_is_ready, timeout), "no ~/enable service"
+        request = SetBool.Request()
+        request.data = on
+        future = self.enable_client.call_async(request)
+        assert self.spin_until(future.done, timeout), "~/enable did not answer"
+        assert future.result().success, future.result().message
+        return future.result().message
 
     def _on_command(self, msg) -> None:
         self.commands.append((list(msg.name), list(msg.position)))

@@ -13,18 +13,27 @@ from nao_com_ik_ros.model import ALL_JOINT_NAMES
 
 @pytest.mark.parametrize("frame", ["", "support", "/support"])
 def test_support_frames_accepted(frame):
-    np.testing.assert_allclose(target_in_support(frame, (0.01, -0.05, 0.2), 0.1), [0.01, -0.05, 0.2])
+    np.testing.assert_allclose(target_in_support(frame, (0.01, -0.05, 0.2), (0, -0.1, 0)), [0.01, -0.05, 0.2])
 
 
-def test_right_ankle_frame_is_shifted_by_the_ankle_distance():
-    np.testing.assert_allclose(target_in_support("r_ankle_support", (0.0, 0.03, 0.2), 0.12),
-                               [0.0, -0.09, 0.2])
+@pytest.mark.parametrize("support, other_ankle, expected", [
+    ("double", (0.0, -0.12, 0.0), (0.0, -0.09, 0.2)),   # side by side: (0, -d, 0)
+    ("double", (0.04, -0.1, 0.0), (0.04, -0.07, 0.2)),  # a step stance: the other ankle's x too
+    ("left", (0.0, -0.1, 0.02), (0.0, -0.07, 0.22)),    # the lifted right ankle
+    ("right", (0.0, 0.1, 0.0), (0.0, 0.03, 0.2)),       # right support: W's own origin
+])
+def test_right_ankle_frame_is_the_right_ankle_in_every_stance(support, other_ankle, expected):
+    from nao_com_ik_ros.nodes.stance_command import StanceCommand
+
+    stance = StanceCommand("planted", support, other_ankle)
+    np.testing.assert_allclose(target_in_support("r_ankle_support", (0.0, 0.03, 0.2),
+                                                 stance.right_ankle), expected, atol=1e-15)
 
 
 @pytest.mark.parametrize("frame", ["map", "base_link", "odom", "r_ankle"])
 def test_other_frames_rejected(frame):
     with pytest.raises(InvalidInputError) as info:
-        target_in_support(frame, (0, 0, 0.2), 0.1)
+        target_in_support(frame, (0, 0, 0.2), (0, -0.1, 0))
     assert info.value.field == "target_com.header.frame_id"
     assert frame in str(info.value)
 
@@ -35,7 +44,7 @@ def test_non_finite_targets_rejected(bad, axis):
     point = [0.0, -0.05, 0.2]
     point[axis] = bad
     with pytest.raises(InvalidInputError) as info:
-        target_in_support("support", point, 0.1)
+        target_in_support("support", point, (0, -0.1, 0))
     assert info.value.field == f"target_com.point.{'xyz'[axis]}"
 
 

@@ -4,6 +4,7 @@ import math
 import numpy as np
 import pytest
 
+from nao_com_ik_ros.nodes.com_ik_commands import INPUT_ERROR_HOLD
 from nao_com_ik_ros.nodes.com_ik_controller import ERROR, OK, WARN, ComIkController, ComIkSettings
 from nao_com_ik_ros.exceptions import InvalidInputError
 from nao_com_ik_ros.kinematics.forward_kinematics import com_in_support
@@ -124,13 +125,95 @@ def test_bad_inputs_keep_last_good_command(controller):
         assert controller.ankle_distance == 0.1 and controller.torso_rpy == (0.0, 0.0, 0.0)
     assert controller.command_target("", (0.0, -0.05, 0.21)) is None  # a good one is served
     out = run(controller, 5)
-    assert out.status.level == OK
     np.testing.assert_allclose(out.com, (0.0, -0.05, 0.21), atol=1e-4)
+    # the last refusal stays on the status for its hold time, not until the next good command
+    assert out.status.level == ERROR and "ankle_distance.data" in out.status.message
+    controller._clock.t += INPUT_ERROR_HOLD
+    assert run(controller, 1).status.level == OK
+
+
+def test_input_error_ends_after_its_hold_without_a_new_command(controller):
+    run(controller, 3)
+    assert controller.command_target("map", (0.0, -0.05, 0.2)) is not None
+    assert controller.status_level() == ERROR
+    controller._clock.t += INPUT_ERROR_HOLD / 2
+    assert controller.tick().status.level == ERROR
+    controller._clock.t += INPUT_ERROR_HOLD
+    assert controller.status_level() == OK and controller.tick().status.level == OK
 
 
 def test_right_ankle_frame(controller):
     assert controller.command_target("r_ankle_support", (0.0, 0.05, 0.2)) is None
     np.testing.assert_allclose(controller.target, (0.0, -0.05, 0.2))
+
+
+def test_right_ankle_frame_in_right_support_is_w(controller):
+    assert controller.command_target("support", (0.01, -0.09, 0.22)) is None  # over the right sole
+    run(controller, 10)
+    assert controller.command_support("right") is None
+    # W's origin is now the right ankle: r_ankle_support and support are the same frame
+    assert controller.command_target("r_ankle_support", (0.01, 0.01, 0.215)) is None
+    np.testing.assert_allclose(controller.target, (0.01, 0.01, 0.215))
+    assert controller.command_target("support", (0.01, 0.01, 0.215)) is None
+    np.testing.assert_allclose(controller.target, (0.01, 0.01, 0.215))
+
+
+def test_right_ankle_frame_in_a_step_stance_takes_the_other_ankle_x(controller):
+    assert controller.command_other_ankle("support", (0.04, -0.1, 0.0)) is None
+    assert controller.command_target("r_ankle_support", (-0.01, 0.05, 0.21)) is None
+    np.testing.assert_allclose(controller.target, (0.03, -0.05, 0.21))
+    out = run(controller, 10)
+    np.testing.assert_allclose(out.com, (0.03, -0.05, 0.21), atol=1e-4)
+
+
+@pytest.mark.parametrize("send, field", [
+    (lambda c: c.command_other_ankle("support", (0.0, -0.02, 0.0)), "other_ankle.point"),
+    (lambda c: c.command_other_ankle("support", (0.05, -0.06, 0.0)), "other_ankle.point"),
+    (lambda c: c.command_ankle_distance(0.06), "ankle_distance.data"),
+])
+def test_overlapping_soles_refused_with_the_reason(controller, send, field):
+    run(controller, 3)
+    settings = ComIkSettings(min_ankle_distance=0.01)
+    controller.check_settings(settings)
+    controller.apply_settings(settings)  # only the sole test stands in the way
+    rejection = send(controller)
+    assert rejection is not None and rejection.field == field
+    assert "soles would overlap" in rejection.message
+    assert controller.stance.other_ankle == (0.0, -0.1, 0.0)
+
+
+def test_overlap_through_the_other_foot_yaw_refused(controller):
+    run(controller, 3)
+    assert controller.command_ankle_distance(0.09) is None  # apart while parallel
+    run(controller, 10)
+    with pytest.raises(InvalidInputError) as info:
+        controller.check_settings(ComIkSettings(other_foot_yaw=0.6))  # toes in: they meet
+    assert info.value.field == "other_foot_yaw" and "overlap" in str(info.value)
+
+
+def test_min_ankle_distance_default_keeps_parallel_soles_apart():
+    from nao_com_ik_ros.kinematics.sole_outline import soles_overlap
+
+    d = ComIkSettings().min_ankle_distance
+    assert soles_overlap((0, 0, 0), 0.0, (0, -d, 0), 0.0) is None
+    assert soles_overlap((0, 0, 0), 0.0, (0, -0.081, 0), 0.0) is not None
+
+
+def test_start_takes_the_measured_posture_com():
+    servos = ServoModel(MODEL, initial=STAND_POSTURE)
+    c = ComIkController(ComIkSettings(), clock=FakeClock())
+    pos = servos.position_dict()
+    c.measured_joint_state(list(pos), list(pos.values()))
+    assert "measured" in c.start()
+    measured = com_in_support(MODEL, pos)
+    np.testing.assert_allclose(c.target, measured, atol=1e-9)
+    out = run(c, 10)
+    np.testing.assert_allclose(out.com, measured, atol=1e-4)
+    # the posture it serves is the measured one, near enough: enabling does not move the robot
+    assert max(abs(out.joint_positions[n] - pos[n]) for n in LEG_JOINT_NAMES) < 0.02
+    blind = ComIkController(ComIkSettings(), clock=FakeClock())
+    assert "initial" in blind.start()
+    np.testing.assert_allclose(blind.target, (0.01, -0.05, 0.22))
 
 
 def test_malformed_joint_states_shown_for_a_while(controller):
@@ -170,7 +253,8 @@ def test_feedback_warm_start_uses_measured_legs():
 @pytest.mark.parametrize("field, value", [
     ("rate", 0.0), ("rate", -5.0), ("tolerance", math.nan), ("model", "v6"),
     ("max_passes_per_tick", 0), ("max_passes_per_tick", 2.5), ("time_budget_per_tick", 0.0),
-    ("ankle_distance", 0.0), ("ankle_distance", 0.5), ("target_com_z", math.inf),
+    ("initial_ankle_distance", 0.0), ("initial_ankle_distance", 0.5),
+    ("initial_ankle_distance", 0.07), ("initial_target_com_z", math.inf),
     ("feedback", "yes"), ("quaternion_tolerance", -1.0),
 ])
 def test_invalid_parameters_name_the_parameter(field, value):
@@ -181,8 +265,8 @@ def test_invalid_parameters_name_the_parameter(field, value):
 
 def test_infeasible_default_stance_refused():
     with pytest.raises(InvalidInputError) as info:
-        ComIkController(ComIkSettings(body_roll=1.3))
-    assert "body_roll" in info.value.field
+        ComIkController(ComIkSettings(initial_body_roll=1.3))
+    assert "initial_body_roll" in info.value.field
 
 
 def test_solver_failure_on_a_new_target_rejects_it(controller, monkeypatch):
@@ -201,6 +285,7 @@ def test_solver_failure_on_a_new_target_rejects_it(controller, monkeypatch):
     assert out.joint_positions == good
     np.testing.assert_allclose(controller.target, (0.01, -0.05, 0.22))
     assert controller.command_target("", (0.0, -0.05, 0.21)) is None
+    controller._clock.t += INPUT_ERROR_HOLD
     assert run(controller, 3).status.level == OK
 
 
@@ -214,7 +299,8 @@ def test_config_files_list_every_parameter_with_its_default():
     config = pathlib.Path(__file__).resolve().parents[1] / "config"
     for file, node, settings in (("com_ik.yaml", "com_ik", ComIkSettings),
                                  ("nao_sim.yaml", "nao_sim", SimSettings)):
-        params = yaml.safe_load((config / file).read_text())[node]["ros__parameters"]
+        # keyed /** so they apply to the node under any name and namespace
+        params = yaml.safe_load((config / file).read_text())["/**"]["ros__parameters"]
         defaults = settings.parameter_defaults()
         assert params == defaults, file
         for name, value in params.items():  # ROS types are strict: 0.1 not 0, "v50" not v50

@@ -10,7 +10,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 
-from helpers_node_ros import Probe, new_context, next_domain_id, shutdown_nodes
+from helpers_node_ros import Probe, new_context, next_domain_id, shutdown_nodes, sim_follows
 from nao_com_ik_ros.com_ik_node import ComIkNode
 from nao_com_ik_ros.kinematics.rotations import rpy_to_quaternion
 from nao_com_ik_ros.model import LEG_JOINT_NAMES
@@ -22,18 +22,22 @@ REACHED = 0.5e-3
 
 
 class System:
-    def __init__(self, args=(), ik_kwargs=None, sim_kwargs=None, probe_kwargs=None):
+    def __init__(self, args=(), ik_kwargs=None, sim_kwargs=None, probe_kwargs=None, enable=True):
         # A context of its own, so several systems (and node mains) can coexist in the process.
         self.context = new_context(args)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.ik = ComIkNode(context=self.context, **(ik_kwargs or {}))
         # The kinematic servo model: these tests are about the nodes, not physics
         # (test_sim_physics_ros.py closes the loop through MuJoCo).
-        sim_kwargs = {"parameter_overrides": [Parameter("physics", value=False)], **(sim_kwargs or {})}
+        sim_kwargs = {"parameter_overrides": [Parameter("physics", value=False)],
+                      "cli_args": sim_follows(self.ik.get_name()), **(sim_kwargs or {})}
         self.sim = NaoSimDriver(context=self.context, **sim_kwargs)
         for n in (self.ik, self.sim):
             self.executor.add_node(n)
         self.probe = Probe(self.executor, context=self.context, **(probe_kwargs or {}))
+        if enable:  # from the measured posture, as make run does
+            assert self.probe.spin_until(lambda: self.probe.measured, 10.0)
+            self.probe.enable()
 
     def close(self):
         shutdown_nodes(self.probe, self.ik, self.sim, context=self.context)
@@ -199,15 +203,16 @@ def test_flood_of_commands(system):
 def test_parameters_from_yaml_and_ros_args(tmp_path):
     yaml_file = tmp_path / "params.yaml"
     yaml_file.write_text(
-        "com_ik:\n  ros__parameters:\n    model: v40\n    rate: 50.0\n    ankle_distance: 0.12\n"
-        "    target_com_y: -0.06\n    tolerance: 0.0002\n"
+        "com_ik:\n  ros__parameters:\n    model: v40\n    rate: 50.0\n    initial_ankle_distance: 0.12\n"
+        "    initial_target_com_y: -0.06\n    tolerance: 0.0002\n"
         "/**:\n  ros__parameters:\n    status_rate: 5.0\n"
         "nao_sim:\n  ros__parameters:\n    model: v40\n    time_constant: 0.02\n")
     s = System(args=["--ros-args", "--params-file", str(yaml_file), "-p", "max_passes_per_tick:=4",
                      "-p", "feedback:=false", "-p", "rate:=40.0"])
     try:
         ik, sim = s.ik.settings, s.sim.settings
-        assert (ik.model, ik.ankle_distance, ik.target_com_y, ik.tolerance) == ("v40", 0.12, -0.06, 0.0002)
+        assert (ik.model, ik.initial_ankle_distance, ik.initial_target_com_y, ik.tolerance) == \
+            ("v40", 0.12, -0.06, 0.0002)
         assert (ik.max_passes_per_tick, ik.feedback, ik.rate, ik.status_rate) == (4, False, 40.0, 5.0)
         assert (sim.model, sim.time_constant, sim.status_rate) == ("v40", 0.02, 5.0)
         p = s.probe
@@ -223,7 +228,7 @@ def test_parameters_from_yaml_and_ros_args(tmp_path):
 @pytest.mark.parametrize("override, field", [("rate:=-1.0", "rate"), ("model:=v9", "model"),
                                               ("max_passes_per_tick:=0", "max_passes_per_tick"),
                                               ("rate:=fast", "rate"),
-                                              ("body_roll:=1.3", "body_roll")])
+                                              ("initial_body_roll:=1.3", "initial_body_roll")])
 def test_invalid_parameters_stop_the_node_with_a_message(override, field, capsys):
     from nao_com_ik_ros import com_ik_node
 

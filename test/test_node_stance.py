@@ -118,7 +118,9 @@ def test_kinematic_sim_measures_step_stances_in_w(feet, other_ankle, rpy):
     arms = {n: STAND_POSTURE.get(n, 0.0) for n in UPPER_BODY_JOINT_NAMES}
     r = ComIkSolver(model="v50").solve((0.03, -0.05, 0.21), rpy, feet=feet, other_ankle=other_ankle,
                                        upper_body=arms)
-    sim.set_other_ankle(other_ankle)
+    from nao_com_ik_ros.nodes.stance_command import StanceCommand
+
+    sim.follow_stance(StanceCommand(feet, "double", other_ankle))
     names = list(r.joint_positions)
     assert sim.command(names, [r.joint_positions[n] for n in names]) is None
     sim.step(1.0)

@@ -40,15 +40,20 @@ def test_two_processes_closed_loop():
     domain = next_domain_id()
     env = node_env(domain)
     ik = start("nao_com_ik_ros.com_ik_node", env, "--params-file", str(ROOT / "config" / "com_ik.yaml"))
-    sim = start("nao_com_ik_ros.nao_sim_driver", env, "--params-file", str(ROOT / "config" / "nao_sim.yaml"))
+    sim = start("nao_com_ik_ros.nao_sim_driver", env, "--params-file", str(ROOT / "config" / "nao_sim.yaml"),
+                "-r", "stance:=com_ik/stance")
     context = new_context(domain_id=domain)
     executor = SingleThreadedExecutor(context=context)
     probe = Probe(executor, context=context)
     try:
-        assert probe.spin_until(lambda: probe.measured and probe.ik_status and probe.commands, 20.0), \
-            (ik.poll(), sim.poll())
+        assert probe.spin_until(lambda: probe.measured and probe.ik_status, 20.0), (ik.poll(), sim.poll())
+        probe.spin(0.5)
+        assert not probe.commands  # nothing commanded before ~/enable
+        assert "enabled" in probe.enable()
+        assert probe.spin_until(lambda: probe.commands and probe.stances and probe.ik_com, 5.0)
+        assert probe.stances[-1]["support"] == "double"
         target = (0.01, -0.035, 0.205)
-        probe.ramp_target((0.01, -0.05, 0.22), target)  # from the configured stand
+        probe.ramp_target(probe.ik_com[-1], target)  # from the measured stand
         assert probe.spin_until(lambda: probe.measured_error(target) < 0.5e-3, 10.0,
                                 repeat=lambda: probe.pub_target.publish(probe.target(target)))
         assert probe.last_ik_status().level == OK
@@ -72,9 +77,12 @@ def test_two_processes_closed_loop():
 
         refused = set_parameter("tolerance", 0.5)
         assert not refused.successful and "tolerance" in refused.reason
-        assert set_parameter("target_com_z", 0.21).successful
-        moved = (0.01, -0.035, 0.21)  # x, y from the last topic command, z from the parameter
-        assert probe.spin_until(lambda: probe.measured_error(moved) < 0.5e-3, 10.0)
+        # the start-up command is read-only: a set never reports success while doing nothing
+        refused = set_parameter("initial_target_com_z", 0.21)
+        assert not refused.successful and "read-only" in refused.reason
+        assert set_parameter("tolerance", 0.0002).successful
+        assert probe.spin_until(lambda: probe.last_ik_status().values.get("tolerance_mm") == "0.2000", 5.0)
+        assert probe.measured_error(target) < 0.5e-3
         assert ik.poll() is None and sim.poll() is None
     finally:
         shutdown_nodes(probe, context=context)

@@ -12,7 +12,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 
-from helpers_node_ros import Probe, new_context, shutdown_nodes
+from helpers_node_ros import Probe, new_context, shutdown_nodes, sim_follows
 from nao_com_ik_ros.com_ik_node import ComIkNode
 from nao_com_ik_ros.nao_sim_driver import NaoSimDriver
 from nao_com_ik_ros.nodes.com_ik_controller import ComIkSettings
@@ -21,8 +21,12 @@ from nao_com_ik_ros.nodes.simulated_nao import SimSettings
 
 OK, WARN, ERROR = 0, 1, 2
 RUNTIME_COM_IK = {"tolerance", "max_passes_per_tick", "time_budget_per_tick", "feedback", "status_rate",
-                  "ankle_distance", "body_roll", "body_pitch", "body_yaw",
-                  "target_com_x", "target_com_y", "target_com_z"}
+                  "feet", "other_foot_yaw", "min_support_margin", "min_ankle_distance",
+                  "max_ankle_distance", "quaternion_tolerance"}
+#: the start-up command: read-only, the command topics change the command in force
+INITIAL_COM_IK = {"initial_ankle_distance", "initial_body_roll", "initial_body_pitch", "initial_body_yaw",
+                  "initial_target_com_x", "initial_target_com_y", "initial_target_com_z",
+                  "initial_support"}
 
 
 class Graph:
@@ -30,7 +34,7 @@ class Graph:
         self.context = new_context()
         self.executor = SingleThreadedExecutor(context=self.context)
         self.ik = ComIkNode(context=self.context)
-        self.sim = NaoSimDriver(context=self.context)
+        self.sim = NaoSimDriver(context=self.context, cli_args=sim_follows())
         self.executor.add_node(self.ik)
         self.executor.add_node(self.sim)
         self.probe = Probe(self.executor, context=self.context)
@@ -53,6 +57,7 @@ def graph():
     for client in g.clients.values():
         assert g.probe.spin_until(client.services_are_ready, 10.0)
     assert g.probe.spin_until(lambda: g.probe.ik_status and g.probe.measured, 10.0)
+    g.probe.enable()
     yield g
     g.close()
 
@@ -82,7 +87,8 @@ def test_every_parameter_is_listed_and_described(graph, settings_class, node):
 
 def test_read_only_exactly_where_a_change_needs_a_restart(graph):
     read_only = {name for name, _, spec in parameter_specs(ComIkSettings) if spec.read_only}
-    assert RUNTIME_COM_IK.isdisjoint(read_only) and {"model", "rate"} <= read_only
+    assert RUNTIME_COM_IK.isdisjoint(read_only) and {"model", "rate", "autostart"} | INITIAL_COM_IK <= read_only
+    assert RUNTIME_COM_IK | INITIAL_COM_IK | read_only == {n for n, _, _ in parameter_specs(ComIkSettings)}
     assert {name for name, _, spec in parameter_specs(SimSettings) if not spec.read_only} >= \
         {"time_constant", "status_rate"}
     result = graph.set("com_ik", "model", "v40")
@@ -94,9 +100,10 @@ def test_read_only_exactly_where_a_change_needs_a_restart(graph):
     ("com_ik", "tolerance", -1.0, "tolerance"),              # outside the descriptor's range
     ("com_ik", "tolerance", 1, "type"),                      # integer for a double
     ("com_ik", "max_passes_per_tick", 0, "max_passes_per_tick"),
-    ("com_ik", "ankle_distance", 0.05, "ankle_distance"),    # below min_ankle_distance
+    ("com_ik", "initial_ankle_distance", 0.12, "read-only"),  # the start-up command
+    ("com_ik", "initial_target_com_y", -0.06, "read-only"),
     ("com_ik", "min_ankle_distance", 0.5, "min_ankle_distance"),  # above max_ankle_distance
-    ("com_ik", "body_roll", 1.3, "body_roll"),               # no double-support posture exists
+    ("com_ik", "other_foot_yaw", 0.9, "other_foot_yaw"),     # toes in: the soles would overlap
     ("nao_sim", "time_constant", -0.1, "time_constant"),
 ])
 def test_invalid_values_refused_with_the_reason_old_value_kept(graph, node, name, value, words):
@@ -114,19 +121,10 @@ def test_runtime_changes_take_effect_at_the_next_tick(graph):
     assert p.spin_until(lambda: p.ik_status[-1].values.get("tolerance_mm") == "0.3000", 3.0)
     assert graph.ik.get_parameter("tolerance").value == 0.0003
 
-    target = (0.012, -0.045, 0.205)
-    for name, value in zip(("target_com_x", "target_com_y", "target_com_z"), target):
-        assert graph.set("com_ik", name, value).successful
-    def reported_target() -> list[float]:
-        return [float(v) for v in p.ik_status[-1].values["target"].split(",")]
-
-    # the status goes out at status_rate: the last one may still be the old target's "converged"
-    assert p.spin_until(lambda: p.measured_error(target) < 0.5e-3 and np.allclose(reported_target(), target)
-                        and p.ik_status[-1].values["status"] == "converged", 6.0)
-    np.testing.assert_allclose(reported_target(), target)
-
-    assert graph.set("com_ik", "body_pitch", 0.1).successful
-    assert p.spin_until(lambda: p.ik_status[-1].values["torso_rpy"].split(",")[1].strip() == "0.1000", 3.0)
+    assert graph.set("com_ik", "other_foot_yaw", 0.05).successful  # the stance in force changes
+    assert p.spin_until(lambda: p.stances and p.stances[-1]["other_foot_yaw"] == 0.05, 3.0), p.stances[-1:]
+    assert p.spin_until(lambda: p.ik_status[-1].values["status"] == "converged", 3.0)
+    assert graph.set("com_ik", "other_foot_yaw", 0.0).successful
 
     assert graph.set("nao_sim", "time_constant", 0.05).successful
     assert graph.sim.sim.servos.time_constant == 0.05

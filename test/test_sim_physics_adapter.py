@@ -74,5 +74,7 @@ def test_a_fall_is_an_error_and_reset_clears_it():
     sim.reset()
     level, message, _ = sim.status()
     assert level == OK, message
-    sim.set_support("left")
-    assert dict(sim.status()[2])["support"] == "left"
+    from nao_com_ik_ros.nodes.stance_command import StanceCommand
+
+    sim.follow_stance(StanceCommand("planted", "left", (0.0, -0.1, 0.0)))
+    assert dict(sim.status()[2])["support"] == "left" and sim.physics.support == "left"

@@ -13,7 +13,7 @@ import pytest
 from rclpy.executors import SingleThreadedExecutor
 from std_srvs.srv import Trigger
 
-from helpers_node_ros import Probe, new_context, shutdown_nodes
+from helpers_node_ros import Probe, new_context, shutdown_nodes, sim_follows
 from nao_com_ik_ros.com_ik_node import ComIkNode
 from nao_com_ik_ros.nao_sim_driver import NaoSimDriver
 
@@ -29,7 +29,7 @@ class PhysicsLoop:
         self.context = new_context()
         self.executor = SingleThreadedExecutor(context=self.context)
         self.ik = ComIkNode(context=self.context)
-        self.sim = NaoSimDriver(context=self.context)
+        self.sim = NaoSimDriver(context=self.context, cli_args=sim_follows())
         for n in (self.ik, self.sim):
             self.executor.add_node(n)
         self.probe = Probe(self.executor, context=self.context)
@@ -60,6 +60,8 @@ def loop():
     p = s.probe
     assert p.spin_until(lambda: p.measured and p.ik_status and p.sim_status and s.cop, 15.0)
     assert s.sim.physics
+    p.enable()  # from the measured posture: the stand the robot is in
+    p.ramp_target(tuple(s.ik.controller.target), STAND, 0.5)
     yield s
     s.close()
 

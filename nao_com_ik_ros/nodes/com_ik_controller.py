@@ -1,56 +1,55 @@
-"""What the ``com_ik`` node does, without ROS: commands in, one solver tick, status out.
+"""What the ``com_ik`` node does, without ROS: one solver tick of the command in force.
 
-:class:`ComIkController` holds the commanded target (COM in W), torso orientation and
-ankle distance, the measured head/arm angles, and the last solution. The node feeds
-it message fields and publishes what :meth:`ComIkController.tick` returns.
+:class:`ComIkController` holds the command in force (:class:`~.com_ik_commands.ComIkCommands`:
+COM target in W, torso orientation, stance), the measured head/arm angles and the last
+solution. The node feeds it message fields and publishes what :meth:`ComIkController.tick`
+returns.
 
-Behaviour (DESIGN §6–§7):
+What a tick solves is :meth:`ComIkController.tick_request`, in one place: the command in
+force (a planned motion's reference plugs in there). Behaviour:
 
-* Each tick solves the current command warm-started from the last solution, within
+* Each tick solves the tick's request warm-started from the last solution, within
   ``max_passes_per_tick`` passes and ``time_budget_per_tick`` seconds; a target that
   needs more keeps converging over the next ticks (status WARN "not yet converged").
   A solve that needs more than that in one go (the cold solve of an unreachable
   verdict) runs in slices of the same budget over the next ticks (``sliced_solve``);
   meanwhile the last posture is held. Every published posture is the solver's output:
   feasible, inside the limits, no NaN.
-* A rejected command (non-finite, wrong frame, bad quaternion, ankle distance out of
-  range, or an orientation / ankle distance for which no double-support posture
-  exists) changes nothing: the previous command stays in force and keeps being
-  served. The rejection is reported as ERROR until the next accepted command on any
-  command topic.
+* A refused command (see :mod:`.com_ik_commands`) changes nothing: the previous command
+  stays in force and keeps being served; the refusal is on the status for a hold time.
 * An unreachable target is served with the feasible posture whose COM is closest
-  (status WARN, naming the binding joint or leg).
+  (status WARN, naming the binding joint or leg). A posture whose COM projection is less
+  than ``min_support_margin`` inside the support polygon is not served: the command that
+  led to it is refused and the last good one restored.
 * ``joint_states``: head and arm angles count in the COM (last value per joint;
-  missing joints at 0 rad). A malformed JointState is ignored and shown as ERROR for
-  one second after the last bad one (the driver's next good message does not hide it
-  at once). Unknown names are ignored.
-* ``feedback`` (on by default): before the first solution the solver is warm-started
-  from the measured leg angles, so the node starts from where the robot stands, and the
-  status reports the tracking error (largest |measured − commanded| leg angle). Off:
-  measured leg angles are not used at all. The solution itself does not depend on the
-  warm start (the posture is determined by the command); measured arm/head angles are
-  used either way.
+  missing joints at 0 rad). Unknown names are ignored.
+* :meth:`ComIkController.start` (the node's enable): with ``feedback`` (on by default)
+  and measured leg angles, the measured posture's COM becomes the command and the first
+  solve starts from the measured leg angles, so enabling does not move the robot; else
+  the ``initial_*`` command. The status reports the tracking error (largest
+  |measured − commanded| leg angle). ``feedback`` off: measured leg angles are not used.
 """
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, fields, replace
-from typing import Callable, Mapping, Sequence
+from dataclasses import dataclass, fields
+from typing import Callable, Mapping
 
 import numpy as np
 
-from .command_validation import (SUPPORT_FRAME, orientation_to_rpy, read_joint_state,
-                                 target_in_support, validate_ankle_distance)
 from ..exceptions import InvalidInputError
-from ..model import ALL_JOINT_NAMES, LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES
+from ..model import ALL_JOINT_NAMES, LEG_JOINT_NAMES
 from ..solver.support_polygon import planted_stance_polygon, signed_distance
+from .com_ik_commands import TOPIC_FIELDS, ComIkCommands, Rejection
 from .com_ik_settings import ComIkSettings
+from .com_ik_status import ERROR, OK, STALE, WARN, StatusReport, status_level, status_report
+from .measured_com import measured_com_in_w
 from .sliced_solve import SlicedRunner, call_within
-from .stance_command import FEET_MODES, SUPPORT_MODES, StanceCommand, choice
+from .stance_command import StanceCommand
 
-# diagnostic_msgs/DiagnosticStatus levels
-OK, WARN, ERROR = 0, 1, 2
-JOINT_STATE_ERROR_HOLD = 1.0  #: s an ignored JointState stays on the status
+__all__ = ["ComIkController", "ComIkSettings", "TickOutput", "TickRequest", "Rejection",
+           "StatusReport", "OK", "WARN", "ERROR", "STALE"]
+
 STALL_IMPROVEMENT = 1e-6  #: m of COM error a tick must gain, else the request is solved cold
 #: m of COM error the last STALL_TICKS ticks must gain together, far from the tolerance, else
 #: the request is solved cold: a crawl along a curved limit that one tick's budget cuts short
@@ -59,33 +58,19 @@ UPPER_BODY_RESOLUTION = 1e-3  #: rad; smaller arm/head motions (COM shift ~ 6 µ
 
 
 @dataclass(frozen=True)
-class Rejection:
-    """A refused input: which topic, which field, why."""
+class TickRequest:
+    """What one tick solves: a COM (m, W), a torso orientation (rad) and a stance."""
 
-    topic: str
-    field: str
-    message: str
-    time: float
-
-    @property
-    def text(self) -> str:
-        return f"rejected {self.field}: {self.message}"
-
-
-@dataclass(frozen=True)
-class StatusReport:
-    """The content of the one DiagnosticStatus on ``~/status``."""
-
-    level: int
-    message: str
-    values: tuple[tuple[str, str], ...]
+    target: np.ndarray
+    torso_rpy: tuple[float, float, float]
+    stance: StanceCommand
 
 
 class TickOutput:
     """What a tick produced; ``joint_positions`` is None only before any solution.
 
     ``status`` (the :class:`StatusReport`) is worked out on first access: formatting it and
-    the result's explanations costs more than a tick's solve, and ``~/status`` goes out at
+    the result's explanations costs more than a tick's solve, and the status goes out at
     ``status_rate`` only.
     """
 
@@ -122,21 +107,12 @@ def _status_of(result) -> str:
     return str(getattr(result.status, "value", result.status))
 
 
-def _fmt(values: Sequence[float], digits: int = 4) -> str:
-    return ", ".join(f"{v:.{digits}f}" for v in values)
-
-
-# The message field a solver-side refusal of a command is reported under.
-_TOPIC_FIELDS = {"target_com": "target_com.point", "body_orientation": "body_orientation.quaternion",
-                 "ankle_distance": "ankle_distance.data", "support": "support.data",
-                 "other_ankle": "other_ankle.point"}
-
-
-class ComIkController:
+class ComIkController(ComIkCommands):
     """The com_ik node's state and tick, independent of ROS.
 
-    ``clock`` (s) stamps rejections; ``solve_clock`` (s) measures each tick's solving
-    slice (tests inject fake ones). :meth:`close` ends a pending solve and its thread.
+    ``clock`` (s) stamps rejections and times their hold; ``solve_clock`` (s) measures each
+    tick's solving slice (tests inject fake ones). :meth:`close` ends a pending solve and
+    its thread.
     """
 
     def __init__(self, settings: ComIkSettings | None = None, clock=time.monotonic,
@@ -145,30 +121,18 @@ class ComIkController:
 
         self.settings = settings = settings or ComIkSettings()
         settings.validate()
-        self._clock = clock
         # The solver keeps its own full pass budget for cold verdicts; each tick passes its
         # per-tick budget explicitly.
         self.solver = ComIkSolver(model=settings.model, tolerance=settings.tolerance,
                                   hip_yaw_pitch=settings.hip_yaw_pitch)
         self.model = self.solver.model
         self.hardware_id = f"nao_{settings.model}"
-        self.target = np.array([settings.target_com_x, settings.target_com_y, settings.target_com_z])
-        self.torso_rpy = (float(settings.body_roll), float(settings.body_pitch), float(settings.body_yaw))
-        self.stance = StanceCommand.from_distance(choice(settings.feet, FEET_MODES, "feet"),
-                                                  choice(settings.support, SUPPORT_MODES, "support"),
-                                                  settings.ankle_distance, settings.other_foot_yaw)
-        self.refused_margin: float | None = None  #: the margin of the last refused posture
-        self._good_command = (self.torso_rpy, self.stance)  #: of the last posture served
-        self._last_topic = "target_com"  #: the command topic accepted last
-        self._polygons: dict = {}  #: support polygon per planted stance
-        self.upper_body: dict[str, float] = {}
-        self.measured_legs: dict[str, float] = {}
         self.last_result = None
+        self._init_commands(clock)
+        self._polygons: dict = {}  #: support polygon per planted stance
         self.joint_positions: dict[str, float] | None = None  # last good command
         self.com: np.ndarray | None = None
-        self.input_error: Rejection | None = None
-        self.joint_state_error: Rejection | None = None
-        self.ignored_joint_names: set[str] = set()
+        self.served_margin: float | None = None  #: m, the served posture's stability margin
         self.passes_since_command = 0
         self.last_solve_error: str | None = None
         self.solver_status = "none"
@@ -176,31 +140,58 @@ class ComIkController:
         self._solving_key: tuple | None = None
         #: the COM error after each of the last STALL_TICKS ticks of the current command
         self._recent_errors: list[float] = []
-        self._accepted_target = self.target.copy()
         self._solve_clock = solve_clock
         self._runner = SlicedRunner(solve_clock, name="com_ik-solve")
         self._job: _Job | None = None  #: the cold solve in progress over ticks
         self._solving = 0.0  #: s spent in the solver so far in this tick
-        # The defaults must describe a stance that exists: refuse to start otherwise.
+        # The initial command must describe a stance that exists: refuse to start otherwise.
         try:
             self._trial(self.target, self.torso_rpy, self.stance)
         except InvalidInputError as exc:
-            param = {"com": "target_com_x/y/z", "torso_rpy": "body_roll/pitch/yaw"}.get(
-                exc.field.split(".")[0], "ankle_distance / body_roll/pitch/yaw")
-            raise InvalidInputError(param, f"the default command is refused by the solver: {exc}") from exc
+            param = {"com": "initial_target_com_x/y/z", "torso_rpy": "initial_body_roll/pitch/yaw"}.get(
+                exc.field.split(".")[0], "initial_ankle_distance / initial_body_roll/pitch/yaw")
+            raise InvalidInputError(param, f"the initial command is refused by the solver: {exc}") from exc
 
     @property
     def solver_reason(self) -> str:
         """The last result's explanation (worked out when asked for, not every tick)."""
         return self.last_result.reason if self.last_result is not None else ""
 
-    # --- parameters set at run time -------------------------------------------------------
+    # --- starting ---------------------------------------------------------------------------
 
-    #: Parameters that command the stance, orientation or target when set at run time.
-    _COMMAND_PARAMETERS = {"ankle_distance": "ankle_distance", "support": "support",
-                           "feet": "feet", "other_foot_yaw": "other_foot_yaw",
-                           "body_roll": "torso_rpy", "body_pitch": "torso_rpy", "body_yaw": "torso_rpy",
-                           "target_com_x": "com", "target_com_y": "com", "target_com_z": "com"}
+    def measured_com(self) -> np.ndarray | None:
+        """The measured posture's COM (m) in W of the stance in force, None without a
+        measurement of every leg joint."""
+        if not all(n in self.measured_legs for n in LEG_JOINT_NAMES):
+            return None
+        q = {n: 0.0 for n in ALL_JOINT_NAMES}
+        q.update(self.upper_body)
+        q.update(self.measured_legs)
+        stance = self.stance
+        return measured_com_in_w(self.model, q, stance.support, stance.other_ankle)
+
+    def start(self) -> str:
+        """Begin a run from the robot as it stands (the node's enable): forget the last
+        solution and take the measured posture's COM as the command (``feedback`` on and
+        every leg joint measured), else the ``initial_*`` target. Returns which, in words."""
+        self._cancel()
+        self.last_result, self.joint_positions, self.com = None, None, None
+        self.served_margin, self.solver_status, self.last_solve_error = None, "none", None
+        self._final_key = self._solving_key = None
+        measured = self.measured_com() if self.settings.feedback else None
+        if measured is not None:
+            self.target, origin = measured, "the measured posture's COM"
+        else:
+            self.target, origin = self.initial_target.copy(), "the initial target"
+        self._accepted_target = self.target.copy()
+        t = self.target
+        return f"{origin} ({t[0]:.4f}, {t[1]:.4f}, {t[2]:.4f}) m in W"
+
+    def stop(self) -> None:
+        """End a run (the node's disable): a solve in progress is dropped."""
+        self._cancel()
+
+    # --- parameters set at run time -------------------------------------------------------
 
     def _changed(self, settings: ComIkSettings) -> list[str]:
         old = self.settings
@@ -209,8 +200,9 @@ class ComIkController:
     def check_settings(self, settings: ComIkSettings) -> None:
         """Raise InvalidInputError (naming the parameter) if ``settings`` cannot be taken on now.
 
-        Read-only parameters must not change; a changed stance or orientation must admit a
-        double-support posture (one trial pass, as for the command topics).
+        Read-only parameters must not change; a changed ``feet`` or ``other_foot_yaw`` must
+        give a stance whose soles are apart and which the solver accepts (one trial pass,
+        as for the command topics).
         """
         settings.validate()
         changed = self._changed(settings)
@@ -218,38 +210,21 @@ class ComIkController:
             spec = next(f for f in fields(settings) if f.name == name).metadata.get("parameter")
             if spec is not None and spec.read_only:
                 raise InvalidInputError(name, "is read-only: set it at start-up")
-        stance = {"ankle_distance", "body_roll", "body_pitch", "body_yaw", "feet", "support",
-                  "other_foot_yaw"}
-        if stance.intersection(changed):
-            rpy = tuple(float(getattr(settings, n)) if n in changed else self.torso_rpy[i]
-                        for i, n in enumerate(("body_roll", "body_pitch", "body_yaw")))
+        stance_parameters = [n for n in ("feet", "other_foot_yaw") if n in changed]
+        if stance_parameters:
+            name = stance_parameters[0]
             try:
-                self._trial(self._accepted_target, rpy, self._stance_from(settings, changed)[0])
+                stance = self._stance_with(settings.feet, settings.other_foot_yaw)
+                stance.check_soles_apart(settings.model, name)
+                self._trial(self._accepted_target, self.torso_rpy, stance)
             except InvalidInputError as exc:
-                names = [n for n in changed if self._COMMAND_PARAMETERS.get(n) == exc.field.split(".")[0]]
-                raise InvalidInputError(names[0] if names else sorted(stance.intersection(changed))[0],
-                                        f"refused by the solver: {exc}") from exc
-
-    def _stance_from(self, settings: ComIkSettings, changed: list[str]) -> tuple[StanceCommand, np.ndarray]:
-        """The stance in force with the changed stance parameters applied, and the shift of
-        W that a support change brings (see :meth:`StanceCommand.with_support`)."""
-        stance, shift = self.stance, np.zeros(3)
-        if "support" in changed:
-            stance, shift = stance.with_support(settings.support, field="support")
-        if "ankle_distance" in changed:
-            stance = stance.with_distance(settings.ankle_distance)
-        if "feet" in changed:
-            stance = replace(stance, feet=choice(settings.feet, FEET_MODES, "feet"))
-        if "other_foot_yaw" in changed:
-            stance = replace(stance, other_foot_yaw=float(settings.other_foot_yaw))
-        return stance, shift
+                raise InvalidInputError(name, f"refused: {exc}") from exc
 
     def apply_settings(self, settings: ComIkSettings) -> list[str]:
         """Take on ``settings`` (checked by :meth:`check_settings`) from the next tick on.
 
         Returns the names of the parameters that changed. A changed tolerance rebuilds the
-        solver; a changed ``ankle_distance``, ``body_*`` or ``target_com_*`` replaces that
-        value (that coordinate) of the command in force.
+        solver; a changed ``feet`` or ``other_foot_yaw`` changes the stance in force.
         """
         from ..solver import ComIkSolver  # noqa: PLC0415
 
@@ -260,145 +235,23 @@ class ComIkController:
         if settings.tolerance != old.tolerance:
             self.solver = ComIkSolver(model=settings.model, tolerance=settings.tolerance,
                                       hip_yaw_pitch=settings.hip_yaw_pitch)
-        # Each parameter set replaces its own coordinate of the command in force (which the
-        # command topics may have changed since), not the whole command.
-        rpy = list(self.torso_rpy)
-        for i, name in enumerate(("body_roll", "body_pitch", "body_yaw")):
-            if name in changed:
-                rpy[i] = float(getattr(settings, name))
-        self.torso_rpy = tuple(rpy)
-        self.stance, shift = self._stance_from(settings, changed)
-        target = self.target.copy() + shift
-        for i, name in enumerate(("target_com_x", "target_com_y", "target_com_z")):
-            if name in changed:
-                target[i] = float(getattr(settings, name))
-        self.target = target
+        if "feet" in changed or "other_foot_yaw" in changed:
+            self.stance = self._stance_with(settings.feet, settings.other_foot_yaw)
         self._final_key = None  # the next tick solves again under the new settings
         return changed
 
-    # --- commands -------------------------------------------------------------------------
-
-    @property
-    def ankle_distance(self) -> float:
-        """m between the ankles on the ground (the stance's)."""
-        return self.stance.ankle_distance
-
-    def _request(self, target, rpy, stance: StanceCommand) -> dict:
-        """The solver's keywords for a command (planted mode: roll and pitch only)."""
-        keywords = {"com": target, "torso_rpy": rpy[:2] if stance.feet == "planted" else rpy,
-                    **stance.solver_keywords()}
-        return keywords
-
-    def _trial(self, target, rpy, stance: StanceCommand):
-        """One solver pass, just to learn whether the solver accepts this stance."""
-        return self.solver.solve(**self._request(target, rpy, stance),
-                                 initial=self.last_result, upper_body=self.upper_body or None,
-                                 max_iterations=1)
-
-    @staticmethod
-    def _solver_failure(topic: str, exc: Exception) -> InvalidInputError:
-        return InvalidInputError(_TOPIC_FIELDS[topic],
-                                 f"the solver failed on it ({type(exc).__name__}: {exc})")
-
-    def _reject(self, topic: str, exc: InvalidInputError) -> Rejection:
-        field = exc.field if exc.field.startswith(topic + ".") else _TOPIC_FIELDS[topic]
-        message = str(exc)
-        prefix = f"{exc.field}: "
-        if message.startswith(prefix):
-            message = message[len(prefix):]
-        self.input_error = Rejection(topic, field, message, self._clock())
-        return self.input_error
-
-    def _accepted(self, topic: str = "target_com") -> None:
-        self.input_error = None
-        self._last_topic = topic
-
-    def _command_stance(self, topic: str, build) -> Rejection | None:
-        """Take the stance ``build()`` returns, as (stance, shift of W), once the solver accepts
-        it at the current target; refused (and nothing changed) otherwise."""
-        try:
-            stance, shift = build()
-            if stance != self.stance:
-                self._trial(self._accepted_target + shift, self.torso_rpy, stance)
-        except InvalidInputError as exc:
-            return self._reject(topic, exc)
-        except Exception as exc:  # noqa: BLE001  a solver error must not escape a callback
-            return self._reject(topic, self._solver_failure(topic, exc))
-        self.stance, self.target = stance, self.target + shift
-        self._accepted(topic)
-        return None
-
-    def command_support(self, text: str) -> Rejection | None:
-        """Which feet bear weight, from ``~/support`` (``double``, ``left``, ``right``).
-
-        W's origin is the support ankle: switching to or from right support re-expresses the
-        target and the other ankle, so the COM stays where it is on the ground.
-        """
-        return self._command_stance("support", lambda: self.stance.with_support(text))
-
-    def command_other_ankle(self, frame_id: str, point: Sequence[float]) -> Rejection | None:
-        """Where the other ankle goes, from ``~/other_ankle`` (frame ``support``): a step
-        stance in double support, the swing foot in single support."""
-        return self._command_stance(
-            "other_ankle", lambda: (self.stance.with_other_ankle(frame_id, point), np.zeros(3)))
-
-    def command_ankle_distance(self, value: float) -> Rejection | None:
-        """An ankle distance from ``~/ankle_distance`` (ankles side by side); None when accepted."""
-        def build():
-            distance = validate_ankle_distance(value, self.settings.min_ankle_distance,
-                                               self.settings.max_ankle_distance)
-            return self.stance.with_distance(distance), np.zeros(3)
-
-        return self._command_stance("ankle_distance", build)
-
-    def command_target(self, frame_id: str, point: Sequence[float]) -> Rejection | None:
-        """A COM target from ``~/target_com``; None when accepted."""
-        try:
-            target = target_in_support(frame_id, point, self.ankle_distance)
-        except InvalidInputError as exc:
-            return self._reject("target_com", exc)
-        self.target = target
-        self._accepted()
-        return None
-
-    def command_orientation(self, frame_id: str, quaternion: Sequence[float]) -> Rejection | None:
-        """A torso orientation from ``~/body_orientation``; None when accepted."""
-        try:
-            rpy = orientation_to_rpy(frame_id, quaternion, self.settings.quaternion_tolerance)
-            if rpy != self.torso_rpy:  # a repeat needs no new feasibility check
-                self._trial(self._accepted_target, rpy, self.stance)
-        except InvalidInputError as exc:
-            return self._reject("body_orientation", exc)
-        except Exception as exc:  # noqa: BLE001  a solver error must not escape a callback
-            return self._reject("body_orientation", self._solver_failure("body_orientation", exc))
-        self.torso_rpy = rpy
-        self._accepted("body_orientation")
-        return None
-
-    def measured_joint_state(self, names: Sequence[str], positions: Sequence[float],
-                             velocities: Sequence[float] = (), efforts: Sequence[float] = (),
-                             ) -> tuple[Rejection | None, tuple[str, ...]]:
-        """A measured JointState; returns (rejection or None, names ignored as unknown)."""
-        try:
-            reading = read_joint_state(names, positions, velocities, efforts, ALL_JOINT_NAMES)
-        except InvalidInputError as exc:
-            message = str(exc)[len(exc.field) + 2:]
-            self.joint_state_error = Rejection("joint_states", exc.field, message, self._clock())
-            return self.joint_state_error, ()
-        for name, value in reading.positions.items():
-            if name in UPPER_BODY_JOINT_NAMES:
-                self.upper_body[name] = value
-            else:
-                self.measured_legs[name] = value
-        self.ignored_joint_names.update(reading.unknown_names)
-        return None, reading.unknown_names
-
     # --- the tick -------------------------------------------------------------------------
 
-    def _command_key(self) -> tuple:
+    def tick_request(self) -> TickRequest:
+        """What this tick solves: the command in force. The one place that decides it (a
+        planned motion's reference at this tick's time would be returned here)."""
+        return TickRequest(self.target, self.torso_rpy, self.stance)
+
+    def _command_key(self, request: TickRequest | None = None) -> tuple:
         """What the solution depends on; arm/head angles quantised to UPPER_BODY_RESOLUTION."""
+        request = request or self.tick_request()
         upper = tuple(sorted((n, round(v / UPPER_BODY_RESOLUTION)) for n, v in self.upper_body.items()))
-        return (tuple(self.target.tolist()), self.torso_rpy, self.stance, upper)
+        return (tuple(request.target.tolist()), request.torso_rpy, request.stance, upper)
 
     @property
     def pending_ticks(self) -> int:
@@ -421,7 +274,8 @@ class ComIkController:
         (``sliced_solve``), while the last posture is held with status "max_iterations";
         a new command or parameter cancels it.
         """
-        key = self._command_key()
+        request = self.tick_request()
+        key = self._command_key(request)
         if self._job is not None and self._job.key[:3] != key[:3]:
             self._cancel()  # a new command: the answer to the old one is not wanted any more
         if self._job is None and self._final_key is not None and key == self._final_key:
@@ -429,7 +283,7 @@ class ComIkController:
         clock = self._solve_clock
         end = clock() + self.settings.time_budget_per_tick
         self._solving = 0.0
-        out = self._solve_here(key) if self._job is None else None
+        out = self._solve_here(key, request) if self._job is None else None
         if out is None:  # a cold solve, on the worker, with what is left of the budget
             left = end - clock()
             started = time.perf_counter()
@@ -448,7 +302,7 @@ class ComIkController:
         out.solve_time = self._solving
         return out
 
-    def _solve_here(self, key: tuple) -> TickOutput | None:
+    def _solve_here(self, key: tuple, request: TickRequest) -> TickOutput | None:
         """This tick's warm-started solve, on this thread, within the per-tick budget. None
         when the verdict is left to a cold solve (started, see :meth:`_start_cold`)."""
         s = self.settings
@@ -463,8 +317,8 @@ class ComIkController:
         if initial is None and s.feedback and all(n in self.measured_legs for n in LEG_JOINT_NAMES):
             initial = {n: self.measured_legs[n] for n in LEG_JOINT_NAMES}
         self.last_solve_error = None
-        target = self.target.copy()
-        keywords = dict(self._request(target, self.torso_rpy, self.stance), initial=initial,
+        target = request.target.copy()
+        keywords = dict(self._request(target, request.torso_rpy, request.stance), initial=initial,
                         upper_body=dict(self.upper_body) or None,
                         max_iterations=s.max_passes_per_tick, time_budget=s.time_budget_per_tick)
         solve = self.solver.solve
@@ -479,26 +333,26 @@ class ComIkController:
         finally:
             self._solving += time.perf_counter() - started
         if not ended:
-            self._start_cold(key, new_command)
+            self._start_cold(key, request, new_command)
             return None
         status = _status_of(result)
         if initial is not None and not new_command and self._stalled(result):
             self.passes_since_command += int(result.iterations)
-            self._start_cold(key, False)
+            self._start_cold(key, request, False)
             return None
         out = self._record(key, new_command, result)
         if initial is None and status == "unreachable" and self.last_result is result:
             # a cold solve cut short by the tick's budget may have skipped a restart: serve
             # its posture, but the verdict is solve()'s
-            self._start_cold(key, False)
+            self._start_cold(key, request, False)
             return None
         return out
 
-    def _start_cold(self, key: tuple, new_command: bool) -> None:
-        """Hand ``solve()`` of the current command (no warm start, the solver's own pass
+    def _start_cold(self, key: tuple, request: TickRequest, new_command: bool) -> None:
+        """Hand ``solve()`` of the tick's request (no warm start, the solver's own pass
         budget, no deadline) to the worker; it runs in the next slices."""
-        target = self.target.copy()
-        keywords = dict(self._request(target, self.torso_rpy, self.stance),
+        target = request.target.copy()
+        keywords = dict(self._request(target, request.torso_rpy, request.stance),
                         upper_body=dict(self.upper_body) or None)  # a copy: joint_states go on arriving
         solve = self.solver.solve  # not self: the worker thread must not keep the controller alive
         self._runner.start(lambda checkpoint: solve(**keywords, checkpoint=checkpoint))
@@ -548,6 +402,7 @@ class ComIkController:
         self.solver_status = status
         self._final_key = key if status in ("converged", "unreachable") else None
         self.last_result = result
+        self.served_margin = None if margin is None else float(margin)
         self.joint_positions = dict(result.joint_positions)
         self.com = np.asarray(result.com, dtype=float).copy()
         self._accepted_target = self.target.copy()
@@ -587,7 +442,7 @@ class ComIkController:
                  else f"only {1000.0 * margin:.1f} mm inside")
         topic = self._last_topic
         self._reject(topic, InvalidInputError(
-            _TOPIC_FIELDS[topic], f"the solved posture puts the COM projection {where} the support "
+            TOPIC_FIELDS[topic], f"the solved posture puts the COM projection {where} the support "
                                   f"polygon, below min_support_margin ({1000.0 * minimum:.1f} mm)"))
         self.refused_margin = margin
         self.target = self._accepted_target.copy()
@@ -603,89 +458,10 @@ class ComIkController:
             return None
         return max(abs(self.measured_legs[n] - self.joint_positions[n]) for n in LEG_JOINT_NAMES)
 
+    def status_level(self) -> int:
+        """The status's level now (cheap: nothing formatted)."""
+        return status_level(self)
+
     def status(self, result=None, solve_time: float | None = None) -> StatusReport:
-        """The diagnostic of the current state (``result``: this tick's solver result,
-        ``solve_time``: s this tick spent solving).
-
-        While a solve is pending the held posture is reported against the command in
-        force: status ``max_iterations``, its COM error to the current target, no binding
-        joint or reason (those of the last answer may be another command's).
-        """
-        r = result if result is not None else self.last_result
-        values: list[tuple[str, str]] = []
-        pending = self.pending_ticks
-        if solve_time is None:
-            solve_time = float(result.solve_time) if result is not None else 0.0
-        if r is not None:
-            solver_status = self.solver_status
-            held = pending > 0 and self.com is not None
-            com_error = float(np.linalg.norm(self.target - self.com)) if held else float(r.com_error)
-            com_error_mm = 1000.0 * com_error
-            values += [
-                ("status", solver_status),
-                ("com_error_mm", f"{com_error_mm:.4f}"),
-                ("passes", str(int(r.iterations) if result is not None else 0)),
-                ("passes_since_command", str(self.passes_since_command)),
-                ("pending_ticks", str(pending)),
-                ("solve_time_ms", f"{1000.0 * solve_time:.4f}"),
-                ("com", _fmt(self.com if self.com is not None else r.com)),
-                ("binding_joint", "" if held else r.binding_joint or ""),
-                ("reason", "" if held else self.solver_reason or ""),
-                ("foot_yaw", _fmt(r.foot_yaw)),
-                ("solved_torso_rpy", _fmt(getattr(r, "torso_rpy", self.torso_rpy))),
-            ]
-            margin = getattr(r, "support_margin", None)
-            if margin is not None:
-                values.append(("support_margin_mm", f"{1000.0 * float(margin):.2f}"))
-        else:
-            solver_status, margin = "none", None
-            values.append(("status", solver_status))
-        values += [
-            ("target", _fmt(self.target)),
-            ("frame_id", SUPPORT_FRAME),
-            ("torso_rpy", _fmt(self.torso_rpy)),
-            ("ankle_distance", f"{self.ankle_distance:.4f}"),
-            ("feet", self.stance.feet),
-            ("support", self.stance.support),
-            ("other_ankle", _fmt(self.stance.other_ankle)),
-            ("min_support_margin_mm", f"{1000.0 * self.settings.min_support_margin:.2f}"),
-            ("tolerance_mm", f"{1000.0 * self.settings.tolerance:.4f}"),
-            ("model", self.settings.model),
-        ]
-        if self.settings.feedback:
-            tracking = self.tracking_error()
-            values.append(("tracking_error_rad", "" if tracking is None else f"{tracking:.5f}"))
-        if self.ignored_joint_names:
-            values.append(("ignored_joint_names", ", ".join(sorted(self.ignored_joint_names))))
-
-        now = self._clock()
-        js_error = self.joint_state_error
-        if js_error is not None and now - js_error.time > JOINT_STATE_ERROR_HOLD:
-            self.joint_state_error = js_error = None
-        rejection = self.input_error or js_error
-        if rejection is not None:
-            values += [("rejected_topic", rejection.topic), ("rejected_field", rejection.field),
-                       ("rejected_reason", rejection.message)]
-
-        if self.last_solve_error is not None:
-            level, message = ERROR, self.last_solve_error + "; keeping the last good command"
-        elif rejection is not None:
-            level = ERROR
-            message = f"invalid input: {rejection.text}; keeping the previous command"
-        elif r is None:
-            level, message = WARN, "no solution yet"
-        elif margin is not None and margin < 0.0:
-            level = WARN
-            message = (f"statically unstable: COM projection {-1000.0 * float(margin):.1f} mm outside "
-                       f"the support polygon ({solver_status}, COM error {com_error_mm:.3f} mm)")
-        elif solver_status == "converged":
-            level, message = OK, f"converged: COM error {com_error_mm:.3f} mm"
-        elif solver_status == "unreachable":
-            level, message = WARN, f"unreachable: {self.solver_reason}"
-        else:
-            level = WARN
-            message = (f"not yet converged: COM error {com_error_mm:.3f} mm after "
-                       f"{self.passes_since_command} passes")
-        if pending and level == WARN and r is not None:
-            message += f"; solving on ({pending} ticks so far), the last posture held"
-        return StatusReport(level, message, tuple(values))
+        """The diagnostic of the current state (see :func:`~.com_ik_status.status_report`)."""
+        return status_report(self, result, solve_time)

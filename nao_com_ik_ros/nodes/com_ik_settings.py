@@ -20,9 +20,11 @@ class ComIkSettings:
     """The node's parameters (names as in ``config/com_ik.yaml``), defaults and specs.
 
     ``read_only`` ones are fixed at start-up; the others may be set while the node runs
-    and take effect at the next tick. Setting ``ankle_distance``, ``body_*`` or
-    ``target_com_*`` at run time commands that stance / orientation / target, as the
-    command topics do.
+    and take effect at the next tick. The ``initial_*`` parameters are the command at
+    start-up only and read-only: the command topics change the command in force, so a
+    parameter that also set it would go stale (and one that followed it would flood
+    /parameter_events with every 100 Hz command). ``feet`` and ``other_foot_yaw`` have no
+    topic: setting them at run time changes the stance in force.
     """
 
     rate: float = parameter(100.0, "Hz: solver ticks, joint_commands and ~/com",
@@ -36,39 +38,50 @@ class ComIkSettings:
                                                    "much of a tick", minimum=1e-5, maximum=1.0)
     hip_yaw_pitch: float = parameter(0.0, "rad: the fixed shared LHipYawPitch/RHipYawPitch",
                                      minimum=-1.14529, maximum=0.740718, read_only=True)
-    ankle_distance: float = parameter(0.1, "m: ankle distance d, the right ankle at (0, -d, 0) in W "
-                                           "(also set by ~/ankle_distance)", minimum=0.0, maximum=1.0,
-                                      constraints="inside [min_ankle_distance, max_ankle_distance]")
-    body_roll: float = parameter(0.0, "rad: torso roll in W, R = Rz(yaw) Ry(pitch) Rx(roll) "
-                                      "(also set by ~/body_orientation)", minimum=-3.141593, maximum=3.141593)
-    body_pitch: float = parameter(0.0, "rad: torso pitch in W", minimum=-3.141593, maximum=3.141593)
-    body_yaw: float = parameter(0.0, "rad: torso yaw in W", minimum=-3.141593, maximum=3.141593)
-    target_com_x: float = parameter(0.01, "m: COM target x in W, frame support "
-                                          "(also set by ~/target_com)", minimum=-10.0, maximum=10.0)
-    target_com_y: float = parameter(-0.05, "m: COM target y in W (-d/2: above the ankle midpoint)",
-                                    minimum=-10.0, maximum=10.0)
-    target_com_z: float = parameter(0.22, "m: COM target z in W", minimum=-10.0, maximum=10.0)
-    feedback: bool = parameter(True, "true: the first solve starts from the measured leg angles "
-                                     "and ~/status reports the tracking error")
+    initial_ankle_distance: float = parameter(
+        0.1, "m: ankle distance d at start-up, the right ankle at (0, -d, 0) in W (then "
+             "~/ankle_distance)", minimum=0.0, maximum=1.0, read_only=True,
+        constraints="inside [min_ankle_distance, max_ankle_distance]")
+    initial_body_roll: float = parameter(0.0, "rad: torso roll in W at start-up, R = Rz(yaw) "
+                                              "Ry(pitch) Rx(roll) (then ~/body_orientation)",
+                                         minimum=-3.141593, maximum=3.141593, read_only=True)
+    initial_body_pitch: float = parameter(0.0, "rad: torso pitch in W at start-up",
+                                          minimum=-3.141593, maximum=3.141593, read_only=True)
+    initial_body_yaw: float = parameter(0.0, "rad: torso yaw in W at start-up",
+                                        minimum=-3.141593, maximum=3.141593, read_only=True)
+    initial_target_com_x: float = parameter(
+        0.01, "m: COM target x in W when enabled without a measured posture (then "
+              "~/target_com)", minimum=-10.0, maximum=10.0, read_only=True)
+    initial_target_com_y: float = parameter(
+        -0.05, "m: COM target y in W when enabled without a measured posture (-d/2: above "
+               "the ankle midpoint)", minimum=-10.0, maximum=10.0, read_only=True)
+    initial_target_com_z: float = parameter(
+        0.22, "m: COM target z in W when enabled without a measured posture",
+        minimum=-10.0, maximum=10.0, read_only=True)
+    feedback: bool = parameter(True, "true: enabling starts from the measured posture (its COM "
+                                     "becomes the command, the solve warm-starts from its leg "
+                                     "angles) and /diagnostics reports the tracking error")
     quaternion_tolerance: float = parameter(DEFAULT_QUATERNION_TOLERANCE,
                                             "|q|^2 - 1 beyond this: ~/body_orientation rejected "
                                             "(smaller deviations are normalised)",
                                             minimum=1e-9, maximum=0.5)
-    min_ankle_distance: float = parameter(0.08, "m: ~/ankle_distance below is rejected "
-                                                "(NAO's ~9 cm wide soles would overlap)",
+    min_ankle_distance: float = parameter(0.082, "m: ~/ankle_distance below is rejected (NAO's "
+                                                 "8.8 cm wide soles overlap below 0.0812 m)",
                                           minimum=1e-3, maximum=1.0,
                                           constraints="<= max_ankle_distance")
     max_ankle_distance: float = parameter(0.30, "m: ~/ankle_distance above is rejected",
                                           minimum=1e-3, maximum=1.0)
-    status_rate: float = parameter(10.0, "Hz: ~/status (also sent at once when it changes)",
+    status_rate: float = parameter(10.0, "Hz: the node's status on /diagnostics (a change of "
+                                         "level is sent at once)",
                                    minimum=0.01, maximum=1000.0)
     feet: str = parameter("planted", "planted: both feet flat with fixed yaw, the torso yaw solved "
                                      "(a robot standing on the floor); free: the paper's "
                                      "formulation, each foot's yaw an output",
                           constraints="one of: free, planted")
-    support: str = parameter("double", "which feet bear weight: double, left or right (also set by "
-                                       "~/support); W's origin is the support ankle",
-                             constraints="one of: double, left, right")
+    initial_support: str = parameter("double", "which feet bear weight at start-up: double, left or "
+                                               "right (then ~/support); W's origin is the support "
+                                               "ankle (the left one in double support)",
+                                     read_only=True, constraints="one of: double, left, right")
     other_foot_yaw: float = parameter(0.0, "rad: planted mode, the other foot's yaw in W",
                                       minimum=-3.141593, maximum=3.141593)
     min_support_margin: float = parameter(0.0, "m: targets whose solved posture puts the COM "
@@ -76,6 +89,9 @@ class ComIkSettings:
                                                "polygon are refused (negative: allow unstable "
                                                "postures, e.g. -1.0 turns the check off)",
                                           minimum=-10.0, maximum=0.2)
+    autostart: bool = parameter(False, "true: enabled at start-up (commands the initial_* target "
+                                       "at once); false: nothing is commanded until ~/enable",
+                                read_only=True)
 
     def validate(self) -> None:
         """Raise InvalidInputError naming the first bad parameter."""
@@ -94,17 +110,20 @@ class ComIkSettings:
                 or self.max_passes_per_tick < 1:
             raise InvalidInputError("max_passes_per_tick",
                                     f"must be an integer >= 1, got {self.max_passes_per_tick!r}")
-        for name in ("hip_yaw_pitch", "body_roll", "body_pitch", "body_yaw",
-                     "target_com_x", "target_com_y", "target_com_z"):
+        for name in ("hip_yaw_pitch", "initial_body_roll", "initial_body_pitch", "initial_body_yaw",
+                     "initial_target_com_x", "initial_target_com_y", "initial_target_com_z"):
             finite_float(getattr(self, name), name)
         if self.min_ankle_distance > self.max_ankle_distance:
             raise InvalidInputError("min_ankle_distance", "must not exceed max_ankle_distance")
-        validate_ankle_distance(self.ankle_distance, self.min_ankle_distance,
-                                self.max_ankle_distance, field="ankle_distance")
-        if not isinstance(self.feedback, bool):
-            raise InvalidInputError("feedback", f"must be true or false, got {self.feedback!r}")
+        # its range [min, max]_ankle_distance is checked at start-up (ComIkController): the
+        # range may change at run time, the read-only start-up value may not
+        validate_ankle_distance(self.initial_ankle_distance, 0.0, math.inf,
+                                field="initial_ankle_distance")
+        for name in ("feedback", "autostart"):
+            if not isinstance(getattr(self, name), bool):
+                raise InvalidInputError(name, f"must be true or false, got {getattr(self, name)!r}")
         choice(self.feet, FEET_MODES, "feet")
-        choice(self.support, SUPPORT_MODES, "support")
+        choice(self.initial_support, SUPPORT_MODES, "initial_support")
         finite_float(self.other_foot_yaw, "other_foot_yaw")
         finite_float(self.min_support_margin, "min_support_margin")
 

@@ -7,11 +7,14 @@ offending message field (``target_com.point.x``, ``body_orientation.header.frame
 
 Rules:
 
-* frame_id: ``""`` or ``"support"`` (W, origin at the left ankle) or
-  ``"r_ankle_support"`` (same axes, origin at the right ankle (0, −d, 0)); any other
-  frame is rejected. A point in ``r_ankle_support`` is converted to W with the ankle
-  distance current when it arrives. Orientations accept the same frames (both have W's
-  axes, so the quaternion is used as is).
+* frame_id: ``""`` or ``"support"`` (W, origin at the support ankle: the left one in
+  double and left support, the right one in right support) or ``"r_ankle_support"`` (W's
+  axes, origin at the right ankle wherever it is in the stance in force: the other ankle
+  in double and left support, (0, −d, 0) with the ankles side by side, a step stance's
+  other ankle with its x; W's own origin in right support); any other frame is rejected.
+  A point in ``r_ankle_support`` is converted to W with the stance current when it
+  arrives. Orientations accept the same frames (both have W's axes, so the quaternion is
+  used as is).
 * numbers must be finite (NaN and ±inf are rejected).
 * quaternions: accepted when |‖q‖² − 1| ≤ ``tolerance`` (default 0.01, tf2's
   normalisation tolerance) and then normalised; a zero or further-off quaternion is
@@ -64,15 +67,19 @@ def finite_float(value: object, field: str) -> float:
     return number
 
 
-def target_in_support(frame_id: str, point: Sequence[float], ankle_distance: float,
+def target_in_support(frame_id: str, point: Sequence[float], right_ankle: Sequence[float],
                       field: str = "target_com") -> np.ndarray:
-    """A COM target (x, y, z) given in ``frame_id``, as a point in W (m)."""
+    """A COM target (x, y, z) given in ``frame_id``, as a point in W (m).
+
+    ``right_ankle``: the right ankle's position in W (m), the origin of ``r_ankle_support``
+    (see :attr:`~.stance_command.StanceCommand.right_ankle`); both frames share W's axes.
+    """
     frame = canonical_frame(frame_id, field)
     xyz = np.array([finite_float(v, f"{field}.point.{axis}") for v, axis in zip(point, "xyz")])
     if xyz.shape != (3,):
         raise InvalidInputError(f"{field}.point", "needs three coordinates")
     if frame == RIGHT_ANKLE_FRAME:
-        xyz[1] -= ankle_distance
+        xyz += np.asarray(right_ankle, dtype=float)
     return xyz
 
 

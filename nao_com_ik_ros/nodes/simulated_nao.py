@@ -10,6 +10,9 @@ A malformed command (mismatched arrays, duplicate names, NaN/inf positions) is r
 whole: the servos keep their previous targets. Unknown joint names are ignored and the
 rest of the command is applied. Targets outside the limits are clamped. Problems stay
 on the status for ``PROBLEM_HOLD`` seconds after the last occurrence.
+
+The stance it measures in is the one com_ik accepted (:meth:`SimulatedNao.follow_stance`,
+from com_ik's latched ``~/stance``): double support until one arrives.
 """
 from __future__ import annotations
 
@@ -22,11 +25,11 @@ import numpy as np
 
 from .command_validation import read_joint_state
 from ..exceptions import InvalidInputError
-from ..kinematics.forward_kinematics import com_in_foot_frame, com_in_torso, support_frame
 from ..model import ALL_JOINT_NAMES, MODEL_VERSIONS, load_model
 from ..sim.servo_model import POSTURES, ServoModel, validate_model_and_posture
+from .measured_com import measured_com_in_w
 from .parameter_spec import parameter
-from .stance_command import SUPPORT_MODES, choice
+from .stance_command import StanceCommand
 
 OK, WARN, ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
 PROBLEM_HOLD = 2.0  #: s a rejected or partly ignored command stays on the status
@@ -36,8 +39,14 @@ PROBLEM_HOLD = 2.0  #: s a rejected or partly ignored command stays on the statu
 class SimSettings:
     """``nao_sim`` parameters (as in ``config/nao_sim.yaml``) and their defaults."""
 
-    rate: float = parameter(100.0, "Hz: simulation steps, joint_states and ~/com",
+    rate: float = parameter(100.0, "Hz of simulation time: each tick advances the simulation by "
+                                   "1/rate s and publishes joint_states and ~/com",
                             minimum=1.0, maximum=1000.0, read_only=True)
+    real_time_factor: float = parameter(1.0, "simulated s per wall-clock s (0.0: as fast as the "
+                                             "machine runs it)", minimum=0.0, maximum=1000.0)
+    publish_clock: bool = parameter(False, "true: publish /clock (rosgraph_msgs/Clock) from "
+                                           "simulation time and stamp with it, so nodes run on "
+                                           "use_sim_time:=true", read_only=True)
     model: str = parameter("v50", "NAO version (V6 uses v50)", read_only=True,
                            constraints="one of: " + ", ".join(MODEL_VERSIONS))
     time_constant: float = parameter(0.03, "s: first-order servo lag (0.0: rate limit only)",
@@ -47,7 +56,8 @@ class SimSettings:
     initial_posture: str = parameter("stand", "posture at start-up: stand (bent knees, soles flat, "
                                               "arms down) or zero", read_only=True,
                                      constraints="one of: " + ", ".join(POSTURES))
-    status_rate: float = parameter(1.0, "Hz: ~/status (also sent at once when it changes)",
+    status_rate: float = parameter(1.0, "Hz: the node's status on /diagnostics (a change of "
+                                        "level is sent at once)",
                                    minimum=0.01, maximum=1000.0)
     physics: bool = parameter(True, "true: rigid-body physics with MuJoCo (ground contact, centre "
                                     "of pressure, falls); false, or mujoco not installed: the "
@@ -58,6 +68,9 @@ class SimSettings:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise InvalidInputError(name, f"must be a finite number > 0, got {value!r}")
+        rtf = self.real_time_factor
+        if not (isinstance(rtf, (int, float)) and math.isfinite(rtf) and rtf >= 0):
+            raise InvalidInputError("real_time_factor", f"must be a finite number >= 0, got {rtf!r}")
         if not (isinstance(self.time_constant, (int, float)) and math.isfinite(self.time_constant)
                 and self.time_constant >= 0):
             raise InvalidInputError("time_constant", f"must be >= 0 s, got {self.time_constant!r}")
@@ -101,8 +114,8 @@ class SimulatedNao:
         self.problem: CommandProblem | None = None
         self.ignored_names: set[str] = set()
         self.clamped_names: set[str] = set()
-        self.support = "double"  #: which feet bear weight (``com_ik/support``)
-        self.other_ankle = (0.0, -0.1, 0.0)  #: m in W, as commanded to com_ik
+        #: the stance com_ik accepted (``~/stance``); None until one arrives (double support)
+        self.stance: StanceCommand | None = None
 
     def command(self, names: Sequence[str], positions: Sequence[float],
                 velocities: Sequence[float] = (), efforts: Sequence[float] = (),
@@ -146,15 +159,19 @@ class SimulatedNao:
         self.settings = settings
         self.servos.time_constant = float(settings.time_constant)
 
-    def set_support(self, support: str) -> CommandProblem | None:
-        """Which feet bear weight (``com_ik/support``): W for the measured COM is the support
-        foot's frame in single support. Returns the problem with an unknown value."""
-        try:
-            self.support = choice(support, SUPPORT_MODES, "support.data")
-        except InvalidInputError as exc:
-            self.problem = CommandProblem(True, exc.field, str(exc)[len(exc.field) + 2:], self._clock())
-            return self.problem
-        return None
+    @property
+    def support(self) -> str:
+        """Which feet bear weight: the followed stance's, double support before one arrived."""
+        return self.stance.support if self.stance is not None else "double"
+
+    @property
+    def other_ankle(self) -> tuple[float, float, float]:
+        """m in W: the followed stance's other ankle (W's heading in a step stance)."""
+        return self.stance.other_ankle if self.stance is not None else (0.0, -0.1, 0.0)
+
+    def follow_stance(self, stance: StanceCommand) -> None:
+        """The stance com_ik accepted: W for the measured COM is its support frame."""
+        self.stance = stance
 
     def step(self, dt: float) -> None:
         self.servos.step(dt)
@@ -162,31 +179,26 @@ class SimulatedNao:
     def joint_names(self) -> tuple[str, ...]:
         return self.servos.names
 
-    def set_other_ankle(self, xyz) -> None:
-        """Where com_ik puts the other ankle in W (``com_ik/other_ankle``, or (0, −d, 0) from
-        ``com_ik/ankle_distance``): fixes W's heading in a step stance."""
-        self.other_ankle = tuple(float(v) for v in xyz)
-
     def measured_com(self) -> np.ndarray:
-        """Whole-body COM (m) in W, recovered from the current posture. Double support: z the
-        soles' normal, origin the left ankle, and W turned about z so that the measured right
-        ankle lies in the commanded direction (DESIGN §1's ankle line when the ankles are side
-        by side). Single support: the support foot's frame."""
-        q = self.servos.position_dict()
-        if self.support != "double":
-            return com_in_foot_frame(self.model, q, "R" if self.support == "right" else "L")
-        rot, origin = support_frame(self.model, q)  # y along the ankle line
-        in_ankle_line = rot.T @ (com_in_torso(self.model, q) - origin)
-        # W is the ankle-line frame turned about z by the commanded ankle line's angle from −y
-        turn = math.atan2(self.other_ankle[0], -self.other_ankle[1])
-        c, s = math.cos(turn), math.sin(turn)
-        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ in_ankle_line
+        """Whole-body COM (m) in W, recovered from the current posture in the followed
+        stance (:func:`~.measured_com.measured_com_in_w`)."""
+        return measured_com_in_w(self.model, self.servos.position_dict(), self.support,
+                                 self.other_ankle)
 
-    def status(self) -> tuple[int, str, tuple[tuple[str, str], ...]]:
-        """(level, message, key-values) for ``~/status``."""
+    def _current_problem(self) -> CommandProblem | None:
         problem = self.problem
         if problem is not None and self._clock() - problem.time > PROBLEM_HOLD:
             self.problem = problem = None
+        return problem
+
+    def status_level(self) -> int:
+        """The level :meth:`status` would give now, cheaply."""
+        problem = self._current_problem()
+        return OK if problem is None else (ERROR if problem.rejected else WARN)
+
+    def status(self) -> tuple[int, str, tuple[tuple[str, str], ...]]:
+        """(level, message, key-values) for the node's diagnostics."""
+        problem = self._current_problem()
         tracking = float(np.max(np.abs(self.servos.targets - self.servos.positions)))
         values = [
             ("joints", str(len(self.servos.names))),
@@ -196,6 +208,9 @@ class SimulatedNao:
             ("max_tracking_error_rad", f"{tracking:.5f}"),
             ("time_constant_s", f"{self.settings.time_constant:g}"),
             ("velocity_scale", f"{self.settings.velocity_scale:g}"),
+            ("support", self.support),
+            ("other_ankle", ", ".join(f"{v:.4f}" for v in self.other_ankle)),
+            ("stance_received", "true" if self.stance is not None else "false"),
         ]
         if self.ignored_names:
             values.append(("ignored_joint_names", ", ".join(sorted(self.ignored_names))))

@@ -5,7 +5,7 @@ A drop-in for :class:`~.simulated_nao.SimulatedNao` (same constructor settings, 
 robot is :class:`~nao_com_ik_ros.sim.physics_nao.PhysicsNao`: ``servos.positions`` and
 ``servos.velocities`` are the measured joint states, ``measured_com()`` the true COM in the
 support foot's frame, and it adds ``cop()``, ``foot_forces()``, ``reset()``,
-``set_support()`` and ``sim_time``. Command validation and problem reporting are
+``follow_stance()`` (the support foot W is attached to) and ``sim_time``. Command validation and problem reporting are
 SimulatedNao's.
 
 :func:`make_simulated_nao` picks the physics or the kinematic simulator and says why when
@@ -67,11 +67,12 @@ class PhysicsSimulatedNao(SimulatedNao):
         """Stand the robot back up (``~/reset``)."""
         self.physics.reset()
 
-    def set_support(self, support: str):
-        problem = super().set_support(support)
-        if problem is None:
-            self.physics.set_support(self.support)
-        return problem
+    def follow_stance(self, stance) -> None:
+        super().follow_stance(stance)
+        self.physics.set_support(self.support)
+
+    def status_level(self) -> int:
+        return max(super().status_level(), self.physics.status_level())
 
     def status(self) -> tuple[int, str, tuple[tuple[str, str], ...]]:
         level, message, values = super().status()

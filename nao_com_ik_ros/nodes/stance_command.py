@@ -9,12 +9,15 @@ planted feet with zero yaw stand).
 """
 from __future__ import annotations
 
+import json
+import math
 from dataclasses import dataclass, replace
 from typing import Optional, Sequence
 
 import numpy as np
 
 from ..exceptions import InvalidInputError
+from ..kinematics.sole_outline import soles_overlap
 from .command_validation import canonical_frame, finite_float
 
 FEET_MODES = ("free", "planted")
@@ -101,6 +104,72 @@ class StanceCommand:
                 raise InvalidInputError(field, f"the swing foot is {1000 * abs(other[2]):.1f} mm above "
                                                "the ground: put it down (~/other_ankle z = 0) first")
         return replace(self, support=support, other_ankle=tuple(float(v) for v in other)), shift
+
+    @property
+    def left_ankle(self) -> tuple[float, float, float]:
+        """The left ankle in W (m): W's origin, or the other ankle in right support."""
+        return self.other_ankle if self.support == "right" else (0.0, 0.0, 0.0)
+
+    @property
+    def right_ankle(self) -> tuple[float, float, float]:
+        """The right ankle in W (m): the other ankle, or W's origin in right support. The
+        origin of frame ``r_ankle_support``."""
+        return (0.0, 0.0, 0.0) if self.support == "right" else self.other_ankle
+
+    def foot_yaws(self) -> tuple[float, float]:
+        """(left, right) foot yaw in W (rad) as commanded: the support foot's is 0 (W is its
+        frame), the other's ``other_foot_yaw`` with planted feet; with free feet both are
+        solver outputs, taken as 0 here."""
+        other = self.other_foot_yaw if self.feet == "planted" else 0.0
+        return (other, 0.0) if self.support == "right" else (0.0, other)
+
+    def soles_overlap(self, version: str = "v50") -> float | None:
+        """How deep (m) the two sole rectangles overlap at their ankles and yaws, or None."""
+        left_yaw, right_yaw = self.foot_yaws()
+        return soles_overlap(self.left_ankle, left_yaw, self.right_ankle, right_yaw, version)
+
+    def check_soles_apart(self, version: str, field: str) -> None:
+        """Raise InvalidInputError(``field``) when the soles overlap: no robot can stand so."""
+        depth = self.soles_overlap(version)
+        if depth is not None:
+            other = ", ".join(f"{v:.3f}" for v in self.other_ankle)
+            raise InvalidInputError(field, f"the soles would overlap by {1000.0 * depth:.1f} mm "
+                                           f"(other ankle at ({other}) m in W, other foot yaw "
+                                           f"{self.foot_yaws()[0 if self.support == 'right' else 1]:.3f} rad)")
+
+    def to_json(self) -> str:
+        """The stance as one JSON object (what com_ik publishes on ``~/stance``)::
+
+            {"support": "left", "feet": "planted", "frame_id": "support",
+             "other_ankle": [0.0, -0.1, 0.02], "other_foot_yaw": 0.0,
+             "left_ankle": [0.0, 0.0, 0.0], "right_ankle": [0.0, -0.1, 0.02],
+             "foot_yaw": [0.0, 0.0]}
+
+        m and rad in W (``frame_id``). ``foot_yaw`` (left, right) is null with free feet:
+        their yaws are solved each tick then."""
+        return json.dumps({
+            "support": self.support, "feet": self.feet, "frame_id": "support",
+            "other_ankle": list(self.other_ankle), "other_foot_yaw": self.other_foot_yaw,
+            "left_ankle": list(self.left_ankle), "right_ankle": list(self.right_ankle),
+            "foot_yaw": list(self.foot_yaws()) if self.feet == "planted" else None})
+
+    @classmethod
+    def from_json(cls, text: str, field: str = "stance.data") -> "StanceCommand":
+        """The stance of a :meth:`to_json` text; InvalidInputError naming ``field`` if it is
+        not one."""
+        try:
+            data = json.loads(text)
+            other = tuple(float(v) for v in data["other_ankle"])
+            stance = cls(choice(data["feet"], FEET_MODES, "feet"),
+                         choice(data["support"], SUPPORT_MODES, "support"), other,
+                         float(data.get("other_foot_yaw", 0.0)))
+        except InvalidInputError as exc:
+            raise InvalidInputError(field, f"not a stance: {exc}") from None
+        except (ValueError, TypeError, KeyError) as exc:
+            raise InvalidInputError(field, f"not a stance: {type(exc).__name__}: {exc}") from None
+        if len(other) != 3 or not all(math.isfinite(v) for v in (*other, stance.other_foot_yaw)):
+            raise InvalidInputError(field, "not a stance: other_ankle needs three finite coordinates")
+        return stance
 
     def bearing(self) -> tuple[str, ...]:
         """The feet that bear weight: "L", "R" or both."""

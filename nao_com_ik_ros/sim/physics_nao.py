@@ -554,8 +554,14 @@ class PhysicsNao:
         now = self.sim_time
         return [e for e in self.slips if now - e.time <= SLIP_HOLD]
 
+    def status_level(self) -> int:
+        """The level :meth:`status` would give now, cheaply."""
+        if self.fallen:
+            return ERROR
+        return WARN if self.recent_slips() or self.lifted_feet() else OK
+
     def status(self) -> tuple[int, str, tuple[tuple[str, str], ...]]:
-        """(level, message, key-values) of the physical robot (for ``~/status``)."""
+        """(level, message, key-values) of the physical robot (for the node's diagnostics)."""
         left, right = self.foot_forces()
         cop = self.cop()
         com = self.measured_com()
