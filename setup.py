@@ -1,15 +1,18 @@
-import os
 from glob import glob
 
 from setuptools import find_packages, setup
 
 package_name = "nao_com_ik_ros"
 
-# In a plain virtualenv pip installs everything, rclpy and the messages as the ROS 2 Jazzy
-# wheels (CPython 3.10-3.12, x86_64 Linux). Under colcon, with a ROS 2 environment sourced
-# (AMENT_PREFIX_PATH set), rosdep provides the package.xml keys and nothing comes from the
-# index: the console scripts setuptools writes there check install_requires at start-up, so
-# only what such an install has is declared.
+# Requirements are the same wherever the package is built (no look at the building shell):
+# the numerics below are what Ubuntu 24.04's python3-numpy / python3-scipy / python3-yaml
+# provide too, so under colcon rosdep satisfies them from package.xml. What a sourced ROS 2
+# provides comes as extras for a plain virtualenv instead:
+#   [ros]      rclpy and the message packages as the ROS 2 Jazzy wheels (CPython 3.10-3.12,
+#              x86_64 Linux); under colcon rosdep installs them from package.xml
+#   [physics]  MuJoCo for nao_sim's rigid-body physics (mujoco 4 has wheels for CPython
+#              3.11-3.13; without it nao_sim says so once and runs its kinematic servo model)
+#   [plot]     matplotlib for figures;  [test] pytest, hypothesis and the test-only references
 ROS_WHEELS = [
     "ros-jazzy-rclpy[fastrtps]>=7.1",
     "ros-jazzy-std-msgs>=5.3",
@@ -18,13 +21,8 @@ ROS_WHEELS = [
     "ros-jazzy-diagnostic-msgs>=5.3",
     "ros-jazzy-rcl-interfaces>=2.0",
     "ros-jazzy-std-srvs>=5.3",
+    "ros-jazzy-rosgraph-msgs>=2.0",
 ]
-if os.environ.get("AMENT_PREFIX_PATH"):
-    INSTALL_REQUIRES = ["setuptools"]
-else:
-    # mujoco 4.x: wheels for CPython 3.11-3.13 (this machine's 3.11, Jazzy's 3.12).
-    INSTALL_REQUIRES = ["setuptools", "numpy>=1.26", "scipy>=1.11", "PyYAML>=6.0",
-                        "mujoco>=4.0,<5", *ROS_WHEELS]
 
 setup(
     name=package_name,
@@ -32,22 +30,23 @@ setup(
     packages=find_packages(exclude=["test", "test.*"]),
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
-        ("share/" + package_name, ["package.xml"]),
+        ("share/" + package_name, ["package.xml", "LICENSE"]),
         ("share/" + package_name + "/launch", glob("launch/*.launch.py")),
         ("share/" + package_name + "/config", glob("config/*")),
     ],
     python_requires=">=3.10",
-    install_requires=INSTALL_REQUIRES,
+    install_requires=["setuptools", "numpy>=1.26", "scipy>=1.11", "PyYAML>=6.0"],
     extras_require={
+        "ros": ROS_WHEELS,
+        "physics": ["mujoco>=4.0,<5; python_version >= '3.11'"],
         "plot": ["matplotlib>=3.6"],
         "test": ["pytest>=7", "hypothesis>=6.80", "pin>=2.7", "matplotlib>=3.6"],
     },
     zip_safe=True,
     maintainer="nao_com_ik_ros maintainers",
     maintainer_email="maintainers@nao-com-ik-ros.invalid",
-    description="Centre-of-mass inverse kinematics for NAO in double support, as ROS 2 nodes.",
+    description="Centre-of-mass inverse kinematics for the NAO humanoid, served as ROS 2 nodes with a simulated NAO.",
     license="Apache-2.0",
-    tests_require=["pytest"],
     entry_points={
         "console_scripts": [
             "com_ik_node = nao_com_ik_ros.com_ik_node:main",
