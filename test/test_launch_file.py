@@ -15,6 +15,14 @@ def test_launch_file_compiles():
     py_compile.compile(str(LAUNCH_FILE), doraise=True)
 
 
+def test_launch_file_wires_the_stance_enable_and_sim_time():
+    text = LAUNCH_FILE.read_text()
+    assert 'remappings=[("stance", "com_ik/stance")]' in text  # nao_sim follows com_ik's stance
+    for argument in ("autostart", "use_sim_time", "real_time_factor", "model"):
+        assert f'DeclareLaunchArgument(\n            "{argument}"' in text, argument
+    assert '"publish_clock": sim_time' in text
+
+
 def test_launch_description_starts_both_nodes_with_their_configs():
     pytest.importorskip("launch_ros")
     pytest.importorskip("ament_index_python")

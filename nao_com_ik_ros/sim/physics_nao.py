@@ -33,13 +33,15 @@ What it measures (all SI; "W" is the support foot's frame):
   should bear weight lifts (normal force below ``lift_fraction`` of the weight for
   ``lift_time``); OK otherwise.
 
-Needs the ``mujoco`` package (``pip install 'mujoco>=4.0,<5'``); :func:`mujoco_available`
-tells whether it is there.
+Needs the ``mujoco`` package (``pip install 'mujoco>=4.0,<5'``, the package's ``[physics]``
+extra); :func:`mujoco_available` tells whether it is there. The settings are
+:mod:`.physics_settings`, the falls/slips/lifts and the status :mod:`.physics_events`, the
+ServoModel-shaped view of the measured joints :mod:`.measured_servos` (all importable from
+here too).
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
 from typing import Mapping, Optional
 
 import numpy as np
@@ -47,149 +49,21 @@ import numpy as np
 from ..exceptions import InvalidInputError
 from ..kinematics.forward_kinematics import body_poses
 from ..model import ALL_JOINT_NAMES, load_model
-from .mujoco_model import (FLOOR_GEOM, GRAVITY, LEFT_SOLE_GEOM,
-                           RIGHT_SOLE_GEOM, ROOT_BODY, MujocoSettings, actuator_joint_names,
-                           mjcf_xml, sole_corners)
-from ..solver.support_polygon import convex_hull, signed_distance
-from .servo_model import POSTURES, CommandOutcome, ServoModel, validate_model_and_posture
+from ..solver.support_polygon import convex_hull
+from .measured_servos import MeasuredServos
+from .mujoco_model import (FLOOR_GEOM, GRAVITY, LEFT_SOLE_GEOM, RIGHT_SOLE_GEOM, ROOT_BODY,
+                           actuator_joint_names, mjcf_xml, sole_corners)
+from .physics_events import (ERROR, OK, SLIP_HOLD, WARN, FootContact, PhysicsEvents, SlipEvent,
+                             polygon_margin, wrap_angle, yaw_of)
+from .physics_settings import SUPPORTS, PhysicsSettings, mujoco_available
+from .servo_model import POSTURES, CommandOutcome, ServoModel
 
-OK, WARN, ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
-SUPPORTS = ("double", "left", "right")
-SLIP_HOLD = 2.0  #: s a slip stays on the status after it happened
-
-
-def mujoco_available() -> bool:
-    """True when the ``mujoco`` module imports."""
-    try:
-        import mujoco  # noqa: F401
-    except ImportError:
-        return False
-    return True
+__all__ = ["PhysicsNao", "PhysicsSettings", "MeasuredServos", "FootContact", "SlipEvent",
+           "mujoco_available", "polygon_margin", "convex_hull", "SUPPORTS", "SLIP_HOLD",
+           "OK", "WARN", "ERROR"]
 
 
-@dataclass(frozen=True)
-class PhysicsSettings(MujocoSettings):
-    """Settings of :class:`PhysicsNao` (SI units) and their defaults.
-
-    Inherits the model's physical parameters from :class:`~.mujoco_model.MujocoSettings`:
-    ``timestep`` (0.001 s), ``kp`` (400 N·m/rad), ``kv`` (4 N·m·s/rad), ``torque_scale``
-    (1.0 × URDF effort), ``friction`` (1.0), ``armature_scale`` (1.0).
-    """
-
-    model: str = "v50"  #: "v33" | "v40" | "v50"
-    time_constant: float = 0.03  #: s, the joints' overall first-order lag (as the kinematic servos)
-    velocity_scale: float = 1.0  #: × the joints' velocity limits (reference rate limit)
-    initial_posture: str = "stand"  #: a name of ``servo_model.POSTURES``
-    integral_gain: float = 5.0  #: 1/s, servo integral action (0: pure PD)
-    integral_limit: float = 0.01  #: rad, bound of the integral correction
-    support: str = "double"  #: "double" | "left" | "right": which feet should bear weight
-    #: W for the COM, CoP and polygons: "foot" (the support sole's frame) or "ankles" (in
-    #: double support DESIGN §1's frame of the two ankles; the support sole's otherwise)
-    com_frame: str = "foot"
-    fall_tilt: float = math.radians(45.0)  #: rad, torso tilt from vertical that is a fall
-    slip_distance: float = 0.002  #: m, loaded ankle travel on the floor that is a slip
-    slip_yaw: float = math.radians(1.0)  #: rad, loaded foot turn on the floor that is a slip
-    lift_fraction: float = 0.03  #: × body weight: below it a foot is off the ground
-    lift_time: float = 0.05  #: s, a weight-bearing foot off the ground that long has lifted
-
-    def validate(self) -> None:
-        super().validate()
-        validate_model_and_posture(self.model, self.initial_posture)
-        if self.com_frame not in ("foot", "ankles"):
-            raise InvalidInputError("com_frame", f"unknown frame {self.com_frame!r}; expected "
-                                                 "foot or ankles")
-        if self.support not in SUPPORTS:
-            raise InvalidInputError("support", f"unknown support {self.support!r}; expected one of "
-                                               f"{', '.join(SUPPORTS)}")
-        for name in ("time_constant", "integral_gain", "integral_limit", "slip_distance",
-                     "slip_yaw", "lift_fraction", "lift_time"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                raise InvalidInputError(name, f"must be a finite number >= 0, got {value!r}")
-        if not (isinstance(self.velocity_scale, (int, float)) and math.isfinite(self.velocity_scale)
-                and self.velocity_scale > 0):
-            raise InvalidInputError("velocity_scale", f"must be > 0, got {self.velocity_scale!r}")
-        if not 0.0 < self.fall_tilt < math.pi:
-            raise InvalidInputError("fall_tilt", f"must be in (0, pi) rad, got {self.fall_tilt!r}")
-
-    @classmethod
-    def parameter_defaults(cls) -> dict[str, object]:
-        return {f.name: f.default for f in fields(cls)}
-
-
-@dataclass(frozen=True)
-class FootContact:
-    """One sole's contact with the floor at the last step (world frame)."""
-
-    normal_force: float  #: N, sum of the normal contact forces
-    cop: Optional[np.ndarray]  #: (3,) m, the sole's centre of pressure, None without contact
-
-
-@dataclass(frozen=True)
-class SlipEvent:
-    foot: str  #: "left" | "right"
-    distance: float  #: m, ankle travel on the floor since the foot was placed
-    yaw: float  #: rad, turn since the foot was placed
-    time: float  #: s, sim time
-
-
-def polygon_margin(polygon: np.ndarray, point) -> float:
-    """Signed distance (m) from ``point`` (x, y) to the edge of a convex counter-clockwise
-    ``polygon``: positive inside, negative outside; −inf for an empty polygon."""
-    poly = np.asarray(polygon, dtype=float).reshape(-1, 2)
-    if len(poly) == 0:
-        return -math.inf
-    if len(poly) == 1:
-        return -float(np.linalg.norm(np.asarray(point, dtype=float)[:2] - poly[0]))
-    return signed_distance(point, poly)
-
-
-def _yaw_of(rot: np.ndarray) -> float:
-    return math.atan2(rot[1, 0], rot[0, 0])
-
-
-def _wrap(angle: float) -> float:
-    return math.atan2(math.sin(angle), math.cos(angle))
-
-
-class MeasuredServos:
-    """The :class:`ServoModel` attributes a node reads, for a :class:`PhysicsNao`: ``names``,
-    ``positions`` / ``velocities`` measured (rad, rad/s), ``targets`` the commanded ones,
-    ``command`` / ``position_dict`` / ``time_constant`` as on the kinematic servo model."""
-
-    def __init__(self, sim: "PhysicsNao") -> None:
-        self._sim = sim
-        self.names = sim.names
-        self.index = {n: i for i, n in enumerate(self.names)}
-
-    @property
-    def positions(self) -> np.ndarray:
-        return self._sim.joint_positions()
-
-    @property
-    def velocities(self) -> np.ndarray:
-        return self._sim.joint_velocities()
-
-    @property
-    def targets(self) -> np.ndarray:
-        return self._sim.reference.targets
-
-    @property
-    def time_constant(self) -> float:
-        return self._sim.time_constant
-
-    @time_constant.setter
-    def time_constant(self, value: float) -> None:
-        self._sim.set_time_constant(value)
-
-    def command(self, targets: Mapping[str, float]) -> CommandOutcome:
-        return self._sim.set_targets(targets)
-
-    def position_dict(self) -> dict[str, float]:
-        return self._sim.position_dict()
-
-
-class PhysicsNao:
+class PhysicsNao(PhysicsEvents):
     """A simulated NAO with MuJoCo physics (26 joints, 25 motors, two box soles on a floor).
 
     Construct, :meth:`set_targets`, :meth:`step`, read :meth:`joint_positions`,
@@ -426,7 +300,7 @@ class PhysicsNao:
 
     def foot_yaw(self) -> dict[str, float]:
         """Each foot's yaw on the floor (rad) since the last reset."""
-        return {side: _wrap(_yaw_of(self.mj_data.xmat[self._ankle[side]].reshape(3, 3))
+        return {side: wrap_angle(yaw_of(self.mj_data.xmat[self._ankle[side]].reshape(3, 3))
                             - self._initial_foot_yaw[side]) for side in ("left", "right")}
 
     # ----------------------------------------------------------------- contact
@@ -505,101 +379,3 @@ class PhysicsNao:
         """Signed distance (m) of the CoP to the support polygon's edge (−inf: no contact)."""
         c = self.cop()
         return -math.inf if c is None else polygon_margin(self.support_polygon(), c[:2])
-
-    # ----------------------------------------------------------------- events
-
-    def _foot_placement(self, side: str) -> tuple[np.ndarray, float]:
-        body = self._ankle[side]
-        return self.mj_data.xpos[body][:2].copy(), _yaw_of(self.mj_data.xmat[body].reshape(3, 3))
-
-    def _expected_feet(self) -> tuple[str, ...]:
-        return ("left", "right") if self.support == "double" else (self.support,)
-
-    def _check_events(self) -> None:
-        s, now = self.settings, self.sim_time
-        if self.fallen is None:
-            tilt = self.torso_tilt()
-            if tilt > s.fall_tilt:
-                self.fallen = f"torso tilted {math.degrees(tilt):.0f}° from vertical"
-            elif self._bumps:
-                self.fallen = f"{', '.join(sorted(self._bumps))} touching the ground"
-            if self.fallen is not None:
-                self.fallen_time = now
-        limit = s.lift_fraction * self.weight
-        for side in ("left", "right"):
-            loaded = self._contacts[side].normal_force > limit
-            position, yaw = self._foot_placement(side)
-            anchor_position, anchor_yaw = self._anchors[side]
-            if loaded:
-                self._low_since[side] = None
-                moved = float(np.linalg.norm(position - anchor_position))
-                turned = _wrap(yaw - anchor_yaw)
-                if moved > s.slip_distance or abs(turned) > s.slip_yaw:
-                    self.slips.append(SlipEvent(side, moved, turned, now))
-                    self._slip_totals[side] += moved
-                    self._anchors[side] = (position, yaw)
-            else:
-                self._anchors[side] = (position, yaw)  # in the air: placed where it lands
-                if self._low_since[side] is None:
-                    self._low_since[side] = now
-
-    def lifted_feet(self) -> tuple[str, ...]:
-        """Feet that should bear weight but have been off the ground for ``lift_time``."""
-        now = self.sim_time
-        return tuple(side for side in self._expected_feet()
-                     if self._low_since[side] is not None
-                     and now - self._low_since[side] >= self.settings.lift_time)
-
-    def recent_slips(self) -> list[SlipEvent]:
-        now = self.sim_time
-        return [e for e in self.slips if now - e.time <= SLIP_HOLD]
-
-    def status_level(self) -> int:
-        """The level :meth:`status` would give now, cheaply."""
-        if self.fallen:
-            return ERROR
-        return WARN if self.recent_slips() or self.lifted_feet() else OK
-
-    def status(self) -> tuple[int, str, tuple[tuple[str, str], ...]]:
-        """(level, message, key-values) of the physical robot (for the node's diagnostics)."""
-        left, right = self.foot_forces()
-        cop = self.cop()
-        com = self.measured_com()
-        rpy = self.torso_rpy()
-        yaw = self.foot_yaw()
-        values = [
-            ("physics", "mujoco"),
-            ("sim_time_s", f"{self.sim_time:.3f}"),
-            ("support", self.support),
-            ("left_normal_force_n", f"{left:.2f}"),
-            ("right_normal_force_n", f"{right:.2f}"),
-            ("cop_x_m", "nan" if cop is None else f"{cop[0]:.5f}"),
-            ("cop_y_m", "nan" if cop is None else f"{cop[1]:.5f}"),
-            ("com_x_m", f"{com[0]:.5f}"), ("com_y_m", f"{com[1]:.5f}"), ("com_z_m", f"{com[2]:.5f}"),
-            ("com_margin_m", f"{self.com_margin():.4f}"),
-            ("cop_margin_m", f"{self.cop_margin():.4f}"),
-            ("torso_tilt_deg", f"{math.degrees(self.torso_tilt()):.2f}"),
-            ("torso_yaw_deg", f"{math.degrees(rpy[2]):.2f}"),
-            ("left_foot_yaw_deg", f"{math.degrees(yaw['left']):.2f}"),
-            ("right_foot_yaw_deg", f"{math.degrees(yaw['right']):.2f}"),
-            ("left_slip_m", f"{self._slip_totals['left']:.4f}"),
-            ("right_slip_m", f"{self._slip_totals['right']:.4f}"),
-            ("slips", str(len(self.slips))),
-            ("fallen", "true" if self.fallen else "false"),
-        ]
-        values = tuple(values)
-        if self.fallen:
-            return ERROR, f"fallen: {self.fallen}", values
-        problems = []
-        recent = self.recent_slips()
-        for side in ("left", "right"):
-            events = [e for e in recent if e.foot == side]
-            if events:
-                last = events[-1]
-                problems.append(f"{side} foot slipped ({last.distance * 1e3:.1f} mm, "
-                                f"{math.degrees(last.yaw):.1f}°)")
-        for side in self.lifted_feet():
-            problems.append(f"{side} foot lifted unexpectedly")
-        if problems:
-            return WARN, "; ".join(problems), values
-        return OK, "standing", values
