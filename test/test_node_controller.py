@@ -1,5 +1,6 @@
 """The com_ik node's logic without ROS: ticks, bad input, unreachable targets, feedback."""
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -305,3 +306,20 @@ def test_config_files_list_every_parameter_with_its_default():
         assert params == defaults, file
         for name, value in params.items():  # ROS types are strict: 0.1 not 0, "v50" not v50
             assert type(value) is type(defaults[name]), name
+
+
+def test_an_other_foot_yaw_whose_posture_the_tick_would_refuse_is_refused_at_once():
+    # ankles 0.14 m apart, the COM out over the right foot's outer edge (its closest posture,
+    # 76 mm inside the polygon): turning that foot by +0.3 rad brings an edge 3 mm closer,
+    # -0.3 rad takes it away
+    controller = ComIkController(ComIkSettings(initial_ankle_distance=0.14), clock=FakeClock())
+    assert controller.command_target("support", (0.02, -0.165, 0.21)) is None
+    run(controller, 20)
+    assert 0.074 < controller.served_margin < 0.078
+    strict = ComIkSettings(initial_ankle_distance=0.14, min_support_margin=0.074)
+    controller.check_settings(strict)
+    controller.apply_settings(strict)
+    with pytest.raises(InvalidInputError) as info:  # not a success the tick would then undo
+        controller.check_settings(replace(strict, other_foot_yaw=0.3))
+    assert info.value.field == "other_foot_yaw" and "min_support_margin" in str(info.value)
+    controller.check_settings(replace(strict, other_foot_yaw=-0.3))

@@ -219,6 +219,21 @@ class ComIkController(ComIkCommands):
                 self._trial(self._accepted_target, self.torso_rpy, stance)
             except InvalidInputError as exc:
                 raise InvalidInputError(name, f"refused: {exc}") from exc
+            self._check_stable(stance, settings.min_support_margin, name)
+
+    def _check_stable(self, stance: StanceCommand, minimum: float, name: str) -> None:
+        """Solve the command in force in ``stance`` (a parameter set is answered only once the
+        change is known to be served: a posture below ``minimum`` would be refused at the
+        tick, after ``ros2 param set`` had reported success)."""
+        if self.joint_positions is None:
+            return  # nothing served yet: the first posture is served whatever its margin
+        result = self.solver.solve(**self._request(self._accepted_target, self.torso_rpy, stance),
+                                   initial=self.last_result, upper_body=self.upper_body or None)
+        margin = self._margin(result, stance)
+        if margin is not None and margin < minimum:
+            raise InvalidInputError(name, f"refused: the solved posture puts the COM projection "
+                                          f"{1000.0 * margin:.1f} mm from the support polygon's "
+                                          f"edge, below min_support_margin ({1000.0 * minimum:.1f} mm)")
 
     def apply_settings(self, settings: ComIkSettings) -> list[str]:
         """Take on ``settings`` (checked by :meth:`check_settings`) from the next tick on.
@@ -421,11 +436,12 @@ class ComIkController(ComIkCommands):
         self._job = None
         self._runner.close()
 
-    def _margin(self, result) -> float | None:
-        """The static stability margin (m) of a result, checked every tick: with planted feet
-        from the stance's own polygon (the feet's yaws are fixed; kept per stance), else the
-        result's (free feet: the polygon turns with the solved foot yaws)."""
-        stance = self.stance
+    def _margin(self, result, stance: StanceCommand | None = None) -> float | None:
+        """The static stability margin (m) of a result in ``stance`` (default: the one in
+        force), checked every tick: with planted feet from the stance's own polygon (the
+        feet's yaws are fixed; kept per stance), else the result's (free feet: the polygon
+        turns with the solved foot yaws)."""
+        stance = stance or self.stance
         if stance.feet != "planted":
             return getattr(result, "support_margin", None)
         polygon = self._polygons.get(stance)
