@@ -32,7 +32,7 @@ force (a planned motion's reference plugs in there). Behaviour:
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Callable, Mapping
 
 import numpy as np
@@ -41,6 +41,7 @@ from ..exceptions import InvalidInputError
 from ..model import ALL_JOINT_NAMES, LEG_JOINT_NAMES
 from ..solver.support_polygon import planted_stance_polygon, signed_distance
 from .com_ik_commands import TOPIC_FIELDS, ComIkCommands, Rejection
+from .com_ik_runtime_settings import ComIkRuntimeSettings
 from .com_ik_settings import ComIkSettings
 from .com_ik_status import ERROR, OK, STALE, WARN, StatusReport, status_level, status_report
 from .measured_com import measured_com_in_w
@@ -107,7 +108,7 @@ def _status_of(result) -> str:
     return str(getattr(result.status, "value", result.status))
 
 
-class ComIkController(ComIkCommands):
+class ComIkController(ComIkRuntimeSettings, ComIkCommands):
     """The com_ik node's state and tick, independent of ROS.
 
     ``clock`` (s) stamps rejections and times their hold; ``solve_clock`` (s) measures each
@@ -190,70 +191,6 @@ class ComIkController(ComIkCommands):
     def stop(self) -> None:
         """End a run (the node's disable): a solve in progress is dropped."""
         self._cancel()
-
-    # --- parameters set at run time -------------------------------------------------------
-
-    def _changed(self, settings: ComIkSettings) -> list[str]:
-        old = self.settings
-        return [f.name for f in fields(settings) if getattr(settings, f.name) != getattr(old, f.name)]
-
-    def check_settings(self, settings: ComIkSettings) -> None:
-        """Raise InvalidInputError (naming the parameter) if ``settings`` cannot be taken on now.
-
-        Read-only parameters must not change; a changed ``feet`` or ``other_foot_yaw`` must
-        give a stance whose soles are apart and which the solver accepts (one trial pass,
-        as for the command topics).
-        """
-        settings.validate()
-        changed = self._changed(settings)
-        for name in changed:
-            spec = next(f for f in fields(settings) if f.name == name).metadata.get("parameter")
-            if spec is not None and spec.read_only:
-                raise InvalidInputError(name, "is read-only: set it at start-up")
-        stance_parameters = [n for n in ("feet", "other_foot_yaw") if n in changed]
-        if stance_parameters:
-            name = stance_parameters[0]
-            try:
-                stance = self._stance_with(settings.feet, settings.other_foot_yaw)
-                stance.check_soles_apart(settings.model, name)
-                self._trial(self._accepted_target, self.torso_rpy, stance)
-            except InvalidInputError as exc:
-                raise InvalidInputError(name, f"refused: {exc}") from exc
-            self._check_stable(stance, settings.min_support_margin, name)
-
-    def _check_stable(self, stance: StanceCommand, minimum: float, name: str) -> None:
-        """Solve the command in force in ``stance`` (a parameter set is answered only once the
-        change is known to be served: a posture below ``minimum`` would be refused at the
-        tick, after ``ros2 param set`` had reported success)."""
-        if self.joint_positions is None:
-            return  # nothing served yet: the first posture is served whatever its margin
-        result = self.solver.solve(**self._request(self._accepted_target, self.torso_rpy, stance),
-                                   initial=self.last_result, upper_body=self.upper_body or None)
-        margin = self._margin(result, stance)
-        if margin is not None and margin < minimum:
-            raise InvalidInputError(name, f"refused: the solved posture puts the COM projection "
-                                          f"{1000.0 * margin:.1f} mm from the support polygon's "
-                                          f"edge, below min_support_margin ({1000.0 * minimum:.1f} mm)")
-
-    def apply_settings(self, settings: ComIkSettings) -> list[str]:
-        """Take on ``settings`` (checked by :meth:`check_settings`) from the next tick on.
-
-        Returns the names of the parameters that changed. A changed tolerance rebuilds the
-        solver; a changed ``feet`` or ``other_foot_yaw`` changes the stance in force.
-        """
-        from ..solver import ComIkSolver  # noqa: PLC0415
-
-        changed = self._changed(settings)
-        if changed:
-            self._cancel()  # solved under the old settings: not wanted any more
-        old, self.settings = self.settings, settings
-        if settings.tolerance != old.tolerance:
-            self.solver = ComIkSolver(model=settings.model, tolerance=settings.tolerance,
-                                      hip_yaw_pitch=settings.hip_yaw_pitch)
-        if "feet" in changed or "other_foot_yaw" in changed:
-            self.stance = self._stance_with(settings.feet, settings.other_foot_yaw)
-        self._final_key = None  # the next tick solves again under the new settings
-        return changed
 
     # --- the tick -------------------------------------------------------------------------
 
