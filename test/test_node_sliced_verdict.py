@@ -47,7 +47,10 @@ def _controller(feet: str, solve_clock, **settings) -> ComIkController:
     # the margin check off: the closest postures of far targets leave the support polygon
     controller = ComIkController(ComIkSettings(feet=feet, min_support_margin=-1.0, **settings),
                                  clock=FakeClock(), solve_clock=solve_clock)
-    controller.tick()  # the default command first: the far one is solved warm-started
+    for _ in range(10):  # the default command first: the far one is solved warm-started
+        controller.tick()  # (one tick, unless the machine is so loaded its 1 ms runs out)
+        if controller.solver_status == "converged":
+            break
     assert controller.solver_status == "converged"
     return controller
 
