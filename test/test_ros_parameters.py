@@ -126,6 +126,15 @@ def test_runtime_changes_take_effect_at_the_next_tick(graph):
     assert p.spin_until(lambda: p.ik_status[-1].values["status"] == "converged", 3.0)
     assert graph.set("com_ik", "other_foot_yaw", 0.0).successful
 
+    # the simulation's pace: simulated seconds per wall-clock second
+    import time
+    assert graph.set("nao_sim", "real_time_factor", 2.0).successful
+    p.spin(0.2)
+    started, sim_started = time.monotonic(), graph.sim.sim_time
+    p.spin(1.0)
+    pace = (graph.sim.sim_time - sim_started) / (time.monotonic() - started)
+    assert graph.set("nao_sim", "real_time_factor", 1.0).successful
+    assert 1.5 < pace < 2.2, pace
     assert graph.set("nao_sim", "time_constant", 0.05).successful
     assert graph.sim.sim.servos.time_constant == 0.05
     assert graph.set("com_ik", "status_rate", 20.0).successful and graph.ik.settings.status_rate == 20.0
