@@ -21,17 +21,15 @@ from functools import lru_cache
 import numpy as np
 
 from ..model import load_model
+from ..model.body_shapes import SOLE_LENGTH, SOLE_WIDTH, sole_rectangle
 
-#: NAO's sole (m): length along the foot's x, width along its y
-SOLE_LENGTH = 0.16
-SOLE_WIDTH = 0.088
+__all__ = ["SOLE_LENGTH", "SOLE_WIDTH", "sole_outline", "sole_in_plane", "sole_separation",
+           "soles_overlap", "SOLE_BELOW_ANKLE"]
 
 
 @lru_cache(maxsize=None)
 def _outline(version: str, side: str) -> tuple[tuple[float, float], ...]:
-    fsr = load_model(version).sole_outline(side)
-    cx, cy = 0.5 * (fsr.min(axis=0) + fsr.max(axis=0))
-    hx, hy = SOLE_LENGTH / 2.0, SOLE_WIDTH / 2.0
+    (cx, cy), (hx, hy) = sole_rectangle(load_model(version), side)
     # counter-clockwise from the front left corner
     return ((cx + hx, cy + hy), (cx - hx, cy + hy), (cx - hx, cy - hy), (cx + hx, cy - hy))
 

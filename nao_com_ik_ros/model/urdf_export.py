@@ -3,12 +3,16 @@
 One link per movable body: ``torso`` (the root) and ``<joint name>_link`` for the body each
 revolute joint moves, with the lumped mass and COM the package carries; the named fixed
 frames (``l_sole``, the FSRs, ...) become massless links on fixed joints. Inertia tensors
-are the lumped ones of the model data (about the body COM, body axes).
+are the lumped ones of the model data (about the body COM, body axes). With ``visuals``
+each link also carries the simple shapes of :mod:`.body_shapes` (boxes, cylinders, a
+sphere; NAO's meshes are not part of the package), so robot_state_publisher and RViz show
+the robot.
 """
 from __future__ import annotations
 
 from xml.sax.saxutils import quoteattr
 
+from .body_shapes import MATERIALS, Shape, body_shapes
 from .nao_model import NaoModel
 
 def _xyz(v) -> str:
@@ -30,13 +34,37 @@ def _inertial(mass: float, com, inertia) -> str:
             f'    </inertial>\n')
 
 
-def urdf_from_model(model: NaoModel) -> str:
-    """The URDF text of ``model``."""
+_GEOMETRY = {"box": lambda size: f'<box size="{_xyz(size)}"/>',
+             "cylinder": lambda size: f'<cylinder radius="{float(size[0])!r}" length="{float(size[1])!r}"/>',
+             "sphere": lambda size: f'<sphere radius="{float(size[0])!r}"/>'}
+
+
+def _visual(shape: Shape) -> str:
+    return (f'    <visual>\n'
+            f'      <origin xyz="{_xyz(shape.xyz)}" rpy="{_xyz(shape.rpy)}"/>\n'
+            f'      <geometry>{_GEOMETRY[shape.kind](shape.size)}</geometry>\n'
+            f'      <material name="{shape.material}"/>\n'
+            f'    </visual>\n')
+
+
+def urdf_from_model(model: NaoModel, visuals: bool = True) -> str:
+    """The URDF text of ``model``, with the visual shapes unless ``visuals`` is False."""
+    shapes: dict[str, list[Shape]] = {}
+    for shape in body_shapes(model) if visuals else ():
+        shapes.setdefault(shape.body, []).append(shape)
+
+    def link(body: str, mass: float, com, inertia) -> str:
+        return (f'  <link name="{link_name(body)}">\n' + _inertial(mass, com, inertia)
+                + "".join(_visual(s) for s in shapes.get(body, ())) + '  </link>\n')
+
     parts = ['<?xml version="1.0"?>\n', f'<robot name={quoteattr("nao_" + model.version)}>\n']
-    parts.append('  <link name="torso">\n' + _inertial(model.torso_mass, model.torso_com, model.torso_inertia) + '  </link>\n')
+    if visuals:
+        parts += [f'  <material name="{name}"><color rgba="{_xyz(rgba)}"/></material>\n'
+                  for name, rgba in MATERIALS.items()]
+    parts.append(link("", model.torso_mass, model.torso_com, model.torso_inertia))
     for joint in model.joints.values():
         child = link_name(joint.name)
-        parts.append(f'  <link name="{child}">\n' + _inertial(joint.mass, joint.com, joint.inertia) + '  </link>\n')
+        parts.append(link(joint.name, joint.mass, joint.com, joint.inertia))
         parts.append(
             f'  <joint name="{joint.name}" type="revolute">\n'
             f'    <parent link="{link_name(joint.parent)}"/>\n'

@@ -27,39 +27,20 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch, Polygon
 
-from ..kinematics.forward_kinematics import body_poses, frame_pose
-from ..kinematics.sole_outline import sole_outline
+from ..kinematics.forward_kinematics import body_poses
 from ..kinematics.rotations import rpy_to_matrix
+from ..kinematics.stick_figure import CHAINS, stick_figure
+from ..model.body_shapes import HEAD_RADIUS
 from ..model import LEG_JOINT_NAMES, NaoModel
 from ..solver import ComIkResult, ComIkSolver
+from ..solver.support_polygon import convex_hull
 from ._figure import (DPI, STATUS_COLOURS, PathLike, fixed, model_names, new_figure, save,
                       status_name)
 
-#: The stick figure's polylines: name -> the points (keys of PostureGeometry.points) it joins.
-CHAINS: Mapping[str, tuple[str, ...]] = {
-    "left leg": ("LHip", "LKnee", "LAnkle", "LSole"),
-    "right leg": ("RHip", "RKnee", "RAnkle", "RSole"),
-    "left arm": ("LShoulder", "LElbow", "LWrist", "LHand"),
-    "right arm": ("RShoulder", "RElbow", "RWrist", "RHand"),
-    "pelvis": ("LHip", "RHip"),
-    "shoulders": ("LShoulder", "Neck", "RShoulder"),
-    "spine": ("Pelvis", "Torso", "Neck"),
-}
-#: Point name -> (body frame of the model, offset in that frame (m)).
-POINTS: Mapping[str, tuple[str, tuple[float, float, float]]] = {
-    "Torso": ("", (0.0, 0.0, 0.0)),
-    "Neck": ("HeadYaw", (0.0, 0.0, 0.0)),
-    **{f"{s}{name}": (f"{s}{joint}", (0.0, 0.0, 0.0))
-       for s in "LR"
-       for name, joint in (("Hip", "HipYawPitch"), ("Knee", "KneePitch"), ("Ankle", "AnkleRoll"),
-                           ("Shoulder", "ShoulderPitch"), ("Elbow", "ElbowYaw"),
-                           ("Wrist", "WristYaw"), ("Hand", "Hand"))},
-}
 #: Where each leg joint is drawn (its joint origin); HipYawPitch/Roll/Pitch share the hip.
 JOINT_POINT = {f"{s}{j}": f"{s}{p}" for s in "LR" for j, p in (
     ("HipYawPitch", "Hip"), ("HipRoll", "Hip"), ("HipPitch", "Hip"), ("KneePitch", "Knee"),
     ("AnklePitch", "Ankle"), ("AnkleRoll", "Ankle"))}
-HEAD_RADIUS = 0.055  #: m, the head drawn as a circle around HeadPitch + (0, 0, 0.055)
 LIMIT_TOLERANCE = 1e-4  #: rad: a joint this close to a limit counts as binding
 STRETCH_TOLERANCE = 1e-5  #: m: hip–ankle this close to thigh + tibia counts as stretched
 
@@ -76,7 +57,7 @@ AXIS_HINTS = {"x": "x [mm]  (forward →)", "y": "y [mm]  (robot's left →)", "
 class PostureGeometry:
     """Everything the posture figure draws, in W (m)."""
 
-    points: dict[str, np.ndarray]  #: stick-figure points (see POINTS, plus LSole/RSole/Pelvis)
+    points: dict[str, np.ndarray]  #: stick-figure points (stick_figure.POINTS, plus LSole/RSole/Pelvis)
     soles: dict[str, np.ndarray]  #: "L"/"R" -> 4×3 FSR corners (FL, FR, RR, RL)
     foot_forward: dict[str, np.ndarray]  #: "L"/"R" -> the sole's x axis in W (unit; its yaw)
     support_polygon: np.ndarray  #: k×2 convex hull (x, y) of the weight-bearing soles, counter-clockwise
@@ -88,27 +69,6 @@ class PostureGeometry:
     joint_positions: dict[str, float] = field(default_factory=dict)  #: all joints drawn (rad)
     bearing: tuple[str, ...] = ("L", "R")  #: the sides whose soles bear weight
     outlines: dict[str, np.ndarray] = field(default_factory=dict)  #: "L"/"R" -> 4×3 sole outline corners
-
-
-def _convex_hull(points: np.ndarray) -> np.ndarray:
-    """Andrew's monotone chain; counter-clockwise, no repeated first point."""
-    pts = sorted(set(map(tuple, np.round(points, 12))))
-    if len(pts) <= 2:
-        return np.array(pts)
-
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower, upper = [], []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
-            lower.pop()
-        lower.append(p)
-    for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
-            upper.pop()
-        upper.append(p)
-    return np.array(lower[:-1] + upper[:-1])
 
 
 def binding_constraints(model: NaoModel, result: ComIkResult,
@@ -142,42 +102,19 @@ def posture_geometry(model: NaoModel, result: ComIkResult,
     at ``upper_body``, 0 where missing), placed by its torso pose."""
     q = {name: float(v) for name, v in (upper_body or {}).items()}
     q.update({name: float(v) for name, v in result.joint_positions.items()})
-    poses = body_poses(model, q)
-    rotation = rpy_to_matrix(*result.torso_rpy)
-    origin = np.asarray(result.torso_position, dtype=float)
-
-    def to_w(p_torso: np.ndarray) -> np.ndarray:
-        return origin + rotation @ np.asarray(p_torso, dtype=float)
-
-    points = {}
-    for name, (body, offset) in POINTS.items():
-        rot, pos = poses[body]
-        points[name] = to_w(pos + rot @ np.asarray(offset))
-    for side, frame in (("L", "l_sole"), ("R", "r_sole")):
-        points[f"{side}Sole"] = to_w(frame_pose(model, poses, frame)[1])
-    points["Pelvis"] = 0.5 * (points["LHip"] + points["RHip"])
-    soles, forward, outlines = {}, {}, {}
-    for side in "LR":
-        rot, pos = poses[f"{side}AnkleRoll"]
-        forward[side] = rotation @ rot[:, 0]
-        corners = [model.frames[f"{side}Fsr{c}_frame"][1] for c in ("FL", "FR", "RR", "RL")]
-        soles[side] = np.array([to_w(pos + rot @ np.asarray(c)) for c in corners])
-        sole_z = model.frames[f"{side.lower()}_sole"][1][2]
-        outlines[side] = np.array([to_w(pos + rot @ np.array([x, y, sole_z]))
-                                   for x, y in sole_outline(side, model.version)])
+    figure = stick_figure(model, q, rpy_to_matrix(*result.torso_rpy), result.torso_position)
+    soles = figure.soles
     bearing = tuple(getattr(result, "bearing", ("L", "R")))
     polygon = getattr(result, "support_polygon", None)
-    hull = np.asarray(polygon) if polygon is not None else _convex_hull(
+    hull = np.asarray(polygon) if polygon is not None else convex_hull(
         np.vstack([soles[side][:, :2] for side in bearing]))
-    head_rot, head_pos = poses["HeadPitch"]
-    head = to_w(head_pos + head_rot @ np.array([0.0, 0.0, HEAD_RADIUS]))
-    return PostureGeometry(points=points, soles=soles, foot_forward=forward, support_polygon=hull,
-                           head_centre=head,
+    return PostureGeometry(points=figure.points, soles=soles, foot_forward=figure.foot_forward,
+                           support_polygon=hull, head_centre=figure.head_centre,
                            com=np.asarray(result.com, dtype=float),
                            target=np.asarray(result.target, dtype=float),
                            ground_z=-model.legs.foot_height,
-                           bindings=binding_constraints(model, result, poses), joint_positions=q,
-                           bearing=bearing, outlines=outlines)
+                           bindings=binding_constraints(model, result, figure.poses),
+                           joint_positions=q, bearing=bearing, outlines=figure.outlines)
 
 
 # ---------------------------------------------------------------------------- layout
@@ -362,7 +299,7 @@ def _draw_view(ax, view: str, h: int, v: int, g: PostureGeometry) -> None:
             sole = Polygon(corners[:, [h, v]], closed=True, linewidth=1.8, **style)
         else:
             shape = np.vstack([corners[:, [h, v]], P[f"{side}Ankle"][[h, v]]])
-            sole = Polygon(_convex_hull(shape), closed=True, linewidth=1.2, **style)
+            sole = Polygon(convex_hull(shape), closed=True, linewidth=1.2, **style)
         sole.set_gid(f"sole:{side}")
         ax.add_patch(sole)
         if view == "top" and side in g.outlines:  # NAO's whole sole, which the support polygon spans
