@@ -18,6 +18,7 @@ ROS_WHEELS = [
     "ros-jazzy-diagnostic-msgs>=5.3",
     "ros-jazzy-rcl-interfaces>=2.0",
     "ros-jazzy-std-srvs>=5.3",
+    "ros-jazzy-visualization-msgs>=5.3",
 ]
 if os.environ.get("AMENT_PREFIX_PATH"):
     INSTALL_REQUIRES = ["setuptools"]

@@ -12,6 +12,8 @@ Publishes:
   ``joint_commands``      sensor_msgs/JointState           the 12 leg joints, positions, every tick
   ``~/com``               geometry_msgs/PointStamped       COM of the commanded posture (``support``)
   ``~/status``            diagnostic_msgs/DiagnosticArray  one status ``<node>: solver``
+  ``~/markers``           visualization_msgs/MarkerArray   target, COM, support polygon (``support``)
+  ``leg_position_controller/commands``  std_msgs/Float64MultiArray  with ``outputs`` forward_command
 
 QoS: :mod:`nao_com_ik_ros.ros.qos`. Parameters: :class:`ComIkSettings` (``config/com_ik.yaml``),
 declared with descriptors; the ones not read-only may be set while the node runs. Behaviour
@@ -37,7 +39,10 @@ from .exceptions import InvalidInputError
 from .model import LEG_JOINT_NAMES
 from .nodes.com_ik_controller import ERROR, ComIkController, ComIkSettings, Rejection, TickOutput
 from .nodes.node_support import LogThrottle, call_guarded
+from .nodes.scene import controller_scene
 from .ros import conversions
+from .ros.command_outputs import CommandOutputs
+from .ros.markers import MarkerPublisher
 from .ros.parameters import SettingsParameters
 from .ros.qos import command_qos, measurement_qos
 
@@ -78,6 +83,8 @@ class ComIkNode(Node):
         self._com = conversions.PointStampedWriter(SUPPORT_FRAME)
         self._com_pub = self.create_publisher(PointStamped, "~/com", qos)
         self._status_pub = self.create_publisher(DiagnosticArray, "~/status", qos)
+        self.outputs = CommandOutputs(self, qos)  # parameters outputs, forward_command_joints
+        self.markers = MarkerPublisher(self, lambda: controller_scene(self.controller))
         self.create_subscription(PointStamped, "~/target_com",
                                  lambda m: self._guarded("target_com", self._on_target, m), qos)
         self.create_subscription(QuaternionStamped, "~/body_orientation",
@@ -178,8 +185,10 @@ class ComIkNode(Node):
     def _publish_command(self, out: TickOutput, stamp) -> None:
         if out.joint_positions is None:
             return
-        positions = [out.joint_positions[n] for n in LEG_JOINT_NAMES]
-        self._joint_pub.publish(self._joints.fill(stamp, positions))
+        if self.outputs.joint_state:
+            positions = [out.joint_positions[n] for n in LEG_JOINT_NAMES]
+            self._joint_pub.publish(self._joints.fill(stamp, positions))
+        self.outputs.publish(out.joint_positions)
         if out.com is not None:
             self._com_pub.publish(self._com.fill(stamp, out.com))
 

@@ -10,9 +10,13 @@ Publishes at ``rate``: ``joint_states`` (all 26 joints, position + velocity), ``
 ``~/cop`` (geometry_msgs/PointStamped, frame ``support``: the centre of pressure of the
 sole contact forces, on the floor), and, at ``status_rate`` or on change, ``~/status``
 (diagnostic_msgs/DiagnosticArray, ``<node>: servos``; with physics also the normal force
-under each sole, slips, lifts and falls). Serves ``~/reset`` (std_srvs/Trigger): the robot
-stands again in its initial posture. Subscribes ``com_ik/support`` (std_msgs/String, the
-command com_ik takes: which foot bears weight, so one command switches both nodes) and
+under each sole, slips, lifts and falls); ``robot_description`` (std_msgs/String, transient
+local: the model's URDF with simple visuals; parameter ``robot_description``), ``~/markers``
+(visualization_msgs/MarkerArray in ``support``: measured COM, CoP, stick figure, soles; at
+``marker_rate``) and, where ``tf2_msgs`` imports, ``support`` -> ``torso`` on ``/tf``.
+Serves ``~/reset`` (std_srvs/Trigger): the robot stands again in its initial posture.
+Subscribes ``com_ik/support`` (std_msgs/String, the command com_ik takes: which foot bears
+weight, so one command switches both nodes) and
 ``com_ik/other_ankle`` / ``com_ik/ankle_distance`` (where the other ankle is meant to be:
 W's heading in a step stance for the kinematic model).
 With ``physics`` (the default) the robot is simulated by MuJoCo
@@ -42,8 +46,12 @@ from std_srvs.srv import Trigger
 from .exceptions import InvalidInputError
 from .nodes.node_support import LogThrottle, call_guarded
 from .nodes.simulated_nao import CommandProblem, SimSettings
+from .nodes.scene import sim_scene, sim_torso_pose
 from .nodes.simulated_nao_physics import make_simulated_nao
 from .ros import conversions
+from .ros.floating_base import floating_base_broadcaster
+from .ros.markers import MarkerPublisher
+from .ros.robot_description import publish_robot_description
 from .ros.parameters import SettingsParameters
 from .ros.qos import command_qos
 
@@ -95,6 +103,11 @@ class NaoSimDriver(Node):
         self.create_subscription(Float64, "com_ik/ankle_distance",
                                  lambda m: self._guarded("ankle_distance", self._on_ankle_distance, m), qos)
         self.create_service(Trigger, "~/reset", self._on_reset)
+        self.robot_description = publish_robot_description(self, self.sim.model)
+        self.markers = MarkerPublisher(self, lambda: sim_scene(self.sim))
+        self.floating_base, tf_note = floating_base_broadcaster(self)
+        if tf_note:
+            self.get_logger().info(tf_note)
         self._timer = self.create_timer(self._period, lambda: self._guarded("tick", self._on_tick))
         self.get_logger().info(
             f"simulated NAO {s.model} ({'MuJoCo physics' if self.physics else 'kinematic servos'}): "
@@ -165,6 +178,8 @@ class NaoSimDriver(Node):
         stamp = self.get_clock().now().to_msg()
         servos = self.sim.servos
         self._state_pub.publish(self._joints.fill(stamp, servos.positions, servos.velocities))
+        if self.floating_base is not None:
+            self.floating_base.publish(stamp, lambda: sim_torso_pose(self.sim))
         self._com_pub.publish(self._com.fill(stamp, self.sim.measured_com()))
         if self._cop_pub is not None:
             cop = self.sim.cop()
