@@ -30,3 +30,10 @@ com_ik:
     other_foot_yaw: 0.0           # rad: planted mode, the other foot's yaw in W
     min_support_margin: 0.0       # m: refuse postures whose COM projection is less than this inside
                                   # the support polygon (-1.0: allow statically unstable postures)
+    marker_rate: 5.0              # Hz: ~/markers (target, COM, support polygon; only while subscribed)
+    outputs: ["joint_state"]      # command outputs: joint_state (joint_commands), forward_command
+                                  # (leg_position_controller/commands, Float64MultiArray),
+                                  # joint_trajectory (~/joint_trajectory, with the motion planner)
+    forward_command_joints: ["LHipYawPitch", "LHipRoll", "LHipPitch", "LKneePitch", "LAnklePitch",
+                             "LAnkleRoll", "RHipYawPitch", "RHipRoll", "RHipPitch", "RKneePitch",
+                             "RAnklePitch", "RAnkleRoll"]  # forward_command's order (ros2_controllers.yaml)

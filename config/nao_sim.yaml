@@ -9,3 +9,5 @@ nao_sim:
     initial_posture: "stand"   # "stand" (bent knees, soles flat, arms down) or "zero"
     status_rate: 1.0           # Hz: ~/status (also sent at once when it changes)
     physics: true              # MuJoCo rigid-body physics (false: kinematic servo model)
+    marker_rate: 5.0           # Hz: ~/markers (measured COM, CoP, stick figure, soles; only while subscribed)
+    robot_description: true   # publish the URDF on robot_description (false where robot_state_publisher does)

@@ -209,13 +209,21 @@ def test_config_files_list_every_parameter_with_its_default():
 
     import yaml
 
+    from nao_com_ik_ros.nodes.output_settings import (CommandOutputSettings, MarkerSettings,
+                                                      RobotDescriptionSettings)
+    from nao_com_ik_ros.nodes.parameter_spec import parameter_specs
     from nao_com_ik_ros.nodes.simulated_nao import SimSettings
 
+    def extra(*classes) -> dict:  # the visualisation / output parameters beside the main ones
+        return {name: list(d) if isinstance(d, tuple) else d
+                for c in classes for name, d, _ in parameter_specs(c)}
+
     config = pathlib.Path(__file__).resolve().parents[1] / "config"
-    for file, node, settings in (("com_ik.yaml", "com_ik", ComIkSettings),
-                                 ("nao_sim.yaml", "nao_sim", SimSettings)):
+    for file, node, settings, more in (
+            ("com_ik.yaml", "com_ik", ComIkSettings, extra(MarkerSettings, CommandOutputSettings)),
+            ("nao_sim.yaml", "nao_sim", SimSettings, extra(MarkerSettings, RobotDescriptionSettings))):
         params = yaml.safe_load((config / file).read_text())[node]["ros__parameters"]
-        defaults = settings.parameter_defaults()
+        defaults = {**settings.parameter_defaults(), **more}
         assert params == defaults, file
         for name, value in params.items():  # ROS types are strict: 0.1 not 0, "v50" not v50
             assert type(value) is type(defaults[name]), name
