@@ -67,3 +67,15 @@ def test_output_parameters_are_checked():
     for rate in (0.0, -1.0, float("nan"), True):
         with pytest.raises(InvalidInputError, match="marker_rate"):
             MarkerSettings(marker_rate=rate).validate()
+
+
+def test_what_is_drawn_is_worked_out_without_ros_or_matplotlib():
+    import pathlib
+    import subprocess
+    import sys
+
+    code = ("import sys; import nao_com_ik_ros.nodes.scene, nao_com_ik_ros.nodes.output_settings, "
+            "nao_com_ik_ros.model.urdf_export, nao_com_ik_ros.viewers; "
+            "loaded = [m for m in ('rclpy', 'visualization_msgs', 'matplotlib') if m in sys.modules]; "
+            "assert not loaded, loaded")
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=pathlib.Path(__file__).resolve().parents[1])
