@@ -10,4 +10,4 @@ nao_sim:
     status_rate: 1.0           # Hz: ~/status (also sent at once when it changes)
     physics: true              # MuJoCo rigid-body physics (false: kinematic servo model)
     marker_rate: 5.0           # Hz: ~/markers (measured COM, CoP, stick figure, soles; only while subscribed)
-    robot_description: true   # publish the URDF on robot_description (false where robot_state_publisher does)
+    publish_robot_description: true  # the URDF on robot_description (false where robot_state_publisher does)

@@ -68,7 +68,8 @@ def generate_launch_description():
             executable="nao_sim_driver",
             name="nao_sim",
             parameters=[os.path.join(config, "nao_sim.yaml"), {
-                "model": model, "robot_description": LaunchConfiguration("sim_robot_description")}],
+                "model": model,
+                "publish_robot_description": LaunchConfiguration("sim_robot_description")}],
             output="screen",
         ),
     ])

@@ -11,7 +11,7 @@ Publishes at ``rate``: ``joint_states`` (all 26 joints, position + velocity), ``
 sole contact forces, on the floor), and, at ``status_rate`` or on change, ``~/status``
 (diagnostic_msgs/DiagnosticArray, ``<node>: servos``; with physics also the normal force
 under each sole, slips, lifts and falls); ``robot_description`` (std_msgs/String, transient
-local: the model's URDF with simple visuals; parameter ``robot_description``), ``~/markers``
+local: the model's URDF with simple visuals; ``publish_robot_description``), ``~/markers``
 (visualization_msgs/MarkerArray in ``support``: measured COM, CoP, stick figure, soles; at
 ``marker_rate``) and, where ``tf2_msgs`` imports, ``support`` -> ``torso`` on ``/tf``.
 Serves ``~/reset`` (std_srvs/Trigger): the robot stands again in its initial posture.

@@ -96,7 +96,7 @@ def test_a_subscriber_started_later_receives_robot_description(harness):
 
 def test_robot_description_off_leaves_the_topic_to_robot_state_publisher(harness):
     sim = harness.add(NaoSimDriver(context=harness.context, parameter_overrides=[
-        KINEMATIC, Parameter("robot_description", value=False)]))
+        KINEMATIC, Parameter("publish_robot_description", value=False)]))
     harness.spin_until(lambda: False, 0.2)
     assert sim.robot_description is None
     assert harness.listener.get_publishers_info_by_topic("/robot_description") == []
@@ -217,6 +217,10 @@ def test_bad_output_parameters_are_refused_with_the_reason(harness):
         assert not result.successful, parameter.name
         assert words in result.reason, (parameter.name, result.reason)
     assert ik.outputs.settings.outputs == ("joint_state",)  # nothing changed
+    assert ik.markers.lifetime == pytest.approx(0.6)  # three periods at 5 Hz
+    assert ik.set_parameters([Parameter("marker_rate", value=2.0)])[0].successful  # at run time
+    assert ik.markers.lifetime == pytest.approx(1.5)
+    assert ik.markers._timer.timer_period_ns == 500_000_000
     assert tuple(ik.get_parameter("forward_command_joints").value) == LEG_JOINT_NAMES
     with pytest.raises(InvalidInputError, match="outputs"):
         harness.add(ComIkNode("com_ik_bad", context=harness.context,

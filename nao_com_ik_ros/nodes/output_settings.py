@@ -61,14 +61,14 @@ class MarkerSettings:
 class RobotDescriptionSettings:
     """Whether the simulator publishes the URDF on ``robot_description``."""
 
-    robot_description: bool = parameter(True, "true: publish the URDF of the model in use on "
-                                              "robot_description (transient local); false where "
-                                              "robot_state_publisher publishes it", read_only=True)
+    publish_robot_description: bool = parameter(
+        True, "true: publish the URDF of the model in use on robot_description (transient "
+              "local); false where robot_state_publisher publishes it", read_only=True)
 
     def validate(self) -> None:
-        if not isinstance(self.robot_description, bool):
-            raise InvalidInputError("robot_description",
-                                    f"must be true or false, got {self.robot_description!r}")
+        if not isinstance(self.publish_robot_description, bool):
+            raise InvalidInputError("publish_robot_description",
+                                    f"must be true or false, got {self.publish_robot_description!r}")
 
 
 

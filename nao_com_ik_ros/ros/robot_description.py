@@ -30,10 +30,10 @@ def robot_description_qos() -> QoSProfile:
 
 
 def publish_robot_description(node: Node, model: NaoModel) -> Optional[Publisher]:
-    """Declare the ``robot_description`` parameter (read-only bool) and, when it is true,
+    """Declare the ``publish_robot_description`` parameter (read-only) and, when it is true,
     publish ``model``'s URDF once on :data:`TOPIC`; returns the publisher (None when off)."""
     settings = SettingsParameters(node, RobotDescriptionSettings).settings
-    if not settings.robot_description:
+    if not settings.publish_robot_description:
         return None
     publisher = node.create_publisher(String, TOPIC, robot_description_qos())
     publisher.publish(String(data=urdf_from_model(model)))
