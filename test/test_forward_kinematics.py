@@ -197,3 +197,20 @@ def test_rpy_convention_and_round_trips():
         assert np.linalg.norm(quat) == pytest.approx(1.0, abs=1e-15)
         np.testing.assert_allclose(rotations.quaternion_to_matrix(*quat), r, atol=1e-14)
         np.testing.assert_allclose(rotations.quaternion_to_rpy(*quat), (roll, pitch, yaw), atol=1e-12)
+
+
+def test_matrix_to_quaternion_at_every_angle():
+    """Random rotations, half turns (trace −1) and pitch ±90° (gimbal lock for roll/pitch/yaw)."""
+    rng = np.random.default_rng(5)
+    quaternions = [q / np.linalg.norm(q) for q in rng.normal(size=(300, 4))]
+    matrices = [rotations.quaternion_to_matrix(*q) for q in quaternions]
+    matrices += [np.diag(d) for d in ((1.0, -1.0, -1.0), (-1.0, 1.0, -1.0), (-1.0, -1.0, 1.0))]
+    matrices += [rotations.rpy_to_matrix(0.4, p, -2.0) for p in (math.pi / 2, -math.pi / 2)]
+    for r in matrices:
+        q = rotations.matrix_to_quaternion(r)
+        assert np.linalg.norm(q) == pytest.approx(1.0, abs=1e-15) and q[3] >= 0.0
+        np.testing.assert_allclose(rotations.quaternion_to_matrix(*q), r, atol=1e-14)
+    for q in quaternions[:50]:  # the same quaternion back, up to sign
+        sign = 1.0 if q[3] >= 0 else -1.0
+        np.testing.assert_allclose(rotations.matrix_to_quaternion(rotations.quaternion_to_matrix(*q)),
+                                   sign * q, atol=1e-14)

@@ -251,3 +251,26 @@ def test_floating_base_on_tf_where_tf2_msgs_imports(harness):
     _, origin = sim_torso_pose(sim.sim)
     v = t.transform.translation
     np.testing.assert_allclose((v.x, v.y, v.z), origin, atol=1e-6)
+
+
+def test_the_floating_base_transform_puts_the_torso_where_the_simulator_has_it():
+    """The transform's content (built with geometry_msgs, which the wheels have), also for a
+    robot lying on its back (pitch 90°, where roll/pitch/yaw would lose the rotation)."""
+    from geometry_msgs.msg import TransformStamped
+
+    from nao_com_ik_ros.kinematics.forward_kinematics import com_in_torso
+    from nao_com_ik_ros.kinematics.rotations import quaternion_to_matrix, rpy_to_matrix
+    from nao_com_ik_ros.nodes.simulated_nao import SimSettings, SimulatedNao
+    from nao_com_ik_ros.ros.floating_base import fill_transform
+
+    sim = SimulatedNao(SimSettings())
+    sim.set_other_ankle((0.04, -0.1, 0.0))  # a step stance: W turned from the ankle line
+    rotation, origin = sim_torso_pose(sim)
+    for rot, pos in ((rotation, origin), (rpy_to_matrix(0.2, np.pi / 2, -0.7), np.array([0.1, 0.0, -0.2]))):
+        t = fill_transform(TransformStamped(), rclpy.time.Time().to_msg(), rot, pos)
+        q, v = t.transform.rotation, t.transform.translation
+        np.testing.assert_allclose(quaternion_to_matrix(q.x, q.y, q.z, q.w), rot, atol=1e-12)
+        np.testing.assert_allclose((v.x, v.y, v.z), pos, atol=1e-15)
+    q = fill_transform(TransformStamped(), rclpy.time.Time().to_msg(), rotation, origin).transform.rotation
+    com = quaternion_to_matrix(q.x, q.y, q.z, q.w) @ com_in_torso(sim.model, sim.servos.position_dict()) + origin
+    np.testing.assert_allclose(com, sim.measured_com(), atol=1e-12)

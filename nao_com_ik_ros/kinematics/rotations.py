@@ -71,3 +71,26 @@ def rpy_to_quaternion(roll: float, pitch: float, yaw: float) -> tuple[float, flo
             cr * sp * cy + sr * cp * sy,
             cr * cp * sy - sr * sp * cy,
             cr * cp * cy + sr * sp * sy)
+
+
+def matrix_to_quaternion(rotation: np.ndarray) -> tuple[float, float, float, float]:
+    """Unit quaternion (x, y, z, w), w >= 0, of a rotation matrix; exact at every angle
+    (no roll/pitch/yaw in between, so also at pitch ±90°: Shepperd's method, which takes
+    the square root of the largest of 1 + trace and 1 + 2 R_ii − trace)."""
+    r = np.asarray(rotation, dtype=float)
+    trace = r[0, 0] + r[1, 1] + r[2, 2]
+    i = int(np.argmax((r[0, 0], r[1, 1], r[2, 2])))
+    if trace >= r[i, i]:
+        w = 0.5 * math.sqrt(max(0.0, 1.0 + trace))
+        q = ((r[2, 1] - r[1, 2]) / (4 * w), (r[0, 2] - r[2, 0]) / (4 * w), (r[1, 0] - r[0, 1]) / (4 * w), w)
+    else:
+        j, k = (i + 1) % 3, (i + 2) % 3
+        v = [0.0, 0.0, 0.0]
+        v[i] = 0.5 * math.sqrt(max(0.0, 1.0 + 2.0 * r[i, i] - trace))
+        v[j] = (r[j, i] + r[i, j]) / (4 * v[i])
+        v[k] = (r[k, i] + r[i, k]) / (4 * v[i])
+        q = (*v, (r[k, j] - r[j, k]) / (4 * v[i]))
+    q = np.asarray(q) / np.linalg.norm(q)
+    if q[3] < 0.0:
+        q = -q
+    return tuple(float(c) for c in q)

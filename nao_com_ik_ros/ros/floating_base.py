@@ -17,15 +17,26 @@ from geometry_msgs.msg import TransformStamped
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 
-from ..kinematics.rotations import matrix_to_rpy, rpy_to_quaternion
+from ..kinematics.rotations import matrix_to_quaternion
 
 TF_MISSING = ("tf2_msgs is not installed (the ROS 2 Jazzy wheels do not include it): the floating "
               "base support -> torso is not broadcast on /tf; ~/markers show the robot in 'support' "
               "without TF, and a sourced ROS 2 install adds it")
 
 
+def fill_transform(transform: TransformStamped, stamp: Time, rotation, origin) -> TransformStamped:
+    """Set ``transform``'s stamp and its child frame's pose in the parent frame: axes
+    ``rotation`` (3×3) and ``origin`` (m)."""
+    transform.header.stamp = stamp
+    v = transform.transform.translation
+    v.x, v.y, v.z = (float(c) for c in origin)
+    q = transform.transform.rotation
+    q.x, q.y, q.z, q.w = matrix_to_quaternion(np.asarray(rotation, dtype=float))
+    return transform
+
+
 class FloatingBaseBroadcaster:
-    """Sends ``parent`` → ``child`` on ``/tf`` (robot_state_publisher's QoS: reliable, depth 100)."""
+    """Sends ``parent`` → ``child`` on ``/tf`` (reliable, keep last 100, as tf2_ros broadcasts)."""
 
     def __init__(self, node: Node, message_type, parent: str = "support", child: str = "torso") -> None:
         self._type = message_type
@@ -38,14 +49,8 @@ class FloatingBaseBroadcaster:
         ``stamp``, if anyone listens; ``pose`` is called only then. True when sent."""
         if self.publisher.get_subscription_count() == 0:
             return False
-        rotation, origin = pose()
-        t = self._transform
-        t.header.stamp = stamp
-        t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = (
-            float(v) for v in origin)
-        q = t.transform.rotation
-        q.x, q.y, q.z, q.w = rpy_to_quaternion(*matrix_to_rpy(np.asarray(rotation)))
-        self.publisher.publish(self._type(transforms=[t]))
+        fill_transform(self._transform, stamp, *pose())
+        self.publisher.publish(self._type(transforms=[self._transform]))
         return True
 
 
