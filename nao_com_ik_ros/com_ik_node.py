@@ -241,6 +241,10 @@ def main(args=None) -> int:
     except InvalidInputError as exc:
         print(f"[{NODE_NAME}] invalid parameter {exc}", file=sys.stderr)
         return 2
+    except RuntimeError:  # rclpy's RCLError
+        if rclpy.ok():
+            raise
+        # a stop signal shut rclpy down while the executor was building its wait set: a stop
     finally:
         if node is not None:
             node.destroy_node()
