@@ -29,3 +29,9 @@ def test_launch_description_starts_both_nodes_with_their_configs():
 
     nodes = [e for e in description.entities if isinstance(e, Node)]
     assert len(nodes) == 2
+    # and the viewers (RViz, robot_state_publisher), chosen at launch time where installed
+    from launch.actions import DeclareLaunchArgument, OpaqueFunction
+
+    arguments = {e.name for e in description.entities if isinstance(e, DeclareLaunchArgument)}
+    assert {"model", "rviz", "robot_state_publisher"} <= arguments
+    assert any(isinstance(e, OpaqueFunction) for e in description.entities)

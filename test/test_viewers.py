@@ -60,23 +60,3 @@ def test_the_controllers_yaml_lists_the_forward_command_order():
     params = controllers[name]["ros__parameters"]
     assert params["interface_name"] == "position"
     assert tuple(params["joints"]) == CommandOutputSettings().forward_command_joints == LEG_JOINT_NAMES
-
-
-def test_the_launch_file_declares_the_viewer_arguments():
-    """Where launch_ros is installed (a sourced ROS 2 Jazzy; the wheels have no launch)."""
-    import importlib.util
-
-    pytest.importorskip("launch_ros")
-    launch_file = CONFIG.parent / "launch" / "com_ik_sim.launch.py"
-    spec = importlib.util.spec_from_file_location("com_ik_sim_launch", launch_file)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    try:
-        description = module.generate_launch_description()
-    except Exception as exc:  # noqa: BLE001  the package is not installed in an ament index
-        pytest.skip(f"nao_com_ik_ros is not in the ament index here: {exc}")
-    from launch.actions import DeclareLaunchArgument, OpaqueFunction
-
-    arguments = {e.name: e.default_value for e in description.entities if isinstance(e, DeclareLaunchArgument)}
-    assert {"model", "rviz", "robot_state_publisher"} <= set(arguments)
-    assert any(isinstance(e, OpaqueFunction) for e in description.entities)
