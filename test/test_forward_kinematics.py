@@ -10,7 +10,7 @@ import pytest
 from helpers_solver import effective_upper_body, random_reachable_targets
 from nao_com_ik_ros import ComIkSolver
 from nao_com_ik_ros.kinematics import rotations
-from nao_com_ik_ros.kinematics.forward_kinematics import (body_poses, com_in_support, com_in_torso,
+from nao_com_ik_ros.kinematics.forward_kinematics import (body_poses, chain_pose, com_in_support, com_in_torso,
                                                           frame_pose, support_frame)
 from nao_com_ik_ros.model import ALL_JOINT_NAMES, load_model
 from nao_com_ik_ros.model.urdf_export import link_name, urdf_from_model
@@ -214,3 +214,14 @@ def test_matrix_to_quaternion_at_every_angle():
         sign = 1.0 if q[3] >= 0 else -1.0
         np.testing.assert_allclose(rotations.matrix_to_quaternion(rotations.quaternion_to_matrix(*q)),
                                    sign * q, atol=1e-14)
+
+
+def test_chain_pose_is_body_poses_of_one_body():
+    model = load_model("v50")
+    rng = np.random.default_rng(6)
+    for _ in range(20):
+        q = {n: float(rng.uniform(j.lower, j.upper)) for n, j in model.joints.items()}
+        poses = body_poses(model, q)
+        for body in ("LAnkleRoll", "RAnkleRoll", "LHand", "HeadPitch", ""):
+            rot, pos = chain_pose(model, q, body)
+            assert np.array_equal(rot, poses[body][0]) and np.array_equal(pos, poses[body][1]), body

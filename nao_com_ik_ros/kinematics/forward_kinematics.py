@@ -29,6 +29,22 @@ def body_poses(model: NaoModel, joint_positions: Mapping[str, float]) -> dict[st
     return poses
 
 
+def chain_pose(model: NaoModel, joint_positions: Mapping[str, float], body: str) -> Pose:
+    """Pose of one body frame in the torso frame through its own chain only (six joints for
+    a foot instead of all 26): the same products in the same order as :func:`body_poses`,
+    so the same floats."""
+    chain = []
+    while body:
+        joint = model.joints[body]
+        chain.append(joint)
+        body = joint.parent
+    rot, pos = np.eye(3), np.zeros(3)
+    for joint in reversed(chain):
+        q = float(joint_positions.get(joint.name, 0.0))
+        rot, pos = rot @ axis_angle_matrix(joint.axis, q), pos + rot @ np.asarray(joint.origin)
+    return rot, pos
+
+
 def mass_moment(model: NaoModel, joint_positions: Mapping[str, float],
                 bodies: Optional[Sequence[str]] = None) -> np.ndarray:
     """Σ mᵢ (pᵢ + Rᵢ cᵢ) (kg·m) in the torso frame of the torso and the bodies moved by the
@@ -60,9 +76,8 @@ def support_frame(model: NaoModel, joint_positions: Mapping[str, float]) -> Pose
     normal, y the horizontal unit vector from the right ankle to the left ankle,
     x = y × z, origin at the left ankle.
     """
-    poses = body_poses(model, joint_positions)
-    left_rot, left_ankle = poses["LAnkleRoll"]
-    right_rot, right_ankle = poses["RAnkleRoll"]
+    left_rot, left_ankle = chain_pose(model, joint_positions, "LAnkleRoll")
+    right_rot, right_ankle = chain_pose(model, joint_positions, "RAnkleRoll")
     z = left_rot[:, 2] + right_rot[:, 2]
     z /= np.linalg.norm(z)
     y = left_ankle - right_ankle

@@ -20,7 +20,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from ..kinematics.forward_kinematics import body_poses, support_frame
+from ..kinematics.forward_kinematics import chain_pose, support_frame
 from ..kinematics.stick_figure import CHAINS, stick_figure
 from ..solver.support_polygon import planted_stance_polygon
 
@@ -135,7 +135,7 @@ def sim_torso_pose(sim) -> tuple[np.ndarray, np.ndarray]:
     ankles_frame = physics is not None and physics.settings.com_frame == "ankles"
     if sim.support != "double" or (physics is not None and not ankles_frame):
         side = "R" if sim.support == "right" else "L"
-        rot, origin = body_poses(sim.model, q)[f"{side}AnkleRoll"]
+        rot, origin = chain_pose(sim.model, q, f"{side}AnkleRoll")
         return rot.T, -rot.T @ origin
     rot, origin = support_frame(sim.model, q)  # y along the ankle line
     if physics is None:
