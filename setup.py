@@ -22,6 +22,7 @@ ROS_WHEELS = [
     "ros-jazzy-rcl-interfaces>=2.0",
     "ros-jazzy-std-srvs>=5.3",
     "ros-jazzy-rosgraph-msgs>=2.0",
+    "ros-jazzy-visualization-msgs>=5.3",
 ]
 
 setup(

@@ -12,3 +12,5 @@
     initial_posture: "stand"   # "stand" (bent knees, soles flat, arms down) or "zero"
     status_rate: 1.0           # Hz: status on /diagnostics (a change of level is sent at once)
     physics: true              # MuJoCo rigid-body physics (false: kinematic servo model)
+    marker_rate: 5.0           # Hz: ~/markers (measured COM, CoP, stick figure, soles; only while subscribed)
+    publish_robot_description: true  # the URDF on robot_description (false where robot_state_publisher does)

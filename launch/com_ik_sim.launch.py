@@ -1,7 +1,7 @@
 """Start the COM IK node and the simulated NAO with the packaged parameter files.
 
     ros2 launch nao_com_ik_ros com_ik_sim.launch.py [model:=v40] [autostart:=false]
-        [use_sim_time:=true] [real_time_factor:=0.0]
+        [use_sim_time:=true] [real_time_factor:=0.0] [rviz:=true] [robot_state_publisher:=true]
 
 ``model`` (v33, v40, v50) overrides the NAO version of both nodes. ``autostart`` (default
 true here) enables com_ik at once, from the initial command; with ``autostart:=false``
@@ -10,17 +10,45 @@ nothing is commanded until ``ros2 service call /com_ik/enable std_srvs/srv/SetBo
 nao_sim publish ``/clock`` from simulation time and both nodes run on it;
 ``real_time_factor`` paces the simulation (1.0 real time, 0.0 as fast as possible). nao_sim
 follows com_ik's accepted stance: its ``stance`` input is remapped to ``com_ik/stance``.
-Everything else comes from ``config/com_ik.yaml`` and ``config/nao_sim.yaml`` in the
-package's share directory.
+``rviz:=true`` starts RViz with ``config/nao_com_ik.rviz`` (fixed frame ``support``: the
+robot model, the markers of both nodes); ``robot_state_publisher:=true`` starts
+robot_state_publisher with the model's URDF, fed by ``joint_states``. Each starts only where
+its package is installed; the launch says so and goes on where it is not. Everything else
+comes from ``config/com_ik.yaml`` and ``config/nao_sim.yaml`` in the package's share
+directory.
 """
 import os
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument
+from launch.actions import DeclareLaunchArgument, LogInfo, OpaqueFunction, SetLaunchConfiguration
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
+
+
+def _viewers(context):
+    """RViz and robot_state_publisher where asked for and installed; a note where not."""
+    from nao_com_ik_ros.model import load_model
+    from nao_com_ik_ros.model.urdf_export import urdf_from_model
+    from nao_com_ik_ros.viewers import launch_flag, plan_viewers
+
+    plan = plan_viewers(launch_flag("rviz", LaunchConfiguration("rviz").perform(context)),
+                        launch_flag("robot_state_publisher",
+                                    LaunchConfiguration("robot_state_publisher").perform(context)))
+    actions = [LogInfo(msg="[nao_com_ik_ros] " + note) for note in plan.notes]
+    actions.append(SetLaunchConfiguration(
+        "sim_robot_description", "true" if plan.simulator_publishes_description else "false"))
+    if plan.robot_state_publisher:
+        urdf = urdf_from_model(load_model(LaunchConfiguration("model").perform(context)))
+        actions.append(Node(package="robot_state_publisher", executable="robot_state_publisher",
+                            parameters=[{"robot_description": urdf}], output="screen"))
+    if plan.rviz:
+        rviz_config = os.path.join(get_package_share_directory("nao_com_ik_ros"), "config",
+                                   "nao_com_ik.rviz")
+        actions.append(Node(package="rviz2", executable="rviz2", arguments=["-d", rviz_config],
+                            output="screen"))
+    return actions
 
 
 def generate_launch_description():
@@ -40,6 +68,12 @@ def generate_launch_description():
         DeclareLaunchArgument(
             "real_time_factor", default_value="1.0",
             description="simulated s per wall-clock s (0.0: as fast as possible)"),
+            "rviz", default_value="false",
+            description="true: start RViz with config/nao_com_ik.rviz (where rviz2 is installed)"),
+        DeclareLaunchArgument(
+            "robot_state_publisher", default_value="false",
+            description="true: start robot_state_publisher with the model's URDF (where installed)"),
+        OpaqueFunction(function=_viewers),
         Node(
             package="nao_com_ik_ros",
             executable="com_ik_node",
@@ -56,7 +90,8 @@ def generate_launch_description():
             parameters=[os.path.join(config, "nao_sim.yaml"),
                         {"model": model, "use_sim_time": sim_time, "publish_clock": sim_time,
                          "real_time_factor": ParameterValue(LaunchConfiguration("real_time_factor"),
-                                                            value_type=float)}],
+                                                            value_type=float),
+                         "publish_robot_description": LaunchConfiguration("sim_robot_description")}],
             remappings=[("stance", "com_ik/stance")],
             output="screen",
         ),

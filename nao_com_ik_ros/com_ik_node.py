@@ -12,6 +12,8 @@ Publishes, once enabled:
   ``joint_commands``      sensor_msgs/JointState           the 12 leg joints, positions, every tick
   ``~/com``               geometry_msgs/PointStamped       COM of the commanded posture (``support``)
   ``~/stance``            std_msgs/String (latched)        the stance in force, one JSON object
+  ``~/markers``           visualization_msgs/MarkerArray   target, COM, support polygon (``support``)
+  ``leg_position_controller/commands``  std_msgs/Float64MultiArray  with ``outputs`` forward_command
 and always ``/diagnostics`` (diagnostic_msgs/DiagnosticArray, status ``<node>: solver``).
 Serves ``~/enable`` (std_srvs/SetBool): nothing is commanded until it is called with true
 (or parameter ``autostart``); false stops commanding.
@@ -40,9 +42,12 @@ from .exceptions import InvalidInputError
 from .model import LEG_JOINT_NAMES
 from .nodes.com_ik_controller import ERROR, OK, STALE, ComIkController, ComIkSettings, Rejection, TickOutput
 from .nodes.node_support import LogThrottle, call_guarded
+from .nodes.scene import controller_scene
 from .ros import conversions
 from .ros.clock_watch import SimClockWatch
 from .ros.diagnostics import DiagnosticsPublisher
+from .ros.command_outputs import CommandOutputs
+from .ros.markers import MarkerPublisher
 from .ros.parameters import SettingsParameters
 from .ros.qos import command_qos, latched_qos, measurement_qos
 
@@ -88,6 +93,8 @@ class ComIkNode(Node):
         self.diagnostics = DiagnosticsPublisher(self, "solver", self.controller.hardware_id,
                                                 self._report, s.status_rate)
         self.create_service(SetBool, "~/enable", self._on_enable)
+        self.outputs = CommandOutputs(self, qos)  # parameters outputs, forward_command_joints
+        self.markers = MarkerPublisher(self, lambda: controller_scene(self.controller))
         self.create_subscription(PointStamped, "~/target_com",
                                  lambda m: self._guarded("target_com", self._on_target, m), qos)
         self.create_subscription(QuaternionStamped, "~/body_orientation",
@@ -219,8 +226,10 @@ class ComIkNode(Node):
     def _publish_command(self, out: TickOutput, stamp) -> None:
         if out.joint_positions is None:
             return
-        positions = [out.joint_positions[n] for n in LEG_JOINT_NAMES]
-        self._joint_pub.publish(self._joints.fill(stamp, positions))
+        if self.outputs.joint_state:
+            positions = [out.joint_positions[n] for n in LEG_JOINT_NAMES]
+            self._joint_pub.publish(self._joints.fill(stamp, positions))
+        self.outputs.publish(out.joint_positions)
         if out.com is not None:
             self._com_pub.publish(self._com.fill(stamp, out.com))
         stance = self.controller.accepted_stance
@@ -266,6 +275,10 @@ def main(args=None) -> int:
     except InvalidInputError as exc:
         print(f"[{NODE_NAME}] invalid parameter {exc}", file=sys.stderr)
         return 2
+    except RuntimeError:  # rclpy's RCLError
+        if rclpy.ok():
+            raise
+        # a stop signal shut rclpy down while the executor was building its wait set: a stop
     finally:
         if node is not None:
             node.destroy_node()

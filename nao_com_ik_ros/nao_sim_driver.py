@@ -14,8 +14,11 @@ frame ``support``: the measured whole-body COM), with physics ``~/cop`` (the cen
 pressure of the sole contact forces, on the floor), with ``publish_clock`` ``/clock``
 (rosgraph_msgs/Clock, simulation time, which then stamps every message); and its status
 ``<node>: servos`` on ``/diagnostics`` (with physics also the normal force under each
-sole, slips, lifts and falls). Serves ``~/reset`` (std_srvs/Trigger): the robot stands
-again in its initial posture.
+sole, slips, lifts and falls); ``robot_description`` (std_msgs/String, transient local: the
+model's URDF with simple visuals; ``publish_robot_description``), ``~/markers``
+(visualization_msgs/MarkerArray in ``support``: measured COM, CoP, stick figure, soles; at
+``marker_rate``) and, where ``tf2_msgs`` imports, ``support`` -> ``torso`` on ``/tf``.
+Serves ``~/reset`` (std_srvs/Trigger): the robot stands again in its initial posture.
 With ``physics`` (the default) the robot is simulated by MuJoCo
 (:mod:`nao_com_ik_ros.sim.physics_nao`) and ``~/com`` is the true COM in the support foot's
 frame; without it, or without the ``mujoco`` module (said once at start-up), by the
@@ -44,11 +47,15 @@ from std_srvs.srv import Trigger
 from .exceptions import InvalidInputError
 from .nodes.node_support import LogThrottle, call_guarded
 from .nodes.simulated_nao import CommandProblem, SimSettings
+from .nodes.scene import sim_scene, sim_torso_pose
 from .nodes.simulated_nao_physics import make_simulated_nao
 from .nodes.stance_command import StanceCommand
 from .ros import conversions
 from .ros.clock_watch import SimClockWatch
 from .ros.diagnostics import DiagnosticsPublisher
+from .ros.floating_base import floating_base_broadcaster
+from .ros.markers import MarkerPublisher
+from .ros.robot_description import publish_robot_description
 from .ros.parameters import SettingsParameters
 from .ros.qos import clock_qos, command_qos, latched_qos
 
@@ -97,6 +104,11 @@ class NaoSimDriver(Node):
             self, "nao_sim stamps with /clock only when it publishes it: publish_clock:=true")
         self.diagnostics = DiagnosticsPublisher(self, "servos", self.sim.hardware_id, self._report,
                                                 s.status_rate)
+        self.robot_description = publish_robot_description(self, self.sim.model)
+        self.markers = MarkerPublisher(self, lambda: sim_scene(self.sim))
+        self.floating_base, tf_note = floating_base_broadcaster(self)
+        if tf_note:
+            self.get_logger().info(tf_note)
         self._timer = None
         self._start_ticking(s.real_time_factor)
         pace = "as fast as possible" if s.real_time_factor == 0 else f"{s.real_time_factor:g}x real time"
@@ -188,6 +200,8 @@ class NaoSimDriver(Node):
             self._clock_pub.publish(ClockMessage(clock=stamp))
         servos = self.sim.servos
         self._state_pub.publish(self._joints.fill(stamp, servos.positions, servos.velocities))
+        if self.floating_base is not None:
+            self.floating_base.publish(stamp, lambda: sim_torso_pose(self.sim))
         self._com_pub.publish(self._com.fill(stamp, self.sim.measured_com()))
         if self._cop_pub is not None:
             cop = self.sim.cop()
@@ -222,6 +236,10 @@ def main(args=None) -> int:
     except InvalidInputError as exc:
         print(f"[{NODE_NAME}] invalid parameter {exc}", file=sys.stderr)
         return 2
+    except RuntimeError:  # rclpy's RCLError
+        if rclpy.ok():
+            raise
+        # a stop signal shut rclpy down while the executor was building its wait set: a stop
     finally:
         if node is not None:
             node.destroy_node()

@@ -10,7 +10,7 @@ import pytest
 from helpers_solver import effective_upper_body, random_reachable_targets
 from nao_com_ik_ros import ComIkSolver
 from nao_com_ik_ros.kinematics import rotations
-from nao_com_ik_ros.kinematics.forward_kinematics import (body_poses, com_in_support, com_in_torso,
+from nao_com_ik_ros.kinematics.forward_kinematics import (body_poses, chain_pose, com_in_support, com_in_torso,
                                                           frame_pose, support_frame)
 from nao_com_ik_ros.model import ALL_JOINT_NAMES, load_model
 from nao_com_ik_ros.model.urdf_export import link_name, urdf_from_model
@@ -197,3 +197,31 @@ def test_rpy_convention_and_round_trips():
         assert np.linalg.norm(quat) == pytest.approx(1.0, abs=1e-15)
         np.testing.assert_allclose(rotations.quaternion_to_matrix(*quat), r, atol=1e-14)
         np.testing.assert_allclose(rotations.quaternion_to_rpy(*quat), (roll, pitch, yaw), atol=1e-12)
+
+
+def test_matrix_to_quaternion_at_every_angle():
+    """Random rotations, half turns (trace −1) and pitch ±90° (gimbal lock for roll/pitch/yaw)."""
+    rng = np.random.default_rng(5)
+    quaternions = [q / np.linalg.norm(q) for q in rng.normal(size=(300, 4))]
+    matrices = [rotations.quaternion_to_matrix(*q) for q in quaternions]
+    matrices += [np.diag(d) for d in ((1.0, -1.0, -1.0), (-1.0, 1.0, -1.0), (-1.0, -1.0, 1.0))]
+    matrices += [rotations.rpy_to_matrix(0.4, p, -2.0) for p in (math.pi / 2, -math.pi / 2)]
+    for r in matrices:
+        q = rotations.matrix_to_quaternion(r)
+        assert np.linalg.norm(q) == pytest.approx(1.0, abs=1e-15) and q[3] >= 0.0
+        np.testing.assert_allclose(rotations.quaternion_to_matrix(*q), r, atol=1e-14)
+    for q in quaternions[:50]:  # the same quaternion back, up to sign
+        sign = 1.0 if q[3] >= 0 else -1.0
+        np.testing.assert_allclose(rotations.matrix_to_quaternion(rotations.quaternion_to_matrix(*q)),
+                                   sign * q, atol=1e-14)
+
+
+def test_chain_pose_is_body_poses_of_one_body():
+    model = load_model("v50")
+    rng = np.random.default_rng(6)
+    for _ in range(20):
+        q = {n: float(rng.uniform(j.lower, j.upper)) for n, j in model.joints.items()}
+        poses = body_poses(model, q)
+        for body in ("LAnkleRoll", "RAnkleRoll", "LHand", "HeadPitch", ""):
+            rot, pos = chain_pose(model, q, body)
+            assert np.array_equal(rot, poses[body][0]) and np.array_equal(pos, poses[body][1]), body
