@@ -68,6 +68,7 @@ def generate_launch_description():
         DeclareLaunchArgument(
             "real_time_factor", default_value="1.0",
             description="simulated s per wall-clock s (0.0: as fast as possible)"),
+        DeclareLaunchArgument(
             "rviz", default_value="false",
             description="true: start RViz with config/nao_com_ik.rviz (where rviz2 is installed)"),
         DeclareLaunchArgument(
@@ -91,7 +92,8 @@ def generate_launch_description():
                         {"model": model, "use_sim_time": sim_time, "publish_clock": sim_time,
                          "real_time_factor": ParameterValue(LaunchConfiguration("real_time_factor"),
                                                             value_type=float),
-                         "publish_robot_description": LaunchConfiguration("sim_robot_description")}],
+                         "publish_robot_description": ParameterValue(
+                             LaunchConfiguration("sim_robot_description"), value_type=bool)}],
             remappings=[("stance", "com_ik/stance")],
             output="screen",
         ),

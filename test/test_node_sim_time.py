@@ -70,7 +70,7 @@ def test_closed_loop_on_sim_time_faster_than_real_time_and_reproducible(physics)
         pytest.importorskip("mujoco")
     runs = [run_on_sim_time(physics), run_on_sim_time(physics)]
     for r in runs:
-        assert r["sim_time"] > 1.2 * r["wall"], r  # faster than real time
+        assert r["sim_time"] > r["wall"], r  # faster than real time (set to 2x; no finer timing claim)
         assert abs(r["ik_clock"] - r["sim_time"]) < 0.1  # com_ik's ROS clock is nao_sim's /clock
         assert abs(r["final_stamp"] - 3.0) < 0.011  # messages stamped with simulation time
         assert np.linalg.norm(r["final_com"] - STEP) < 0.5e-3, r["final_com"]  # reached

@@ -13,6 +13,7 @@ from nao_com_ik_ros.nodes.output_settings import CommandOutputSettings, MarkerSe
 from nao_com_ik_ros.nodes.scene import com_ik_scene, sim_scene, sim_torso_pose
 from nao_com_ik_ros.nodes.simulated_nao import SimSettings
 from nao_com_ik_ros.nodes.simulated_nao_physics import make_simulated_nao
+from nao_com_ik_ros.nodes.stance_command import StanceCommand
 
 STANCES = (("double", (0.03, -0.1, 0.0)), ("left", (0.0, -0.1, 0.0)), ("right", (0.0, 0.1, 0.0)))
 
@@ -27,8 +28,7 @@ def test_the_torso_pose_puts_the_com_where_the_simulator_measures_it(physics):
     # body trembling by ~0.1 mm/step: agreement to 0.2 mm there, exact with the servo model
     tolerance = 2e-4 if physics else 1e-12
     for support, other_ankle in STANCES:
-        sim.set_support(support)
-        sim.set_other_ankle(other_ankle)
+        sim.follow_stance(StanceCommand("planted", support, other_ankle, 0.0))
         for _ in range(30):
             sim.step(0.01)
         rotation, origin = sim_torso_pose(sim)

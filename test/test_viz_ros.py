@@ -27,6 +27,7 @@ from nao_com_ik_ros.nodes.scene import sim_torso_pose
 from nao_com_ik_ros.ros.robot_description import robot_description_qos
 
 KINEMATIC = Parameter("physics", value=False)
+AUTOSTART = Parameter("autostart", value=True)  # com_ik commands from start-up, no ~/enable call
 
 
 class Harness:
@@ -143,7 +144,7 @@ def test_sim_markers_show_the_measured_state(harness):
 
 def test_com_ik_markers_show_target_com_polygon_and_the_zmp_hook(harness):
     ik = harness.add(ComIkNode(context=harness.context,
-                               parameter_overrides=[Parameter("marker_rate", value=20.0)]))
+                               parameter_overrides=[AUTOSTART, Parameter("marker_rate", value=20.0)]))
     assert harness.spin_until(lambda: ik.controller.com is not None, 5.0)
     arrays = receive_markers(harness, "/com_ik/markers")
     c = ik.controller
@@ -174,7 +175,7 @@ def test_com_ik_markers_show_target_com_polygon_and_the_zmp_hook(harness):
 def test_forward_command_equals_the_joint_state_command_in_the_configured_order(harness):
     order = list(reversed(LEG_JOINT_NAMES))
     ik = harness.add(ComIkNode(context=harness.context, parameter_overrides=[
-        Parameter("outputs", value=["joint_state", "forward_command"]),
+        AUTOSTART, Parameter("outputs", value=["joint_state", "forward_command"]),
         Parameter("forward_command_joints", value=order)]))
     states, forwards = [], []
     harness.listener.create_subscription(JointState, "/joint_commands", states.append, qos())
@@ -264,7 +265,9 @@ def test_the_floating_base_transform_puts_the_torso_where_the_simulator_has_it()
     from nao_com_ik_ros.ros.floating_base import fill_transform
 
     sim = SimulatedNao(SimSettings())
-    sim.set_other_ankle((0.04, -0.1, 0.0))  # a step stance: W turned from the ankle line
+    from nao_com_ik_ros.nodes.stance_command import StanceCommand
+
+    sim.follow_stance(StanceCommand("planted", "double", (0.04, -0.1, 0.0), 0.0))  # a step stance: W turned from the ankle line
     rotation, origin = sim_torso_pose(sim)
     for rot, pos in ((rotation, origin), (rpy_to_matrix(0.2, np.pi / 2, -0.7), np.array([0.1, 0.0, -0.2]))):
         t = fill_transform(TransformStamped(), rclpy.time.Time().to_msg(), rot, pos)

@@ -17,14 +17,15 @@ tick's solve and is done only when the status goes out.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
 from .command_validation import SUPPORT_FRAME
 
-if TYPE_CHECKING:  # only for the annotations
-    from .com_ik_controller import ComIkController
+#: The controller these functions read (a ComIkController: not imported, which imports this
+#: module; only its public state is read).
+Controller = Any
 
 # diagnostic_msgs/DiagnosticStatus levels
 OK, WARN, ERROR, STALE = 0, 1, 2, 3
@@ -43,7 +44,7 @@ def _fmt(values: Sequence[float], digits: int = 4) -> str:
     return ", ".join(f"{v:.{digits}f}" for v in values)
 
 
-def status_level(c: "ComIkController") -> int:
+def status_level(c: Controller) -> int:
     """The level :func:`status_report` would give now, without formatting anything."""
     if c.last_solve_error is not None or c.input_error is not None or c.joint_state_error is not None:
         return ERROR
@@ -55,7 +56,7 @@ def status_level(c: "ComIkController") -> int:
     return OK if c.solver_status == "converged" else WARN
 
 
-def status_report(c: "ComIkController", result=None, solve_time: float | None = None) -> StatusReport:
+def status_report(c: Controller, result=None, solve_time: float | None = None) -> StatusReport:
     """The status of controller ``c`` (``result``: this tick's solver result, ``solve_time``:
     s this tick spent solving).
 

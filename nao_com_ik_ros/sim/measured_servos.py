@@ -1,14 +1,14 @@
 """The kinematic servo model's face on the MuJoCo NAO: what a node reads from its servos."""
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Mapping
+from typing import Any, Mapping
 
 import numpy as np
 
 from .servo_model import CommandOutcome
 
-if TYPE_CHECKING:  # only for the annotations
-    from .physics_nao import PhysicsNao
+#: The simulation read (a PhysicsNao: not imported, which imports this module).
+Simulation = Any
 
 
 class MeasuredServos:
@@ -16,7 +16,7 @@ class MeasuredServos:
     ``positions`` / ``velocities`` measured (rad, rad/s), ``targets`` the commanded ones,
     ``command`` / ``position_dict`` / ``time_constant`` as on the kinematic servo model."""
 
-    def __init__(self, sim: "PhysicsNao") -> None:
+    def __init__(self, sim: Simulation) -> None:
         self._sim = sim
         self.names = sim.names
         self.index = {n: i for i, n in enumerate(self.names)}
