@@ -1,6 +1,6 @@
 """Benchmark of the com_ik node's tick (solve + publish) at 100 Hz under a command flood.
 
-    python -m nao_com_ik_ros.node_benchmark [--seconds 10] [--flood-rate 1000] [--no-sim]
+    python -m nao_com_ik_ros.bench.node_benchmark [--seconds 10] [--flood-rate 1000] [--no-sim]
 
 Runs ``com_ik`` in this process, on rclpy, on a domain of its own with discovery on this
 host only, and, unless ``--no-sim``, ``nao_sim`` (MuJoCo physics) in a process of its own
@@ -84,7 +84,7 @@ def flood(rate: float, seconds: float, warmup: float) -> int:
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m nao_com_ik_ros.node_benchmark",
+    parser = argparse.ArgumentParser(prog="python -m nao_com_ik_ros.bench.node_benchmark",
                                      description=__doc__.split("\n\n")[0])
     parser.add_argument("--seconds", type=float, default=10.0, help="measured time (default 10 s)")
     parser.add_argument("--flood-rate", type=float, default=1000.0, help="commands per second")
@@ -110,7 +110,7 @@ def main(argv=None) -> int:
     from ..com_ik_node import ComIkNode
 
     child = subprocess.Popen(
-        [sys.executable, "-m", "nao_com_ik_ros.node_benchmark", "--flood", "--seconds",
+        [sys.executable, "-m", "nao_com_ik_ros.bench.node_benchmark", "--flood", "--seconds",
          str(args.seconds), "--flood-rate", str(args.flood_rate), "--warmup", str(args.warmup)],
         stdout=subprocess.PIPE, text=True)
     sim = None if args.no_sim else subprocess.Popen(

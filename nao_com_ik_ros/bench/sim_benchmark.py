@@ -1,6 +1,6 @@
 """Real-time factor of the MuJoCo NAO (:class:`~.physics_nao.PhysicsNao`) on one core.
 
-    python -m nao_com_ik_ros.sim.benchmark [--seconds 10] [--models v33 v40 v50]
+    python -m nao_com_ik_ros.bench.sim_benchmark [--seconds 10] [--models v33 v40 v50]
 
 For each model it simulates ``--seconds`` of
 

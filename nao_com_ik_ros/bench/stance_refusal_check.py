@@ -8,7 +8,7 @@ refusal. Counted by the kind of refusal (proved from the geometry, the sampled c
 zoomed in, the projections). A measurement for ``stance_verdict``'s thresholds, not a
 test; prints its figures.
 
-    python -m nao_com_ik_ros.stance_refusal_check [count] [seed]
+    python -m nao_com_ik_ros.bench.stance_refusal_check [count] [seed]
 """
 from __future__ import annotations
 

@@ -10,6 +10,7 @@ posture and NaN for its COM.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Callable, Optional
 
@@ -21,10 +22,12 @@ from ...kinematics.rotations import rpy_to_matrix
 from ...model import LEG_JOINT_NAMES, NaoModel
 from ..results.result_types import BatchResult, SolveStatus
 from ..stances.stance_postures import NOMINAL_ANKLE_PITCH, NOMINAL_HIP_PITCH, NOMINAL_KNEE
-from ..stances.stance_spec import stance_spec
+from ..stances.stance_spec import StanceSpec, stance_spec
+from ..stances.sole_overlap import apart_rows
 from ..stances.support_polygon import stability_margin, support_polygon
 from ..stances.validation import finite_array
 from .paper_batch import solve_batch
+from .stance_descent import Descent, descend
 
 if TYPE_CHECKING:
     from ..modes.paper_mode import PaperMode
@@ -48,6 +51,7 @@ class StanceBatchResult(BatchResult):
     _support_margin: Optional[np.ndarray] = field(default=None, repr=False)
     _model: Optional[NaoModel] = field(default=None, repr=False, compare=False)
     _rows: Optional[dict[int, "StanceResult"]] = field(default=None, repr=False, compare=False)
+    _arrays: Optional[tuple] = field(default=None, repr=False, compare=False)  #: rows solved on arrays
 
     def _worked_out(self) -> None:
         if self._support_margin is None:
@@ -59,6 +63,14 @@ class StanceBatchResult(BatchResult):
                 for i, r in self._rows.items():
                     self._foot_yaw[i], self._support_margin[i] = r.foot_yaw, r.support_margin
                 self._rows = None
+            if self._arrays is not None:
+                rows, yaws, bearing, version, specs = self._arrays
+                for i, yaw in zip(rows.tolist(), yaws):
+                    ankles = dict(zip("LR", specs[i].ankles))
+                    polygon = support_polygon([(side, ankles[side][:2], yaw["LR".index(side)]) for side in bearing],
+                                              version)
+                    self._foot_yaw[i], self._support_margin[i] = yaw, stability_margin(self.com[i], polygon)
+                self._arrays = None
 
     @property
     def foot_yaw(self) -> np.ndarray:
@@ -69,6 +81,57 @@ class StanceBatchResult(BatchResult):
     def support_margin(self) -> np.ndarray:
         self._worked_out()
         return self._support_margin
+
+
+#: rows from which a batch's free descents run on arrays (below: row by row, numpy's per-call
+#: cost outweighs the rows); a row that does not converge there is solved on its own
+_VECTORISED_FROM = 16
+
+
+def _descend_on_arrays(modes: "StanceModes", specs: list, target: np.ndarray, rpy: np.ndarray) -> Descent:
+    """The free descents of the rows whose stance passes the checks of geometry alone on
+    arrays (ankles within the legs' span, soles proved apart)."""
+    spec0 = specs[0]
+    planted = spec0.feet == "planted"
+    other = np.array([s.other_ankle for s in specs])
+    support = np.zeros_like(other)
+    left, right = (other, support) if spec0.support == "right" else (support, other)
+    t = spec0.foot_yaw_targets
+    psi = rpy[:, 2] if rpy.shape[1] == 3 else np.full(len(specs), 0.5 * (t[0] + t[1]))
+    yaws = (np.full(len(specs), t[0]), np.full(len(specs), t[1])) if planted else (psi, psi)
+    legs = modes.solver.model.legs
+    span = 2.0 * (abs(legs.hip_offset_y) + legs.thigh_length + legs.tibia_length)
+    fit = ((np.linalg.norm(other, axis=1) <= span) & (np.linalg.norm(target, axis=1) <= 1e3)
+           & apart_rows(left, yaws[0], right, yaws[1], modes.solver.model.version))
+    rows = np.flatnonzero(fit)  # the others: StanceModes.solve decides (most are refused)
+    psi = psi[rows]
+    ankles = (left[rows], right[rows])
+    d = descend(modes.sm, target[rows], rpy[rows, 0], rpy[rows, 1], psi, ankles, planted,
+                0.0 if planted else modes.solver.hip_yaw_pitch, t, modes.nominal_h, modes.solver.tolerance,
+                modes.solver.max_iterations)
+    return d._replace(rows=rows[d.rows])
+
+
+def _other_ankles(feet: str, support: str, ankle_distances: Any, other_ankle: Any, other_foot_yaw: Optional[float],
+                  n: int) -> tuple[np.ndarray, StanceSpec]:
+    """Each row's other ankle (N, 3), checked as ``stance_spec`` checks one (a bad row raises
+    its error), and the stance of the first row."""
+    if other_ankle is not None:
+        others = np.asarray(other_ankle, dtype=float)
+        others = finite_array("other_ankle", np.broadcast_to(others, (n, 3)) if others.shape == (3,) else others,
+                              (n, 3))
+        x, y, z = others.T
+        bad = (z < 0.0) | ((np.hypot(x, y) < 1e-3) & (z < 0.05)) | ((z != 0.0) if support == "double" else False)
+        first = int(np.argmax(bad)) if bad.any() else 0
+        spec = stance_spec(feet, support, None, tuple(others[first].tolist()) if n else (0.0, -0.1, 0.0),
+                           other_foot_yaw)
+        return others, spec
+    d = np.broadcast_to(np.asarray(0.1 if ankle_distances is None else ankle_distances, dtype=float), (n,))
+    d = finite_array("ankle_distances", d, (n,))
+    if (d <= 0).any():
+        raise InvalidInputError("ankle_distances", f"must be > 0 (first bad row {int(np.argmax(d <= 0))})")
+    spec = stance_spec(feet, support, float(d[0]) if n else 0.1, None, other_foot_yaw)
+    return np.stack([np.zeros(n), d if support == "right" else -d, np.zeros(n)], -1), spec
 
 
 def _nominal_row() -> list[float]:
@@ -92,24 +155,14 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
     rpy = finite_array("torso_rpys", rpy, (n, rpy.shape[1]))
     if other_ankle is not None and ankle_distances is not None:
         raise InvalidInputError("other_ankle", "give either ankle_distances or other_ankle, not both")
-    if other_ankle is not None:
-        others = np.asarray(other_ankle, dtype=float)
-        others = finite_array("other_ankle", np.broadcast_to(others, (n, 3)) if others.shape == (3,) else others,
-                              (n, 3))
-        specs = [stance_spec(feet, support, None, tuple(o.tolist()), other_foot_yaw) for o in others]
-    else:
-        d = np.broadcast_to(np.asarray(0.1 if ankle_distances is None else ankle_distances, dtype=float), (n,))
-        d = finite_array("ankle_distances", d, (n,))
-        if (d <= 0).any():
-            raise InvalidInputError("ankle_distances", f"must be > 0 (first bad row {int(np.argmax(d <= 0))})")
-        specs = [stance_spec(feet, support, float(v), None, other_foot_yaw) for v in d]
-    other = np.array([s.other_ankle for s in specs]).reshape(n, 3)
+    other, spec0 = _other_ankles(feet, support, ankle_distances, other_ankle, other_foot_yaw, n)
     solved_rpy = np.zeros((n, 3))
     solved_rpy[:, :rpy.shape[1]] = rpy
-    if all(s.is_paper for s in specs):  # the paper's vectorised batch
-        b = solve_batch(solver, target, rpy, -other[:, 1])
+    if feet == "free" and support == "double" and np.all((other[:, 0] == 0.0) & (other[:, 1] < 0.0)):
+        b = solve_batch(solver, target, rpy, -other[:, 1])  # the paper's stance: its vectorised batch
         return StanceBatchResult(**{k: getattr(b, k) for k in BatchResult.__dataclass_fields__}, feet=feet,
                                  support=support, other_ankle=other, torso_rpy=solved_rpy, _model=solver.model)
+    specs = [StanceSpec(feet, support, tuple(o), spec0.other_foot_yaw) for o in other.tolist()]
 
     modes = stance_modes()
     joints = np.zeros((n, len(LEG_JOINT_NAMES)))
@@ -118,7 +171,16 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
     status = np.empty(n, dtype=object)
     reasons: dict[int, str] = {}
     rows: dict[int, "StanceResult"] = {}  # their foot yaws and margins are worked out when read
+    vector = _descend_on_arrays(modes, specs, target, rpy) if n >= _VECTORISED_FROM else None
+    if vector is not None:
+        d = vector
+        joints[d.rows] = np.stack([d.h, *d.postures.legs[0][:5], d.h, *d.postures.legs[1][:5]], -1)
+        com[d.rows], error[d.rows], torso[d.rows], passes[d.rows] = d.postures.com, d.error, d.p, d.passes
+        status[d.rows] = SolveStatus.CONVERGED.value
+        solved_rpy[d.rows, 2] = d.psi
     for i, spec in enumerate(specs):
+        if status[i] is not None:
+            continue
         try:
             r = modes.solve(target[i].tolist(), rpy[i].tolist(), spec)
         except InfeasibleStanceError as e:
@@ -133,7 +195,9 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
         rows[i] = r
     return StanceBatchResult(status=status.astype(str), com_error=error, iterations=passes, joint_positions=joints,
                              joint_names=LEG_JOINT_NAMES, com=com, torso_position=torso, stance_reasons=reasons,
-                             feet=feet, support=support, other_ankle=other, torso_rpy=solved_rpy, _rows=rows)
+                             feet=feet, support=support, other_ankle=other, torso_rpy=solved_rpy, _rows=rows,
+                             _arrays=None if vector is None else (vector.rows, vector.postures.yaw,
+                                                                  specs[0].bearing, solver.model.version, specs))
 
 
 def _paper_margins(out: StanceBatchResult, other: np.ndarray, model: NaoModel) -> None:

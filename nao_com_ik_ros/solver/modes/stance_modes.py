@@ -89,7 +89,7 @@ class StanceModes:
         self.sm = StanceModel(solver.model)
         self.geometry = StanceGeometry(self.sm)  #: proofs that a stance has no posture
         self.verdicts = StanceVerdicts(self.sm, self.geometry)  #: decides a stance before any projection
-        self._nominal_h = self._nominal_inverse_jacobian()
+        self.nominal_h = self._nominal_inverse_jacobian()
 
     # ------------------------------------------------------------------ public
 
@@ -115,17 +115,9 @@ class StanceModes:
         ps = StancePostures(self.sm, rpy[0], rpy[1], spec.ankles, planted, rpy[2] if not planted else psi0,
                             hyp0 if not planted else 0.0, yaw_targets, self.sm.fixed_moment(upper_body), goal)
         surface = PostureSurface(ps)
-        legs = solver.model.legs
-        span = 2.0 * (abs(legs.hip_offset_y) + legs.thigh_length + legs.tibia_length)
-        if math.dist(*spec.ankles) > span:  # decided from geometry alone: no torso reaches both
-            raise InfeasibleStanceError(
-                spec.ankle_field, f"the ankles are {math.dist(*spec.ankles):.4f} m apart, more than the legs can ever "
-                f"span ({span:.4f} m: both straight out sideways)")
-        version, yaws = solver.model.version, known_yaws(spec, rpy[2])
-        depth = sole_overlap(spec.ankles, yaws, version)
-        if depth is not None:  # where only the other foot's turn makes them overlap, its yaw is to blame
-            turned = planted and spec.other_foot_yaw != 0.0 and sole_overlap(spec.ankles, (0.0, 0.0), version) is None
-            raise overlap_error("other_foot_yaw" if turned else spec.ankle_field, depth, spec.ankles, yaws, version)
+        refusal = self.refusal_from_geometry(spec, rpy[2])
+        if refusal is not None:
+            raise refusal
         key = (planted, rpy[0], rpy[1], spec.ankles, yaw_targets)
         p0, guess, h0 = self._start(ps, goal, psi0, initial)
         chord = None
@@ -139,7 +131,7 @@ class StanceModes:
         run = StanceRun(surface, solver.tolerance, budget, deadline, checkpoint)
         ev = self._feasible_start(surface, p0, guess, spec, rpy, calibrate=chord is None)
         try:
-            descend(run, ev, self._nominal_h if h0 is None else h0)
+            descend(run, ev, self.nominal_h if h0 is None else h0)
         except OutOfTime:
             pass  # the best posture so far, not final (run.stalled stays False)
         run.state = (key, run.h, surface.chord) if run.h is not None else None
@@ -150,6 +142,25 @@ class StanceModes:
         result = self._result(run, ps, spec, rpy, target)
         result.solve_time = time.perf_counter() - started
         return result
+
+    def refusal_from_geometry(self, spec: StanceSpec, torso_yaw: float) -> Optional[InfeasibleStanceError]:
+        """The refusal of a stance decided from the feet's placement alone, or None: ankles
+        farther apart than the legs can span, or soles that overlap (``sole_overlap``, at the
+        yaws known before solving; where only the other foot's turn makes them overlap, its
+        yaw is to blame)."""
+        legs = self.solver.model.legs
+        span = 2.0 * (abs(legs.hip_offset_y) + legs.thigh_length + legs.tibia_length)
+        if math.dist(*spec.ankles) > span:  # no torso reaches both
+            return InfeasibleStanceError(
+                spec.ankle_field, f"the ankles are {math.dist(*spec.ankles):.4f} m apart, more than the legs can ever "
+                f"span ({span:.4f} m: both straight out sideways)")
+        version, yaws = self.solver.model.version, known_yaws(spec, torso_yaw)
+        depth = sole_overlap(spec.ankles, yaws, version)
+        if depth is None:
+            return None
+        turned = (spec.feet == "planted" and spec.other_foot_yaw != 0.0
+                  and sole_overlap(spec.ankles, (0.0, 0.0), version) is None)
+        return overlap_error("other_foot_yaw" if turned else spec.ankle_field, depth, spec.ankles, yaws, version)
 
     # ------------------------------------------------------------------ set-up
 
@@ -334,7 +345,7 @@ class StanceModes:
             status=status, joint_positions=joints, com_error=error, com=np.array(best.com),
             iterations=run.passes, torso_position=np.array(best.p), target=np.array(target),
             torso_rpy=solved_rpy, ankle_distance=spec.ankle_distance, model=solver.model.version,
-            _explain=explain, inverse_jacobian=self._nominal_h,
+            _explain=explain, inverse_jacobian=self.nominal_h,
             feet=spec.feet, support=spec.support, other_ankle=spec.other_ankle,
             other_foot_yaw=spec.other_foot_yaw if spec.feet == "planted" else None,
             ankles=spec.ankles, bearing=spec.bearing, stance_state=getattr(run, "state", None))

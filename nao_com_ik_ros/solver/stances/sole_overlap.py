@@ -103,15 +103,34 @@ def check_soles_apart(field: str, ankles: tuple[Point, Point], yaws: tuple[float
         raise overlap_error(field, depth, ankles, yaws, version)
 
 
+def apart_rows(left: np.ndarray, left_yaw: np.ndarray, right: np.ndarray, right_yaw: np.ndarray,
+               version: str = "v50") -> np.ndarray:
+    """Per row (ankles (N, 3), yaws (N,)): whether the soles are proved apart by the quick
+    tests of :func:`sole_overlap` (heights, each sole's lateral axis), on arrays. A row not
+    proved apart may still be: :func:`sole_overlap` decides it."""
+    lx, rx = _extents(version, "L"), _extents(version, "R")
+
+    def across(a, a_yaw, a_ext, b, b_yaw, b_ext):
+        ux, uy = -np.sin(a_yaw), np.cos(a_yaw)
+        delta = b_yaw - a_yaw
+        cd, sd = np.cos(delta), np.sin(delta)
+        offset = ux * (b[:, 0] - a[:, 0]) + uy * (b[:, 1] - a[:, 1])
+        low = offset + np.minimum(b_ext[0] * sd, b_ext[1] * sd) + np.minimum(b_ext[2] * cd, b_ext[3] * cd)
+        high = offset + np.maximum(b_ext[0] * sd, b_ext[1] * sd) + np.maximum(b_ext[2] * cd, b_ext[3] * cd)
+        return (low > a_ext[3]) | (high < a_ext[2])
+
+    return (np.abs(left[:, 2] - right[:, 2]) >= SOLE_BELOW_ANKLE) | across(
+        left, left_yaw, lx, right, right_yaw, rx) | across(right, right_yaw, rx, left, left_yaw, lx)
+
+
 def paper_stance_overlaps(torso_yaw: np.ndarray, d: np.ndarray, version: str = "v50") -> dict[int, str]:
     """Rows of the paper's stance (left ankle at W's origin, right at (0, −d, 0), both feet
-    at the torso's yaw) whose soles overlap: row → the refusal's message. On arrays, the
-    lateral-axis test clears the rows plainly apart; the few others are checked exactly."""
-    lx, rx = _extents(version, "L"), _extents(version, "R")
-    across = -d * np.cos(torso_yaw)  # the right ankle along the (common) lateral axis
-    doubtful = np.flatnonzero(~((across + rx[2] > lx[3]) | (across + rx[3] < lx[2])))
+    at the torso's yaw) whose soles overlap: row → the refusal's message. The rows proved
+    apart on arrays (:func:`apart_rows`) are not looked at again."""
+    zeros = np.zeros(len(d))
+    left, right = np.stack([zeros, zeros, zeros], -1), np.stack([zeros, -d, zeros], -1)
     out = {}
-    for i in doubtful:
+    for i in np.flatnonzero(~apart_rows(left, torso_yaw, right, torso_yaw, version)):
         ankles = paper_stance_ankles(float(d[i]))
         yaws = (float(torso_yaw[i]), float(torso_yaw[i]))
         depth = sole_overlap(ankles, yaws, version)

@@ -1,0 +1,48 @@
+"""A stance batch of many rows runs its free descents on arrays: every row is still a
+feasible posture of its stance (by FK), and agrees with the single solve of that row."""
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from nao_com_ik_ros import ComIkSolver
+from nao_com_ik_ros.bench.stance_benchmark import random_stance_targets
+from nao_com_ik_ros.solver.stances.support_polygon import support_polygon
+from test_stance_helpers import assert_stance_result
+
+SOLVER = ComIkSolver("v40")
+
+
+def _row(b, i, target, feet, support, ankles):
+    """Row i of a batch as the fields assert_stance_result reads."""
+    bearing = {"double": "LR", "left": "L", "right": "R"}[support]
+    yaws = dict(zip("LR", b.foot_yaw[i]))
+    polygon = support_polygon([(s, ankles[s][:2], yaws[s]) for s in bearing], "v40")
+    return SimpleNamespace(status=b.status[i], reason=b.reason(i), feet=feet, support=support,
+                           other_ankle=b.other_ankle[i], joint_positions=dict(zip(b.joint_names, b.joint_positions[i])),
+                           torso_rpy=b.torso_rpy[i], torso_position=b.torso_position[i], foot_yaw=b.foot_yaw[i],
+                           com=b.com[i], com_error=b.com_error[i], target=target, support_polygon=polygon,
+                           support_margin=b.support_margin[i])
+
+
+@pytest.mark.parametrize("feet", ["planted", "free"])
+def test_rows_solved_on_arrays_are_postures_of_their_stance_and_agree_with_single_solves(feet):
+    targets = random_stance_targets("v40", "planted", 40, seed=5)
+    coms = np.array([t.com for t in targets])
+    others = np.array([t.spec.other_ankle for t in targets])
+    others[::3, 0] = 0.03  # some step stances, one foot ahead
+    rpys = np.array([(*t.torso_rpy[:2], 0.05) for t in targets]) if feet == "free" else np.array(
+        [t.torso_rpy for t in targets])
+    b = SOLVER.solve_batch(coms, rpys, feet=feet, other_ankle=others)
+    converged = 0
+    for i in range(len(coms)):
+        single = SOLVER.solve(coms[i], rpys[i], feet=feet, other_ankle=others[i])
+        assert b.status[i] == single.status.value
+        np.testing.assert_allclose(b.joint_positions[i], [single.joint_positions[n] for n in b.joint_names],
+                                   atol=1e-6)
+        ankles = {"L": (0.0, 0.0, 0.0), "R": tuple(others[i])}
+        assert_stance_result(SOLVER, _row(b, i, coms[i], feet, "double", ankles), feet, "double", others[i])
+        converged += b.status[i] == "converged"
+    assert converged >= 30
