@@ -7,7 +7,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from nao_com_ik_ros import ComIkSolver
+from nao_com_ik_ros import ComIkSolver, InvalidInputError
 from nao_com_ik_ros.bench.stance_benchmark import random_stance_targets
 from nao_com_ik_ros.solver.stances.support_polygon import support_polygon
 from test_stance_helpers import assert_stance_result
@@ -46,3 +46,23 @@ def test_rows_solved_on_arrays_are_postures_of_their_stance_and_agree_with_singl
         assert_stance_result(SOLVER, _row(b, i, coms[i], feet, "double", ankles), feet, "double", others[i])
         converged += b.status[i] == "converged"
     assert converged >= 30
+
+
+def test_the_other_foot_yaw_may_differ_per_row():
+    targets = random_stance_targets("v40", "step", 24, seed=6)
+    coms = np.array([t.com for t in targets])
+    rpys = np.array([t.torso_rpy for t in targets])
+    others = np.array([t.spec.other_ankle for t in targets])
+    yaws = np.array([t.spec.other_foot_yaw for t in targets])
+    b = SOLVER.solve_batch(coms, rpys, feet="planted", other_ankle=others, other_foot_yaw=yaws)
+    for i in range(len(coms)):
+        single = SOLVER.solve(coms[i], rpys[i], feet="planted", other_ankle=others[i], other_foot_yaw=yaws[i])
+        assert b.status[i] == single.status.value == "converged"
+        np.testing.assert_allclose(b.joint_positions[i], [single.joint_positions[n] for n in b.joint_names],
+                                   atol=1e-6)
+        ankles = {"L": (0.0, 0.0, 0.0), "R": tuple(others[i])}
+        assert_stance_result(SOLVER, _row(b, i, coms[i], "planted", "double", ankles), "planted", "double",
+                             others[i], yaws[i])
+    with pytest.raises(InvalidInputError) as e:
+        SOLVER.solve_batch(coms, rpys, feet="planted", other_ankle=others, other_foot_yaw=np.full(len(coms), 4.0))
+    assert e.value.field == "other_foot_yaw"

@@ -208,28 +208,29 @@ def run_stance_benchmark(model: str = "v40", targets: int = 200, seed: int = 1, 
 
 
 def _batch_figures(solver, rows: dict, size: int = 2000) -> dict:
-    """Each kind's targets tiled to ``size`` rows and solved by ``solve_batch``, best of 3.
-    A batch takes one ``support`` and ``other_foot_yaw`` for all its rows: kinds whose
-    targets vary them (step, single) are solved in one batch per such group."""
+    """Each kind's targets tiled to ``size`` rows and solved by ``solve_batch`` (other ankle
+    and other foot's yaw per row), best of 3. A batch takes one ``support``: the single-
+    support kind (left and right) is solved in one batch per side."""
     rates = {}
     for kind in KINDS:
         tiled = [rows[kind][i % len(rows[kind])] for i in range(size)]
         groups: dict = {}
         for t in tiled:
             kw = _solve_kwargs(t)
-            key = (kw.get("feet"), kw.get("support"), kw.get("other_foot_yaw"))
+            key = (kw.get("feet"), kw.get("support"))
             groups.setdefault(key, []).append(t)
         best = math.inf
         for _ in range(3):
             elapsed = 0.0
-            for (feet, support, yaw), ts in groups.items():
+            for (feet, support), ts in groups.items():
                 coms = np.array([t.com for t in ts])
                 rpys = np.array([t.torso_rpy for t in ts])
                 start = time.perf_counter()
                 if feet is None:
                     solver.solve_batch(coms, rpys, np.array([-t.spec.other_ankle[1] for t in ts]))
                 else:
-                    solver.solve_batch(coms, rpys, feet=feet, support=support, other_foot_yaw=yaw,
+                    yaws = np.array([t.spec.other_foot_yaw for t in ts]) if feet == "planted" else None
+                    solver.solve_batch(coms, rpys, feet=feet, support=support, other_foot_yaw=yaws,
                                        other_ankle=np.array([t.spec.other_ankle for t in ts]))
                 elapsed += time.perf_counter() - start
             best = min(best, elapsed)

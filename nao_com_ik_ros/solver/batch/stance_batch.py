@@ -1,9 +1,12 @@
 """Many targets in one stance mode: ``solve_batch`` with the stance keywords.
 
-One stance (``feet``, ``support``, ``other_foot_yaw``) for the whole batch; ``other_ankle``
-may be one position for all rows or one per row ((N, 3)), ``ankle_distances`` likewise.
-The paper's own stance goes to the paper's vectorised batch solver; any other stance is
-solved row by row by :class:`StanceModes` (each row what a single solve gives). The
+One stance kind (``feet``, ``support``) for the whole batch; ``other_ankle`` may be one
+position for all rows or one per row ((N, 3)), ``ankle_distances`` and ``other_foot_yaw``
+likewise ((N,)).
+The paper's own stance goes to the paper's vectorised batch solver. Any other stance: from
+``_VECTORISED_FROM`` rows on, the free descents of all rows run on arrays
+(``stance_descent``); the rows that do not converge there, and all rows of a smaller
+batch, are solved one by one by :class:`StanceModes` (each what a single solve gives). The
 batch never fails as a whole for a row's sake: a row whose stance admits no posture gets
 the status ``infeasible_stance`` (its reason in ``stance_reasons``), the nominal leg
 posture and NaN for its COM.
@@ -64,9 +67,9 @@ class StanceBatchResult(BatchResult):
                     self._foot_yaw[i], self._support_margin[i] = r.foot_yaw, r.support_margin
                 self._rows = None
             if self._arrays is not None:
-                rows, yaws, bearing, version, specs = self._arrays
+                rows, yaws, bearing, version, spec_of = self._arrays
                 for i, yaw in zip(rows.tolist(), yaws):
-                    ankles = dict(zip("LR", specs[i].ankles))
+                    ankles = dict(zip("LR", spec_of(i).ankles))
                     polygon = support_polygon([(side, ankles[side][:2], yaw["LR".index(side)]) for side in bearing],
                                               version)
                     self._foot_yaw[i], self._support_margin[i] = yaw, stability_margin(self.com[i], polygon)
@@ -88,23 +91,24 @@ class StanceBatchResult(BatchResult):
 _VECTORISED_FROM = 16
 
 
-def _descend_on_arrays(modes: "StanceModes", specs: list, target: np.ndarray, rpy: np.ndarray) -> Descent:
+def _descend_on_arrays(modes: "StanceModes", spec0: StanceSpec, other: np.ndarray, other_yaw: np.ndarray,
+                       target: np.ndarray, rpy: np.ndarray) -> Descent:
     """The free descents of the rows whose stance passes the checks of geometry alone on
     arrays (ankles within the legs' span, soles proved apart)."""
-    spec0 = specs[0]
     planted = spec0.feet == "planted"
-    other = np.array([s.other_ankle for s in specs])
     support = np.zeros_like(other)
     left, right = (other, support) if spec0.support == "right" else (support, other)
-    t = spec0.foot_yaw_targets
-    psi = rpy[:, 2] if rpy.shape[1] == 3 else np.full(len(specs), 0.5 * (t[0] + t[1]))
-    yaws = (np.full(len(specs), t[0]), np.full(len(specs), t[1])) if planted else (psi, psi)
+    n = len(other)
+    turned = np.broadcast_to(other_yaw, (n,))
+    t = np.stack([turned, np.zeros(n)] if spec0.support == "right" else [np.zeros(n), turned], -1)
+    psi = rpy[:, 2] if rpy.shape[1] == 3 else 0.5 * (t[:, 0] + t[:, 1])
+    yaws = (t[:, 0], t[:, 1]) if planted else (psi, psi)
     legs = modes.solver.model.legs
     span = 2.0 * (abs(legs.hip_offset_y) + legs.thigh_length + legs.tibia_length)
     fit = ((np.linalg.norm(other, axis=1) <= span) & (np.linalg.norm(target, axis=1) <= 1e3)
            & apart_rows(left, yaws[0], right, yaws[1], modes.solver.model.version))
     rows = np.flatnonzero(fit)  # the others: StanceModes.solve decides (most are refused)
-    psi = psi[rows]
+    psi, t = psi[rows], t[rows]
     ankles = (left[rows], right[rows])
     d = descend(modes.sm, target[rows], rpy[rows, 0], rpy[rows, 1], psi, ankles, planted,
                 0.0 if planted else modes.solver.hip_yaw_pitch, t, modes.nominal_h, modes.solver.tolerance,
@@ -155,14 +159,23 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
     rpy = finite_array("torso_rpys", rpy, (n, rpy.shape[1]))
     if other_ankle is not None and ankle_distances is not None:
         raise InvalidInputError("other_ankle", "give either ankle_distances or other_ankle, not both")
-    other, spec0 = _other_ankles(feet, support, ankle_distances, other_ankle, other_foot_yaw, n)
+    if other_foot_yaw is not None and np.ndim(other_foot_yaw) == 1:  # one per row
+        turned = finite_array("other_foot_yaw", other_foot_yaw, (n,))
+        worst = int(np.argmax(np.abs(turned))) if n else 0
+        other, spec0 = _other_ankles(feet, support, ankle_distances, other_ankle,
+                                     float(turned[worst]) if n else 0.0, n)  # its checks, on the widest
+    else:
+        other, spec0 = _other_ankles(feet, support, ankle_distances, other_ankle, other_foot_yaw, n)
+        turned = np.full(n, spec0.other_foot_yaw)
     solved_rpy = np.zeros((n, 3))
     solved_rpy[:, :rpy.shape[1]] = rpy
     if feet == "free" and support == "double" and np.all((other[:, 0] == 0.0) & (other[:, 1] < 0.0)):
         b = solve_batch(solver, target, rpy, -other[:, 1])  # the paper's stance: its vectorised batch
         return StanceBatchResult(**{k: getattr(b, k) for k in BatchResult.__dataclass_fields__}, feet=feet,
                                  support=support, other_ankle=other, torso_rpy=solved_rpy, _model=solver.model)
-    specs = [StanceSpec(feet, support, tuple(o), spec0.other_foot_yaw) for o in other.tolist()]
+
+    def spec_of(i: int) -> StanceSpec:
+        return StanceSpec(feet, support, tuple(other[i].tolist()), float(turned[i]))
 
     modes = stance_modes()
     joints = np.zeros((n, len(LEG_JOINT_NAMES)))
@@ -171,18 +184,18 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
     status = np.empty(n, dtype=object)
     reasons: dict[int, str] = {}
     rows: dict[int, "StanceResult"] = {}  # their foot yaws and margins are worked out when read
-    vector = _descend_on_arrays(modes, specs, target, rpy) if n >= _VECTORISED_FROM else None
+    vector = _descend_on_arrays(modes, spec0, other, turned, target, rpy) if n >= _VECTORISED_FROM else None
     if vector is not None:
         d = vector
         joints[d.rows] = np.stack([d.h, *d.postures.legs[0][:5], d.h, *d.postures.legs[1][:5]], -1)
         com[d.rows], error[d.rows], torso[d.rows], passes[d.rows] = d.postures.com, d.error, d.p, d.passes
         status[d.rows] = SolveStatus.CONVERGED.value
         solved_rpy[d.rows, 2] = d.psi
-    for i, spec in enumerate(specs):
+    for i in range(n):
         if status[i] is not None:
             continue
         try:
-            r = modes.solve(target[i].tolist(), rpy[i].tolist(), spec)
+            r = modes.solve(target[i].tolist(), rpy[i].tolist(), spec_of(i))
         except InfeasibleStanceError as e:
             status[i] = SolveStatus.INFEASIBLE_STANCE.value
             reasons[i] = str(e)
@@ -197,7 +210,7 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
                              joint_names=LEG_JOINT_NAMES, com=com, torso_position=torso, stance_reasons=reasons,
                              feet=feet, support=support, other_ankle=other, torso_rpy=solved_rpy, _rows=rows,
                              _arrays=None if vector is None else (vector.rows, vector.postures.yaw,
-                                                                  specs[0].bearing, solver.model.version, specs))
+                                                                  spec0.bearing, solver.model.version, spec_of))
 
 
 def _paper_margins(out: StanceBatchResult, other: np.ndarray, model: NaoModel) -> None:

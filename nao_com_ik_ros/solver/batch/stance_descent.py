@@ -24,7 +24,7 @@ from ..iteration.torso_update import broyden_update, torso_shift
 from ..numerics.array_ops import ARRAY
 from ..stances.planted_surface import YAW_TOLERANCE
 from ..stances.stance_postures import StanceModel
-from .stance_rows import RowPostures, evaluate_rows, rotations, wrap_rows
+from .stance_rows import RowPostures, evaluate_rows, rotations, wrap_rows, yaws_rows
 
 _CHORD_STEPS = 8  #: chord steps of a completion
 _PROBE = 1e-6  #: rad / m: the differences of the chord Jacobian and the prediction
@@ -49,25 +49,28 @@ class _Stance(NamedTuple):
     ankles: tuple[np.ndarray, np.ndarray]
     fixed: tuple[float, float, float]
     planted: bool
-    targets: tuple[float, float]
+    targets: np.ndarray  #: (N, 2) the (left, right) foot yaws a planted row holds
 
     def take(self, keep: np.ndarray) -> "_Stance":
         return self._replace(roll=self.roll[keep], pitch=self.pitch[keep],
-                             ankles=(self.ankles[0][keep], self.ankles[1][keep]))
+                             ankles=(self.ankles[0][keep], self.ankles[1][keep]), targets=self.targets[keep])
 
     def at(self, p: np.ndarray, psi: np.ndarray, h: np.ndarray) -> RowPostures:
         return evaluate_rows(self.sm, self.roll, self.pitch, self.ankles, self.fixed, p, psi, h, self.planted)
 
+    def yaws(self, p: np.ndarray, psi: np.ndarray, h: np.ndarray) -> np.ndarray:
+        return yaws_rows(self.sm, self.roll, self.pitch, self.ankles, p, psi, h)
+
     def yaw_errors(self, yaw: np.ndarray) -> np.ndarray:
-        return wrap_rows(yaw - np.array(self.targets))
+        return wrap_rows(yaw - self.targets)
 
 
 def _chord(stance: _Stance, p: np.ndarray, psi: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Per row (∂yaw/∂(ψ, h))⁻¹ (N, 2, 2) and ∂(ψ, h)/∂p (N, 2, 3), by differences."""
-    base = stance.at(p, psi, h).yaw
-    jq = np.stack([(stance.at(p, psi + _PROBE, h).yaw - base) / _PROBE,
-                   (stance.at(p, psi, h + _PROBE).yaw - base) / _PROBE], -1)  # (N, 2 yaws, 2 unknowns)
-    jp = np.stack([(stance.at(p + _PROBE * np.eye(3)[k], psi, h).yaw - base) / _PROBE for k in range(3)], -1)
+    base = stance.yaws(p, psi, h)
+    jq = np.stack([(stance.yaws(p, psi + _PROBE, h) - base) / _PROBE,
+                   (stance.yaws(p, psi, h + _PROBE) - base) / _PROBE], -1)  # (N, 2 yaws, 2 unknowns)
+    jp = np.stack([(stance.yaws(p + _PROBE * np.eye(3)[k], psi, h) - base) / _PROBE for k in range(3)], -1)
     det = jq[:, 0, 0] * jq[:, 1, 1] - jq[:, 0, 1] * jq[:, 1, 0]
     det = np.where(np.abs(det) > 1e-9, det, np.nan)  # a singular chord: those rows' completions fail
     inv = np.stack([np.stack([jq[:, 1, 1], -jq[:, 0, 1]], -1), np.stack([-jq[:, 1, 0], jq[:, 0, 0]], -1)], 1)
@@ -77,28 +80,28 @@ def _chord(stance: _Stance, p: np.ndarray, psi: np.ndarray, h: np.ndarray) -> tu
 
 def _complete(stance: _Stance, p: np.ndarray, psi: np.ndarray, h: np.ndarray,
               inv: np.ndarray) -> tuple[np.ndarray, np.ndarray, RowPostures, np.ndarray]:
-    """(ψ, h) holding both yaws at p by chord steps from (ψ, h); the postures there and
-    whether each row's completion held (its yaws within ``YAW_TOLERANCE``)."""
+    """(ψ, h) holding both yaws at p by chord steps from (ψ, h) (on the yaws alone), the
+    postures there and whether each row's completion held: its posture's own yaws within
+    ``YAW_TOLERANCE``."""
     for _ in range(_CHORD_STEPS):
-        posture = stance.at(p, psi, h)
-        e = stance.yaw_errors(posture.yaw)
+        e = stance.yaw_errors(stance.yaws(p, psi, h))
         held = np.all(np.abs(e) <= YAW_TOLERANCE, axis=1)
         if held.all():
             break
         step = np.einsum("nij,nj->ni", inv, e)
         psi, h = np.where(held, psi, psi - step[:, 0]), np.where(held, h, h - step[:, 1])
-    else:
-        posture = stance.at(p, psi, h)
-        held = np.all(np.abs(stance.yaw_errors(posture.yaw)) <= YAW_TOLERANCE, axis=1)
+    posture = stance.at(p, psi, h)
+    held = np.all(np.abs(stance.yaw_errors(posture.yaw)) <= YAW_TOLERANCE, axis=1)
     held &= np.isfinite(psi) & (np.abs(h) < 3.0)
     return psi, h, posture, held
 
 
 def descend(sm: StanceModel, target: np.ndarray, roll: np.ndarray, pitch: np.ndarray, psi: np.ndarray,
-            ankles: tuple[np.ndarray, np.ndarray], planted: bool, h0: float, yaw_targets: tuple[float, float],
+            ankles: tuple[np.ndarray, np.ndarray], planted: bool, h0: float, yaw_targets: np.ndarray,
             nominal_h: tuple[float, ...], tolerance: float, budget: int) -> Descent:
     """The free descent of N rows of one stance kind (module doc); ``psi`` the torso yaws
-    to start from (free feet: kept), ``h0`` the HipYawPitch (free feet: kept)."""
+    to start from (free feet: kept), ``h0`` the HipYawPitch (free feet: kept), ``yaw_targets``
+    (N, 2) the feet's yaws (planted)."""
     n = len(target)
     stance = _Stance(sm, roll, pitch, ankles, sm.fixed_moment(None), planted, yaw_targets)
     r = np.stack(rotations(roll, pitch, psi), -1).reshape(n, 3, 3)
@@ -107,7 +110,7 @@ def descend(sm: StanceModel, target: np.ndarray, roll: np.ndarray, pitch: np.nda
     inv = sens = None
     if planted:
         inv, sens = _chord(stance, p, psi, h)
-        e = stance.yaw_errors(stance.at(p, psi, h).yaw)  # one chord step from the calibration
+        e = stance.yaw_errors(stance.yaws(p, psi, h))  # one chord step from the calibration
         step = np.einsum("nij,nj->ni", inv, e)
         psi, h = psi - step[:, 0], h - step[:, 1]
         psi, h, posture, ok = _complete(stance, p, psi, h, inv)

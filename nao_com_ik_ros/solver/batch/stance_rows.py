@@ -91,6 +91,37 @@ def evaluate_rows(sm: StanceModel, roll: np.ndarray, pitch: np.ndarray, ankles: 
     return RowPostures(legs, tuple(frames), com, yaw, feasible)
 
 
+def yaws_rows(sm: StanceModel, roll: np.ndarray, pitch: np.ndarray, ankles: tuple[np.ndarray, np.ndarray],
+              p: np.ndarray, psi: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """The two feet's yaws (N, 2) alone (``StancePostures.yaws`` on arrays): the hip roll
+    from the ankle's place and the sole's total pitch φ are all a foot's yaw depends on."""
+    r = rotations(roll, pitch, psi)
+    c, s = np.cos(h), np.sin(h)
+    v = 1.0 - c
+    r0, r1, r2, r3, r4, r5, r6, r7, r8 = r
+    out = []
+    for (nn, cross), (e_o, a_o, b_o), ankle in zip(sm.axis_terms, sm.hip_terms, ankles):
+        h0, h1, h2 = c + v * nn[0], s * cross[0] + v * nn[1], s * cross[1] + v * nn[2]
+        h3, h4, h5 = s * cross[2] + v * nn[3], c + v * nn[4], s * cross[3] + v * nn[5]
+        h6, h7, h8 = s * cross[4] + v * nn[6], s * cross[5] + v * nn[7], c + v * nn[8]
+        m0, m1, m2 = h0 * r0 + h1 * r1 + h2 * r2, h0 * r3 + h1 * r4 + h2 * r5, h0 * r6 + h1 * r7 + h2 * r8
+        m3, m4, m5 = h3 * r0 + h4 * r1 + h5 * r2, h3 * r3 + h4 * r4 + h5 * r5, h3 * r6 + h4 * r7 + h5 * r8
+        m6, m7, m8 = h6 * r0 + h7 * r1 + h8 * r2, h6 * r3 + h7 * r4 + h8 * r5, h6 * r6 + h7 * r7 + h8 * r8
+        dx, dy, dz = ankle[:, 0] - p[:, 0], ankle[:, 1] - p[:, 1], ankle[:, 2] - p[:, 2]
+        y = m3 * dx + m4 * dy + m5 * dz - (e_o[1] + c * a_o[1] - s * b_o[1])
+        z = m6 * dx + m7 * dy + m8 * dz - (e_o[2] + c * a_o[2] - s * b_o[2])
+        roll_h = np.arctan2(y, -z)
+        ca, sa = np.cos(roll_h), np.sin(roll_h)
+        phi = np.arctan2(m2, -sa * m5 + ca * m8)
+        cp, sp = np.cos(phi), np.sin(phi)
+        w1, w2 = sa * sp, -ca * sp
+        out.append(np.arctan2(m1 * cp + m4 * w1 + m7 * w2, m0 * cp + m3 * w1 + m6 * w2))
+    return np.stack(out, -1)
+
+
 def wrap_rows(a: np.ndarray) -> np.ndarray:
     """Angles wrapped into (−π, π] (``stance_postures.wrap`` on arrays)."""
-    return np.where((a > -np.pi) & (a <= np.pi), a, np.arctan2(np.sin(a), np.cos(a)))
+    inside = (a > -np.pi) & (a <= np.pi)
+    if inside.all():
+        return a
+    return np.where(inside, a, np.arctan2(np.sin(a), np.cos(a)))
