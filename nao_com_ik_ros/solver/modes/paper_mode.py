@@ -36,7 +36,7 @@ from ..iteration.torso_update import placement_for_fixed_com
 from ..legs.leg_kinematics import LegBodies, LegFrame, LegSolution
 from ..results.result_types import ComIkResult, Explanation, InitialGuess, SolveStatus
 from ..stances.feasible_set import Stance, TorsoSpace, Vector
-from ..stances.sole_overlap import check_soles_apart, paper_stance_ankles
+from ..stances.sole_overlap import check_soles_apart, paper_stance_ankles, paper_stance_apart
 from ..stances.validation import finite_vector, leg_joint_angles, pass_budget, positive
 from ..verdicts.stance_feasibility import feasible_start
 from ..verdicts.stance_feasibility import max_ankle_distance as widest_span
@@ -118,7 +118,8 @@ class PaperMode:
                 "ankle_distance", f"no double-support posture exists with the ankles {d} m apart: "
                 f"more than the legs can ever span ({self.max_ankle_distance:.4f} m, both straight out sideways)")
         # the feet's yaws are outputs: checked at the torso's (``sole_overlap``)
-        check_soles_apart("ankle_distance", paper_stance_ankles(d), (rpy[2], rpy[2]), self.model.version)
+        if not paper_stance_apart(d, rpy[2], self.model.version):
+            check_soles_apart("ankle_distance", paper_stance_ankles(d), (rpy[2], rpy[2]), self.model.version)
         budget = self.max_iterations if max_iterations is None else pass_budget("max_iterations", max_iterations)
         deadline = math.inf
         if time_budget is not None:

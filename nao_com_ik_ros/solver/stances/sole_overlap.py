@@ -80,6 +80,14 @@ def paper_stance_ankles(d: float) -> tuple[Point, Point]:
     return (0.0, 0.0, 0.0), (0.0, -d, 0.0)
 
 
+def paper_stance_apart(d: float, torso_yaw: float, version: str = "v50") -> bool:
+    """Whether the paper's stance's soles (both at the torso's yaw) are proved apart by the
+    quick test along their common lateral axis (a fraction of a µs: every solve asks)."""
+    lx, rx = _extents(version, "L"), _extents(version, "R")
+    across = -d * math.cos(torso_yaw)
+    return across + rx[2] > lx[3] or across + rx[3] < lx[2]
+
+
 def paper_stance_overlap(d: float, torso_yaw: float, version: str = "v50") -> Optional[float]:
     """:func:`sole_overlap` of the paper's stance, both feet at the torso's yaw."""
     return sole_overlap(paper_stance_ankles(d), (torso_yaw, torso_yaw), version)
