@@ -35,21 +35,27 @@ def rotations(roll: np.ndarray, pitch: np.ndarray, psi: np.ndarray) -> tuple[np.
             -sp, cp * sr, cp * cr)
 
 
+def _pelvis_from_world(r: tuple, nn: tuple, cross: tuple, c: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, ...]:
+    """M = Rhyp(h)ᵀ·Rᵀ (W → a leg's pelvis frame, 9 entries): Rhyp(h)ᵀ = c·I − s·[n]× +
+    (1 − c)·n·nᵀ from the axis terms ``nn`` (n·nᵀ) and ``cross`` of ``StanceModel``."""
+    v = 1.0 - c
+    r0, r1, r2, r3, r4, r5, r6, r7, r8 = r
+    h0, h1, h2 = c + v * nn[0], s * cross[0] + v * nn[1], s * cross[1] + v * nn[2]
+    h3, h4, h5 = s * cross[2] + v * nn[3], c + v * nn[4], s * cross[3] + v * nn[5]
+    h6, h7, h8 = s * cross[4] + v * nn[6], s * cross[5] + v * nn[7], c + v * nn[8]
+    return (h0 * r0 + h1 * r1 + h2 * r2, h0 * r3 + h1 * r4 + h2 * r5, h0 * r6 + h1 * r7 + h2 * r8,
+            h3 * r0 + h4 * r1 + h5 * r2, h3 * r3 + h4 * r4 + h5 * r5, h3 * r6 + h4 * r7 + h5 * r8,
+            h6 * r0 + h7 * r1 + h8 * r2, h6 * r3 + h7 * r4 + h8 * r5, h6 * r6 + h7 * r7 + h8 * r8)
+
+
 def _frames(sm: StanceModel, r: tuple, ankles: tuple[np.ndarray, np.ndarray],
             h: np.ndarray) -> tuple[list[LegFrame], tuple[np.ndarray, ...]]:
     """Each leg's frame (``leg_frame``) at torso rotation ``r`` and HipYawPitch ``h``, and the
     pelvis bodies' moment (torso frame): ``StancePostures._pelvis`` on arrays."""
     c, s = np.cos(h), np.sin(h)
-    v = 1.0 - c
-    r0, r1, r2, r3, r4, r5, r6, r7, r8 = r
     frames = []
     for (nn, cross), (e_o, a_o, b_o), ankle in zip(sm.axis_terms, sm.hip_terms, ankles):
-        h0, h1, h2 = c + v * nn[0], s * cross[0] + v * nn[1], s * cross[1] + v * nn[2]
-        h3, h4, h5 = s * cross[2] + v * nn[3], c + v * nn[4], s * cross[3] + v * nn[5]
-        h6, h7, h8 = s * cross[4] + v * nn[6], s * cross[5] + v * nn[7], c + v * nn[8]
-        m = (h0 * r0 + h1 * r1 + h2 * r2, h0 * r3 + h1 * r4 + h2 * r5, h0 * r6 + h1 * r7 + h2 * r8,
-             h3 * r0 + h4 * r1 + h5 * r2, h3 * r3 + h4 * r4 + h5 * r5, h3 * r6 + h4 * r7 + h5 * r8,
-             h6 * r0 + h7 * r1 + h8 * r2, h6 * r3 + h7 * r4 + h8 * r5, h6 * r6 + h7 * r7 + h8 * r8)
+        m = _pelvis_from_world(r, nn, cross, c, s)
         hip = (e_o[0] + c * a_o[0] - s * b_o[0], e_o[1] + c * a_o[1] - s * b_o[1], e_o[2] + c * a_o[2] - s * b_o[2])
         ax, ay, az = ankle[:, 0], ankle[:, 1], ankle[:, 2]
         q = (m[0] * ax + m[1] * ay + m[2] * az - hip[0], m[3] * ax + m[4] * ay + m[5] * az - hip[1],
@@ -97,16 +103,9 @@ def yaws_rows(sm: StanceModel, roll: np.ndarray, pitch: np.ndarray, ankles: tupl
     from the ankle's place and the sole's total pitch φ are all a foot's yaw depends on."""
     r = rotations(roll, pitch, psi)
     c, s = np.cos(h), np.sin(h)
-    v = 1.0 - c
-    r0, r1, r2, r3, r4, r5, r6, r7, r8 = r
     out = []
     for (nn, cross), (e_o, a_o, b_o), ankle in zip(sm.axis_terms, sm.hip_terms, ankles):
-        h0, h1, h2 = c + v * nn[0], s * cross[0] + v * nn[1], s * cross[1] + v * nn[2]
-        h3, h4, h5 = s * cross[2] + v * nn[3], c + v * nn[4], s * cross[3] + v * nn[5]
-        h6, h7, h8 = s * cross[4] + v * nn[6], s * cross[5] + v * nn[7], c + v * nn[8]
-        m0, m1, m2 = h0 * r0 + h1 * r1 + h2 * r2, h0 * r3 + h1 * r4 + h2 * r5, h0 * r6 + h1 * r7 + h2 * r8
-        m3, m4, m5 = h3 * r0 + h4 * r1 + h5 * r2, h3 * r3 + h4 * r4 + h5 * r5, h3 * r6 + h4 * r7 + h5 * r8
-        m6, m7, m8 = h6 * r0 + h7 * r1 + h8 * r2, h6 * r3 + h7 * r4 + h8 * r5, h6 * r6 + h7 * r7 + h8 * r8
+        m0, m1, m2, m3, m4, m5, m6, m7, m8 = _pelvis_from_world(r, nn, cross, c, s)
         dx, dy, dz = ankle[:, 0] - p[:, 0], ankle[:, 1] - p[:, 1], ankle[:, 2] - p[:, 2]
         y = m3 * dx + m4 * dy + m5 * dz - (e_o[1] + c * a_o[1] - s * b_o[1])
         z = m6 * dx + m7 * dy + m8 * dz - (e_o[2] + c * a_o[2] - s * b_o[2])
