@@ -22,6 +22,7 @@ from .modes.paper_mode import NOMINAL_ANKLE_PITCH, NOMINAL_HIP_PITCH, NOMINAL_KN
 from .modes.stance_modes import StanceModes
 from .results.result_types import BatchResult, ComIkResult, InitialGuess, SolveStatus
 from .results.stance_results import as_paper_result
+from .stances.feasible_set import TorsoSpace
 from .stances.stance_spec import stance_spec
 
 __all__ = ["BatchResult", "ComIkResult", "ComIkSolver", "NOMINAL_ANKLE_PITCH", "NOMINAL_HIP_PITCH",
@@ -59,6 +60,11 @@ class ComIkSolver:
     @property
     def hip_yaw_pitch(self) -> float:
         return self.paper.hip_yaw_pitch
+
+    @property
+    def space(self) -> TorsoSpace:
+        """The paper's stance's postures as functions of the torso position (``stances.feasible_set``)."""
+        return self.paper.space
 
     @property
     def stance_modes(self) -> StanceModes:
