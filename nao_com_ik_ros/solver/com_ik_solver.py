@@ -22,6 +22,7 @@ from .modes.paper_mode import NOMINAL_ANKLE_PITCH, NOMINAL_HIP_PITCH, NOMINAL_KN
 from .modes.stance_modes import StanceModes
 from .results.result_types import BatchResult, ComIkResult, InitialGuess, SolveStatus
 from .results.stance_results import as_paper_result
+from .stances.feasible_set import TorsoSpace
 from .stances.stance_spec import stance_spec
 
 __all__ = ["BatchResult", "ComIkResult", "ComIkSolver", "NOMINAL_ANKLE_PITCH", "NOMINAL_HIP_PITCH",
@@ -59,6 +60,11 @@ class ComIkSolver:
     @property
     def hip_yaw_pitch(self) -> float:
         return self.paper.hip_yaw_pitch
+
+    @property
+    def space(self) -> TorsoSpace:
+        """The paper's stance's postures as functions of the torso position (``stances.feasible_set``)."""
+        return self.paper.space
 
     @property
     def stance_modes(self) -> StanceModes:
@@ -124,7 +130,8 @@ class ComIkSolver:
         """Many targets at once: arrays (N, 3), (N, 3), (N,) (see ``batch``). Never fails
         as a whole for a row's sake: each row gets a status, ``infeasible_stance`` where
         no posture exists (holding the nominal posture). The stance keywords are
-        :meth:`solve`'s; ``other_ankle`` may be (3,) or (N, 3), ``ankle_distances`` one for all."""
+        :meth:`solve`'s; ``other_ankle`` may be (3,) or (N, 3), ``ankle_distances`` and
+        ``other_foot_yaw`` one for all rows or (N,)."""
         if (feet == "free" and support == "double" and other_ankle is None and other_foot_yaw is None
                 and (ankle_distances is None or np.ndim(ankle_distances) > 0)):
             return solve_paper_batch(self.paper, coms, torso_rpys, ankle_distances)
