@@ -59,5 +59,9 @@ def test_licence_file_matches_the_declared_licence():
 
 
 def test_config_files_apply_under_any_name_and_namespace():
-    for file in (ROOT / "config").glob("*.yaml"):
+    # the node parameter files; ros2_controllers.yaml is the controller manager's, keyed by
+    # controller name as ros2_control expects
+    files = [f for f in (ROOT / "config").glob("*.yaml") if f.name != "ros2_controllers.yaml"]
+    assert {f.name for f in files} >= {"com_ik.yaml", "nao_sim.yaml"}
+    for file in files:
         assert list(yaml.safe_load(file.read_text())) == ["/**"], file
