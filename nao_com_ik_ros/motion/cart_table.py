@@ -16,13 +16,42 @@ import numpy as np
 from .limits import GRAVITY
 
 
-def zmp(com: np.ndarray, acceleration: np.ndarray, gravity: float = GRAVITY) -> np.ndarray:
-    """Cart-table ZMP (m, (…, 2)) of COM positions and accelerations (…, 3) in W. The COM
-    height is taken above the floor, which is W's z = −(ankle height): the caller passes
-    ``com`` with z already measured from the floor (see :func:`height_above_floor`)."""
+def zmp(com: np.ndarray, acceleration: np.ndarray, gravity: float = GRAVITY,
+        angular_momentum_rate: np.ndarray | None = None, mass: float = 1.0) -> np.ndarray:
+    """Cart-table ZMP (m, (…, 2)) of COM positions and accelerations (…, 3) in W, the COM's
+    z measured from the floor. With ``angular_momentum_rate`` L̇ (N·m, (…, 3)) about the COM
+    of a body of ``mass`` (kg) the ZMP also moves by (−L̇_y, L̇_x) / (m·(g + c̈_z))."""
     com = np.asarray(com, dtype=float)
     acc = np.asarray(acceleration, dtype=float)
-    return com[..., :2] - com[..., 2:3] * acc[..., :2] / (gravity + acc[..., 2:3])
+    load = gravity + acc[..., 2:3]
+    p = com[..., :2] - com[..., 2:3] * acc[..., :2] / load
+    if angular_momentum_rate is not None:
+        ld = np.asarray(angular_momentum_rate, dtype=float)
+        p = p + np.stack([-ld[..., 1], ld[..., 0]], axis=-1) / (mass * load)
+    return p
+
+
+def upper_body_inertia(model) -> np.ndarray:
+    """Inertia (3×3, kg·m², torso axes) of the torso, head and arms at their zero angles
+    about their common COM: what turns when the torso's orientation changes (the legs'
+    share is left out; they turn less)."""
+    from ..kinematics.forward_kinematics import body_poses
+    from ..model import UPPER_BODY_JOINT_NAMES
+    from ..model.nao_model import inertia_matrix
+
+    poses = body_poses(model, {})
+    bodies = [(model.torso_mass, np.asarray(model.torso_com), np.eye(3), inertia_matrix(model.torso_inertia))]
+    for name in UPPER_BODY_JOINT_NAMES:
+        joint = model.joints[name]
+        rot, pos = poses[name]
+        bodies.append((joint.mass, pos + rot @ np.asarray(joint.com), rot, inertia_matrix(joint.inertia)))
+    mass = sum(b[0] for b in bodies)
+    centre = sum(b[0] * b[1] for b in bodies) / mass
+    total = np.zeros((3, 3))
+    for m, c, rot, inertia in bodies:
+        r = c - centre
+        total += rot @ inertia @ rot.T + m * (np.dot(r, r) * np.eye(3) - np.outer(r, r))
+    return total
 
 
 class PolygonBounds:

@@ -34,7 +34,7 @@ from ..exceptions import InvalidInputError
 from ..model import LEG_JOINT_NAMES
 from ..solver.stance_spec import StanceSpec
 from ..solver.support_polygon import planted_stance_polygon
-from .cart_table import PolygonBounds
+from .cart_table import PolygonBounds, upper_body_inertia
 from .com_segment import ComSegment
 from .limits import GRAVITY, MotionLimits
 from .orientation import exp_map, matrix_to_rpy, rpy_to_matrix
@@ -77,14 +77,15 @@ def _kinematic_ok(segment: ComSegment, bounds: PolygonBounds, margin: float, lim
         return False
     if limits.max_com_speed > 0.0 and np.max(np.linalg.norm(v, axis=1)) > limits.max_com_speed * (1 + 1e-9):
         return False
-    return bool(bounds.margins(_checked_zmp(segment, p, a, limits)).min() >= margin - 1e-9)
+    return bool(bounds.margins(_checked_zmp(segment, times, p, a, limits)).min() >= margin - 1e-9)
 
 
-def _checked_zmp(segment: ComSegment, com: np.ndarray, acceleration: np.ndarray, limits: MotionLimits) -> np.ndarray:
+def _checked_zmp(segment: ComSegment, times: np.ndarray, com: np.ndarray, acceleration: np.ndarray,
+                 limits: MotionLimits) -> np.ndarray:
     """The ZMP the bound is checked on: the cart-table ZMP's excursion from the COM's
     projection scaled by ``zmp_excursion_factor`` (the legs' and torso's own inertia, which
     the point mass leaves out, and the servos' lag)."""
-    planned = segment.zmp_of(com, acceleration)
+    planned = segment.zmp_at(times, com, acceleration)
     return com[:, :2] + limits.zmp_excursion_factor * (planned - com[:, :2])
 
 
@@ -169,8 +170,10 @@ def plan_com_segment(solver, start: ReferenceState, target, torso_rpy, stance: S
     goal_rotation = rpy_to_matrix(*rpy)
     margin, relaxed = zmp_bound_margin(bounds, start, goal, limits, floor_depth)
 
+    inertia = _upper_body_inertia(model)
+
     def build(duration: float) -> ComSegment:
-        return ComSegment(start, goal, goal_rotation, duration, stance, floor_depth)
+        return ComSegment(start, goal, goal_rotation, duration, stance, floor_depth, inertia, model.total_mass)
 
     def ok(segment: ComSegment) -> bool:
         return _kinematic_ok(segment, bounds, margin, limits)
@@ -219,10 +222,24 @@ def plan_com_segment(solver, start: ReferenceState, target, torso_rpy, stance: S
     return segment
 
 
+_INERTIA: dict = {}
+#: × the upper body's own inertia: turning the torso with the COM held still also swings the
+#: hips and legs the other way, which the upper body's inertia leaves out (set against
+#: MuJoCo: torso pitch steps of 0.15 rad in 0.17 s tipped the feet onto their heels at 1×)
+TURNING_INERTIA_FACTOR = 3.0
+
+
+def _upper_body_inertia(model) -> np.ndarray:
+    if model.version not in _INERTIA:
+        _INERTIA[model.version] = TURNING_INERTIA_FACTOR * upper_body_inertia(model)
+    return _INERTIA[model.version]
+
+
 def _kinematic_binding(segment, bounds, margin, limits, t_kinematic, low) -> str:
     if segment.duration > low * (1 + 1e-6):
-        p, v, a = segment.com_profile.evaluate(np.linspace(0.0, segment.duration, TIME_SAMPLES + 1))
-        zmp_room = float(bounds.margins(_checked_zmp(segment, p, a, limits)).min()) - margin
+        times = np.linspace(0.0, segment.duration, TIME_SAMPLES + 1)
+        p, v, a = segment.com_profile.evaluate(times)
+        zmp_room = float(bounds.margins(_checked_zmp(segment, times, p, a, limits)).min()) - margin
         vertical_room = limits.vertical_load * GRAVITY - float(np.max(np.abs(a[:, 2])))
         speed_room = (limits.max_com_speed - float(np.max(np.linalg.norm(v, axis=1)))
                       if limits.max_com_speed > 0 else math.inf)

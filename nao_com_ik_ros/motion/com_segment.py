@@ -38,8 +38,10 @@ class ComSegment:
     kind = "com"
 
     def __init__(self, start: ReferenceState, target, target_rotation: np.ndarray, duration: float,
-                 stance: StanceSpec, floor_depth: float) -> None:
+                 stance: StanceSpec, floor_depth: float, inertia: np.ndarray | None = None,
+                 mass: float = 1.0) -> None:
         self.start, self.stance, self.floor_depth = start, stance, float(floor_depth)
+        self.inertia, self.mass = inertia, float(mass)
         self.target = np.asarray(target, dtype=float).copy()
         self.target_rotation = np.asarray(target_rotation, dtype=float)
         self.duration = float(duration)
@@ -76,10 +78,17 @@ class ComSegment:
         p, v, a = self.com_profile.evaluate(times)
         thetas = self.theta_profile.evaluate(times)[0]
         rpy = np.array([matrix_to_rpy(self.start.rotation @ exp_map(th)) for th in thetas])
-        return SegmentSamples(times, p, v, a, self.zmp_of(p, a), rpy,
+        return SegmentSamples(times, p, v, a, self.zmp_at(times, p, a), rpy,
                               np.tile(self.end_other_ankle, (len(times), 1)))
 
-    def zmp_of(self, com: np.ndarray, acceleration: np.ndarray) -> np.ndarray:
+    def zmp_at(self, times: np.ndarray, com: np.ndarray, acceleration: np.ndarray) -> np.ndarray:
+        """The planned ZMP (m, (n, 2)) at ``times`` for the COM samples there: the cart-table
+        point mass plus the upper body's turning (L̇ ≈ I·θ̈, the torso's angular
+        acceleration in W), where ``inertia`` is given."""
         above_floor = com.copy()
         above_floor[:, 2] += self.floor_depth
-        return zmp(above_floor, acceleration)
+        rate = None
+        if self.inertia is not None:
+            alpha = self.theta_profile.evaluate(times)[2] @ self.start.rotation.T  # θ̈ in W
+            rate = alpha @ (self.start.rotation @ self.inertia @ self.start.rotation.T).T
+        return zmp(above_floor, acceleration, angular_momentum_rate=rate, mass=self.mass)

@@ -26,6 +26,7 @@ class MotionLimits:
       multiple of the cart-table ZMP's excursion from it — allowance for what the point
       mass leaves out (the legs' and torso's own inertia, the servos' lag);
     * ``swing_height`` (m): the swing foot's clearance above the ground on a step;
+    * ``max_swing_speed`` (m/s): the swing foot's peak speed;
     * ``min_duration`` (s): no segment is shorter (a tiny move is not a jerk either).
     """
 
@@ -36,13 +37,14 @@ class MotionLimits:
     vertical_load: float = 0.25
     zmp_excursion_factor: float = 1.5
     swing_height: float = 0.02
+    max_swing_speed: float = 0.1
     min_duration: float = 0.1
 
     def validate(self) -> "MotionLimits":
         checks = (("zmp_margin", 0.0, 0.05), ("velocity_fraction", 1e-3, 1.0), ("max_com_speed", 0.0, 10.0),
                   ("min_support_margin", 0.0, 0.05), ("vertical_load", 1e-3, 0.9),
                   ("zmp_excursion_factor", 1.0, 5.0),
-                  ("swing_height", 0.0, 0.1), ("min_duration", 0.0, 5.0))
+                  ("swing_height", 0.0, 0.1), ("max_swing_speed", 1e-3, 2.0), ("min_duration", 0.0, 5.0))
         for name, low, high in checks:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
