@@ -4,7 +4,8 @@
   polygon bounding the ZMP) to the target if that lies over the new support foot with
   ``zmp_margin`` + ``min_support_margin`` to spare, else to the nearest such point; then W
   moves to the support ankle (right support: the right ankle) and the other foot lifts to
-  ``other_ankle``; then, if the target was elsewhere over the foot, the COM goes there;
+  ``other_ankle``; the COM stays over the foot (at the target if that is over it, else at
+  the nearest point that is);
 * single → ``double``: the swing foot comes down (straight down, or up-over-down when it
   is not above its landing place), W moves back to the left ankle, then the COM moves;
 * a new other ankle (or ankle distance) while both feet bear weight is a step: weight
@@ -100,7 +101,7 @@ def plan_stance_change(solver, start: ReferenceState, stance: StanceSpec, new_st
         ground = -other if side == "right" else other  # the swing ankle's place in the new W
         single = _single(stance, side, ground)
         swing(state, ground, new_stance.other_ankle, single)
-        if np.linalg.norm(target - state.com) > 1e-6:
+        if np.linalg.norm(target - state.com) > 1e-6 and np.allclose(shift, target - to_new):
             com_to(state, target, new_stance)
     elif stance.support in ("left", "right") and new_stance.support == "double":
         other = np.asarray(stance.other_ankle, dtype=float)

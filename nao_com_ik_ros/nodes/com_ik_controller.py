@@ -45,6 +45,7 @@ from ..exceptions import InvalidInputError
 from ..model import ALL_JOINT_NAMES, LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES
 from ..solver.support_polygon import planted_stance_polygon, signed_distance
 from .com_ik_settings import ComIkSettings
+from .motion_follower import MotionFollower
 from .sliced_solve import SlicedRunner, call_within
 from .stance_command import FEET_MODES, SUPPORT_MODES, StanceCommand, choice
 
@@ -89,11 +90,16 @@ class TickOutput:
     ``status_rate`` only.
     """
 
-    __slots__ = ("joint_positions", "com", "result", "solve_time", "_controller", "_status")
+    __slots__ = ("joint_positions", "com", "result", "solve_time", "reference", "zmp", "_controller", "_status")
 
     def __init__(self, controller: "ComIkController", result=None, solve_time: float = 0.0) -> None:
         self.joint_positions: Mapping[str, float] | None = controller.joint_positions
         self.com: np.ndarray | None = controller.com
+        reference = controller.reference
+        #: smooth motion: the moving COM reference (m, W) and its planned ZMP (x, y, floor z)
+        self.reference: np.ndarray | None = None if reference is None else reference.com
+        self.zmp: np.ndarray | None = None if reference is None else np.array(
+            [reference.zmp[0], reference.zmp[1], -controller.model.legs.foot_height])
         self.result = result  #: the solver's ComIkResult that ended in this tick, if any
         self.solve_time = solve_time  #: s this tick spent solving (0.0 when nothing was solved)
         self._controller = controller
@@ -180,6 +186,8 @@ class ComIkController:
         self._solve_clock = solve_clock
         self._runner = SlicedRunner(solve_clock, name="com_ik-solve")
         self._job: _Job | None = None  #: the cold solve in progress over ticks
+        #: smooth motion: the planned reference, advanced by one tick per tick
+        self.follower = MotionFollower(self.solver, settings.motion_limits(), 1.0 / settings.rate)
         self._solving = 0.0  #: s spent in the solver so far in this tick
         # The defaults must describe a stance that exists: refuse to start otherwise.
         try:
@@ -274,6 +282,10 @@ class ComIkController:
                 target[i] = float(getattr(settings, name))
         self.target = target
         self._final_key = None  # the next tick solves again under the new settings
+        self.follower.solver = self.solver
+        self.follower.limits = settings.motion_limits()
+        if "motion" in changed:
+            self.follower = MotionFollower(self.solver, settings.motion_limits(), 1.0 / settings.rate)
         return changed
 
     # --- commands -------------------------------------------------------------------------
@@ -405,8 +417,78 @@ class ComIkController:
         """Ticks the cold solve in progress has ended without an answer (0: none in progress)."""
         return self._job.ticks if self._job is not None else 0
 
+    @property
+    def reference(self):
+        """Smooth motion: the reference now (``ReferencePoint``), None before the first tick or
+        in direct mode."""
+        if self.settings.motion != "smooth" or not self.follower.started:
+            return None
+        return self.follower.reference
+
+    def _start_point(self) -> np.ndarray:
+        """Where the reference starts: the COM of the measured posture when every leg joint
+        has been measured, else the command's target."""
+        from ..kinematics.forward_kinematics import com_in_support  # noqa: PLC0415
+
+        if self.settings.feedback and all(n in self.measured_legs for n in LEG_JOINT_NAMES):
+            q = {**{n: 0.0 for n in UPPER_BODY_JOINT_NAMES}, **self.upper_body, **self.measured_legs}
+            com = com_in_support(self.model, q)
+            if np.all(np.isfinite(com)):
+                return com
+        return self.target.copy()
+
+    def _tick_smooth(self) -> TickOutput:
+        """Smooth motion: plan to a new command from the reference state now, advance the
+        reference by one tick and solve its IK warm-started within the tick's budget."""
+        s, follower = self.settings, self.follower
+        started = time.perf_counter()
+        upper = dict(self.upper_body) or None
+        initial = self.last_result
+        if initial is None and s.feedback and all(n in self.measured_legs for n in LEG_JOINT_NAMES):
+            initial = {n: self.measured_legs[n] for n in LEG_JOINT_NAMES}
+        try:
+            if not follower.started:
+                follower.start(self._start_point(), self.torso_rpy, self.stance)
+            if follower.wants(self.target, self.torso_rpy, self.stance):
+                follower.plan(self.target, self.torso_rpy, self.stance, initial, upper)
+                self._good_command = (self.torso_rpy, self.stance)
+                self._accepted_target = self.target.copy()
+        except InvalidInputError as exc:
+            self._refuse_motion(exc)
+        except Exception as exc:  # noqa: BLE001  a planner error must not stop the node
+            self._refuse_motion(self._solver_failure(self._last_topic, exc))
+        if not follower.started:
+            self._solving = time.perf_counter() - started
+            return TickOutput(self, None, self._solving)
+        ref = follower.advance()
+        from ..motion.path_ik import solver_request  # noqa: PLC0415
+
+        try:
+            result = self.solver.solve(com=tuple(float(v) for v in ref.com), initial=initial, upper_body=upper,
+                                       max_iterations=s.max_passes_per_tick, time_budget=s.time_budget_per_tick,
+                                       **solver_request(ref.stance, ref.torso_rpy))
+        except Exception as exc:  # noqa: BLE001
+            self.last_solve_error = f"solver failed: {type(exc).__name__}: {exc}"
+            return TickOutput(self, None, time.perf_counter() - started)
+        self.last_solve_error = None
+        self.passes_since_command += int(result.iterations)
+        self.solver_status = _status_of(result)
+        self.last_result = result
+        self.joint_positions = dict(result.joint_positions)
+        self.com = np.asarray(result.com, dtype=float).copy()
+        return TickOutput(self, result, time.perf_counter() - started)
+
+    def _refuse_motion(self, exc: InvalidInputError) -> None:
+        """A command the planner refused: back to the command the motion in force goes to."""
+        topic = self._last_topic
+        self._reject(topic, InvalidInputError(_TOPIC_FIELDS[topic], str(exc)))
+        self.torso_rpy, self.stance = self._good_command
+        self.target = self._accepted_target.copy()
+        if self.follower.goal is not None:
+            self.target = self.follower.goal[0].copy()
+
     def tick(self) -> TickOutput:
-        """Solve the current command (warm start, per-tick budget) and report.
+        """Smooth motion (``motion`` = smooth): see :meth:`_tick_smooth`. Direct: solve the current command (warm start, per-tick budget) and report.
 
         A final answer (converged, or unreachable) is held without solving again until
         the command, a parameter or the measured arm/head angles change. A target that
@@ -421,6 +503,8 @@ class ComIkController:
         (``sliced_solve``), while the last posture is held with status "max_iterations";
         a new command or parameter cancels it.
         """
+        if self.settings.motion == "smooth":
+            return self._tick_smooth()
         key = self._command_key()
         if self._job is not None and self._job.key[:3] != key[:3]:
             self._cancel()  # a new command: the answer to the old one is not wanted any more
@@ -657,6 +741,15 @@ class ComIkController:
             values.append(("tracking_error_rad", "" if tracking is None else f"{tracking:.5f}"))
         if self.ignored_joint_names:
             values.append(("ignored_joint_names", ", ".join(sorted(self.ignored_joint_names))))
+        reference = self.reference
+        if reference is not None:
+            follower = self.follower
+            values += [("motion", "moving" if follower.moving else "settled"),
+                       ("time_left_s", f"{follower.time_left:.3f}"),
+                       ("com_reference", _fmt(reference.com)), ("zmp", _fmt(reference.zmp)),
+                       ("reference_support", reference.stance.support),
+                       ("motion_segment", f"{reference.segment + 1}/{len(follower.motion.segments)} "
+                                          f"{follower.motion.segments[reference.segment].kind}")]
 
         now = self._clock()
         js_error = self.joint_state_error
@@ -686,6 +779,9 @@ class ComIkController:
             level = WARN
             message = (f"not yet converged: COM error {com_error_mm:.3f} mm after "
                        f"{self.passes_since_command} passes")
+        if reference is not None and level < ERROR:
+            message += (f"; moving ({self.follower.time_left:.2f} s left)" if self.follower.moving
+                        else "; settled")
         if pending and level == WARN and r is not None:
             message += f"; solving on ({pending} ticks so far), the last posture held"
         return StatusReport(level, message, tuple(values))

@@ -14,6 +14,8 @@ from .command_validation import DEFAULT_QUATERNION_TOLERANCE, finite_float, vali
 from .parameter_spec import parameter
 from .stance_command import FEET_MODES, SUPPORT_MODES, choice
 
+MOTION_MODES = ("smooth", "direct")
+
 
 @dataclass(frozen=True)
 class ComIkSettings:
@@ -77,6 +79,17 @@ class ComIkSettings:
                                                "postures, e.g. -1.0 turns the check off)",
                                           minimum=-10.0, maximum=0.2)
 
+    motion: str = parameter("direct", "smooth: each command is reached along a planned motion (ZMP "
+                                      "and speed bounded, support changes sequenced); direct: the "
+                                      "command is solved as given (for users who stream their own "
+                                      "trajectory)", constraints="one of: smooth, direct")
+    zmp_margin: float = parameter(0.01, "m: smooth motion keeps the planned ZMP this far inside the "
+                                        "support polygon", minimum=0.0, maximum=0.05)
+    velocity_fraction: float = parameter(0.5, "smooth motion keeps every leg joint under this fraction "
+                                              "of its velocity limit", minimum=0.001, maximum=1.0)
+    max_com_speed: float = parameter(0.0, "m/s: smooth motion's COM speed bound (0: none)",
+                                     minimum=0.0, maximum=10.0)
+
     def validate(self) -> None:
         """Raise InvalidInputError naming the first bad parameter."""
         def positive(name: str) -> None:
@@ -107,6 +120,16 @@ class ComIkSettings:
         choice(self.support, SUPPORT_MODES, "support")
         finite_float(self.other_foot_yaw, "other_foot_yaw")
         finite_float(self.min_support_margin, "min_support_margin")
+        choice(self.motion, MOTION_MODES, "motion")
+        self.motion_limits()
+
+    def motion_limits(self):
+        """The smooth motion's bounds (``MotionLimits``) from these parameters."""
+        from ..motion import MotionLimits  # noqa: PLC0415
+
+        return MotionLimits(zmp_margin=self.zmp_margin, velocity_fraction=self.velocity_fraction,
+                            max_com_speed=self.max_com_speed,
+                            min_support_margin=max(0.0, min(0.05, self.min_support_margin))).validate()
 
     @classmethod
     def parameter_defaults(cls) -> dict[str, object]:
