@@ -30,7 +30,7 @@ com_ik:
     other_foot_yaw: 0.0           # rad: planted mode, the other foot's yaw in W
     min_support_margin: 0.0       # m: refuse postures whose COM projection is less than this inside
                                   # the support polygon (-1.0: allow statically unstable postures)
-    motion: direct                # smooth: planned ZMP- and speed-bounded motions, support changes
+    motion: smooth                # smooth: planned ZMP- and speed-bounded motions, support changes
                                   # sequenced; direct: each command solved as given
     zmp_margin: 0.01              # m: smooth motion's planned ZMP stays this far inside the polygon
     velocity_fraction: 0.5        # smooth motion: leg joints under this fraction of their limits

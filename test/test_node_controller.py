@@ -48,7 +48,7 @@ def run(controller, ticks, servos=None):
 
 @pytest.fixture
 def controller():
-    return ComIkController(ComIkSettings(), clock=FakeClock())
+    return ComIkController(ComIkSettings(motion="direct"), clock=FakeClock())  # the solve as commanded
 
 
 def test_default_command_stands_and_converges(controller):

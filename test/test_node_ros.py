@@ -26,7 +26,9 @@ class System:
         # A context of its own, so several systems (and node mains) can coexist in the process.
         self.context = new_context(args)
         self.executor = SingleThreadedExecutor(context=self.context)
-        self.ik = ComIkNode(context=self.context, **(ik_kwargs or {}))
+        # the solver's answer to each command as given (smooth motion: test_node_motion_ros.py)
+        ik_kwargs = {"parameter_overrides": [Parameter("motion", value="direct")], **(ik_kwargs or {})}
+        self.ik = ComIkNode(context=self.context, **ik_kwargs)
         # The kinematic servo model: these tests are about the nodes, not physics
         # (test_sim_physics_ros.py closes the loop through MuJoCo).
         sim_kwargs = {"parameter_overrides": [Parameter("physics", value=False)], **(sim_kwargs or {})}

@@ -25,7 +25,8 @@ def test_verdict_over_many_ticks_is_solves_and_commands_keep_coming():
     ik = ComIkNode(context=context, parameter_overrides=[
         Parameter("time_budget_per_tick", value=1e-5),  # a slice: up to the solver's next checkpoint
         Parameter("status_rate", value=1000.0),  # every tick's status
-        Parameter("min_support_margin", value=-1.0)])  # far postures leave the support polygon
+        Parameter("min_support_margin", value=-1.0),
+        Parameter("motion", value="direct")])  # the solver's verdict, not a planned motion  # far postures leave the support polygon
     executor.add_node(ik)
     probe = Probe(executor, context=context)
     thread = ik.controller._runner._shared.thread

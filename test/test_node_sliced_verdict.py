@@ -45,7 +45,7 @@ def _far_requests(count: int = 4):
 
 def _controller(feet: str, solve_clock, **settings) -> ComIkController:
     # the margin check off: the closest postures of far targets leave the support polygon
-    controller = ComIkController(ComIkSettings(feet=feet, min_support_margin=-1.0, **settings),
+    controller = ComIkController(ComIkSettings(feet=feet, min_support_margin=-1.0, motion="direct", **settings),
                                  clock=FakeClock(), solve_clock=solve_clock)
     controller.tick()  # the default command first: the far one is solved warm-started
     assert controller.solver_status == "converged"
@@ -174,7 +174,7 @@ def test_close_ends_the_solver_thread():
 
 @pytest.mark.parametrize("feet", ["free", "planted"])
 def test_a_first_command_without_warm_start_is_served_at_once_and_gets_solves_verdict(feet):
-    controller = ComIkController(ComIkSettings(feet=feet, feedback=False, min_support_margin=-1.0),
+    controller = ComIkController(ComIkSettings(feet=feet, feedback=False, min_support_margin=-1.0, motion="direct"),
                                  clock=FakeClock(), solve_clock=StepClock())
     _command(controller, *_far_requests()[3])
     out = controller.tick()  # nothing to start from: the budgeted cold answer is served at once

@@ -31,7 +31,7 @@ def values(controller) -> dict:
 
 @pytest.fixture
 def controller():
-    c = ComIkController(ComIkSettings(), clock=FakeClock())
+    c = ComIkController(ComIkSettings(motion="direct"), clock=FakeClock())
     settle(c)
     return c
 
@@ -88,7 +88,7 @@ def test_target_outside_the_support_polygon_refused_last_good_kept(controller):
 
 
 def test_margin_check_off_reports_statically_unstable():
-    c = ComIkController(ComIkSettings(min_support_margin=-1.0), clock=FakeClock())
+    c = ComIkController(ComIkSettings(min_support_margin=-1.0, motion="direct"), clock=FakeClock())
     settle(c)
     assert c.command_target("support", (-0.075, -0.05, 0.20)) is None  # behind the heels
     settle(c)

@@ -40,7 +40,7 @@ def _requests():
 def test_node_unreachable_verdict_equals_solve(request_index, feedback, feet):
     com, rpy, d = _requests()[request_index]
     # the margin check off: the closest postures of far targets leave the support polygon
-    settings = ComIkSettings(feedback=feedback, feet=feet, min_support_margin=-1.0)
+    settings = ComIkSettings(feedback=feedback, feet=feet, min_support_margin=-1.0, motion="direct")
     controller = ComIkController(settings, clock=FakeClock())
     controller.tick()  # the default command first: the new one is solved warm-started
     assert controller.command_ankle_distance(d) is None
@@ -73,7 +73,7 @@ def test_node_verdict_after_a_crawl_cut_short_by_the_tick_budget(passes_per_tick
     passes per tick: each tick still gains a little, but the crawl that gains under
     STALL_GAIN over STALL_TICKS ticks is solved cold — the verdict comes, and it is solve()'s."""
     com, rpy, d = (-0.3258, 1.1592, 0.9146), (0.0091, 0.0209), 0.1320
-    settings = ComIkSettings(model="v50", feet="planted", min_support_margin=-1.0,
+    settings = ComIkSettings(model="v50", feet="planted", min_support_margin=-1.0, motion="direct",
                              max_passes_per_tick=passes_per_tick, time_budget_per_tick=1.0)
     controller = ComIkController(settings, clock=FakeClock())
     controller.tick()

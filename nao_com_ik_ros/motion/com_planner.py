@@ -162,7 +162,7 @@ def plan_com_segment(solver, start: ReferenceState, target, torso_rpy, stance: S
     if retargeted:
         goal = np.asarray(end.com, dtype=float).copy()
     static = float(bounds.margins(goal[:2]))
-    if check_target_margin and static < limits.min_support_margin:
+    if check_target_margin and limits.min_support_margin >= 0.0 and static < limits.min_support_margin:
         where = f"{-1e3 * static:.1f} mm outside" if static < 0 else f"only {1e3 * static:.1f} mm inside"
         raise MotionRefused("target_com", f"the target puts the COM projection {where} the support polygon "
                                           f"of {stance.support} support, below min_support_margin "

@@ -18,7 +18,7 @@ class MotionLimits:
       stays under this fraction of its velocity limit;
     * ``max_com_speed`` (m/s, 0 = no bound): the COM's speed bound;
     * ``min_support_margin`` (m): the static margin a target (and a weight-shift point)
-      must keep from the support polygon's edge;
+      must keep from the support polygon's edge (negative: targets are not checked);
     * ``vertical_load`` (fraction of g): |c̈_z| ≤ vertical_load·g, so the floor's normal
       force stays within (1 ± vertical_load) of the weight — a pure rise or crouch does not
       move the ZMP, but unloading the feet is what lifts them;
@@ -42,7 +42,7 @@ class MotionLimits:
 
     def validate(self) -> "MotionLimits":
         checks = (("zmp_margin", 0.0, 0.05), ("velocity_fraction", 1e-3, 1.0), ("max_com_speed", 0.0, 10.0),
-                  ("min_support_margin", 0.0, 0.05), ("vertical_load", 1e-3, 0.9),
+                  ("min_support_margin", -10.0, 0.05), ("vertical_load", 1e-3, 0.9),
                   ("zmp_excursion_factor", 1.0, 5.0),
                   ("swing_height", 0.0, 0.1), ("max_swing_speed", 1e-3, 2.0), ("min_duration", 0.0, 5.0))
         for name, low, high in checks:

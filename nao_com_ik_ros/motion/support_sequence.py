@@ -89,7 +89,7 @@ def plan_stance_change(solver, start: ReferenceState, stance: StanceSpec, new_st
             result = parts[-1].report["end_result"]
 
     target = np.asarray(target, dtype=float)
-    single_margin = limits.zmp_margin + limits.min_support_margin
+    single_margin = limits.zmp_margin + max(0.0, limits.min_support_margin)
     state = start
     if stance.support == "double" and new_stance.support in ("left", "right"):
         side = new_stance.support

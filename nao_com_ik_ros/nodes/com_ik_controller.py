@@ -56,6 +56,10 @@ STALL_IMPROVEMENT = 1e-6  #: m of COM error a tick must gain, else the request i
 #: m of COM error the last STALL_TICKS ticks must gain together, far from the tolerance, else
 #: the request is solved cold: a crawl along a curved limit that one tick's budget cuts short
 STALL_GAIN, STALL_TICKS = 1e-4, 5
+#: smooth motion: a measured leg angle this far (rad) from the command for REANCHOR_TICKS ticks
+#: means the robot is not where the reference is (set down, reset, fallen and stood up): the
+#: reference starts again from the measured posture
+REANCHOR_TRACKING, REANCHOR_TICKS = 0.15, 5
 UPPER_BODY_RESOLUTION = 1e-3  #: rad; smaller arm/head motions (COM shift ~ 6 µm) do not trigger a new solve
 
 
@@ -188,6 +192,8 @@ class ComIkController:
         self._job: _Job | None = None  #: the cold solve in progress over ticks
         #: smooth motion: the planned reference, advanced by one tick per tick
         self.follower = MotionFollower(self.solver, settings.motion_limits(), 1.0 / settings.rate)
+        self._off_reference = 0  #: ticks the measured legs have been far from the command
+        self.reanchored = 0  #: times the reference started again from the measured posture
         self._solving = 0.0  #: s spent in the solver so far in this tick
         # The defaults must describe a stance that exists: refuse to start otherwise.
         try:
@@ -446,6 +452,16 @@ class ComIkController:
         initial = self.last_result
         if initial is None and s.feedback and all(n in self.measured_legs for n in LEG_JOINT_NAMES):
             initial = {n: self.measured_legs[n] for n in LEG_JOINT_NAMES}
+        measured = all(n in self.measured_legs for n in LEG_JOINT_NAMES)
+        tracking = self.tracking_error() if s.feedback else None
+        self._off_reference = self._off_reference + 1 if tracking is not None and tracking > REANCHOR_TRACKING else 0
+        if self._off_reference >= REANCHOR_TICKS:
+            self.follower = follower = MotionFollower(self.solver, s.motion_limits(), 1.0 / s.rate)
+            self._off_reference, self.reanchored = 0, self.reanchored + 1
+            initial = {n: self.measured_legs[n] for n in LEG_JOINT_NAMES}
+        if not follower.started and s.feedback and not measured:
+            # the reference starts where the robot stands: nothing is commanded before that is known
+            return TickOutput(self, None, time.perf_counter() - started)
         try:
             if not follower.started:
                 follower.start(self._start_point(), self.torso_rpy, self.stance)
@@ -481,7 +497,10 @@ class ComIkController:
     def _refuse_motion(self, exc: InvalidInputError) -> None:
         """A command the planner refused: back to the command the motion in force goes to."""
         topic = self._last_topic
-        self._reject(topic, InvalidInputError(_TOPIC_FIELDS[topic], str(exc)))
+        message = str(exc)
+        if message.startswith(f"{exc.field}: "):
+            message = message[len(exc.field) + 2:]
+        self._reject(topic, InvalidInputError(_TOPIC_FIELDS[topic], message))
         self.torso_rpy, self.stance = self._good_command
         self.target = self._accepted_target.copy()
         if self.follower.goal is not None:
@@ -748,6 +767,7 @@ class ComIkController:
                        ("time_left_s", f"{follower.time_left:.3f}"),
                        ("com_reference", _fmt(reference.com)), ("zmp", _fmt(reference.zmp)),
                        ("reference_support", reference.stance.support),
+                       ("reference_restarts", str(self.reanchored)),
                        ("motion_segment", f"{reference.segment + 1}/{len(follower.motion.segments)} "
                                           f"{follower.motion.segments[reference.segment].kind}")]
 
@@ -765,6 +785,9 @@ class ComIkController:
         elif rejection is not None:
             level = ERROR
             message = f"invalid input: {rejection.text}; keeping the previous command"
+        elif r is None and self.settings.motion == "smooth" and self.settings.feedback \
+                and not self.follower.started:
+            level, message = WARN, "waiting for joint_states: the motion starts from the measured posture"
         elif r is None:
             level, message = WARN, "no solution yet"
         elif margin is not None and margin < 0.0:

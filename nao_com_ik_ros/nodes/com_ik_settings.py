@@ -79,7 +79,7 @@ class ComIkSettings:
                                                "postures, e.g. -1.0 turns the check off)",
                                           minimum=-10.0, maximum=0.2)
 
-    motion: str = parameter("direct", "smooth: each command is reached along a planned motion (ZMP "
+    motion: str = parameter("smooth", "smooth: each command is reached along a planned motion (ZMP "
                                       "and speed bounded, support changes sequenced); direct: the "
                                       "command is solved as given (for users who stream their own "
                                       "trajectory)", constraints="one of: smooth, direct")
@@ -129,7 +129,7 @@ class ComIkSettings:
 
         return MotionLimits(zmp_margin=self.zmp_margin, velocity_fraction=self.velocity_fraction,
                             max_com_speed=self.max_com_speed,
-                            min_support_margin=max(0.0, min(0.05, self.min_support_margin))).validate()
+                            min_support_margin=min(0.05, max(-10.0, self.min_support_margin))).validate()
 
     @classmethod
     def parameter_defaults(cls) -> dict[str, object]:
