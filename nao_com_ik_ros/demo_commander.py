@@ -31,6 +31,7 @@ from typing import Optional, Sequence
 from .visualization.recording import ClosedLoopRecording
 
 REACHED_MM = 0.5  #: a target counts as reached when the measured COM is this close
+DIRECT_RAMP = 1.5  #: s, the shortest ramp the commander streams for a step with motion direct
 
 
 @dataclass(frozen=True)
@@ -46,6 +47,9 @@ class DemoTarget:
     feet: str = "planted"  #: com_ik's ``feet`` for this step
     support: str = "double"  #: which feet bear weight
     other_ankle: Optional[tuple[float, float, float]] = None  #: m in W, the other (swing) ankle
+    #: com_ik's ``motion`` for this step: smooth (com_ik plans the way) or direct (the commander
+    #: streams its own minimum-jerk ramp of commands)
+    motion: str = "smooth"
 
     @property
     def other(self) -> tuple[float, float, float]:
@@ -57,9 +61,9 @@ STAND = DemoTarget("stand", (0.01, -0.05, 0.22))
 
 
 def stance_steps() -> list[DemoTarget]:
-    """Planted feet: a sway, a crouch, a weight shift onto the left foot, lifting the right foot
-    2 cm and putting it down, then a step: the right foot 4 cm ahead, both feet bearing
-    weight, and back."""
+    """Planted feet: a sway, a crouch, then the right foot lifted 2 cm (com_ik moves the COM over
+    the left foot first, both feet bearing weight), carried 4 cm ahead and put down (com_ik
+    lands it before moving the COM), lifted again, carried back and put down beside the left."""
     over_left = (0.01, -0.01, 0.22)  # above the left sole
     side, ahead = (0.0, -0.1, 0.0), (0.04, -0.1, 0.0)
     lifted, lifted_ahead = (0.0, -0.1, 0.02), (0.04, -0.1, 0.02)
@@ -67,37 +71,39 @@ def stance_steps() -> list[DemoTarget]:
         DemoTarget("sway left", (0.01, -0.025, 0.21)),
         DemoTarget("sway right", (0.01, -0.075, 0.21)),
         DemoTarget("crouch", (0.0, -0.05, 0.19)),
-        DemoTarget("weight on left", over_left, note="weight shift"),
-        DemoTarget("lift right", over_left, support="left", other_ankle=lifted, note="right foot 2 cm up"),
-        DemoTarget("right down", over_left, support="left", other_ankle=side),
+        DemoTarget("lift right", over_left, support="left", other_ankle=lifted,
+                   note="weight shift, then the right foot 2 cm up"),
         DemoTarget("right ahead", over_left, support="left", other_ankle=lifted_ahead),
-        DemoTarget("step down", over_left, support="left", other_ankle=ahead),
-        DemoTarget("step stance", (0.03, -0.05, 0.21), other_ankle=ahead, note="right foot 4 cm ahead"),
-        DemoTarget("weight on left", over_left, other_ankle=ahead),
+        DemoTarget("step stance", (0.03, -0.05, 0.21), other_ankle=ahead,
+                   note="landing, then the COM: right foot 4 cm ahead"),
         DemoTarget("right up", over_left, support="left", other_ankle=lifted_ahead),
         DemoTarget("right back", over_left, support="left", other_ankle=lifted),
-        DemoTarget("right down", over_left, support="left", other_ankle=side),
-        DemoTarget("both feet", over_left, other_ankle=side),
-        STAND,
+        DemoTarget("both feet", STAND.com, other_ankle=side, note="landing, then the COM"),
     ]
 
 
 def demo_targets() -> list[DemoTarget]:
-    """The demo sequence: the stand, the stance steps (planted feet), then the paper's five
-    cases in the paper's own formulation (free feet), back to the stand."""
+    """The demo sequence: the stand, the stance steps (planted feet, com_ik's smooth motion
+    sequencing weight shifts, lifts and landings), then the paper's five cases in the paper's
+    own formulation (free feet), back to the stand. Cases D and E set the ankles 0.2 m apart
+    with both feet on the floor: a NAO cannot put its weight on one foot that wide, so it
+    cannot step there and back; for them the commander streams its own ramp with
+    ``motion: direct`` and the feet slide, as with any such command stream."""
     from .solver.paper_cases import PAPER_CASES, paper_to_w
 
-    steps = [DemoTarget("stand", STAND.com, note="initial stand"), *stance_steps()]
+    steps = [DemoTarget("stand", STAND.com, note="initial stand"), *stance_steps(), STAND]
     for name, case in PAPER_CASES.items():
         com, rpy, d = paper_to_w(case)
         paper = "paper (" + ", ".join(f"{v:g}" for v in case) + ")"
+        motion = "direct" if d > 0.15 else "smooth"
         if name == "E":
             # back to the stand between the two unreachable cases: their closest postures bind
             # different limits, and the way straight from one to the other jerks the robot
-            steps.append(replace(STAND, feet="free"))
+            steps.append(replace(STAND, feet="free", motion="direct"))
         steps.append(DemoTarget(f"paper {name}", com, rpy, d, reachable=name in "ABC", note=paper,
-                                feet="free"))
-    steps.append(replace(STAND, feet="free"))
+                                feet="free", motion=motion))
+    steps.append(replace(STAND, feet="free", motion="direct"))
+    steps.append(replace(STAND, note="com_ik's smooth motion again"))
     return steps
 
 
@@ -178,6 +184,7 @@ class Demo:
         self.parameters = AsyncParameterClient(self.node, "com_ik")
         self.support_sent: Optional[str] = None
         self.feet_in_force: Optional[str] = None
+        self.motion_in_force: Optional[str] = None
         executor.add_node(self.node)
         self.t0 = time.monotonic()
         self.measured: Optional[tuple[float, float, float]] = None
@@ -255,18 +262,23 @@ class Demo:
 
     def use_feet(self, feet: str) -> None:
         """Set com_ik's ``feet`` parameter (planted / free) when it differs."""
+        if feet != self.feet_in_force and self._set_parameter("feet", feet):
+            self.feet_in_force = feet
+
+    def use_motion(self, motion: str) -> None:
+        """Set com_ik's ``motion`` parameter (smooth / direct) when it differs."""
+        if motion != self.motion_in_force and self._set_parameter("motion", motion):
+            self.motion_in_force = motion
+
+    def _set_parameter(self, name: str, value) -> bool:
         from rclpy.parameter import Parameter
 
-        if feet == self.feet_in_force:
-            return
         if not self.parameters.wait_for_services(timeout_sec=5.0):
-            print(f"com_ik's parameter services did not answer; feet stays {self.feet_in_force}",
-                  file=sys.stderr)
-            return
-        future = self.parameters.set_parameters([Parameter("feet", value=feet)])
+            print(f"com_ik's parameter services did not answer; {name} stays as it is", file=sys.stderr)
+            return False
+        future = self.parameters.set_parameters([Parameter(name, value=value)])
         self.spin(5.0, future.done)
-        if future.done() and future.result().results[0].successful:
-            self.feet_in_force = feet
+        return bool(future.done() and future.result().results[0].successful)
 
     def _on_sim_status(self, msg) -> None:
         statuses = self._conversions.read_diagnostic_array(msg)
@@ -318,15 +330,18 @@ class Demo:
         return 1000.0 * math.dist(self.measured, reference)
 
     def run_step(self, index: int, total: int, target: DemoTarget) -> StepOutcome:
+        self.use_motion(target.motion)
         self.use_feet(target.feet)
         self.current = target
         start = time.monotonic()
         self.rec.steps.append((start - self.t0, target.name))
         self.fell = False
-        # A smooth transition: a step in the commanded posture jerks a physical robot (the
-        # servos' 30 ms lag, their torque limits) and can make its feet slip or it fall.
+        # With motion direct, a smooth transition of its own: a step in the commanded posture
+        # jerks a physical robot (the servos' 30 ms lag, their torque limits) and can make its
+        # feet slip or it fall. With smooth motion com_ik plans the way.
         origin = self.commanded_target
-        ramp = transition_time(origin, target, self.args.ramp) if origin is not None else 0.0
+        minimum = self.args.ramp if target.motion == "smooth" else max(self.args.ramp, DIRECT_RAMP)
+        ramp = transition_time(origin, target, minimum) if origin is not None else 0.0
         samples: list[tuple[float, float]] = []
         pending = list(self.SAMPLE_TIMES)
         settled_since = None
@@ -422,9 +437,11 @@ def parse_args(argv: Optional[Sequence[str]]) -> argparse.Namespace:
     parser.add_argument("--timeout", type=float, default=10.0,
                         help="s allowed per target after its transition")
     parser.add_argument("--dwell", type=float, default=0.3, help="s to hold a reached target")
-    parser.add_argument("--ramp", type=float, default=1.5,
-                        help="s of minimum-jerk transition from one target to the next, at least "
-                             "(longer for big changes; 0: a step)")
+    parser.add_argument("--ramp", type=float, default=0.0,
+                        help="s of minimum-jerk transition the commander itself streams from one "
+                             "target to the next, at least (longer for big changes), for com_ik with "
+                             "motion:=direct; 0 (default): each target sent as it is, com_ik's smooth "
+                             "motion plans the way")
     parser.add_argument("--only", metavar="NAMES",
                         help="comma-separated subset of the targets, e.g. 'stand,paper A,paper D'")
     return parser.parse_args(argv)

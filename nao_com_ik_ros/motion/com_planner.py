@@ -218,6 +218,7 @@ def plan_com_segment(solver, start: ReferenceState, target, torso_rpy, stance: S
         else math.nan, "zmp_margin_used": margin, "zmp_bound_relaxed": relaxed,
         "retargeted": retargeted, "target": goal, "requested_target": np.asarray(target, dtype=float),
         "end_result": results[-1] if results else end, "ik_samples": len(q), "end_status": str(end.status),
+        "end_result_of_target": end,
     }
     return segment
 

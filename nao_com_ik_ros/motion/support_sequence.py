@@ -58,6 +58,19 @@ def weight_shift_point(target, polygon: np.ndarray, margin: float) -> np.ndarray
     return point
 
 
+def shift_margin(polygon: np.ndarray, limits: MotionLimits) -> float:
+    """How far (m) inside the support foot's sole the COM goes before the other foot lifts:
+    zmp_margin + min_support_margin, and at least half the sole's inradius (a lifting leg
+    jolts the body; on the edge of the shrunk sole the robot tips over its inner edge)."""
+    bounds = PolygonBounds(polygon)
+    inradius = float(bounds.margins(polygon.mean(axis=0)))
+    return max(limits.zmp_margin + max(0.0, limits.min_support_margin), 0.5 * inradius)
+
+
+#: m: lower the COM by this much at a time when the weight shift cannot be reached at its height
+SHIFT_LOWERING, SHIFT_LOWEST = 0.01, 0.15
+
+
 def _single(stance: StanceSpec, support: str, other_ankle) -> StanceSpec:
     return StanceSpec(stance.feet, support, tuple(float(v) for v in other_ankle), 0.0)
 
@@ -81,6 +94,27 @@ def plan_stance_change(solver, start: ReferenceState, stance: StanceSpec, new_st
         result = segment.report["end_result"]
         return segment.end_state()
 
+    def shift_onto(state, goal, side):
+        """The weight onto ``side``'s foot, both feet on the floor: the COM over that sole,
+        lowered where the stance cannot hold it there at the goal's height."""
+        nonlocal result
+        polygon = foot_polygon(stance, side, version)
+        point = weight_shift_point(goal, polygon, shift_margin(polygon, limits))
+        margin = limits.zmp_margin + max(0.0, limits.min_support_margin)
+        bounds = PolygonBounds(polygon)
+        while True:
+            segment = plan_com_segment(solver, state, point, torso_rpy, stance, limits, result, upper_body)
+            if bounds.margins(segment.target[:2]) >= margin - 1e-9:
+                break
+            if point[2] - SHIFT_LOWERING < SHIFT_LOWEST:
+                raise MotionRefused("support", f"the COM cannot be put over the {side} foot in this stance "
+                                               f"(the closest posture leaves it at {np.round(segment.target, 3).tolist()} m)")
+            point = point.copy()
+            point[2] -= SHIFT_LOWERING
+        segments.append(segment)
+        result = segment.report["end_result"]
+        return segment.end_state()
+
     def swing(state, a, b, stance_now):
         nonlocal result
         parts = plan_swing(solver, state, a, b, stance_now, limits, result, upper_body)
@@ -89,23 +123,30 @@ def plan_stance_change(solver, start: ReferenceState, stance: StanceSpec, new_st
             result = parts[-1].report["end_result"]
 
     target = np.asarray(target, dtype=float)
-    single_margin = limits.zmp_margin + max(0.0, limits.min_support_margin)
+    moves_a_foot = (stance.support != new_stance.support
+                    or np.linalg.norm(np.subtract(stance.other_ankle, new_stance.other_ankle)) > 1e-9)
+    if moves_a_foot and "free" in (stance.feet, new_stance.feet):
+        raise MotionRefused("support" if stance.support != new_stance.support else "other_ankle",
+                            "a support change or step needs planted feet (free feet turn as the solution "
+                            "needs, and a foot on the floor can only turn by slipping): set feet to planted")
     state = start
     if stance.support == "double" and new_stance.support in ("left", "right"):
         side = new_stance.support
         other = np.asarray(stance.other_ankle, dtype=float)
         to_new = -other if side == "right" else np.zeros(3)  # W_double point + to_new = W_new point
-        shift = weight_shift_point(target - to_new, foot_polygon(stance, side, version), single_margin)
-        state = com_to(state, shift, stance)
+        state = shift_onto(state, target - to_new, side)
+        shift = state.com
         state = state.shifted(to_new)
         ground = -other if side == "right" else other  # the swing ankle's place in the new W
         single = _single(stance, side, ground)
         swing(state, ground, new_stance.other_ankle, single)
-        if np.linalg.norm(target - state.com) > 1e-6 and np.allclose(shift, target - to_new):
+        if np.linalg.norm(target - state.com) > 1e-6 and np.allclose(shift, target - to_new, atol=1e-6):
             com_to(state, target, new_stance)
     elif stance.support in ("left", "right") and new_stance.support == "double":
         other = np.asarray(stance.other_ankle, dtype=float)
-        landing = np.array([other[0], other[1], 0.0])
+        # where the new double stance puts the swing foot, in this single stance's W
+        new_other = np.asarray(new_stance.other_ankle, dtype=float)
+        landing = -new_other if stance.support == "right" else new_other
         swing(state, other, landing, _single(stance, stance.support, landing))
         to_new = -landing if stance.support == "right" else np.zeros(3)
         state = state.shifted(to_new)
@@ -116,8 +157,7 @@ def plan_stance_change(solver, start: ReferenceState, stance: StanceSpec, new_st
             if not allow_steps:
                 raise MotionRefused("other_ankle", "moving a foot that bears weight needs a step (weight "
                                                    "shift, lift, move, land); steps are switched off")
-            shift = weight_shift_point(start.com, foot_polygon(stance, "left", version), single_margin)
-            state = com_to(state, shift, stance)
+            state = shift_onto(state, start.com, "left")
             swing(state, old, new, _single(stance, "left", old))
         com_to(state, target, new_stance)
     elif stance.support == new_stance.support:

@@ -60,6 +60,7 @@ class SwingSegment:
         times = np.atleast_1d(np.asarray(times, dtype=float))
         n = len(times)
         ankles = self.profile.evaluate(times)[0]
+        ankles[:, 2] = np.maximum(ankles[:, 2], 0.0)  # rounding must not put the foot below the floor
         com = np.tile(self.start.com, (n, 1))
         rpy = np.tile(matrix_to_rpy(self.start.rotation), (n, 1))
         zero = np.zeros((n, 3))

@@ -205,8 +205,20 @@ class ComIkController:
 
     @property
     def solver_reason(self) -> str:
-        """The last result's explanation (worked out when asked for, not every tick)."""
+        """The last result's explanation (worked out when asked for, not every tick); in
+        smooth motion to an unreachable target, the verdict on the target."""
+        verdict = self._unreachable_goal()
+        if verdict is not None:
+            return verdict.reason
         return self.last_result.reason if self.last_result is not None else ""
+
+    def _unreachable_goal(self):
+        """Smooth motion: the solver's result for the command's target when that is
+        unreachable (the motion goes to its closest feasible COM), else None."""
+        if self.settings.motion != "smooth" or not self.follower.started:
+            return None
+        report = self.follower.motion.segments[-1].report
+        return report.get("end_result_of_target") if report.get("retargeted") else None
 
     # --- parameters set at run time -------------------------------------------------------
 
@@ -352,7 +364,15 @@ class ComIkController:
         W's origin is the support ankle: switching to or from right support re-expresses the
         target and the other ankle, so the COM stays where it is on the ground.
         """
-        return self._command_stance("support", lambda: self.stance.with_support(text))
+        def build():
+            stance = self.stance
+            if self.settings.motion == "smooth" and stance.other_ankle[2] != 0.0 \
+                    and str(text).strip().lower() == "double":
+                # smooth motion lands the swing foot below where it is, then shifts the weight
+                stance = replace(stance, other_ankle=(stance.other_ankle[0], stance.other_ankle[1], 0.0))
+            return stance.with_support(text)
+
+        return self._command_stance("support", build)
 
     def command_other_ankle(self, frame_id: str, point: Sequence[float]) -> Rejection | None:
         """Where the other ankle goes, from ``~/other_ankle`` (frame ``support``): a step
@@ -489,6 +509,8 @@ class ComIkController:
         self.last_solve_error = None
         self.passes_since_command += int(result.iterations)
         self.solver_status = _status_of(result)
+        if self.solver_status == "converged" and self._unreachable_goal() is not None:
+            self.solver_status = "unreachable"  # the reference is on its way to the closest COM
         self.last_result = result
         self.joint_positions = dict(result.joint_positions)
         self.com = np.asarray(result.com, dtype=float).copy()
@@ -732,7 +754,7 @@ class ComIkController:
                 ("pending_ticks", str(pending)),
                 ("solve_time_ms", f"{1000.0 * solve_time:.4f}"),
                 ("com", _fmt(self.com if self.com is not None else r.com)),
-                ("binding_joint", "" if held else r.binding_joint or ""),
+                ("binding_joint", "" if held else (self._unreachable_goal() or r).binding_joint or ""),
                 ("reason", "" if held else self.solver_reason or ""),
                 ("foot_yaw", _fmt(r.foot_yaw)),
                 ("solved_torso_rpy", _fmt(getattr(r, "torso_rpy", self.torso_rpy))),
