@@ -22,6 +22,8 @@ ROS_WHEELS = [
     "ros-jazzy-rcl-interfaces>=2.0",
     "ros-jazzy-std-srvs>=5.3",
     "ros-jazzy-rosgraph-msgs>=2.0",
+    "ros-jazzy-trajectory-msgs>=5.3",
+    "ros-jazzy-nav-msgs>=5.3",
 ]
 
 setup(

@@ -37,4 +37,5 @@
     zmp_margin: 0.01              # m: smooth motion's planned ZMP stays this far inside the polygon
     velocity_fraction: 0.5        # smooth motion: leg joints under this fraction of their limits
     max_com_speed: 0.0            # m/s: smooth motion's COM speed bound (0: none)
+    com_path_bounds: retime       # a ~/com_path breaking the bounds: retime (slowed) or reject
     autostart: false              # true: enabled at start-up; false: nothing commanded until ~/enable

@@ -7,11 +7,16 @@ Subscribes (names relative to the node's namespace, ``~`` = the node's own):
   ``~/ankle_distance``    std_msgs/Float64                 ankle distance d (m), ankles side by side
   ``~/support``           std_msgs/String                  which feet bear weight: double, left, right
   ``~/other_ankle``       geometry_msgs/PointStamped       the other (swing) ankle in ``support``
+  ``~/com_path``          nav_msgs/Path                    timed COM + torso poses (stamps: s after
+                                                           the path's header stamp), smooth motion
   ``joint_states``        sensor_msgs/JointState           measured joints (arms/head in the COM)
 Publishes, once enabled:
   ``joint_commands``      sensor_msgs/JointState           the 12 leg joints, positions, every tick
   ``~/com``               geometry_msgs/PointStamped       COM of the commanded posture (``support``)
   ``~/stance``            std_msgs/String (latched)        the stance in force, one JSON object
+  ``~/com_reference``     geometry_msgs/PointStamped       smooth motion: the moving COM reference
+  ``~/zmp``               geometry_msgs/PointStamped       smooth motion: its planned ZMP (on the floor)
+  ``~/joint_trajectory``  trajectory_msgs/JointTrajectory  each planned motion's 12 leg joints
 and always ``/diagnostics`` (diagnostic_msgs/DiagnosticArray, status ``<node>: solver``).
 Serves ``~/enable`` (std_srvs/SetBool): nothing is commanded until it is called with true
 (or parameter ``autostart``); false stops commanding.
@@ -32,7 +37,9 @@ import rclpy
 from geometry_msgs.msg import PointStamped, QuaternionStamped
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
+from nav_msgs.msg import Path
 from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory
 from std_msgs.msg import Float64, String
 from std_srvs.srv import SetBool
 
@@ -40,7 +47,8 @@ from .exceptions import InvalidInputError
 from .model import LEG_JOINT_NAMES
 from .nodes.com_ik_controller import ERROR, OK, STALE, ComIkController, ComIkSettings, Rejection, TickOutput
 from .nodes.node_support import LogThrottle, call_guarded
-from .ros import conversions
+from .motion.joint_trajectory import joint_trajectory
+from .ros import conversions, motion_messages
 from .ros.clock_watch import SimClockWatch
 from .ros.diagnostics import DiagnosticsPublisher
 from .ros.parameters import SettingsParameters
@@ -83,6 +91,12 @@ class ComIkNode(Node):
         self._com = conversions.PointStampedWriter(SUPPORT_FRAME)
         self._com_pub = self.create_publisher(PointStamped, "~/com", qos)
         self._stance_pub = self.create_publisher(String, "~/stance", latched_qos())
+        self._reference = conversions.PointStampedWriter(SUPPORT_FRAME)
+        self._reference_pub = self.create_publisher(PointStamped, "~/com_reference", qos)
+        self._zmp = conversions.PointStampedWriter(SUPPORT_FRAME)
+        self._zmp_pub = self.create_publisher(PointStamped, "~/zmp", qos)
+        self._trajectory_pub = self.create_publisher(JointTrajectory, "~/joint_trajectory", qos)
+        self._published_plan = 0
         self._clock_watch = SimClockWatch(self, "is a simulator publishing it? nao_sim does "
                                                 "with publish_clock:=true")
         self.diagnostics = DiagnosticsPublisher(self, "solver", self.controller.hardware_id,
@@ -98,6 +112,8 @@ class ComIkNode(Node):
                                  lambda m: self._guarded("support", self._on_support, m), qos)
         self.create_subscription(PointStamped, "~/other_ankle",
                                  lambda m: self._guarded("other_ankle", self._on_other_ankle, m), qos)
+        self.create_subscription(Path, "~/com_path",
+                                 lambda m: self._guarded("com_path", self._on_com_path, m), qos)
         self.create_subscription(JointState, "joint_states",
                                  lambda m: self._guarded("joint_states", self._on_joint_states, m),
                                  measurement_qos())
@@ -180,6 +196,9 @@ class ComIkNode(Node):
     def _on_other_ankle(self, msg: PointStamped) -> None:
         self._rejected(self.controller.command_other_ankle(*conversions.read_point_stamped(msg)))
 
+    def _on_com_path(self, msg: Path) -> None:
+        self._rejected(self.controller.command_path(motion_messages.read_path(msg)))
+
     def _on_joint_states(self, msg: JointState) -> None:
         rejection, unknown = self.controller.measured_joint_state(*conversions.read_joint_state(msg))
         if rejection is not None:
@@ -223,6 +242,15 @@ class ComIkNode(Node):
         self._joint_pub.publish(self._joints.fill(stamp, positions))
         if out.com is not None:
             self._com_pub.publish(self._com.fill(stamp, out.com))
+        if out.reference is not None:
+            self._reference_pub.publish(self._reference.fill(stamp, out.reference))
+            self._zmp_pub.publish(self._zmp.fill(stamp, out.zmp))
+            follower = self.controller.follower
+            if follower.plans != self._published_plan:  # each planned motion, once
+                self._published_plan = follower.plans
+                plan = joint_trajectory(follower.motion)
+                self._trajectory_pub.publish(motion_messages.joint_trajectory(
+                    stamp, plan.names, plan.times, plan.positions, plan.velocities, SUPPORT_FRAME))
         stance = self.controller.accepted_stance
         if stance != self._published_stance:  # with the first posture in it, never before
             self._stance_pub.publish(conversions.string(stance.to_json()))

@@ -92,6 +92,8 @@ def main(argv=None) -> int:
     parser.add_argument("--no-sim", action="store_true", help="without the simulated NAO")
     parser.add_argument("--feet", choices=("planted", "free"), default="planted",
                         help="com_ik's feet mode (default: planted, the node's default)")
+    parser.add_argument("--motion", choices=("smooth", "direct"), default="smooth",
+                        help="com_ik's motion: smooth (plans a motion to every new target) or direct")
     parser.add_argument("--domain-id", type=int, default=None)
     parser.add_argument("--flood", action="store_true", help=argparse.SUPPRESS)  # the child
     parser.add_argument("--warmup", type=float, default=2.0, help=argparse.SUPPRESS)
@@ -122,7 +124,7 @@ def main(argv=None) -> int:
     nodes = []
     try:
         executor = SingleThreadedExecutor()
-        ik = ComIkNode(parameter_overrides=[Parameter("feet", value=args.feet),
+        ik = ComIkNode(parameter_overrides=[Parameter("feet", value=args.feet), Parameter("motion", value=args.motion),
                                             Parameter("autostart", value=True)])
         nodes.append(ik)
         for n in nodes:

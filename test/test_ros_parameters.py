@@ -23,7 +23,7 @@ OK, WARN, ERROR = 0, 1, 2
 RUNTIME_COM_IK = {"tolerance", "max_passes_per_tick", "time_budget_per_tick", "feedback", "status_rate",
                   "feet", "other_foot_yaw", "min_support_margin", "min_ankle_distance",
                   "max_ankle_distance", "quaternion_tolerance",
-                  "motion", "zmp_margin", "velocity_fraction", "max_com_speed"}
+                  "motion", "zmp_margin", "velocity_fraction", "max_com_speed", "com_path_bounds"}
 #: the start-up command: read-only, the command topics change the command in force
 INITIAL_COM_IK = {"initial_ankle_distance", "initial_body_roll", "initial_body_pitch", "initial_body_yaw",
                   "initial_target_com_x", "initial_target_com_y", "initial_target_com_z",

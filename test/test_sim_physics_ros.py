@@ -28,7 +28,9 @@ class PhysicsLoop:
     def __init__(self):
         self.context = new_context()
         self.executor = SingleThreadedExecutor(context=self.context)
-        self.ik = ComIkNode(context=self.context)
+        # each command served as given (the smooth motion through MuJoCo: test_motion_node_ros.py)
+        from rclpy.parameter import Parameter
+        self.ik = ComIkNode(context=self.context, parameter_overrides=[Parameter("motion", value="direct")])
         self.sim = NaoSimDriver(context=self.context, cli_args=sim_follows())
         for n in (self.ik, self.sim):
             self.executor.add_node(n)

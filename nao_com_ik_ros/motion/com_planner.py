@@ -38,7 +38,8 @@ from .cart_table import PolygonBounds, upper_body_inertia
 from .com_segment import ComSegment
 from .limits import GRAVITY, MotionLimits
 from .orientation import exp_map, matrix_to_rpy, rpy_to_matrix
-from .path_ik import (duration_for_speeds, leg_vector, solve_samples, solver_request, velocity_limits)
+from .path_ik import (duration_for_speeds, leg_vector, sample_times_and_rates, solve_samples, solver_request,
+                      velocity_limits)
 from .quintic import PEAK_ACCELERATION_FACTOR, PEAK_SPEED_FACTOR
 from .state import ReferenceState
 
@@ -47,8 +48,8 @@ SCAN_RATIO = 1.25  #: geometric step of the duration scan
 BISECTIONS = 7  #: refinements of the scan's bracket (to 1.25^(1/128): 0.2 %)
 MAX_DURATION = 30.0  #: s
 RELAXED_BEYOND = 0.005  #: m the bound reaches beyond an end point outside the polygon
-POSITION_STEP, ROTATION_STEP = 0.004, 0.02  #: m, rad of path per IK sample
-MIN_IK_INTERVALS, MAX_IK_INTERVALS = 2, 16
+POSITION_STEP, ROTATION_STEP = 0.008, 0.04  #: m, rad of path per IK sample
+MIN_IK_INTERVALS, MAX_IK_INTERVALS = 2, 8
 
 
 class MotionRefused(InvalidInputError):
@@ -145,7 +146,7 @@ def time_optimal_bound(start: np.ndarray, target: np.ndarray, bounds: PolygonBou
 def plan_com_segment(solver, start: ReferenceState, target, torso_rpy, stance: StanceSpec,
                      limits: MotionLimits = MotionLimits(), initial=None,
                      upper_body: Optional[Mapping[str, float]] = None,
-                     check_target_margin: bool = True) -> ComSegment:
+                     check_target_margin: bool = True, checkpoint=None) -> ComSegment:
     """The shortest :class:`ComSegment` from ``start`` to ``target`` (m, W) with the torso at
     roll/pitch/yaw ``torso_rpy`` (rad), in ``stance``; ``initial`` the solver result (or leg
     angles) of the start posture. Its ``report`` says what bound set the duration and keeps
@@ -156,7 +157,7 @@ def plan_com_segment(solver, start: ReferenceState, target, torso_rpy, stance: S
     bounds = PolygonBounds(polygon)
     rpy = tuple(float(v) for v in torso_rpy) + (0.0,) * (3 - len(torso_rpy))
     end = solver.solve(com=tuple(float(v) for v in target), initial=initial, upper_body=upper_body,
-                       **solver_request(stance, rpy))
+                       checkpoint=checkpoint, **solver_request(stance, rpy))
     goal = np.asarray(target, dtype=float)
     retargeted = str(getattr(end.status, "value", end.status)) == "unreachable"
     if retargeted:
@@ -193,12 +194,12 @@ def plan_com_segment(solver, start: ReferenceState, target, torso_rpy, stance: S
     for _ in range(1 if along_path else 3):
         coms, rpys = _path_samples(segment, intervals, along_path)
         ankles = np.tile(np.asarray(stance.other_ankle, dtype=float), (len(coms), 1))
-        results = solve_samples(solver, coms[1:], rpys[1:], ankles[1:], stance, initial, upper_body)
+        results = solve_samples(solver, coms[1:], rpys[1:], ankles[1:], stance, initial, upper_body, checkpoint)
         q = np.array([leg_vector(r) for r in results])
         if q0 is not None:
             q = np.vstack([q0, q])
         else:
-            first = solve_samples(solver, coms[:1], rpys[:1], ankles[:1], stance, None, upper_body)
+            first = solve_samples(solver, coms[:1], rpys[:1], ankles[:1], stance, None, upper_body, checkpoint)
             q = np.vstack([leg_vector(first[0]), q])
         t_speed = duration_for_speeds(q, vlimits, limits.velocity_fraction, along_path)
         if t_speed <= segment.duration * (1 + 1e-6):
@@ -212,7 +213,9 @@ def plan_com_segment(solver, start: ReferenceState, target, torso_rpy, stance: S
         binding = _kinematic_binding(segment, bounds, margin, limits, t_kinematic, low)
     t_star = time_optimal_bound(start.com, goal, bounds, margin, floor_depth,
                                 limits.zmp_excursion_factor) if start.at_rest_now else math.nan
+    ik_times, ik_rates = sample_times_and_rates(q, segment.duration, along_path)
     segment.report = {
+        "ik_times": ik_times, "ik_q": q, "ik_qdot": ik_rates,
         "duration": segment.duration, "binding": binding, "t_kinematic": t_kinematic, "t_speed": t_speed,
         "t_star": t_star, "ratio_to_t_star": segment.duration / t_star if t_star and math.isfinite(t_star)
         else math.nan, "zmp_margin_used": margin, "zmp_bound_relaxed": relaxed,

@@ -35,7 +35,7 @@ class MotionLimits:
     max_com_speed: float = 0.0
     min_support_margin: float = 0.005
     vertical_load: float = 0.25
-    zmp_excursion_factor: float = 1.5
+    zmp_excursion_factor: float = 2.0
     swing_height: float = 0.02
     max_swing_speed: float = 0.1
     min_duration: float = 0.1

@@ -45,13 +45,16 @@ def velocity_limits(model) -> np.ndarray:
 
 
 def solve_samples(solver, coms: np.ndarray, rpys: np.ndarray, ankles: np.ndarray, stance: StanceSpec,
-                  initial=None, upper_body: Optional[Mapping[str, float]] = None) -> list:
-    """Solve each sample (COM, torso rpy, other ankle) warm-started from the previous one."""
+                  initial=None, upper_body: Optional[Mapping[str, float]] = None, checkpoint=None) -> list:
+    """Solve each sample (COM, torso rpy, other ankle) warm-started from the previous one;
+    ``checkpoint()``, if given, is called before each (it may pause or end the planning)."""
     results = []
     for com, rpy, ankle in zip(coms, rpys, ankles):
         sample_stance = StanceSpec(stance.feet, stance.support, tuple(float(v) for v in ankle),
                                    stance.other_foot_yaw)
-        initial = solver.solve(com=tuple(com), initial=initial, upper_body=upper_body,
+        if checkpoint is not None:
+            checkpoint()
+        initial = solver.solve(com=tuple(com), initial=initial, upper_body=upper_body, checkpoint=checkpoint,
                                **solver_request(sample_stance, rpy))
         results.append(initial)
     return results
@@ -73,3 +76,29 @@ def duration_for_speeds(q: np.ndarray, limits: np.ndarray, fraction: float, alon
 def joint_speeds(q: np.ndarray, times: np.ndarray) -> np.ndarray:
     """Joint speeds (rad/s) between consecutive solutions at ``times`` (s): (k, 12)."""
     return np.diff(q, axis=0) / np.diff(times)[:, None]
+
+
+def sample_times_and_rates(q: np.ndarray, duration: float, along_path: bool) -> tuple[np.ndarray, np.ndarray]:
+    """The times (s) of solutions ``q`` (k+1, 12) taken at uniform steps of the path parameter
+    s of a rest-to-rest minimum-jerk segment (``along_path``) or of normalised time, and the
+    joint velocities there (rad/s): (dq/ds)·ṡ or dq/dt."""
+    grid = np.linspace(0.0, 1.0, len(q))
+    if not along_path:
+        times = grid * duration
+        return times, np.gradient(q, times, axis=0) if len(q) > 1 else np.zeros_like(q)
+    tau = np.array([_inverse_min_jerk(s) for s in grid])
+    slope = np.gradient(q, grid, axis=0) if len(q) > 1 else np.zeros_like(q)
+    rate = 30.0 * tau ** 2 * (1.0 - tau) ** 2 / max(duration, 1e-9)  # ṡ = σ'(τ)/T
+    return tau * duration, slope * rate[:, None]
+
+
+def _inverse_min_jerk(s: float) -> float:
+    """τ in [0, 1] with σ(τ) = 10τ³ − 15τ⁴ + 6τ⁵ = s (bisection: σ is increasing)."""
+    low, high = 0.0, 1.0
+    for _ in range(40):
+        mid = 0.5 * (low + high)
+        if mid ** 3 * (10.0 + mid * (-15.0 + 6.0 * mid)) < s:
+            low = mid
+        else:
+            high = mid
+    return 0.5 * (low + high)

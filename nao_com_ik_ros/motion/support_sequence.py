@@ -78,7 +78,7 @@ def _single(stance: StanceSpec, support: str, other_ankle) -> StanceSpec:
 def plan_stance_change(solver, start: ReferenceState, stance: StanceSpec, new_stance: StanceSpec, target,
                        torso_rpy, limits: MotionLimits = MotionLimits(), initial=None,
                        upper_body: Optional[Mapping[str, float]] = None,
-                       allow_steps: bool = True) -> MotionSequence:
+                       allow_steps: bool = True, checkpoint=None) -> MotionSequence:
     """The sequence from ``start`` in ``stance`` to ``target`` (m, in ``new_stance``'s W) in
     ``new_stance``. Raises :class:`MotionRefused` where it cannot be done (or, with
     ``allow_steps`` False, where it would need a step)."""
@@ -89,7 +89,7 @@ def plan_stance_change(solver, start: ReferenceState, stance: StanceSpec, new_st
     def com_to(state, goal, stance_now, check=True):
         nonlocal result
         segment = plan_com_segment(solver, state, goal, torso_rpy, stance_now, limits, result, upper_body,
-                                   check_target_margin=check)
+                                   check_target_margin=check, checkpoint=checkpoint)
         segments.append(segment)
         result = segment.report["end_result"]
         return segment.end_state()
@@ -103,7 +103,8 @@ def plan_stance_change(solver, start: ReferenceState, stance: StanceSpec, new_st
         margin = limits.zmp_margin + max(0.0, limits.min_support_margin)
         bounds = PolygonBounds(polygon)
         while True:
-            segment = plan_com_segment(solver, state, point, torso_rpy, stance, limits, result, upper_body)
+            segment = plan_com_segment(solver, state, point, torso_rpy, stance, limits, result, upper_body,
+                                       checkpoint=checkpoint)
             if bounds.margins(segment.target[:2]) >= margin - 1e-9:
                 break
             if point[2] - SHIFT_LOWERING < SHIFT_LOWEST:
@@ -117,7 +118,7 @@ def plan_stance_change(solver, start: ReferenceState, stance: StanceSpec, new_st
 
     def swing(state, a, b, stance_now):
         nonlocal result
-        parts = plan_swing(solver, state, a, b, stance_now, limits, result, upper_body)
+        parts = plan_swing(solver, state, a, b, stance_now, limits, result, upper_body, checkpoint)
         segments.extend(parts)
         if parts:
             result = parts[-1].report["end_result"]

@@ -19,11 +19,11 @@ from ..solver.stance_spec import StanceSpec
 from .com_segment import SegmentSamples
 from .limits import MotionLimits
 from .orientation import matrix_to_rpy
-from .path_ik import duration_for_speeds, leg_vector, solve_samples, velocity_limits
+from .path_ik import duration_for_speeds, leg_vector, sample_times_and_rates, solve_samples, velocity_limits
 from .quintic import PEAK_SPEED_FACTOR, Quintic
 from .state import ReferenceState
 
-FOOT_STEP = 0.004  #: m of swing path per IK sample
+FOOT_STEP = 0.01  #: m of swing path per IK sample
 GROUND = 1e-4  #: m: an ankle this close to z = 0 is on the ground
 
 
@@ -84,7 +84,7 @@ def swing_waypoints(start_ankle, end_ankle, swing_height: float) -> list[np.ndar
 
 def plan_swing(solver, hold: ReferenceState, start_ankle, end_ankle, stance: StanceSpec,
                limits: MotionLimits = MotionLimits(), initial=None,
-               upper_body: Optional[Mapping[str, float]] = None) -> list[SwingSegment]:
+               upper_body: Optional[Mapping[str, float]] = None, checkpoint=None) -> list[SwingSegment]:
     """The swing segments from ``start_ankle`` to ``end_ankle`` in single-support ``stance``,
     each as short as the joint-speed and foot-speed bounds allow."""
     floor_depth = solver.model.legs.foot_height
@@ -94,12 +94,12 @@ def plan_swing(solver, hold: ReferenceState, start_ankle, end_ankle, stance: Sta
     segments = []
     for a, b in zip(points[:-1], points[1:]):
         length = float(np.linalg.norm(b - a))
-        intervals = int(np.clip(math.ceil(length / FOOT_STEP), 2, 16))
+        intervals = int(np.clip(math.ceil(length / FOOT_STEP), 2, 8))
         s = np.linspace(0.0, 1.0, intervals + 1)
         ankles = a + s[:, None] * (b - a)
         coms = np.tile(hold.com, (len(s), 1))
         rpys = np.tile(rpy, (len(s), 1))
-        results = solve_samples(solver, coms, rpys, ankles, stance, initial, upper_body)
+        results = solve_samples(solver, coms, rpys, ankles, stance, initial, upper_body, checkpoint)
         q = np.array([leg_vector(r) for r in results])
         t_speed = duration_for_speeds(q, vlimits, limits.velocity_fraction, along_path=True)
         t_foot = PEAK_SPEED_FACTOR * length / limits.max_swing_speed
@@ -107,7 +107,8 @@ def plan_swing(solver, hold: ReferenceState, start_ankle, end_ankle, stance: Sta
         segment = SwingSegment(hold, a, b, duration,
                                StanceSpec(stance.feet, stance.support, tuple(float(v) for v in b),
                                           stance.other_foot_yaw), floor_depth)
-        segment.report = {"duration": duration, "binding": "joint_speed" if t_speed >= max(t_foot, limits.min_duration)
+        ik_times, ik_rates = sample_times_and_rates(q, duration, along_path=True)
+        segment.report = {"ik_times": ik_times, "ik_q": q, "ik_qdot": ik_rates, "duration": duration, "binding": "joint_speed" if t_speed >= max(t_foot, limits.min_duration)
                           else "swing_speed" if t_foot >= limits.min_duration else "min_duration",
                           "t_speed": t_speed, "end_result": results[-1], "ik_samples": len(q),
                           "end_status": str(results[-1].status)}

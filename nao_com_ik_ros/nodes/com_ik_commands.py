@@ -38,7 +38,7 @@ JOINT_STATE_ERROR_HOLD = 1.0  #: s an ignored JointState stays on the status
 # The message field a solver-side refusal of a command is reported under.
 TOPIC_FIELDS = {"target_com": "target_com.point", "body_orientation": "body_orientation.quaternion",
                 "ankle_distance": "ankle_distance.data", "support": "support.data",
-                "other_ankle": "other_ankle.point"}
+                "other_ankle": "other_ankle.point", "com_path": "com_path.poses"}
 
 
 @dataclass(frozen=True)

@@ -390,6 +390,7 @@ class ComIkController(ComIkMotion, ComIkRuntimeSettings, ComIkCommands):
         """End any solve in progress and the solver's thread (the node does on shutdown)."""
         self._job = None
         self._runner.close()
+        self._close_motion()
 
     def _margin(self, result, stance: StanceCommand | None = None) -> float | None:
         """The static stability margin (m) of a result in ``stance`` (default: the one in

@@ -18,19 +18,25 @@ from __future__ import annotations
 
 import time
 from dataclasses import replace
+from typing import Sequence
 
 import numpy as np
 
 from ..exceptions import InvalidInputError
 from ..model import LEG_JOINT_NAMES
 from ..motion.path_ik import solver_request
-from .com_ik_commands import TOPIC_FIELDS
+from .com_ik_commands import TOPIC_FIELDS, Rejection
+from .command_validation import orientation_to_rpy, target_in_support
 from .motion_follower import MotionFollower
 from .stance_command import StanceCommand
 
-#: a measured leg angle this far (rad) from the command for REANCHOR_TICKS ticks: the robot is
-#: not where the reference is, which starts again from the measured posture
+#: a measured leg angle this far (rad) from the command for REANCHOR_TICKS ticks while the
+#: reference stands still: the robot is not where the reference is, which starts again from
+#: the measured posture
 REANCHOR_TRACKING, REANCHOR_TICKS = 0.15, 5
+#: s of a tick its solve and the planning may take together (the planning gets at least
+#: MIN_PLANNING_SLICE): publishing stays within a tick's 2 ms
+PLANNING_TICK_WORK, MIN_PLANNING_SLICE = 1.5e-3, 2e-4
 
 
 def _status_of(result) -> str:
@@ -76,14 +82,23 @@ class ComIkMotion:
         self._init_motion_follower()
 
     def _init_motion_follower(self) -> None:
+        from ..solver import ComIkSolver  # noqa: PLC0415
+
         s = self.settings
-        self.follower = MotionFollower(self.solver, s.motion_limits(), 1.0 / s.rate)
+        old = getattr(self, "follower", None)
+        if old is not None:
+            old.close()
+        # the planner's own solver: the tick solves while a planning is paused mid-solve
+        solver = ComIkSolver(model=s.model, tolerance=s.tolerance, hip_yaw_pitch=s.hip_yaw_pitch)
+        self.follower = MotionFollower(solver, s.motion_limits(), 1.0 / s.rate)
 
     def _motion_settings_changed(self, changed: list[str]) -> None:
-        self.follower.solver = self.solver
-        self.follower.limits = self.settings.motion_limits()
-        if "motion" in changed:
+        if "motion" in changed or "tolerance" in changed:
             self._init_motion_follower()
+        self.follower.limits = self.settings.motion_limits()
+
+    def _close_motion(self) -> None:
+        self.follower.close()
 
     def _unreachable_goal(self):
         """The solver's result for the command's target when that is unreachable (the motion
@@ -113,7 +128,7 @@ class ComIkMotion:
         if initial is None and s.feedback and measured:
             initial = {n: self.measured_legs[n] for n in LEG_JOINT_NAMES}
         tracking = self.tracking_error() if s.feedback else None
-        far = tracking is not None and tracking > REANCHOR_TRACKING
+        far = tracking is not None and tracking > REANCHOR_TRACKING and not self.follower.moving
         self._off_reference = self._off_reference + 1 if far else 0
         if self._off_reference >= REANCHOR_TICKS:
             self._init_motion_follower()
@@ -126,16 +141,17 @@ class ComIkMotion:
             if not follower.started:
                 follower.start(self._start_point(), self.torso_rpy, self.stance)
             if follower.wants(self.target, self.torso_rpy, self.stance):
-                follower.plan(self.target, self.torso_rpy, self.stance, initial, upper)
-                self._good_command = (self.torso_rpy, self.stance)
-                self._accepted_target = self.target.copy()
+                follower.request(self.target, self.torso_rpy, self.stance, initial, upper)
         except InvalidInputError as exc:
             self._refuse_motion(exc)
         except Exception as exc:  # noqa: BLE001  a planner error must not stop the node
             self._refuse_motion(self._solver_failure(self._last_topic, exc))
         if not follower.started:
             return TickOutput(self, None, time.perf_counter() - started)
+        plans = follower.plans
         ref = follower.advance()
+        if follower.plans != plans:  # a new motion took over: its command is the good one now
+            self._take_goal()
         try:
             result = self.solver.solve(com=tuple(float(v) for v in ref.com), initial=initial, upper_body=upper,
                                        max_iterations=s.max_passes_per_tick, time_budget=s.time_budget_per_tick,
@@ -152,7 +168,19 @@ class ComIkMotion:
         self.served_margin = self._margin(result, self.reference_stance())
         self.joint_positions = dict(result.joint_positions)
         self.com = np.asarray(result.com, dtype=float).copy()
+        # the planning's slice: what is left of the tick's budget
+        elapsed = time.perf_counter() - started
+        refusal = follower.work(max(MIN_PLANNING_SLICE, PLANNING_TICK_WORK - elapsed))
+        if refusal is not None:
+            self._refuse_motion(refusal if isinstance(refusal, InvalidInputError)
+                                else self._solver_failure(self._last_topic, refusal))
         return TickOutput(self, result, time.perf_counter() - started)
+
+    def _take_goal(self) -> None:
+        target, rpy, spec = self.follower.goal
+        self._accepted_target = np.asarray(target, dtype=float).copy()
+        self._good_command = (tuple(rpy), StanceCommand(spec.feet, spec.support, tuple(spec.other_ankle),
+                                                        spec.other_foot_yaw))
 
     def _refuse_motion(self, exc: InvalidInputError) -> None:
         """A command the planner refused: back to the command the motion in force goes to."""
@@ -161,10 +189,37 @@ class ComIkMotion:
         if message.startswith(f"{exc.field}: "):
             message = message[len(exc.field) + 2:]
         self._reject(topic, InvalidInputError(TOPIC_FIELDS[topic], message))
+        if self.follower.goal is not None:
+            self._take_goal()
         self.torso_rpy, self.stance = self._good_command
         self.target = self._accepted_target.copy()
-        if self.follower.goal is not None:
-            self.target = self.follower.goal[0].copy()
+
+    def command_path(self, poses: Sequence[tuple[float, str, Sequence[float], Sequence[float]]]) -> Rejection | None:
+        """Timed COM and torso poses from ``~/com_path``: (s from now, frame_id, COM xyz,
+        torso quaternion xyzw) each, followed at their times (``com_path_bounds``: re-timed to
+        the bounds or refused). The last pose becomes the command in force."""
+        topic = "com_path"
+        try:
+            if not self.smooth:
+                raise InvalidInputError("com_path.poses", "a timed path is followed with motion smooth "
+                                                          "(motion direct: stream the commands yourself)")
+            if not self.follower.started:
+                raise InvalidInputError("com_path.poses", "the motion has not started yet (no measured posture)")
+            times, coms, rpys = [], [], []
+            for i, (t, frame, point, quaternion) in enumerate(poses):
+                field = f"com_path.poses[{i}]"
+                coms.append(target_in_support(frame, point, self.stance.right_ankle, field=f"{field}.pose.position"))
+                rpys.append(orientation_to_rpy(frame, quaternion, self.settings.quaternion_tolerance,
+                                               field=f"{field}.pose.orientation"))
+                times.append(float(t))
+        except InvalidInputError as exc:
+            return self._reject(topic, exc)
+        # planned in the next ticks' slices (a refusal then is reported like any other)
+        self.follower.request_path(times, coms, rpys, self.stance, self.last_result, dict(self.upper_body) or None,
+                                   retime=self.settings.com_path_bounds == "retime")
+        self.target, self.torso_rpy = np.asarray(coms[-1], dtype=float).copy(), tuple(rpys[-1])
+        self._accepted(topic)
+        return None
 
     def landing_stance(self, stance: StanceCommand, support: str) -> StanceCommand:
         """``~/support double`` with the swing foot up: smooth motion lands it below where it is
@@ -184,7 +239,8 @@ class ComIkMotion:
             return ", ".join(f"{v:.4f}" for v in values)
 
         segment = follower.motion.segments[reference.segment]
-        return [("motion", "moving" if follower.moving else "settled"),
+        path = [("path_stretch", f"{segment.report.get('stretch', 1.0):.3f}")] if segment.kind == "path" else []
+        return path + [("motion", "moving" if follower.moving else "settled"),
                 ("time_left_s", f"{follower.time_left:.3f}"),
                 ("com_reference", fmt(reference.com)), ("zmp", fmt(reference.zmp)),
                 ("reference_support", reference.stance.support),
@@ -197,4 +253,8 @@ class ComIkMotion:
             if self.smooth and self.settings.feedback and self.last_result is None:
                 return "; waiting for joint_states: the motion starts from the measured posture"
             return ""
-        return f"; moving ({self.follower.time_left:.2f} s left)" if self.follower.moving else "; settled"
+        segment = self.follower.motion.segments[self.reference.segment]
+        retimed = (f" along a path slowed {segment.report['stretch']:.2f}× to the bounds"
+                   if segment.kind == "path" and segment.report.get("retimed") else "")
+        return (f"; moving{retimed} ({self.follower.time_left:.2f} s left)" if self.follower.moving
+                else "; settled")

@@ -105,6 +105,10 @@ class ComIkSettings:
                                               "of its velocity limit", minimum=0.001, maximum=1.0)
     max_com_speed: float = parameter(0.0, "m/s: smooth motion's COM speed bound (0: none)",
                                      minimum=0.0, maximum=10.0)
+    com_path_bounds: str = parameter("retime", "a ~/com_path whose times break the ZMP or speed bounds: "
+                                               "retime (slowed down to the bounds, the status says so) "
+                                               "or reject (refused whole, naming the first offending pose)",
+                                     constraints="one of: retime, reject")
 
     def validate(self) -> None:
         """Raise InvalidInputError naming the first bad parameter."""
@@ -140,6 +144,7 @@ class ComIkSettings:
         finite_float(self.other_foot_yaw, "other_foot_yaw")
         finite_float(self.min_support_margin, "min_support_margin")
         choice(self.motion, MOTION_MODES, "motion")
+        choice(self.com_path_bounds, ("retime", "reject"), "com_path_bounds")
         self.motion_limits()
 
     def motion_limits(self):
