@@ -62,6 +62,9 @@ def _parser() -> argparse.ArgumentParser:
                        help="write the COM error against passes (log scale) to a PNG")
     solve.add_argument("--figure", metavar="FILE.png",
                        help="write the solved posture (front, side, top views) to a PNG")
+    from .plan_command import add_arguments as plan_arguments
+
+    plan_arguments(sub.add_parser("plan", help="plan a ZMP- and speed-bounded COM motion"))
     bench = sub.add_parser("bench", help="benchmark the solver on this machine")
     bench.add_argument("--model", choices=MODEL_VERSIONS, default="v40")
     bench.add_argument("--targets", type=int, default=200, help="random reachable targets (single solves)")
@@ -203,6 +206,10 @@ def _solve(args: argparse.Namespace) -> int:
 def main(argv: Optional[Sequence[str]] = None) -> int:
     args = _parser().parse_args(argv)
     try:
+        if args.command == "plan":
+            from .plan_command import run
+
+            return run(args)
         if args.command == "bench":
             from .benchmark import run_benchmark
 

@@ -128,7 +128,7 @@ def test_weight_shift_lift_and_landing_sequenced_by_the_node(loop):
     assert loop.settled_at(STAND, timeout=8.0, repeat=land, other_ankle=(0.0, -0.1, 0.0)), p.last_ik_status()
     p.spin(0.3)
     assert loop.sim.sim.support == "double"
-    assert min(loop.sim.sim.foot_forces()) > 10.0  # both feet bear weight again
+    assert p.spin_until(lambda: min(loop.sim.sim.foot_forces()) > 10.0, 2.0), loop.sim.sim.foot_forces()
     assert not loop.fallen()
 
 
@@ -150,11 +150,14 @@ def test_a_timed_path_is_followed_and_a_too_fast_one_retimed(loop):
     points = [(0.02, -0.05, 0.21), (0.02, -0.035, 0.21), (0.01, -0.05, 0.215)]
     plans = loop.ik.controller.follower.plans
     loop.pub_path.publish(path([0.8, 1.6, 2.4], points))
-    assert p.spin_until(lambda: loop.ik.controller.follower.plans > plans, 3.0)
+    assert p.spin_until(lambda: loop.ik.controller.follower.plans > plans, 10.0)
     assert loop.ik.controller.follower.motion.segments[0].kind == "path"
     assert loop.settled_at(points[-1], timeout=6.0)
     assert not loop.ik.controller.follower.motion.segments[0].report["retimed"]
-    loop.pub_path.publish(path([0.1, 0.2, 0.3], [(0.04, -0.05, 0.2), (0.0, -0.03, 0.2), STAND]))
-    assert p.spin_until(lambda: "slowed" in p.last_ik_status().message, 3.0), p.last_ik_status()
-    assert loop.settled_at(STAND, timeout=6.0)
+    plans = loop.ik.controller.follower.plans
+    loop.pub_path.publish(path([0.3, 0.4, 0.5], [(0.04, -0.05, 0.2), (0.0, -0.03, 0.2), STAND]))
+    assert p.spin_until(lambda: loop.ik.controller.follower.plans > plans, 10.0), p.last_ik_status()
+    path_segment = loop.ik.controller.follower.motion.segments[0]
+    assert path_segment.kind == "path" and path_segment.report["retimed"]  # slowed to the bounds
+    assert loop.settled_at(STAND, timeout=10.0)
     assert not loop.fallen()

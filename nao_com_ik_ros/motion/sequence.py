@@ -76,7 +76,8 @@ class MotionSequence:
 
     def samples(self, rate: float) -> tuple[np.ndarray, list[SegmentSamples]]:
         """Sample times at ``rate`` (Hz) over the whole motion and each segment's samples."""
-        times = np.arange(0.0, self.duration + 0.5 / rate, 1.0 / rate)
+        times = np.arange(0.0, self.duration, 1.0 / rate)
+        times = np.append(times[times < self.duration - 1e-9], self.duration)  # the end exactly
         out = []
         for i, segment in enumerate(self.segments):
             local = times[(times >= self.starts[i]) & (times < self.starts[i + 1] + (i == len(self.segments) - 1))]

@@ -159,6 +159,7 @@ class MotionFollower:
                 self._submit(job.goal, job.builder, at_rest=True)
                 return None
         self._ready = (job, motion)
+        self.lead = max(LEAD_TICKS, min(self.lead, job.ticks + 2))  # on time: the lead may shrink again
         return None
 
     def advance(self) -> ReferencePoint:

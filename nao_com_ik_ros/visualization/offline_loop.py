@@ -40,7 +40,9 @@ def record_closed_loop(targets: Iterable[Target], model: str = "v50", rate: floa
     def clock() -> float:
         return now[0]
 
-    controller = ComIkController(ComIkSettings(model=model, rate=rate), clock=clock)
+    # each target solved as commanded: the loop shows the solver's per-tick convergence and
+    # verdicts (the smooth motion's own figures: motion_plot, rise_figure)
+    controller = ComIkController(ComIkSettings(model=model, rate=rate, motion="direct"), clock=clock)
     robot = SimulatedNao(SimSettings(model=model, rate=rate), clock=clock)
     recording = ClosedLoopRecording(
         model=model, source=f"com_ik controller + simulated NAO in one process, {rate:g} Hz, "
