@@ -246,7 +246,8 @@ class ComIkNode(Node):
             self._reference_pub.publish(self._reference.fill(stamp, out.reference))
             self._zmp_pub.publish(self._zmp.fill(stamp, out.zmp))
             follower = self.controller.follower
-            if follower.plans != self._published_plan:  # each planned motion, once
+            if follower.plans != self._published_plan and self._trajectory_pub.get_subscription_count():
+                # each planned motion, once, to whoever listens (it is built only then)
                 self._published_plan = follower.plans
                 plan = joint_trajectory(follower.motion)
                 self._trajectory_pub.publish(motion_messages.joint_trajectory(
