@@ -1,0 +1,94 @@
+"""com_ik's smooth motion without ROS: plans made in slices of the ticks take over without a
+jump in the reference, a stream of targets is followed, refusals keep the motion in force."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from nao_com_ik_ros.model import load_model
+from nao_com_ik_ros.nodes.com_ik_controller import ComIkController, ComIkSettings
+from nao_com_ik_ros.sim.servo_model import STAND_POSTURE, ServoModel
+
+TICK = 0.01
+
+
+class Loop:
+    def __init__(self, **settings):
+        self.controller = ComIkController(ComIkSettings(**settings))
+        self.servos = ServoModel(load_model("v50"), 0.03, initial=STAND_POSTURE)
+        self.references, self.accelerations = [], []
+        self.controller.start()
+
+    def tick(self):
+        pos = self.servos.position_dict()
+        self.controller.measured_joint_state(list(pos), list(pos.values()))
+        out = self.controller.tick()
+        if out.joint_positions is not None:
+            self.servos.command(out.joint_positions)
+        self.servos.step(TICK)
+        ref = self.controller.reference
+        if ref is not None:
+            self.references.append(np.array(ref.com))
+            self.accelerations.append(np.linalg.norm(ref.acceleration))
+        return out
+
+
+@pytest.fixture
+def loop():
+    s = Loop()
+    yield s
+    s.controller.close()
+
+
+def test_a_new_target_mid_motion_takes_over_without_a_jump(loop):
+    c = loop.controller
+    for _ in range(3):
+        loop.tick()
+    assert c.command_target("support", (0.04, -0.05, 0.21)) is None
+    for _ in range(25):  # mid-way
+        loop.tick()
+    assert c.follower.moving
+    plans = c.follower.plans
+    assert c.command_target("support", (-0.01, -0.07, 0.2)) is None
+    for _ in range(400):
+        loop.tick()
+        if c.follower.plans > plans and not c.follower.moving:
+            break
+    assert c.follower.plans > plans and not c.follower.moving
+    np.testing.assert_allclose(loop.references[-1], (-0.01, -0.07, 0.2), atol=1e-9)
+    refs = np.array(loop.references)
+    second = np.linalg.norm(refs[2:] - 2 * refs[1:-1] + refs[:-2], axis=1) / TICK ** 2
+    # the reference's acceleration from its samples never exceeds what the plans command:
+    # no jump where a plan takes over
+    assert second.max() <= 1.1 * max(loop.accelerations) + 0.05
+    out = loop.tick()
+    assert "settled" in out.status.message
+
+
+def test_a_stream_of_targets_is_followed_and_a_refused_one_keeps_the_motion(loop):
+    c = loop.controller
+    for k in range(300):  # a new target every tick, 10 times as many as the ticks
+        for j in range(10):
+            phase = 2 * math.pi * (10 * k + j) / 1000.0
+            c.command_target("support", (0.01 + 0.01 * math.cos(phase), -0.05 + 0.015 * math.sin(phase), 0.21))
+        loop.tick()
+    assert c.follower.plans > 10  # followed plan after plan
+    last = np.array((0.01 + 0.01 * math.cos(2 * math.pi * 2999 / 1000), -0.05 + 0.015 * math.sin(2 * math.pi * 2999 / 1000),
+                     0.21))
+    for _ in range(300):
+        loop.tick()
+        if not c.follower.moving:
+            break
+    np.testing.assert_allclose(loop.references[-1], last, atol=1e-6)
+    goal = c.follower.goal[0].copy()
+    assert c.command_target("support", (-0.2, -0.05, 0.2)) is None  # behind the heels
+    for _ in range(200):
+        out = loop.tick()
+        if c.input_error is not None:
+            break
+    assert c.input_error is not None and "support polygon" in c.input_error.message
+    assert "invalid input" in out.status.message or c.input_error is not None
+    np.testing.assert_allclose(c.target, goal)  # back to the command the motion in force goes to
+    np.testing.assert_allclose(loop.references[-1], goal, atol=1e-6)
