@@ -76,12 +76,13 @@ class ComSegment:
     def sample(self, times) -> SegmentSamples:
         times = np.atleast_1d(np.asarray(times, dtype=float))
         p, v, a = self.com_profile.evaluate(times)
-        thetas = self.theta_profile.evaluate(times)[0]
+        thetas, _, theta_acc = self.theta_profile.evaluate(times)
         rpy = np.array([matrix_to_rpy(self.start.rotation @ exp_map(th)) for th in thetas])
-        return SegmentSamples(times, p, v, a, self.zmp_at(times, p, a), rpy,
+        return SegmentSamples(times, p, v, a, self.zmp_at(times, p, a, theta_acc), rpy,
                               np.tile(self.end_other_ankle, (len(times), 1)))
 
-    def zmp_at(self, times: np.ndarray, com: np.ndarray, acceleration: np.ndarray) -> np.ndarray:
+    def zmp_at(self, times: np.ndarray, com: np.ndarray, acceleration: np.ndarray,
+               theta_acceleration: np.ndarray | None = None) -> np.ndarray:
         """The planned ZMP (m, (n, 2)) at ``times`` for the COM samples there: the cart-table
         point mass plus the upper body's turning (L̇ ≈ I·θ̈, the torso's angular
         acceleration in W), where ``inertia`` is given."""
@@ -89,6 +90,8 @@ class ComSegment:
         above_floor[:, 2] += self.floor_depth
         rate = None
         if self.inertia is not None:
-            alpha = self.theta_profile.evaluate(times)[2] @ self.start.rotation.T  # θ̈ in W
+            if theta_acceleration is None:
+                theta_acceleration = self.theta_profile.evaluate(times)[2]
+            alpha = theta_acceleration @ self.start.rotation.T  # θ̈ in W
             rate = alpha @ (self.start.rotation @ self.inertia @ self.start.rotation.T).T
         return zmp(above_floor, acceleration, angular_momentum_rate=rate, mass=self.mass)

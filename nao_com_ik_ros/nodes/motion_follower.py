@@ -128,10 +128,13 @@ class MotionFollower:
         start_time = self.time + self.lead * self.tick
         if at_rest:
             start_time = min(start_time, max(self.time + self.tick, self.motion.duration))
-        state = self.motion.state_at(start_time)
-        current = self.motion.at(start_time).stance
+        motion = self.motion  # in force until this job's plan takes over
+
+        def plan(checkpoint):  # on the worker: the start state too is worked out there
+            return builder(motion.state_at(start_time), motion.at(start_time).stance, checkpoint)
+
         self._job = _Job(goal, start_time, builder)
-        self._runner.start(lambda checkpoint: builder(state, current, checkpoint))
+        self._runner.start(plan)
 
     def work(self, seconds: float) -> Optional[Exception]:
         """Let the planning run for up to ``seconds``; returns the planner's refusal of the
