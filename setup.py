@@ -23,6 +23,8 @@ ROS_WHEELS = [
     "ros-jazzy-std-srvs>=5.3",
     "ros-jazzy-rosgraph-msgs>=2.0",
     "ros-jazzy-visualization-msgs>=5.3",
+    "ros-jazzy-trajectory-msgs>=5.3",
+    "ros-jazzy-nav-msgs>=5.3",
 ]
 
 setup(

@@ -32,9 +32,15 @@
     other_foot_yaw: 0.0           # rad: planted mode, the other foot's yaw in W
     min_support_margin: 0.0       # m: refuse postures whose COM projection is less than this inside
                                   # the support polygon (-1.0: allow statically unstable postures)
+    motion: smooth                # smooth: planned ZMP- and speed-bounded motions, support changes
+                                  # sequenced; direct: each command solved as given
+    zmp_margin: 0.01              # m: smooth motion's planned ZMP stays this far inside the polygon
+    velocity_fraction: 0.5        # smooth motion: leg joints under this fraction of their limits
+    max_com_speed: 0.0            # m/s: smooth motion's COM speed bound (0: none)
+    com_path_bounds: retime       # a ~/com_path breaking the bounds: retime (slowed) or reject
     autostart: false              # true: enabled at start-up; false: nothing commanded until ~/enable
     marker_rate: 5.0              # Hz: ~/markers (target, COM, support polygon; only while subscribed)
-    outputs: ["joint_state"]      # command outputs: joint_state (joint_commands), forward_command
+    outputs: ["joint_state", "joint_trajectory"]      # command outputs: joint_state (joint_commands), forward_command
                                   # (leg_position_controller/commands, Float64MultiArray),
                                   # joint_trajectory (~/joint_trajectory, with the motion planner)
     forward_command_joints: ["LHipYawPitch", "LHipRoll", "LHipPitch", "LKneePitch", "LAnklePitch",

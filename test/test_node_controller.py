@@ -50,7 +50,7 @@ def run(controller, ticks, servos=None):
 
 @pytest.fixture
 def controller():
-    return ComIkController(ComIkSettings(), clock=FakeClock())
+    return ComIkController(ComIkSettings(motion="direct"), clock=FakeClock())  # the solve as commanded
 
 
 def test_default_command_stands_and_converges(controller):
@@ -320,11 +320,11 @@ def test_an_other_foot_yaw_whose_posture_the_tick_would_refuse_is_refused_at_onc
     # ankles 0.14 m apart, the COM out over the right foot's outer edge (its closest posture,
     # 76 mm inside the polygon): turning that foot by +0.3 rad brings an edge 3 mm closer,
     # -0.3 rad takes it away
-    controller = ComIkController(ComIkSettings(initial_ankle_distance=0.14), clock=FakeClock())
+    controller = ComIkController(ComIkSettings(initial_ankle_distance=0.14, motion="direct"), clock=FakeClock())
     assert controller.command_target("support", (0.02, -0.165, 0.21)) is None
     run(controller, 20)
     assert 0.074 < controller.served_margin < 0.078
-    strict = ComIkSettings(initial_ankle_distance=0.14, min_support_margin=0.074)
+    strict = ComIkSettings(initial_ankle_distance=0.14, min_support_margin=0.074, motion="direct")
     controller.check_settings(strict)
     controller.apply_settings(strict)
     with pytest.raises(InvalidInputError) as info:  # not a success the tick would then undo

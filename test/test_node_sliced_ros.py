@@ -26,6 +26,7 @@ def test_verdict_over_many_ticks_is_solves_and_commands_keep_coming():
         Parameter("time_budget_per_tick", value=1e-5),  # a slice: up to the solver's next checkpoint
         Parameter("status_rate", value=1000.0),  # every tick's status
         Parameter("min_support_margin", value=-1.0),  # far postures leave the support polygon
+        Parameter("motion", value="direct"),  # the solver's verdict, not a planned motion
         Parameter("autostart", value=True)])  # no simulator: the initial command, at once
     executor.add_node(ik)
     probe = Probe(executor, context=context)

@@ -26,7 +26,9 @@ class Loop:
     def __init__(self):
         self.context = new_context()
         self.executor = SingleThreadedExecutor(context=self.context)
-        self.ik = ComIkNode(context=self.context)
+        # the stance plumbing with each command served as given (a smooth motion's sequenced
+        # stance changes: test_motion_node_ros.py)
+        self.ik = ComIkNode(context=self.context, parameter_overrides=[Parameter("motion", value="direct")])
         self.sim = NaoSimDriver(context=self.context, cli_args=sim_follows(), parameter_overrides=[
             Parameter("physics", value=False), Parameter("time_constant", value=0.0),
             Parameter("velocity_scale", value=100.0)])

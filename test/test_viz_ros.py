@@ -228,11 +228,11 @@ def test_bad_output_parameters_are_refused_with_the_reason(harness):
                               parameter_overrides=[Parameter("outputs", value=["motor_torques"])]))
 
 
-def test_a_coming_output_is_accepted_and_announced(harness):
-    ik = harness.add(ComIkNode(context=harness.context, parameter_overrides=[
-        Parameter("outputs", value=["joint_state", "joint_trajectory"])]))
-    assert ik.outputs.joint_state
-    assert list(ik.outputs.settings.outputs) == ["joint_state", "joint_trajectory"]
+def test_the_joint_trajectory_output_is_on_by_default_and_can_be_turned_off(harness):
+    ik = harness.add(ComIkNode(context=harness.context))
+    assert ik.outputs.joint_state and ik.outputs.joint_trajectory
+    assert ik.set_parameters([Parameter("outputs", value=["joint_state"])])[0].successful
+    assert ik.outputs.joint_state and not ik.outputs.joint_trajectory
 
 
 # --------------------------------------------------------------------------- the floating base

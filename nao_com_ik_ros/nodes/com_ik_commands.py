@@ -38,7 +38,7 @@ JOINT_STATE_ERROR_HOLD = 1.0  #: s an ignored JointState stays on the status
 # The message field a solver-side refusal of a command is reported under.
 TOPIC_FIELDS = {"target_com": "target_com.point", "body_orientation": "body_orientation.quaternion",
                 "ankle_distance": "ankle_distance.data", "support": "support.data",
-                "other_ankle": "other_ankle.point"}
+                "other_ankle": "other_ankle.point", "com_path": "com_path.poses"}
 
 
 @dataclass(frozen=True)
@@ -168,7 +168,8 @@ class ComIkCommands:
         W's origin is the support ankle: switching to or from right support re-expresses the
         target and the other ankle, so the COM stays where it is on the ground.
         """
-        return self._command_stance("support", lambda: self.stance.with_support(text))
+        return self._command_stance("support",
+                                    lambda: self.landing_stance(self.stance, text).with_support(text))
 
     def command_other_ankle(self, frame_id: str, point: Sequence[float]) -> Rejection | None:
         """Where the other ankle goes, from ``~/other_ankle`` (frame ``support``): a step

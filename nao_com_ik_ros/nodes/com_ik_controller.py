@@ -6,7 +6,8 @@ solution. The node feeds it message fields and publishes what :meth:`ComIkContro
 returns.
 
 What a tick solves is :meth:`ComIkController.tick_request`, in one place: the command in
-force (a planned motion's reference plugs in there). Behaviour:
+force (``motion: direct``), or the planned motion's reference at this tick's time
+(``motion: smooth``, the default: :mod:`.com_ik_motion`). Behaviour in direct mode:
 
 * Each tick solves the tick's request warm-started from the last solution, within
   ``max_passes_per_tick`` passes and ``time_budget_per_tick`` seconds; a target that
@@ -41,6 +42,7 @@ from ..exceptions import InvalidInputError
 from ..model import ALL_JOINT_NAMES, LEG_JOINT_NAMES
 from ..solver.support_polygon import planted_stance_polygon, signed_distance
 from .com_ik_commands import TOPIC_FIELDS, ComIkCommands, Rejection
+from .com_ik_motion import ComIkMotion
 from .com_ik_runtime_settings import ComIkRuntimeSettings
 from .com_ik_settings import ComIkSettings
 from .com_ik_status import ERROR, OK, STALE, WARN, StatusReport, status_level, status_report
@@ -75,11 +77,17 @@ class TickOutput:
     ``status_rate`` only.
     """
 
-    __slots__ = ("joint_positions", "com", "result", "solve_time", "_controller", "_status")
+    __slots__ = ("joint_positions", "com", "result", "solve_time", "reference", "zmp", "_controller",
+                 "_status")
 
     def __init__(self, controller: "ComIkController", result=None, solve_time: float = 0.0) -> None:
         self.joint_positions: Mapping[str, float] | None = controller.joint_positions
         self.com: np.ndarray | None = controller.com
+        reference = controller.reference
+        #: smooth motion: the moving COM reference (m, W) and its planned ZMP (on the floor)
+        self.reference: np.ndarray | None = None if reference is None else reference.com
+        self.zmp: np.ndarray | None = None if reference is None else np.array(
+            [reference.zmp[0], reference.zmp[1], -controller.model.legs.foot_height])
         self.result = result  #: the solver's ComIkResult that ended in this tick, if any
         self.solve_time = solve_time  #: s this tick spent solving (0.0 when nothing was solved)
         self._controller = controller
@@ -108,7 +116,7 @@ def _status_of(result) -> str:
     return str(getattr(result.status, "value", result.status))
 
 
-class ComIkController(ComIkRuntimeSettings, ComIkCommands):
+class ComIkController(ComIkMotion, ComIkRuntimeSettings, ComIkCommands):
     """The com_ik node's state and tick, independent of ROS.
 
     ``clock`` (s) stamps rejections and times their hold; ``solve_clock`` (s) measures each
@@ -145,6 +153,7 @@ class ComIkController(ComIkRuntimeSettings, ComIkCommands):
         self._runner = SlicedRunner(solve_clock, name="com_ik-solve")
         self._job: _Job | None = None  #: the cold solve in progress over ticks
         self._solving = 0.0  #: s spent in the solver so far in this tick
+        self._init_motion()
         # The initial command must describe a stance that exists: refuse to start otherwise.
         try:
             self._trial(self.target, self.torso_rpy, self.stance)
@@ -155,7 +164,11 @@ class ComIkController(ComIkRuntimeSettings, ComIkCommands):
 
     @property
     def solver_reason(self) -> str:
-        """The last result's explanation (worked out when asked for, not every tick)."""
+        """The last result's explanation (worked out when asked for, not every tick); in
+        smooth motion to an unreachable target, the solver's verdict on the target."""
+        verdict = self._unreachable_goal()
+        if verdict is not None:
+            return verdict.reason
         return self.last_result.reason if self.last_result is not None else ""
 
     # --- starting ---------------------------------------------------------------------------
@@ -185,6 +198,7 @@ class ComIkController(ComIkRuntimeSettings, ComIkCommands):
         else:
             self.target, origin = self.initial_target.copy(), "the initial target"
         self._accepted_target = self.target.copy()
+        self._restart_motion()
         t = self.target
         return f"{origin} ({t[0]:.4f}, {t[1]:.4f}, {t[2]:.4f}) m in W"
 
@@ -195,8 +209,10 @@ class ComIkController(ComIkRuntimeSettings, ComIkCommands):
     # --- the tick -------------------------------------------------------------------------
 
     def tick_request(self) -> TickRequest:
-        """What this tick solves: the command in force. The one place that decides it (a
-        planned motion's reference at this tick's time would be returned here)."""
+        """What this tick solves: the command in force, or in smooth motion the reference now."""
+        reference = self.reference
+        if reference is not None:
+            return TickRequest(np.asarray(reference.com), reference.torso_rpy, self.reference_stance())
         return TickRequest(self.target, self.torso_rpy, self.stance)
 
     def _command_key(self, request: TickRequest | None = None) -> tuple:
@@ -226,6 +242,8 @@ class ComIkController(ComIkRuntimeSettings, ComIkCommands):
         (``sliced_solve``), while the last posture is held with status "max_iterations";
         a new command or parameter cancels it.
         """
+        if self.smooth:
+            return self._tick_smooth()
         request = self.tick_request()
         key = self._command_key(request)
         if self._job is not None and self._job.key[:3] != key[:3]:
@@ -372,6 +390,7 @@ class ComIkController(ComIkRuntimeSettings, ComIkCommands):
         """End any solve in progress and the solver's thread (the node does on shutdown)."""
         self._job = None
         self._runner.close()
+        self._close_motion()
 
     def _margin(self, result, stance: StanceCommand | None = None) -> float | None:
         """The static stability margin (m) of a result in ``stance`` (default: the one in

@@ -81,4 +81,5 @@ class ComIkRuntimeSettings:
         if "feet" in changed or "other_foot_yaw" in changed:
             self.stance = self._stance_with(settings.feet, settings.other_foot_yaw)
         self._final_key = None  # the next tick solves again under the new settings
+        self._motion_settings_changed(changed)
         return changed

@@ -84,7 +84,7 @@ def status_report(c: Controller, result=None, solve_time: float | None = None) -
             ("pending_ticks", str(pending)),
             ("solve_time_ms", f"{1000.0 * solve_time:.4f}"),
             ("com", _fmt(c.com if c.com is not None else r.com)),
-            ("binding_joint", "" if held else r.binding_joint or ""),
+            ("binding_joint", "" if held else (c._unreachable_goal() or r).binding_joint or ""),
             ("reason", "" if held else c.solver_reason or ""),
             ("foot_yaw", _fmt(r.foot_yaw)),
             ("solved_torso_rpy", _fmt(getattr(r, "torso_rpy", request.torso_rpy))),
@@ -115,6 +115,7 @@ def status_report(c: Controller, result=None, solve_time: float | None = None) -
         values.append(("tracking_error_rad", "" if tracking is None else f"{tracking:.5f}"))
     if c.ignored_joint_names:
         values.append(("ignored_joint_names", ", ".join(sorted(c.ignored_joint_names))))
+    values += c.motion_values()
     rejection = c.input_error or c.joint_state_error
     if rejection is not None:
         values += [("rejected_topic", rejection.topic), ("rejected_field", rejection.field),
@@ -139,6 +140,8 @@ def status_report(c: Controller, result=None, solve_time: float | None = None) -
         level = WARN
         message = (f"not yet converged: COM error {com_error_mm:.3f} mm after "
                    f"{c.passes_since_command} passes")
+    if level < ERROR:
+        message += c.motion_message()
     if pending and level == WARN and r is not None:
         message += f"; solving on ({pending} ticks so far), the last posture held"
     return StatusReport(level, message, tuple(values))

@@ -21,8 +21,6 @@ from .parameter_spec import parameter
 #: a forward_command_controller), ``joint_trajectory`` = ``~/joint_trajectory``
 #: (trajectory_msgs/JointTrajectory of each planned motion, from the motion planner).
 COMMAND_OUTPUTS = ("joint_state", "forward_command", "joint_trajectory")
-#: Outputs accepted but not published yet (the node says so once at start-up).
-COMING_OUTPUTS = ("joint_trajectory",)
 
 
 def names_list(values, name: str, allowed: tuple[str, ...], what: str) -> tuple[str, ...]:
@@ -76,11 +74,11 @@ class RobotDescriptionSettings:
 class CommandOutputSettings:
     """com_ik's command outputs and the joint order of the forward-command one."""
 
-    outputs: tuple = parameter(("joint_state",), "command outputs that are on: joint_state "
+    outputs: tuple = parameter(("joint_state", "joint_trajectory"), "command outputs that are on: joint_state "
                                                  "(joint_commands), forward_command "
                                                  "(leg_position_controller/commands), "
-                                                 "joint_trajectory (~/joint_trajectory, from the "
-                                                 "motion planner)",
+                                                 "joint_trajectory (~/joint_trajectory, each "
+                                                 "planned motion)",
                                constraints="some of: " + ", ".join(COMMAND_OUTPUTS) + "; at least one")
     forward_command_joints: tuple = parameter(LEG_JOINT_NAMES, "joint order of the forward_command "
                                                                "output (the controller's joints list)",

@@ -13,8 +13,8 @@ with the reason.
   that name expects (``config/ros2_controllers.yaml``). Remap the topic for a controller of
   another name.
 * ``joint_trajectory``: ``~/joint_trajectory`` (trajectory_msgs/JointTrajectory) of each
-  planned motion, published once the motion planner provides one; accepted today and
-  announced as not yet published.
+  planned motion, published by the node itself (while someone subscribes);
+  :attr:`CommandOutputs.joint_trajectory` says whether it is on.
 """
 from __future__ import annotations
 
@@ -25,7 +25,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from std_msgs.msg import Float64MultiArray
 
-from ..nodes.output_settings import COMING_OUTPUTS, CommandOutputSettings
+from ..nodes.output_settings import CommandOutputSettings
 from .parameters import SettingsParameters
 
 FORWARD_COMMAND_TOPIC = "leg_position_controller/commands"
@@ -41,10 +41,6 @@ class CommandOutputs:
         self._message = Float64MultiArray()
         self.parameters = SettingsParameters(node, CommandOutputSettings, apply=self._apply)
         self._apply(self.parameters.settings)
-        coming = [name for name in self.parameters.settings.outputs if name in COMING_OUTPUTS]
-        if coming:
-            node.get_logger().warning(f"outputs {coming}: not published yet (they come with the "
-                                      "motion planner); the other outputs are on")
 
     @property
     def settings(self) -> CommandOutputSettings:
@@ -54,6 +50,11 @@ class CommandOutputs:
     def joint_state(self) -> bool:
         """True while ``joint_commands`` (sensor_msgs/JointState) is on."""
         return "joint_state" in self.settings.outputs
+
+    @property
+    def joint_trajectory(self) -> bool:
+        """True while ``~/joint_trajectory`` (trajectory_msgs/JointTrajectory) is on."""
+        return "joint_trajectory" in self.settings.outputs
 
     def _apply(self, settings: CommandOutputSettings) -> None:
         on = "forward_command" in settings.outputs
