@@ -92,3 +92,30 @@ def test_a_stream_of_targets_is_followed_and_a_refused_one_keeps_the_motion(loop
     assert "invalid input" in out.status.message or c.input_error is not None
     np.testing.assert_allclose(c.target, goal)  # back to the command the motion in force goes to
     np.testing.assert_allclose(loop.references[-1], goal, atol=1e-6)
+
+
+def test_the_markers_draw_the_planned_zmp_while_a_motion_runs(loop):
+    from nao_com_ik_ros.nodes.scene import controller_scene
+
+    c = loop.controller
+    for _ in range(100):
+        loop.tick()
+        if c.reference is not None and not c.follower.moving:
+            break
+    assert c.planned_zmp is None  # standing still: nothing planned
+    assert c.command_target("support", (0.03, -0.05, 0.21)) is None
+    for _ in range(200):
+        loop.tick()
+        if c.follower.moving and c.reference is not None and c.planned_zmp is not None:
+            break
+    zmp = c.planned_zmp
+    assert zmp is not None and zmp.shape[1] == 2 and len(zmp) >= 2
+    np.testing.assert_allclose(zmp[0], c.reference.zmp[:2], atol=1e-9)  # it starts at the ZMP now
+    items = {(i.namespace, i.id): i for i in controller_scene(c)}
+    assert ("planned_zmp", 0) in items
+    for _ in range(400):
+        loop.tick()
+        if not c.follower.moving:
+            break
+    assert c.planned_zmp is None
+    assert ("planned_zmp", 0) not in {(i.namespace, i.id) for i in controller_scene(c)}

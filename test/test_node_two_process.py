@@ -54,9 +54,11 @@ def test_two_processes_closed_loop():
         assert probe.stances[-1]["support"] == "double"
         target = (0.01, -0.035, 0.205)
         probe.ramp_target(probe.ik_com[-1], target)  # from the measured stand
-        assert probe.spin_until(lambda: probe.measured_error(target) < 0.5e-3, 10.0,
+        # reached, and the motion there settled (the measured COM can be within 0.5 mm while
+        # the reference still moves its last fraction of a millimetre)
+        assert probe.spin_until(lambda: probe.measured_error(target) < 0.5e-3
+                                and probe.last_ik_status().level == OK, 10.0,
                                 repeat=lambda: probe.pub_target.publish(probe.target(target)))
-        assert probe.last_ik_status().level == OK
         bad = probe.target((math.nan, 0.0, 0.2))
         assert probe.spin_until(lambda: probe.last_ik_status().level == ERROR, 5.0,
                                 repeat=lambda: probe.pub_target.publish(bad))

@@ -28,6 +28,7 @@ from nao_com_ik_ros.ros.robot_description import robot_description_qos
 
 KINEMATIC = Parameter("physics", value=False)
 AUTOSTART = Parameter("autostart", value=True)  # com_ik commands from start-up, no ~/enable call
+DIRECT = Parameter("motion", value="direct")  # each command solved as given: no measured posture needed
 
 
 class Harness:
@@ -142,9 +143,11 @@ def test_sim_markers_show_the_measured_state(harness):
     np.testing.assert_allclose(figure.points["LAnkle"], 0.0, atol=1e-9)
 
 
-def test_com_ik_markers_show_target_com_polygon_and_the_zmp_hook(harness):
+def test_com_ik_markers_show_target_com_and_polygon(harness):
+    # motion direct: the commanded posture without a simulator's joint_states (the planned
+    # ZMP's markers during a motion: test_motion_follower)
     ik = harness.add(ComIkNode(context=harness.context,
-                               parameter_overrides=[AUTOSTART, Parameter("marker_rate", value=20.0)]))
+                               parameter_overrides=[AUTOSTART, DIRECT, Parameter("marker_rate", value=20.0)]))
     assert harness.spin_until(lambda: ik.controller.com is not None, 5.0)
     arrays = receive_markers(harness, "/com_ik/markers")
     c = ik.controller
@@ -157,17 +160,6 @@ def test_com_ik_markers_show_target_com_polygon_and_the_zmp_hook(harness):
     np.testing.assert_allclose(polygon[-1], polygon[0])
     np.testing.assert_allclose(polygon[:, 2], -c.model.legs.foot_height)
     assert len(polygon) == len(c.last_result.support_polygon) + 1 >= 5  # two soles' hull
-    # The motion planner's hook: a planned ZMP on the controller is drawn, and only then.
-    c.planned_zmp = np.array([[0.01, -0.05], [0.02, -0.05], [0.03, -0.04]])
-    count = len(arrays)
-    assert harness.spin_until(lambda: len(arrays) > count + 1)
-    zmp = markers_by_key(arrays[-1])
-    np.testing.assert_allclose(points_of(zmp[("planned_zmp", 1)])[:, :2], c.planned_zmp)
-    np.testing.assert_allclose(position_of(zmp[("planned_zmp", 0)])[:2], c.planned_zmp[0])
-    c.planned_zmp = None
-    count = len(arrays)
-    assert harness.spin_until(lambda: len(arrays) > count + 1)
-    assert not any(ns == "planned_zmp" for ns, _ in markers_by_key(arrays[-1]))
 
 
 # --------------------------------------------------------------------------- command outputs
@@ -175,7 +167,7 @@ def test_com_ik_markers_show_target_com_polygon_and_the_zmp_hook(harness):
 def test_forward_command_equals_the_joint_state_command_in_the_configured_order(harness):
     order = list(reversed(LEG_JOINT_NAMES))
     ik = harness.add(ComIkNode(context=harness.context, parameter_overrides=[
-        AUTOSTART, Parameter("outputs", value=["joint_state", "forward_command"]),
+        AUTOSTART, DIRECT, Parameter("outputs", value=["joint_state", "forward_command"]),
         Parameter("forward_command_joints", value=order)]))
     states, forwards = [], []
     harness.listener.create_subscription(JointState, "/joint_commands", states.append, qos())
@@ -217,7 +209,7 @@ def test_bad_output_parameters_are_refused_with_the_reason(harness):
         (result,) = ik.set_parameters([parameter])
         assert not result.successful, parameter.name
         assert words in result.reason, (parameter.name, result.reason)
-    assert ik.outputs.settings.outputs == ("joint_state",)  # nothing changed
+    assert ik.outputs.settings.outputs == ("joint_state", "joint_trajectory")  # nothing changed (the default)
     assert ik.markers.lifetime == pytest.approx(0.6)  # three periods at 5 Hz
     assert ik.set_parameters([Parameter("marker_rate", value=2.0)])[0].successful  # at run time
     assert ik.markers.lifetime == pytest.approx(1.5)

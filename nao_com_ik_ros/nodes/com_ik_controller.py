@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
-from typing import Callable, Mapping
+from typing import Callable
 
 import numpy as np
 
@@ -43,6 +43,7 @@ from ..model import ALL_JOINT_NAMES, LEG_JOINT_NAMES
 from ..solver.support_polygon import planted_stance_polygon, signed_distance
 from .com_ik_commands import TOPIC_FIELDS, ComIkCommands, Rejection
 from .com_ik_motion import ComIkMotion
+from .tick_output import TickOutput
 from .com_ik_runtime_settings import ComIkRuntimeSettings
 from .com_ik_settings import ComIkSettings
 from .com_ik_status import ERROR, OK, STALE, WARN, StatusReport, status_level, status_report
@@ -67,37 +68,6 @@ class TickRequest:
     target: np.ndarray
     torso_rpy: tuple[float, float, float]
     stance: StanceCommand
-
-
-class TickOutput:
-    """What a tick produced; ``joint_positions`` is None only before any solution.
-
-    ``status`` (the :class:`StatusReport`) is worked out on first access: formatting it and
-    the result's explanations costs more than a tick's solve, and the status goes out at
-    ``status_rate`` only.
-    """
-
-    __slots__ = ("joint_positions", "com", "result", "solve_time", "reference", "zmp", "_controller",
-                 "_status")
-
-    def __init__(self, controller: "ComIkController", result=None, solve_time: float = 0.0) -> None:
-        self.joint_positions: Mapping[str, float] | None = controller.joint_positions
-        self.com: np.ndarray | None = controller.com
-        reference = controller.reference
-        #: smooth motion: the moving COM reference (m, W) and its planned ZMP (on the floor)
-        self.reference: np.ndarray | None = None if reference is None else reference.com
-        self.zmp: np.ndarray | None = None if reference is None else np.array(
-            [reference.zmp[0], reference.zmp[1], -controller.model.legs.foot_height])
-        self.result = result  #: the solver's ComIkResult that ended in this tick, if any
-        self.solve_time = solve_time  #: s this tick spent solving (0.0 when nothing was solved)
-        self._controller = controller
-        self._status: StatusReport | None = None
-
-    @property
-    def status(self) -> StatusReport:
-        if self._status is None:
-            self._status = self._controller.status(self.result, self.solve_time)
-        return self._status
 
 
 class _Job:

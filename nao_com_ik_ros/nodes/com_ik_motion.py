@@ -29,6 +29,7 @@ from .com_ik_commands import TOPIC_FIELDS, Rejection
 from .command_validation import orientation_to_rpy, target_in_support
 from .motion_follower import MotionFollower
 from .stance_command import StanceCommand
+from .tick_output import TickOutput
 
 #: a measured leg angle this far (rad) from the command for REANCHOR_TICKS ticks while the
 #: reference stands still: the robot is not where the reference is, which starts again from
@@ -68,10 +69,9 @@ class ComIkMotion:
     def planned_zmp(self):
         """The planned ZMP (k×2, m, W's ground plane) from now to the end of the current
         segment, where a motion runs (the markers draw it); None otherwise."""
-        reference = self.reference
-        if reference is None or not self.follower.moving or self.follower.motion is None:
+        reference, motion, now = self.reference, self.follower.motion, self.follower.time
+        if reference is None or motion is None or now >= motion.duration:
             return None
-        motion, now = self.follower.motion, self.follower.time
         end = min(motion.duration, float(motion.starts[reference.segment + 1]))
         points = [motion.at(t) for t in np.linspace(now, end, PLANNED_ZMP_SAMPLES)]
         return np.array([p.zmp[:2] for p in points if p.segment == reference.segment])
@@ -131,8 +131,6 @@ class ComIkMotion:
     def _tick_smooth(self):
         """Plan to a new command from the reference state now, advance the reference by one
         tick and solve its IK warm-started within the tick's budget."""
-        from .com_ik_controller import TickOutput  # noqa: PLC0415  (the controller's own output)
-
         s = self.settings
         started = time.perf_counter()
         upper = dict(self.upper_body) or None
