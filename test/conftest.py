@@ -1,4 +1,4 @@
-"""Test-session settings: all DDS discovery stays on this host (DESIGN §5).
+"""Test-session settings: all DDS discovery stays on this host.
 
 rcl reads ROS_AUTOMATIC_DISCOVERY_RANGE when a context is initialised, so setting it here,
 before any test creates one, covers in-process nodes; subprocess nodes inherit it.

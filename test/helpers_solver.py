@@ -29,7 +29,7 @@ REFERENCE_URDFS = {"v33": "naoV33.urdf", "v40": "naoV40.urdf", "v50": "naoV50.ur
 #: The nominal bent-knee stance random postures scatter around (rad).
 NOMINAL_HIP_PITCH, NOMINAL_KNEE = -0.45, 0.9
 
-FEASIBILITY_TOLERANCE = 1e-9  # m and rad, DESIGN §4
+FEASIBILITY_TOLERANCE = 1e-9  # m and rad: ankles and flat soles
 
 
 def reference_urdf(version: str) -> pathlib.Path:
@@ -110,7 +110,7 @@ def robust_norm(v) -> float:
 
 
 def effective_upper_body(model: NaoModel, upper_body: Optional[Mapping[str, float]] = None) -> dict:
-    """Head and arm angles as DESIGN §2 counts them in the COM: the given ones, 0 where
+    """Head and arm angles as the solver counts them in the COM: the given ones, 0 where
     missing, taken as given (measured angles; the zero pose has the elbow rolls 2° outside
     their limits)."""
     given = dict(upper_body or {})
@@ -119,7 +119,7 @@ def effective_upper_body(model: NaoModel, upper_body: Optional[Mapping[str, floa
 
 def assert_feasible_result(solver, result, torso_rpy, ankle_distance, upper_body=None,
                            tol: float = FEASIBILITY_TOLERANCE) -> None:
-    """DESIGN §4: every output, converged or not, is a feasible double-support posture whose
+    """every output, converged or not, is a feasible double-support posture whose
     reported COM, torso position and foot yaws agree with forward kinematics."""
     model = solver.model
     assert str(result.status) in ("converged", "max_iterations", "unreachable"), result.status
@@ -145,7 +145,7 @@ def assert_feasible_result(solver, result, torso_rpy, ankle_distance, upper_body
     assert len(yaw) == 2 and all(math.isfinite(v) for v in yaw)
     assert abs(wrap_angle(yaw[0] - foot_yaw_of(w.left_rotation))) <= 1e-9
     assert abs(wrap_angle(yaw[1] - foot_yaw_of(w.right_rotation))) <= 1e-9
-    if str(result.status) == "unreachable":  # DESIGN §4: names the binding joint or leg
+    if str(result.status) == "unreachable":  # names the binding joint or leg
         assert result.binding_joint is not None, result.reason
         assert result.binding_joint in result.reason or "leg" in result.reason, result.reason
     assert result.iterations >= 1 and len(result.error_history) == result.iterations
@@ -247,7 +247,7 @@ PAPER_INPUTS = {
 
 
 def paper_to_w_reference(x, y, z, alpha, beta, gamma, d):
-    """DESIGN §1 by hand: W com (y, −(x + d), z) mm → m; roll = γ, pitch = −β, yaw = α."""
+    """By hand: W com (y, −(x + d), z) mm → m; roll = γ, pitch = −β, yaw = α."""
     com = np.array([y, -(x + d), z]) * 1e-3
     return com, (gamma, -beta, alpha), d * 1e-3
 

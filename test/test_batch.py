@@ -73,7 +73,7 @@ def test_batch_agrees_with_single_solves(count):
         assert str(batch.status[i]) == str(single.status), i
         if single.converged:
             assert batch.com_error[i] <= SOLVER.tolerance
-        else:  # the closest feasible posture, found by a search of its own: as close (issue 9)
+        else:  # the closest feasible posture, found by a search of its own: as close
             gaps.append(batch.com_error[i] - single.com_error)
     assert gaps and max(gaps) <= 1e-3, gaps
 
@@ -139,7 +139,7 @@ def test_batch_invalid_input_names_the_field(which, value, fields):
 
 def test_batch_row_without_any_double_support_posture():
     """A row whose stance cannot exist (ankles 0.5 m apart) gets status infeasible_stance and
-    the nominal posture; the other rows are solved as usual (issue 9: a batch never fails
+    the nominal posture; the other rows are solved as usual (a batch never fails
     as a whole for a row's sake)."""
     coms, rpys, ds = (np.array([[0.0, -0.05, 0.2], [0.0, -0.25, 0.2]]), np.zeros((2, 3)), np.array([0.1, 0.5]))
     batch = SOLVER.solve_batch(coms, rpys, ds)

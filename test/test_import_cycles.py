@@ -16,13 +16,6 @@ from typing import Optional
 PACKAGE = "nao_com_ik_ros"
 ROOT = Path(__file__).resolve().parent.parent / PACKAGE
 MAX_LINES = 450
-#: Modules over MAX_LINES that are being split now; this list is to become empty.
-OVERSIZED_BEING_SPLIT = {
-    "nao_com_ik_ros/nodes/com_ik_controller.py",  # node logic
-    "nao_com_ik_ros/sim/physics_nao.py",  # MuJoCo simulation
-    "nao_com_ik_ros/demo_commander.py",  # the make-run commander
-    "nao_com_ik_ros/visualization/posture_figure.py",  # figures
-}
 
 
 def _modules() -> dict[str, Path]:
@@ -117,6 +110,6 @@ def test_no_module_is_longer_than_about_450_lines():
     for path in ROOT.rglob("*.py"):
         name = str(path.relative_to(ROOT.parent))
         lines = len(path.read_text().splitlines())
-        if lines > MAX_LINES and name not in OVERSIZED_BEING_SPLIT:
+        if lines > MAX_LINES:
             too_long[name] = lines
     assert not too_long, f"modules over {MAX_LINES} lines: {too_long}"

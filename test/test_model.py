@@ -1,4 +1,4 @@
-"""The package's NAO model data against the reference URDFs (DESIGN §2).
+"""The package's NAO model data against the reference URDFs.
 
 The URDFs are parsed here with a small forward kinematics of their own (every link, fixed
 and finger joints included), independent of tools/generate_model_data.py. Tests that need

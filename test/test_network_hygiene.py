@@ -1,4 +1,4 @@
-"""Nothing of the tests' DDS traffic leaves this host (DESIGN §5).
+"""Nothing of the tests' DDS traffic leaves this host.
 
 Captures the loopback and an external interface with tcpdump while a node runs on a test
 domain in the test environment (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, set by

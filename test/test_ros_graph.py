@@ -1,4 +1,4 @@
-"""The nodes in the ROS graph: names, endpoints and the QoS of each (DESIGN §5, §6)."""
+"""The nodes in the ROS graph: names, endpoints and the QoS of each."""
 from __future__ import annotations
 
 import pytest

@@ -233,7 +233,7 @@ def test_free_yaw_feet_turn_on_the_floor_by_slipping():
     assert np.linalg.norm(sim.measured_com() - np.asarray(target)) > 5e-3
     level, message, values = _status(sim)
     assert float(values["left_foot_yaw_deg"]) == pytest.approx(math.degrees(yaw["left"]), abs=0.01)
-    # with the ankle-line frame (DESIGN §1's W recovered from the two ankles) the COM is on target
+    # with the ankle-line frame (W recovered from the two ankles) the COM is on target
     assert np.linalg.norm(sim.measured_com(frame="ankles") - np.asarray(target)) < 1e-3
     # the same target with HipYawPitch 0: the feet stay parallel and nothing slips
     sim = PhysicsNao(PhysicsSettings(model="v50"))
@@ -283,7 +283,7 @@ def test_deterministic_and_step_sizes_add_up():
 
 def test_support_frames():
     """W is the left sole's frame in double and left support, the right sole's in right
-    support; "ankles" is DESIGN §1's frame of the two ankles (the same while the feet are
+    support; "ankles" is the frame of the two ankles (the same while the feet are
     parallel)."""
     sim = PhysicsNao(PhysicsSettings(model="v50"))
     _run(sim, 0.3)

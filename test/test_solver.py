@@ -183,7 +183,7 @@ def test_unreachable_targets_give_feasible_postures(solver):
 
 
 def test_unreachable_result_is_no_farther_than_a_known_feasible_posture(solver):
-    """DESIGN §4: an unreachable target gets "the feasible posture whose COM is closest". The
+    """an unreachable target gets "the feasible posture whose COM is closest". The
     posture a target was displaced from is feasible, so the result must be at least as close.
     (A local optimum is forgivable by a hair, not by centimetres.)"""
     rng = np.random.default_rng(0)
@@ -385,7 +385,7 @@ def test_upper_body_leg_entries_are_ignored_for_the_legs(solver):
 
 
 def test_default_upper_body_counts_the_arms_at_zero(solver):
-    """DESIGN §2: arms and head at zero when no angles are given. The reported COM must then
+    """arms and head at zero when no angles are given. The reported COM must then
     be the COM by FK of the returned leg angles with every other joint at 0 rad.
     (0 rad is outside the ElbowRoll limits ±[0.0349, 1.5446]; the solver once clamped the
     default elbows to ±2° and reported a COM 3.3 µm off the zero-arm posture.)"""

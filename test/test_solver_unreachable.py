@@ -1,4 +1,4 @@
-"""Unreachable targets and impossible stances (issue 9): the answers' guarantees, their
+"""Unreachable targets and impossible stances: the answers' guarantees, their
 quality against a slow reference search, determinism, and the batch's per-row statuses.
 
 The reference search here knows nothing of the solver's method: it scans a 5 mm grid of
@@ -113,7 +113,7 @@ def test_unreachable_answers_are_the_closest_feasible_posture():
             assert r.binding_joint is not None
     gaps = np.array(gaps)
     print(f"\ngap to the reference: median {np.median(gaps) * 1e3:.3f} mm, max {gaps.max() * 1e3:.3f} mm")
-    # issue 9: ≤ 1 mm worse than a thorough search on ≥ 99 % (here 10 targets; the rare
+    # ≤ 1 mm worse than a thorough search on ≥ 99 % (here 10 targets; the rare
     # misses are corners of the horn-shaped set near full stretch, a few mm off)
     assert np.mean(gaps <= 1e-3) >= 0.9, gaps
     assert np.median(gaps) <= 1e-4 and gaps.max() <= 0.005, gaps

@@ -1,4 +1,4 @@
-"""The stance modes through ``ComIkSolver.solve`` / ``solve_batch`` keywords (issue 8, 1–6)."""
+"""The stance modes through ``ComIkSolver.solve`` / ``solve_batch`` keywords."""
 from __future__ import annotations
 
 import numpy as np

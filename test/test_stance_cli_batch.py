@@ -1,4 +1,4 @@
-"""The stance modes through the CLI (issue 8, 5) and the batch call (6)."""
+"""The stance modes through the CLI and the batch call (6)."""
 from __future__ import annotations
 
 import json

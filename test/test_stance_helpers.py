@@ -11,7 +11,7 @@ from scipy.spatial import ConvexHull
 
 from helpers_solver import assert_feasible_joints, posture_in_w, wrap_angle
 
-TOL = 1e-9  #: m / rad: ankles and flat soles (DESIGN §4)
+TOL = 1e-9  #: m / rad: ankles and flat soles
 YAW_TOL = 2e-7  #: rad: planted feet's yaw (the solver holds them to 1e-7)
 
 #: NAO's sole in the left ankle frame (x forward, y left), m: 0.16 × 0.088, centred 20 mm

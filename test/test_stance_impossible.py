@@ -1,4 +1,4 @@
-"""Impossible stance-mode stances (issue 9, item 2): the geometric proofs of
+"""Impossible stance-mode stances: the geometric proofs of
 ``stance_mode_feasibility`` never refuse a stance that has a posture, refuse with the field the
 projections would have named, and a refused request raises InfeasibleStanceError, a
 ValueError naming the field."""

@@ -1,4 +1,4 @@
-"""The support polygon and the static stability margin, against hand-computed values (issue 8, 4)."""
+"""The support polygon and the static stability margin, against hand-computed values."""
 from __future__ import annotations
 
 import math

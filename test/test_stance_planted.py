@@ -1,4 +1,4 @@
-"""Planted feet: each foot's yaw fixed, the torso yaw and HipYawPitch solved (issue 8, point 1)."""
+"""Planted feet: each foot's yaw fixed, the torso yaw and HipYawPitch solved."""
 from __future__ import annotations
 
 import math

@@ -1,5 +1,5 @@
 """Property tests per stance mode: any input gives a feasible posture of that stance (checked
-by FK) or a clear error naming the field (issue 8, 9)."""
+by FK) or a clear error naming the field."""
 from __future__ import annotations
 
 import math

@@ -1,4 +1,4 @@
-"""Step stances (the other ankle anywhere on the ground) and single support (issue 8, 2–3)."""
+"""Step stances (the other ankle anywhere on the ground) and single support."""
 from __future__ import annotations
 
 import numpy as np

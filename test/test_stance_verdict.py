@@ -1,4 +1,4 @@
-"""Stance-mode verdicts without iterating (issue 9): ``stance_verdict`` refuses only stances a
+"""Stance-mode verdicts without iterating: ``stance_verdict`` refuses only stances a
 reference search written here cannot find a posture for either, never refuses a stance
 built around a posture, and every witness it hands back is a posture of the stance."""
 from __future__ import annotations

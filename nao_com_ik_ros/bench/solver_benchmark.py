@@ -166,7 +166,7 @@ def _batch_rate(solver: ComIkSolver, coms: np.ndarray, rpys: np.ndarray, ds: np.
 
 
 def run_benchmark(model: str = "v40", targets: int = 200, batch: int = 20000, seed: int = 1) -> dict:
-    """Measure and print the figures of DESIGN §8; returns them as a dict."""
+    """Measure and print the solver's speed figures; returns them as a dict."""
     solver = ComIkSolver(model=model)
     single = random_reachable_targets(solver, targets, seed)
     print(f"machine: {machine_description()}")

@@ -70,7 +70,7 @@ def frame_pose(model: NaoModel, poses: Mapping[str, Pose], frame: str) -> Pose:
 
 
 def support_frame(model: NaoModel, joint_positions: Mapping[str, float]) -> Pose:
-    """The support frame W recovered from a double-support posture (DESIGN §1).
+    """The support frame W recovered from a double-support posture.
 
     Returns (R_TW, p_TW): W's axes and origin in the torso frame. z is the mean sole
     normal, y the horizontal unit vector from the right ankle to the left ankle,

@@ -1,6 +1,6 @@
 """Rotations: Rodrigues' formula (paper eq. 3), roll–pitch–yaw and quaternions.
 
-Roll–pitch–yaw follows DESIGN §1: R = Rz(yaw)·Ry(pitch)·Rx(roll). Quaternions are
+Roll–pitch–yaw: R = Rz(yaw)·Ry(pitch)·Rx(roll). Quaternions are
 (x, y, z, w) as in geometry_msgs.
 """
 from __future__ import annotations

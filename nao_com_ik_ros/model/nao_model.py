@@ -18,7 +18,7 @@ from .nao_data import MODEL_DATA
 
 MODEL_VERSIONS: tuple[str, ...] = ("v33", "v40", "v50")
 
-#: All 26 joints in the order DESIGN §1 lists them (the order of published JointStates).
+#: All 26 joints in NAOqi's order (the order of published JointStates).
 ALL_JOINT_NAMES: tuple[str, ...] = (
     "HeadYaw", "HeadPitch",
     "LShoulderPitch", "LShoulderRoll", "LElbowYaw", "LElbowRoll", "LWristYaw", "LHand",

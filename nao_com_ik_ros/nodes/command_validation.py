@@ -1,4 +1,4 @@
-"""Validation of the commands and measurements the nodes receive (DESIGN §7).
+"""Validation of the commands and measurements the nodes receive.
 
 Plain Python, no ROS: the nodes pass message fields in and get either clean values
 or an :class:`~nao_com_ik_ros.exceptions.InvalidInputError` whose ``field`` names the

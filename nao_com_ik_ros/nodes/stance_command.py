@@ -1,7 +1,7 @@
 """The stance part of the com_ik command, without ROS: feet mode, support, the other ankle.
 
 :class:`StanceCommand` holds what ``~/support``, ``~/other_ankle`` and ``~/ankle_distance``
-command (DESIGN §1 stance modes) and gives the solver's stance keywords. W's origin is the
+command and gives the solver's stance keywords. W's origin is the
 support ankle (the left one in double support), so switching to or from right support
 moves W: :meth:`with_support` re-expresses the other ankle, and returns the shift a COM
 target must take to stay where it is on the ground (the feet are taken parallel, as

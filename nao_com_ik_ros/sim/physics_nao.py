@@ -19,7 +19,7 @@ What it measures (all SI; "W" is the support foot's frame):
 * W: origin at the support ankle joint centre (the left ankle in double and left support,
   the right ankle in right support), axes those of the support foot (x forward along the
   sole, y to the left, z along the sole normal). With the foot flat on the floor z is
-  vertical and W is DESIGN §1's support frame; unlike the kinematic simulator it is not
+  vertical and W is the support frame; unlike the kinematic simulator it is not
   recovered from the posture, it is where the foot really is;
 * :meth:`measured_com` — the true whole-body COM in W;
 * :meth:`cop` — the centre of pressure of the sole contact forces on the floor, in W;
@@ -247,7 +247,7 @@ class PhysicsNao(PhysicsEvents):
         return self.mj_data.xmat[body].reshape(3, 3).copy(), self.mj_data.xpos[body].copy()
 
     def ankle_frame(self) -> tuple[np.ndarray, np.ndarray]:
-        """DESIGN §1's W recovered from the two ankles (axes and origin in the world): z the
+        """W recovered from the two ankles (axes and origin in the world): z the
         mean sole normal, y the horizontal unit vector from the right ankle to the left one,
         x = y × z, origin the left ankle. Independent of how the feet are turned."""
         data = self.mj_data

@@ -40,7 +40,7 @@ class PhysicsSettings(MujocoSettings):
     integral_limit: float = 0.01  #: rad, bound of the integral correction
     support: str = "double"  #: "double" | "left" | "right": which feet should bear weight
     #: W for the COM, CoP and polygons: "foot" (the support sole's frame) or "ankles" (in
-    #: double support DESIGN §1's frame of the two ankles; the support sole's otherwise)
+    #: double support the frame of the two ankles; the support sole's otherwise)
     com_frame: str = "foot"
     fall_tilt: float = math.radians(45.0)  #: rad, torso tilt from vertical that is a fall
     slip_distance: float = 0.002  #: m, loaded ankle travel on the floor that is a slip

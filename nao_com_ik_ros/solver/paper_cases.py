@@ -2,7 +2,7 @@
 
 The paper's frame has its origin at the right ankle, X to the robot's right along the
 ankle line, Y forward, Z up; its Euler angles (α, β, γ) act as Rz(α)·Rx(β)·Ry(γ) in its
-own axes. So a paper input (x, y, z, α, β, γ, d) in mm is, in W (DESIGN §1):
+own axes. So a paper input (x, y, z, α, β, γ, d) in mm is, in W:
 COM (y, −(x + d), z) mm, yaw = α, pitch = −β, roll = γ, ankle distance d.
 """
 from __future__ import annotations

@@ -15,7 +15,7 @@ closer. A start on a limit can itself be such a corner: where the closest sample
 on one, the closest sample on none is searched from too (if its COM is within
 ``SECOND_START_MARGIN`` of the first answer), and the closer answer kept — over 900 far
 targets that brought the answers within 1 mm of the thorough multi-start search the
-solver used before (issue 9) from 98.8 % of targets to 99.4 % (99.4 % to 99.8 % once the
+solver used before from 98.8 % of targets to 99.4 % (99.4 % to 99.8 % once the
 pull-back after a constrained step ended with a fresh Newton step); it costs some 8 % of
 the median unreachable solve, p95 28× → 33–39× a reachable one. Either way the choice
 depends on the request alone, not on any warm start.
