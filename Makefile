@@ -38,7 +38,9 @@ test: $(TEST_VENV)/.installed
 
 bench: $(RUN_VENV)/.installed
 	$(RUN_VENV)/bin/python -m nao_com_ik_ros bench
-	$(LOCAL_DDS) $(RUN_VENV)/bin/python -m nao_com_ik_ros.bench.node_benchmark
+	$(RUN_VENV)/bin/python -m nao_com_ik_ros.bench.motion_benchmark
+	$(LOCAL_DDS) $(RUN_VENV)/bin/python -m nao_com_ik_ros.bench.node_benchmark --motion smooth
+	$(LOCAL_DDS) $(RUN_VENV)/bin/python -m nao_com_ik_ros.bench.node_benchmark --motion direct
 
 figures: $(RUN_VENV)/.installed
 	$(RUN_VENV)/bin/python -m nao_com_ik_ros.visualization.make_figures docs/figures
