@@ -135,9 +135,10 @@ def summary(holds: list[Hold]) -> str:
 
 
 @pytest.mark.xfail(strict=False, reason=(
-    "with com_ik's defaults (zmp_margin 0.01 m) the measured CoP reaches a sole's edge (the foot starts "
-    "to rock on its heel or toe) and a foot briefly carries under 3 % of the weight on some of the "
-    "thirty steps: the cart-table ZMP bound of the plan does not keep the physical CoP inside"))
+    "with com_ik on every simulator tick the measured CoP reaches a sole's heel or toe edge on some of "
+    "the thirty steps (and a foot may carry under 3 % of the weight for a tick) although the planned "
+    "ZMP stays >= 26 mm inside: the MuJoCo robot's CoP departs from the cart-table ZMP by up to ~50 mm "
+    "and its total normal force dips far below its weight during the motions"))
 def test_thirty_random_step_targets_on_sim_time_are_reached_without_a_fall():
     """Thirty step targets (COM and torso orientation) from the random-target distribution,
     each sent as one step and held 2.5 s of simulation time: no fall, no weight-bearing foot
