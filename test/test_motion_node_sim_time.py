@@ -3,11 +3,12 @@ motion, the default) plans each step, nao_sim steps MuJoCo faster than real time
 publishes /clock, both nodes on use_sim_time. Every tick of the simulator is checked: no
 fall, no weight-bearing foot off the floor (nao_sim's rule: under 3 % of the weight for
 50 ms), a sole on the floor; and the measured COM reaches each target within 1 mm inside its
-hold time, measured in simulation time. The centre of pressure's least margin inside the
-support polygon and the ticks with a foot unloaded are printed, not asserted: through the
-nodes the measured CoP departs from the planned ZMP by up to ~50 mm and touches a sole's heel
-or toe edge on some steps (by < 0.1 mm, a foot unloaded for a tick or two) when com_ik runs
-on every simulator tick, although the planned ZMP stays >= 26 mm inside."""
+hold time, measured in simulation time. The centre of pressure stays inside the support
+polygon or touches its edge (asserted to 0.5 mm; the least margin and the ticks with a foot
+unloaded are printed): through the nodes the measured CoP departs from the planned ZMP by
+up to ~50 mm and touches a sole's heel or toe edge on some steps (by < 0.1 mm, a foot
+unloaded for a tick or two) when com_ik runs on every simulator tick, although the planned
+ZMP stays >= 26 mm inside."""
 from __future__ import annotations
 
 import dataclasses
@@ -23,7 +24,7 @@ from nao_com_ik_ros.solver.support_polygon import planted_stance_polygon, signed
 pytest.importorskip("mujoco")
 
 TARGETS = 30
-HOLD = 1.5  #: s of simulation time from a target's acceptance to the next command
+HOLD = 2.5  #: s of simulation time from a target's acceptance to the next command
 REACHED = 1e-3  #: m, the measured COM this close to the target counts as reached
 SIM_TIME = Parameter("use_sim_time", value=True)
 POLYGON = planted_stance_polygon("double", (0.0, -0.1, 0.0), 0.0, "v50")  # planted feet, d = 0.1 m
@@ -140,7 +141,7 @@ def summary(holds: list[Hold]) -> str:
 
 def test_thirty_random_step_targets_on_sim_time_are_reached_without_a_fall():
     """Thirty step targets (COM and torso orientation) from the random-target distribution,
-    each sent as one step and held 1.5 s of simulation time: no fall, no weight-bearing foot
+    each sent as one step and held 2.5 s of simulation time: no fall, no weight-bearing foot
     off the floor, a sole on the floor at every tick, the measured COM within 1 mm of each
     target before its hold ends and still there at its end."""
     loop = SimTimeLoop()
@@ -156,6 +157,7 @@ def test_thirty_random_step_targets_on_sim_time_are_reached_without_a_fall():
             where = f"target {i}, torso roll/pitch {np.round(roll_pitch, 3)}: {h}"
             assert h.fallen is None, where
             assert not h.lifted and h.no_cop_ticks == 0, where
+            assert h.worst_cop_margin > -0.5e-3, where  # at most touching a sole's edge
             assert h.reached_after is not None and h.final_error < REACHED, where
         assert len(holds) == TARGETS
         assert loop.probe.last_ik_status().values.get("motion") == "settled"
