@@ -97,21 +97,23 @@ class ComIkCommands:
         posture (one below ``min_support_margin`` is refused and never does)."""
         return self._good_command[1]
 
+    def _held(self, name: str, hold: float) -> Rejection | None:
+        """The rejection in attribute ``name`` while within ``hold`` s of its time; dropped after."""
+        error = getattr(self, name)
+        if error is not None and self._clock() - error.time > hold:
+            setattr(self, name, None)
+            return None
+        return error
+
     @property
     def input_error(self) -> Rejection | None:
         """The last refused command while within :data:`INPUT_ERROR_HOLD`, else None."""
-        error = self._input_error
-        if error is not None and self._clock() - error.time > INPUT_ERROR_HOLD:
-            self._input_error = error = None
-        return error
+        return self._held("_input_error", INPUT_ERROR_HOLD)
 
     @property
     def joint_state_error(self) -> Rejection | None:
         """The last malformed joint_states while within :data:`JOINT_STATE_ERROR_HOLD`."""
-        error = self._joint_state_error
-        if error is not None and self._clock() - error.time > JOINT_STATE_ERROR_HOLD:
-            self._joint_state_error = error = None
-        return error
+        return self._held("_joint_state_error", JOINT_STATE_ERROR_HOLD)
 
     # --- checks ----------------------------------------------------------------------------
 

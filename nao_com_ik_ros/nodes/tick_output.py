@@ -1,15 +1,11 @@
 """What one com_ik tick produced (:class:`TickOutput`), for the node to publish."""
 from __future__ import annotations
 
-from typing import Any, Mapping
+from typing import Mapping
 
 import numpy as np
 
-from .com_ik_status import StatusReport
-
-#: The controller a tick output reads (a ComIkController: not imported, which imports this
-#: module; only its public state is read).
-Controller = Any
+from .com_ik_status import Controller, StatusReport
 
 
 class TickOutput:

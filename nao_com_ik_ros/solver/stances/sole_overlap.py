@@ -56,8 +56,6 @@ def sole_overlap(ankles: tuple[Point, Point], yaws: tuple[float, float], version
     or None where they do not (``kinematics.sole_outline.soles_overlap``, which a quick
     test along each sole's lateral axis spares for feet plainly apart)."""
     left, right = ankles
-    if len(left) > 2 and len(right) > 2 and abs(left[2] - right[2]) >= SOLE_BELOW_ANKLE:
-        return None
     lx, rx = _extents(version, "L"), _extents(version, "R")
     if _apart_across(left, yaws[0], lx, right, yaws[1], rx) or _apart_across(right, yaws[1], rx, left, yaws[0], lx):
         return None
