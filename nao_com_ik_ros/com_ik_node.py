@@ -11,7 +11,8 @@ Subscribes (names relative to the node's namespace, ``~`` = the node's own):
                                                            the path's header stamp), smooth motion
   ``joint_states``        sensor_msgs/JointState           measured joints (arms/head in the COM)
 Publishes, once enabled:
-  ``joint_commands``      sensor_msgs/JointState           the 12 leg joints, positions, every tick
+  ``joint_commands``      sensor_msgs/JointState           the 12 leg joints every tick: positions
+                                                           (and velocities along a smooth motion)
   ``~/com``               geometry_msgs/PointStamped       COM of the commanded posture (``support``)
   ``~/stance``            std_msgs/String (latched)        the stance in force, one JSON object
   ``~/markers``           visualization_msgs/MarkerArray   target, COM, support polygon (``support``)
@@ -226,15 +227,14 @@ class ComIkNode(Node):
 
     # --- the tick --------------------------------------------------------------------------
 
-    def _stamp(self):
-        return self.get_clock().now().to_msg()
-
     def _on_tick(self) -> None:
         if not self.enabled:
             return
         started, cpu_started = time.perf_counter(), time.thread_time()
-        out = self.controller.tick()
-        stamp = self._stamp()
+        now = self.get_clock().now()
+        # the reference is the motion's at this tick's time, and stamped with it
+        out = self.controller.tick(now.nanoseconds * 1e-9)
+        stamp = now.to_msg()
         self._publish_command(out, stamp)
         self.diagnostics.notice(self.controller.status_level())
         self._last_out = out
@@ -248,7 +248,9 @@ class ComIkNode(Node):
             return
         if self.outputs.joint_state:
             positions = [out.joint_positions[n] for n in LEG_JOINT_NAMES]
-            self._joint_pub.publish(self._joints.fill(stamp, positions))
+            velocities = ([] if out.joint_velocities is None  # direct: a posture, held
+                          else [out.joint_velocities[n] for n in LEG_JOINT_NAMES])
+            self._joint_pub.publish(self._joints.fill(stamp, positions, velocities))
         self.outputs.publish(out.joint_positions)
         if out.com is not None:
             self._com_pub.publish(self._com.fill(stamp, out.com))

@@ -4,7 +4,9 @@ Subscribes ``joint_commands`` (sensor_msgs/JointState; reliable, keep last 10): 
 targets for any of the 26 joints, clamped to the limits; unknown names are ignored with a
 throttled warning, malformed messages (mismatched arrays, duplicates, NaN/inf) rejected
 whole. LHipYawPitch/RHipYawPitch are one motor: commanding either moves both
-(LHipYawPitch wins a conflict). Subscribes ``stance`` (std_msgs/String, reliable,
+(LHipYawPitch wins a conflict). A command with velocities (com_ik's in smooth motion) is a
+point of a trajectory due at its header stamp: until the next one arrives, each tick follows
+it on along its velocities for up to ``command_extrapolation`` s. Subscribes ``stance`` (std_msgs/String, reliable,
 transient local: com_ik's ``~/stance``; the launch file remaps it to ``com_ik/stance``):
 the stance com_ik accepted, whose support frame W the measured COM is expressed in.
 Each tick advances the simulation by a fixed 1/``rate`` s of simulation time; ticks run at
@@ -62,6 +64,9 @@ from .ros.qos import clock_qos, command_qos, latched_qos
 NODE_NAME = "nao_sim"
 SUPPORT_FRAME = "support"
 STANCE_WAIT = 2.0  #: s of joint_commands without a stance before the log says so
+#: s: a command stamped further than this from the simulator's clock was stamped on another
+#: clock (or not at all): it is due when it arrives
+FOREIGN_STAMP = 1.0
 
 
 class NaoSimDriver(Node):
@@ -152,7 +157,11 @@ class NaoSimDriver(Node):
     def _on_command(self, msg: JointState) -> None:
         if self._first_command is None:
             self._first_command = time.monotonic()
-        problem = self.sim.command(*conversions.read_joint_state(msg))
+        now = self._now()
+        stamp = conversions.stamp_seconds(msg.header.stamp)
+        # a stamp on another clock (or none) counts as the arrival time
+        due = stamp if abs(stamp - now) < FOREIGN_STAMP else now
+        problem = self.sim.command(*conversions.read_joint_state(msg), due=due)
         if problem is not None:
             self._report_problem(problem)
 
@@ -187,13 +196,19 @@ class NaoSimDriver(Node):
             self.get_logger().warning(problem.text + more)
         self.diagnostics.notice(self.sim.status_level())
 
+    def _now(self) -> float:
+        """s on the clock the messages are stamped with (simulation time with /clock)."""
+        if self._clock_pub is not None:
+            return self.sim_time
+        return self.get_clock().now().nanoseconds * 1e-9
+
     def _stamp(self):
         if self._clock_pub is not None:
             return Time(nanoseconds=round(self.sim_time * 1e9)).to_msg()
         return self.get_clock().now().to_msg()
 
     def _on_tick(self) -> None:
-        self.sim.step(self._dt)
+        self.sim.step(self._dt, self._now())
         self.sim_time += self._dt
         stamp = self._stamp()
         if self._clock_pub is not None:

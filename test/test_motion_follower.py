@@ -119,3 +119,42 @@ def test_the_markers_draw_the_planned_zmp_while_a_motion_runs(loop):
             break
     assert c.planned_zmp is None
     assert ("planned_zmp", 0) not in {(i.namespace, i.id) for i in controller_scene(c)}
+
+
+def test_the_reference_advances_by_the_clock_and_the_velocities_follow_it(loop):
+    from nao_com_ik_ros.nodes.com_ik_motion import MAX_ADVANCE_TICKS
+
+    c = loop.controller
+    for _ in range(3):
+        loop.tick()
+    assert c.command_target("support", (0.04, -0.05, 0.21)) is None
+    for _ in range(20):
+        loop.tick()
+    assert c.follower.moving
+    now, times, commands = 5.0, [], []
+    for step in (0.01, 0.01, 0.03, 1.0, 0.01):  # on time, late by two ticks, held up for 1 s
+        now += step
+        c.tick(now)
+        times.append(c.follower.time)
+        commands.append((dict(c.joint_positions), dict(c.joint_velocities)))
+    advanced = np.diff(times)
+    np.testing.assert_allclose(advanced, [0.01, 0.03, MAX_ADVANCE_TICKS * TICK, 0.01], atol=1e-12)
+    (before, _), (after, velocities) = commands[1], commands[2]
+    for name, v in velocities.items():  # the tick's velocities span the 0.03 s since the last
+        assert v == pytest.approx((after[name] - before[name]) / 0.03, abs=1e-9)
+    assert any(abs(v) > 1e-3 for v in velocities.values())
+
+
+def test_command_velocities_are_zero_for_a_first_tick_or_a_jump():
+    from nao_com_ik_ros.model import LEG_JOINT_NAMES
+    from nao_com_ik_ros.nodes.com_ik_motion import command_velocities
+
+    model = load_model("v50")
+    previous = {n: 0.1 for n in LEG_JOINT_NAMES}
+    moved = {n: 0.1 + 0.002 * k for k, n in enumerate(LEG_JOINT_NAMES)}
+    assert set(command_velocities(None, moved, 0.01, model).values()) == {0.0}
+    velocities = command_velocities(previous, moved, 0.01, model)
+    assert velocities == pytest.approx({n: 0.2 * k for k, n in enumerate(LEG_JOINT_NAMES)})
+    jump = dict(moved, LKneePitch=0.1 + 1.2 * model.joints["LKneePitch"].velocity * 0.01)
+    assert set(command_velocities(previous, jump, 0.01, model).values()) == {0.0}
+    assert set(command_velocities(previous, moved, 0.0, model).values()) == {0.0}

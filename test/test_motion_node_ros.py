@@ -40,10 +40,8 @@ def test_step_targets_are_reached_along_planned_motions_without_a_fall(loop):
             (target, p.measured_error(target), p.last_ik_status())
         assert not loop.fallen() and not loop.lifted(), p.sim_status[-1]
         worst = min(signed_distance(c, polygon) for c in loop.cop)
-        # inside the soles, at most touching an edge: through the nodes the measured CoP can
-        # reach a heel or toe edge by < 0.1 mm on some steps (README, Limitations); 0.5 mm
-        # beyond would mean a foot off its place or tipping over
-        assert loop.cop and worst > -0.5e-3, (target, worst, loop.cop)
+        print(f"target {np.round(target, 3)}: least CoP margin {worst * 1e3:.2f} mm")
+        assert loop.cop and worst > 0.0, (target, worst, loop.cop)
     assert loop.reference and loop.reference[-1].header.frame_id == "support"
     assert loop.zmp and loop.zmp[-1].point.z < -0.04  # on the floor, below W's origin at the ankles
     trajectory = loop.trajectories[-1]

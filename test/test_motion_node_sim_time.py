@@ -2,13 +2,9 @@
 motion, the default) plans each step, nao_sim steps MuJoCo faster than real time and
 publishes /clock, both nodes on use_sim_time. Every tick of the simulator is checked: no
 fall, no weight-bearing foot off the floor (nao_sim's rule: under 3 % of the weight for
-50 ms), a sole on the floor; and the measured COM reaches each target within 1 mm inside its
-hold time, measured in simulation time. The centre of pressure stays inside the support
-polygon or touches its edge (asserted to 0.5 mm; the least margin and the ticks with a foot
-unloaded are printed): through the nodes the measured CoP departs from the planned ZMP by
-up to ~50 mm and touches a sole's heel or toe edge on some steps (by < 0.1 mm, a foot
-unloaded for a tick or two) when com_ik runs on every simulator tick, although the planned
-ZMP stays >= 26 mm inside."""
+50 ms) nor unloaded for a single tick, a sole on the floor, the measured centre of pressure
+inside the support polygon; and the measured COM reaches each target within 1 mm inside
+its hold time, measured in simulation time. The least CoP margin is printed."""
 from __future__ import annotations
 
 import dataclasses
@@ -157,7 +153,8 @@ def test_thirty_random_step_targets_on_sim_time_are_reached_without_a_fall():
             where = f"target {i}, torso roll/pitch {np.round(roll_pitch, 3)}: {h}"
             assert h.fallen is None, where
             assert not h.lifted and h.no_cop_ticks == 0, where
-            assert h.worst_cop_margin > -0.5e-3, where  # at most touching a sole's edge
+            assert h.worst_cop_margin > 0.0, where  # inside the soles
+            assert h.unloaded_ticks == 0, where
             assert h.reached_after is not None and h.final_error < REACHED, where
         assert len(holds) == TARGETS
         assert loop.probe.last_ik_status().values.get("motion") == "settled"

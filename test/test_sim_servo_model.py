@@ -109,7 +109,38 @@ def test_simulated_nao_measured_com_tracks_posture():
     assert len(sim.joint_names()) == len(ALL_JOINT_NAMES) == 26
 
 
+def test_a_command_with_velocities_goes_on_to_the_step_time_for_up_to_the_extrapolation():
+    sim = SimulatedNao(SimSettings(time_constant=0.0, velocity_scale=1e6, command_extrapolation=0.05))
+    knee = lambda: sim.servos.position_dict()["LKneePitch"]  # noqa: E731
+    assert sim.command(["LKneePitch", "RKneePitch"], [1.0, 0.5], [2.0, 0.0], due=10.0) is None
+    sim.step(0.01, 9.99)  # before it is due: never carried back
+    assert knee() == pytest.approx(1.0)
+    sim.step(0.01, 10.02)  # the next command is late: on along the velocity
+    assert knee() == pytest.approx(1.04) and sim.servos.position_dict()["RKneePitch"] == pytest.approx(0.5)
+    sim.step(0.01, 10.5)  # far too late: held where the horizon ends
+    assert knee() == pytest.approx(1.1)
+    sim.command(["LKneePitch"], [0.7], [2.0])  # no due time: its positions as they came
+    sim.step(0.01, 11.0)
+    assert knee() == pytest.approx(0.7)
+    sim.command(["LKneePitch"], [0.6], [0.0], due=11.0)  # a posture: held
+    sim.step(0.01, 11.04)
+    assert knee() == pytest.approx(0.6)
+    sim.command(["LKneePitch"], [1.0], [2.0], due=12.0)
+    sim.reset()  # a reset forgets the carried command
+    sim.step(0.01, 12.04)
+    assert knee() == pytest.approx(STAND_POSTURE["LKneePitch"])
+
+
+def test_the_carried_command_never_leaves_the_joint_limits():
+    sim = SimulatedNao(SimSettings(time_constant=0.0, velocity_scale=1e6, command_extrapolation=1.0))
+    upper = MODEL.joints["LKneePitch"].upper
+    sim.command(["LKneePitch"], [upper - 0.01], [5.0], due=0.0)
+    sim.step(0.01, 1.0)
+    assert sim.servos.position_dict()["LKneePitch"] == pytest.approx(upper)
+
+
 @pytest.mark.parametrize("field, value", [("rate", 0.0), ("model", "v99"), ("time_constant", -0.1),
+                                          ("command_extrapolation", -0.01), ("command_extrapolation", math.inf),
                                           ("initial_posture", "sit"), ("velocity_scale", math.nan)])
 def test_sim_settings_validation(field, value):
     with pytest.raises(InvalidInputError) as info:

@@ -160,6 +160,7 @@ class ComIkController(ComIkMotion, ComIkRuntimeSettings, ComIkCommands):
         every leg joint measured), else the ``initial_*`` target. Returns which, in words."""
         self._cancel()
         self.last_result, self.joint_positions, self.com = None, None, None
+        self.joint_velocities = self._last_tick = self._last_tick_time = None
         self.served_margin, self.solver_status, self.last_solve_error = None, "none", None
         self._final_key = self._solving_key = None
         measured = self.measured_com() if self.settings.feedback else None
@@ -196,8 +197,10 @@ class ComIkController(ComIkMotion, ComIkRuntimeSettings, ComIkCommands):
         """Ticks the cold solve in progress has ended without an answer (0: none in progress)."""
         return self._job.ticks if self._job is not None else 0
 
-    def tick(self) -> TickOutput:
-        """Solve the current command (warm start, per-tick budget) and report.
+    def tick(self, now: float | None = None) -> TickOutput:
+        """Solve the current command (warm start, per-tick budget) and report. ``now`` (s, the
+        node's clock): in smooth motion the reference is the motion's at that time (None: one
+        tick, 1/rate, after the last).
 
         A final answer (converged, or unreachable) is held without solving again until
         the command, a parameter or the measured arm/head angles change. A target that
@@ -213,7 +216,7 @@ class ComIkController(ComIkMotion, ComIkRuntimeSettings, ComIkCommands):
         a new command or parameter cancels it.
         """
         if self.smooth:
-            return self._tick_smooth()
+            return self._tick_smooth(now)
         request = self.tick_request()
         key = self._command_key(request)
         if self._job is not None and self._job.key[:3] != key[:3]:

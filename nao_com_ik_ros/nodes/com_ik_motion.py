@@ -35,10 +35,25 @@ from .tick_output import TickOutput
 #: reference stands still: the robot is not where the reference is, which starts again from
 #: the measured posture
 REANCHOR_TRACKING, REANCHOR_TICKS = 0.15, 5
+#: ticks the reference may advance at most in one tick (a node held up longer slows the
+#: motion rather than jumping it); ticks this much shorter than 1/rate keep the velocities
+MAX_ADVANCE_TICKS, MIN_VELOCITY_INTERVAL = 5.0, 0.5
 #: s of a tick its solve and the planning may take together (the planning gets at least
 #: MIN_PLANNING_SLICE): publishing stays within a tick's 2 ms
 PLANNING_TICK_WORK, MIN_PLANNING_SLICE = 1.5e-3, 2e-4
 PLANNED_ZMP_SAMPLES = 20  #: points of the planned ZMP's path the markers draw
+
+
+def command_velocities(previous, positions, interval: float, model) -> dict[str, float]:
+    """rad/s of each leg joint from the last tick's command to this one's, ``interval`` s
+    apart (zero without a last one, and all zero where a joint would outrun its limit: a
+    jump, not a motion)."""
+    if previous is None or not interval > 0.0:
+        return {n: 0.0 for n in LEG_JOINT_NAMES}
+    velocities = {n: (positions[n] - previous[n]) / interval for n in LEG_JOINT_NAMES}
+    if any(abs(v) > model.joints[n].velocity for n, v in velocities.items()):
+        return {n: 0.0 for n in LEG_JOINT_NAMES}
+    return velocities
 
 
 def _status_of(result) -> str:
@@ -52,6 +67,12 @@ class ComIkMotion:
         self._init_motion_follower()
         self._off_reference = 0  #: ticks the measured legs have been far from the command
         self.reanchored = 0  #: times the reference started again from the measured posture
+        #: smooth motion: rad/s of the leg joints along the reference (published with the
+        #: command, so a servo can carry it on while a command is late); None in direct mode
+        self.joint_velocities: dict[str, float] | None = None
+        #: the previous tick's command and its time (s, the node's clock)
+        self._last_tick: tuple[dict[str, float], float] | None = None
+        self._last_tick_time: float | None = None  #: s (node's clock) of the last smooth tick
 
     @property
     def smooth(self) -> bool:
@@ -108,6 +129,7 @@ class ComIkMotion:
     def _motion_settings_changed(self, changed: list[str]) -> None:
         if "motion" in changed or "tolerance" in changed:
             self._init_motion_follower()
+            self.joint_velocities = self._last_tick = self._last_tick_time = None
         self.follower.limits = self.settings.motion_limits()
 
     def _close_motion(self) -> None:
@@ -128,11 +150,23 @@ class ComIkMotion:
             return measured
         return self.target.copy()
 
-    def _tick_smooth(self):
-        """Plan to a new command from the reference state now, advance the reference by one
-        tick and solve its IK warm-started within the tick's budget."""
+    def _advance_by(self, now: float | None) -> float:
+        """s the reference advances this tick: since the last tick on the node's clock (up to
+        MAX_ADVANCE_TICKS ticks), one tick without a clock."""
+        tick = 1.0 / self.settings.rate
+        last, self._last_tick_time = self._last_tick_time, now
+        if now is None or last is None:
+            return tick
+        return min(max(now - last, 0.0), MAX_ADVANCE_TICKS * tick)
+
+    def _tick_smooth(self, now: float | None = None):
+        """Plan to a new command from the reference state now, advance the reference to the
+        tick's time and solve its IK warm-started within the tick's budget."""
         s = self.settings
         started = time.perf_counter()
+        advance = self._advance_by(now)
+        now = self.follower.time + advance if now is None else now
+        previous, self._last_tick = self._last_tick, None
         upper = dict(self.upper_body) or None
         measured = all(n in self.measured_legs for n in LEG_JOINT_NAMES)
         initial = self.last_result
@@ -144,7 +178,7 @@ class ComIkMotion:
         if self._off_reference >= REANCHOR_TICKS:
             self._init_motion_follower()
             self._off_reference, self.reanchored = 0, self.reanchored + 1
-            initial = {n: self.measured_legs[n] for n in LEG_JOINT_NAMES}
+            initial, previous = {n: self.measured_legs[n] for n in LEG_JOINT_NAMES}, None
         follower = self.follower
         if not follower.started and s.feedback and not measured:
             return TickOutput(self, None, time.perf_counter() - started)  # where is the robot?
@@ -160,7 +194,7 @@ class ComIkMotion:
         if not follower.started:
             return TickOutput(self, None, time.perf_counter() - started)
         plans = follower.plans
-        ref = follower.advance()
+        ref = follower.advance(advance)
         if follower.plans != plans:  # a new motion took over: its command is the good one now
             self._take_goal()
         try:
@@ -178,6 +212,12 @@ class ComIkMotion:
         self.last_result = result
         self.served_margin = self._margin(result, self.reference_stance())
         self.joint_positions = dict(result.joint_positions)
+        if previous is not None and now - previous[1] < MIN_VELOCITY_INTERVAL / s.rate:
+            self._last_tick = previous  # a tick right after the last: the velocities stand
+        else:
+            last, interval = (None, 0.0) if previous is None else (previous[0], now - previous[1])
+            self.joint_velocities = command_velocities(last, self.joint_positions, interval, self.model)
+            self._last_tick = (self.joint_positions, now)
         self.com = np.asarray(result.com, dtype=float).copy()
         # the planning's slice: what is left of the tick's budget
         elapsed = time.perf_counter() - started

@@ -165,9 +165,10 @@ class MotionFollower:
         self.lead = max(LEAD_TICKS, min(self.lead, job.ticks + 2))  # on time: the lead may shrink again
         return None
 
-    def advance(self) -> ReferencePoint:
-        """The reference one tick on (held at the end); a finished plan takes over at its time."""
-        self.time += self.tick
+    def advance(self, seconds: float | None = None) -> ReferencePoint:
+        """The reference ``seconds`` on (None: one tick; held at the end); a finished plan
+        takes over at its time."""
+        self.time += self.tick if seconds is None else float(seconds)
         if self._ready is not None and self.time >= self._ready[0].start_time - 1e-9:
             job, motion = self._ready
             self._ready = None

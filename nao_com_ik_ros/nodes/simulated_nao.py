@@ -51,6 +51,10 @@ class SimSettings:
                            constraints="one of: " + ", ".join(MODEL_VERSIONS))
     time_constant: float = parameter(0.03, "s: first-order servo lag (0.0: rate limit only)",
                                      minimum=0.0, maximum=10.0)
+    command_extrapolation: float = parameter(
+        0.05, "s: while the next command is late, a command that carries velocities goes on along "
+              "them for up to this long, then holds (0.0: hold its positions at once)",
+        minimum=0.0, maximum=1.0)
     velocity_scale: float = parameter(1.0, "x the model's joint velocity limits (the servo speed cap)",
                                       minimum=1e-3, maximum=1000.0, read_only=True)
     initial_posture: str = parameter("stand", "posture at start-up: stand (bent knees, soles flat, "
@@ -74,6 +78,9 @@ class SimSettings:
         if not (isinstance(self.time_constant, (int, float)) and math.isfinite(self.time_constant)
                 and self.time_constant >= 0):
             raise InvalidInputError("time_constant", f"must be >= 0 s, got {self.time_constant!r}")
+        extrapolation = self.command_extrapolation
+        if not (isinstance(extrapolation, (int, float)) and math.isfinite(extrapolation) and extrapolation >= 0):
+            raise InvalidInputError("command_extrapolation", f"must be >= 0 s, got {extrapolation!r}")
         validate_model_and_posture(self.model, self.initial_posture)
 
     @classmethod
@@ -98,8 +105,31 @@ class CommandProblem:
         return f"{what}: {self.field}: {self.message}"
 
 
+class _CarriedCommand:
+    """A command's positions and velocities, due at ``due`` (s, the simulator's clock)."""
+
+    __slots__ = ("positions", "velocities", "due")
+
+    def __init__(self, positions: dict[str, float], velocities: dict[str, float], due: float) -> None:
+        self.positions, self.velocities, self.due = positions, velocities, due
+
+    def targets_at(self, now: float, horizon: float) -> dict[str, float]:
+        """The positions carried on along the velocities to ``now`` (up to ``horizon`` s past
+        ``due``; never back before it)."""
+        elapsed = min(max(now - self.due, 0.0), horizon)
+        return {n: q + self.velocities.get(n, 0.0) * elapsed for n, q in self.positions.items()}
+
+
 class SimulatedNao:
-    """26 simulated servos plus the bookkeeping of the nao_sim node."""
+    """26 simulated servos plus the bookkeeping of the nao_sim node.
+
+    A command whose velocities are not all zero (com_ik's in smooth motion) is a point of a
+    trajectory, due at its stamp: each step follows it on along its velocities to the step's
+    time, for up to ``command_extrapolation`` s, until the next command arrives. A commander
+    and a simulator on separate timers deliver none in one step and two in the next, and a
+    servo reference that stops for a step and then jumps two jolts the robot on its stiff
+    joints. A posture (no velocities) is held as it came.
+    """
 
     def __init__(self, settings: SimSettings | None = None, clock=time.monotonic) -> None:
         self.settings = settings = settings or SimSettings()
@@ -116,11 +146,14 @@ class SimulatedNao:
         self.clamped_names: set[str] = set()
         #: the stance com_ik accepted (``~/stance``); None until one arrives (double support)
         self.stance: StanceCommand | None = None
+        self._carried: _CarriedCommand | None = None
 
     def command(self, names: Sequence[str], positions: Sequence[float],
                 velocities: Sequence[float] = (), efforts: Sequence[float] = (),
-                ) -> CommandProblem | None:
-        """Apply a joint_commands JointState; returns the problem, if any."""
+                due: float | None = None) -> CommandProblem | None:
+        """Apply a joint_commands JointState; returns the problem, if any. ``due`` (s, the
+        clock :meth:`step` is given): when its positions are meant for (None: as they come,
+        its velocities unused)."""
         self.commands_received += 1
         now = self._clock()
         try:
@@ -132,6 +165,9 @@ class SimulatedNao:
             self.problem = CommandProblem(True, exc.field, message, now)
             return self.problem
         outcome = self.servos.command(reading.positions)
+        moving = {n: v for n, v in reading.velocities.items() if n in reading.positions and v != 0.0}
+        self._carried = (_CarriedCommand(dict(reading.positions), moving, due)
+                         if moving and due is not None else None)
         self.clamped_names.update(outcome.clamped)
         problem = None
         if reading.unknown_names:
@@ -151,6 +187,7 @@ class SimulatedNao:
         s = self.settings
         self.servos = ServoModel(self.model, s.time_constant, s.velocity_scale,
                                  initial=POSTURES[s.initial_posture])
+        self._carried = None
 
     def apply_settings(self, settings: SimSettings) -> None:
         """Take on parameters set at run time (read-only ones are refused before this):
@@ -173,7 +210,15 @@ class SimulatedNao:
         """The stance com_ik accepted: W for the measured COM is its support frame."""
         self.stance = stance
 
-    def step(self, dt: float) -> None:
+    def step(self, dt: float, now: float | None = None) -> None:
+        """Advance the simulation by ``dt`` s from ``now`` (s, the clock commands are due on;
+        None: the commands as they came)."""
+        carried = self._carried
+        if carried is not None and now is not None:
+            self.servos.command(carried.targets_at(now, float(self.settings.command_extrapolation)))
+        self._advance(dt)
+
+    def _advance(self, dt: float) -> None:
         self.servos.step(dt)
 
     def joint_names(self) -> tuple[str, ...]:

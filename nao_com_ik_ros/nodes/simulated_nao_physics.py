@@ -45,7 +45,7 @@ class PhysicsSimulatedNao(SimulatedNao):
         self.servos = self.physics.servos  # measured positions; commands go to the physics
         self.hardware_id = self.physics.hardware_id
 
-    def step(self, dt: float) -> None:
+    def _advance(self, dt: float) -> None:
         self.physics.step(dt)
 
     def measured_com(self) -> np.ndarray:
@@ -66,6 +66,7 @@ class PhysicsSimulatedNao(SimulatedNao):
     def reset(self) -> None:
         """Stand the robot back up (``~/reset``)."""
         self.physics.reset()
+        self._carried = None
 
     def follow_stance(self, stance) -> None:
         super().follow_stance(stance)

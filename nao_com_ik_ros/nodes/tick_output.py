@@ -9,18 +9,20 @@ from .com_ik_status import Controller, StatusReport
 
 
 class TickOutput:
-    """What a tick produced; ``joint_positions`` is None only before any solution.
+    """What a tick produced; ``joint_positions`` is None only before any solution,
+    ``joint_velocities`` (rad/s along the reference) None in direct mode.
 
     ``status`` (the :class:`StatusReport`) is worked out on first access: formatting it and
     the result's explanations costs more than a tick's solve, and the status goes out at
     ``status_rate`` only.
     """
 
-    __slots__ = ("joint_positions", "com", "result", "solve_time", "reference", "zmp", "_controller",
+    __slots__ = ("joint_positions", "joint_velocities", "com", "result", "solve_time", "reference", "zmp", "_controller",
                  "_status")
 
     def __init__(self, controller: Controller, result=None, solve_time: float = 0.0) -> None:
         self.joint_positions: Mapping[str, float] | None = controller.joint_positions
+        self.joint_velocities: Mapping[str, float] | None = controller.joint_velocities
         self.com: np.ndarray | None = controller.com
         reference = controller.reference
         #: smooth motion: the moving COM reference (m, W) and its planned ZMP (on the floor)
