@@ -51,7 +51,6 @@ from .model import LEG_JOINT_NAMES
 from .nodes.com_ik_controller import ERROR, OK, STALE, ComIkController, ComIkSettings, Rejection, TickOutput
 from .nodes.node_support import LogThrottle, call_guarded
 from .nodes.scene import controller_scene
-from .ros import conversions
 from .motion.joint_trajectory import joint_trajectory
 from .ros import conversions, motion_messages
 from .ros.clock_watch import SimClockWatch

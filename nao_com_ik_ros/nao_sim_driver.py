@@ -173,9 +173,12 @@ class NaoSimDriver(Node):
                 self.get_logger().warning(f"ignoring the stance message: {exc}")
             return
         if stance != self.sim.stance:
+            previous, logger = self.sim.stance, self.get_logger()
             self.sim.follow_stance(stance)
-            self.get_logger().info(f"following com_ik's stance: support {stance.support}, other ankle "
-                                   f"{tuple(round(v, 4) for v in stance.other_ankle)} m")
+            # a swing or a step moves the other ankle every tick: info for a new support only
+            log = logger.info if previous is None or previous.support != stance.support else logger.debug
+            log(f"following com_ik's stance: support {stance.support}, other ankle "
+                f"{tuple(round(v, 4) for v in stance.other_ankle)} m")
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         try:
