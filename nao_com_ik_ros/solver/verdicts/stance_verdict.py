@@ -21,8 +21,7 @@ nor the nominal torso position is a posture; ``_blame`` asks for its variants):
    projection steps from each of its 16 nearest samples and 5 nominal torso heights). With
    the thresholds here (seed 79): of 1,629 refusals it found a posture for 6 (0.37 %):
    none of 1,138 proved, none of 36 sampled, 1 of 258 zoomed in, 5 of 197 refused by the
-   projections after an undecided verdict. Before this module, 471 of 2,116 (22 %), all
-   by the projections (seed 11). Lower thresholds refused postures: 2 of 216 at
+   projections after an undecided verdict. Lower thresholds refused postures: 2 of 216 at
    FAR_MISS = 0.25, 3 of 229 at FAR_REFINED = 0.05.
 
 Anything else is undecided (``Verdict(None, None, near=…)``): the caller projects from
