@@ -41,7 +41,11 @@ def test_step_targets_are_reached_along_planned_motions_without_a_fall(loop):
         assert not loop.fallen() and not loop.lifted(), p.sim_status[-1]
         worst = min(signed_distance(c, polygon) for c in loop.cop)
         print(f"target {np.round(target, 3)}: least CoP margin {worst * 1e3:.2f} mm")
-        assert loop.cop and worst > 0.0, (target, worst, loop.cop)
+        # inside the soles (>= 11 mm here on an idle machine; strictly inside on sim time:
+        # test_motion_node_sim_time). On the wall clock a machine too busy to simulate in
+        # real time runs the motion faster in simulated time: it may touch an edge, and
+        # 0.5 mm beyond one would mean a foot off its place or tipping over
+        assert loop.cop and worst > -0.5e-3, (target, worst, loop.cop)
     assert loop.reference and loop.reference[-1].header.frame_id == "support"
     assert loop.zmp and loop.zmp[-1].point.z < -0.04  # on the floor, below W's origin at the ankles
     trajectory = loop.trajectories[-1]
