@@ -1,5 +1,6 @@
-"""Motion planning figures: planning time per target, duration against T*, and MuJoCo's
-verdict on the issue's random step targets (falls, lifts, CoP margin, COM error).
+"""Motion planning figures: planning time per target, duration against T*, MuJoCo's
+verdict on random step targets (falls, lifts, CoP margin, COM error), and how far com_ik's
+smooth reference lags behind a stream of targets.
 
 Run: ``python -m nao_com_ik_ros.bench.motion_benchmark [--targets 30] [--seed 3]``.
 """
@@ -23,6 +24,48 @@ from ..solver.support_polygon import planted_stance_polygon, signed_distance
 
 UPPER = {n: STAND_POSTURE.get(n, 0.0) for n in UPPER_BODY_JOINT_NAMES}
 DOUBLE = StanceSpec("planted", "double", (0.0, -0.1, 0.0), 0.0)
+
+
+def stream_lag(period: float, rate: float = 100.0, per_tick: int = 10) -> tuple[float, float]:
+    """com_ik's controller (smooth motion, no ROS) on the servo model, commanded ``per_tick``
+    targets a tick along an ellipse (10 mm by 15 mm about (0.01, −0.05, 0.21) m) once per
+    ``period`` s for three periods: the reference's distance (m) behind the newest target,
+    median and max over the last two periods, and the time lag (s) that makes at the speed."""
+    from ..model import load_model
+    from ..nodes.com_ik_controller import ComIkController, ComIkSettings
+    from ..sim.servo_model import ServoModel
+
+    controller = ComIkController(ComIkSettings(rate=rate))
+    servos = ServoModel(load_model("v50"), 0.03, initial=STAND_POSTURE)
+    controller.start()
+
+    def tick() -> None:
+        measured = servos.position_dict()
+        controller.measured_joint_state(list(measured), list(measured.values()))
+        out = controller.tick()
+        if out.joint_positions is not None:
+            servos.command(out.joint_positions)
+        servos.step(1.0 / rate)
+
+    def on_ellipse(phase: float) -> np.ndarray:
+        return np.array((0.01 + 0.01 * math.cos(phase), -0.05 + 0.015 * math.sin(phase), 0.21))
+
+    try:
+        controller.command_target("support", tuple(on_ellipse(0.0)))
+        for _ in range(int(2 * rate)):
+            tick()
+        ticks, lags = int(3 * period * rate), []
+        for k in range(ticks):
+            for j in range(per_tick):
+                target = on_ellipse(2 * math.pi * (k * per_tick + j) / (per_tick * rate * period))
+                controller.command_target("support", tuple(target))
+            tick()
+            if k >= ticks // 3:
+                lags.append(float(np.linalg.norm(np.asarray(controller.reference.com) - target)))
+    finally:
+        controller.close()
+    speed = 2 * math.pi / period * math.hypot(0.01, 0.015) / math.sqrt(2)  # rms along the ellipse
+    return float(np.median(lags)), float(max(lags)), float(np.median(lags)) / speed
 
 
 def main(argv=None) -> int:
@@ -75,6 +118,10 @@ def main(argv=None) -> int:
         print(f"T/T* where the ZMP binds ({len(ratios)}): median {np.median(ratios):.2f}, max {max(ratios):.2f}")
     print(f"MuJoCo: falls {falls}, ticks with a weight-bearing foot lifted {lifts}, CoP margin min "
           f"{cop_min * 1e3:.1f} mm, COM error after {args.hold:g} s hold: max {max(errors) * 1e3:.3f} mm")
+    for period in (1.0, 2.0, 4.0):
+        median, worst, lag = stream_lag(period)
+        print(f"a 1 kHz stream of targets round an ellipse in {period:g} s: the reference {median * 1e3:.1f} mm "
+              f"behind the newest (max {worst * 1e3:.1f} mm), about {lag * 1e3:.0f} ms at its speed")
     return 0
 
 
