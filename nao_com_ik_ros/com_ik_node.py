@@ -49,6 +49,7 @@ from std_srvs.srv import SetBool
 from .exceptions import InvalidInputError
 from .model import LEG_JOINT_NAMES
 from .nodes.com_ik_controller import ERROR, OK, STALE, ComIkController, ComIkSettings, Rejection, TickOutput
+from .nodes.com_ik_motion import MIN_PLANNING_SLICE, PLANNING_SHARE
 from .nodes.node_support import LogThrottle, call_guarded
 from .nodes.scene import controller_scene
 from .motion.joint_trajectory import joint_trajectory
@@ -90,6 +91,9 @@ class ComIkNode(Node):
         #: The CPU time (s) this thread spent on each of those ticks: beside the wall-clock
         #: duration it tells the node's own work from time the OS gave other processes.
         self.tick_cpu_durations: collections.deque[float] = collections.deque(maxlen=10000)
+        #: s the motion's planning ran after each tick's command was out (smooth motion).
+        self.planning_durations: collections.deque[float] = collections.deque(maxlen=10000)
+        self._last_tick_start: float | None = None  #: perf_counter at the last tick
 
         qos = command_qos()
         self._joints = conversions.JointStateWriter(LEG_JOINT_NAMES)
@@ -232,15 +236,25 @@ class ComIkNode(Node):
         started, cpu_started = time.perf_counter(), time.thread_time()
         now = self.get_clock().now()
         # the reference is the motion's at this tick's time, and stamped with it
-        out = self.controller.tick(now.nanoseconds * 1e-9)
+        out = self.controller.tick(now.nanoseconds * 1e-9, plan=False)
         stamp = now.to_msg()
         self._publish_command(out, stamp)
         self.diagnostics.notice(self.controller.status_level())
         self._last_out = out
-        self.tick_durations.append(time.perf_counter() - started)
+        done = time.perf_counter()
+        self.tick_durations.append(done - started)
         self.tick_cpu_durations.append(time.thread_time() - cpu_started)
         self.solve_durations.append(out.solve_time)
         self._log_solver_transitions(out)
+        # the command is out: the motion's planning fills the tick's share of the period
+        # (of the wall time since the last tick where that is shorter: sim time runs faster)
+        period = 1.0 / self.controller.settings.rate
+        since = period if self._last_tick_start is None else started - self._last_tick_start
+        self._last_tick_start = started
+        share = PLANNING_SHARE * min(period, max(since, 0.0)) - (done - started)
+        self.controller.plan_motion(max(MIN_PLANNING_SLICE, share))
+        self.planning_durations.append(time.perf_counter() - done)
+        self.diagnostics.notice(self.controller.status_level())
 
     def _publish_command(self, out: TickOutput, stamp) -> None:
         if out.joint_positions is None:

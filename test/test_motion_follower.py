@@ -128,9 +128,13 @@ def test_the_reference_advances_by_the_clock_and_the_velocities_follow_it(loop):
     for _ in range(3):
         loop.tick()
     assert c.command_target("support", (0.04, -0.05, 0.21)) is None
-    for _ in range(20):
+    for _ in range(200):  # until the motion has taken over (the planning's ticks depend on the machine)
         loop.tick()
-    assert c.follower.moving
+        if not c.follower.planning:
+            break
+    for _ in range(3):
+        loop.tick()
+    assert c.follower.moving and not c.follower.planning
     now, times, commands = 5.0, [], []
     for step in (0.01, 0.01, 0.03, 1.0, 0.01):  # on time, late by two ticks, held up for 1 s
         now += step
@@ -158,3 +162,26 @@ def test_command_velocities_are_zero_for_a_first_tick_or_a_jump():
     jump = dict(moved, LKneePitch=0.1 + 1.2 * model.joints["LKneePitch"].velocity * 0.01)
     assert set(command_velocities(previous, jump, 0.01, model).values()) == {0.0}
     assert set(command_velocities(previous, moved, 0.0, model).values()) == {0.0}
+
+
+def test_a_tick_without_planning_leaves_it_to_plan_motion(loop):
+    """The node's order: ``tick(plan=False)`` serves the reference and leaves the planning
+    where it is; ``plan_motion`` runs it (a motion then takes over at its time)."""
+    c = loop.controller
+    for _ in range(400):  # the start-up command, planned in the ticks, to its end
+        loop.tick()
+        if c.reference is not None and not c.follower.moving:
+            break
+    assert not c.follower.planning and not c.follower.moving
+    assert c.command_target("support", (0.03, -0.05, 0.21)) is None
+    plans = c.follower.plans
+    for _ in range(20):
+        c.tick(plan=False)
+    assert c.follower.planning and c.follower.plans == plans  # requested, never run
+    for _ in range(200):
+        c.tick(plan=False)
+        c.plan_motion(0.004)
+        if c.follower.plans > plans:
+            break
+    assert c.follower.plans > plans and c.follower.moving
+    assert c.follower.goal[0] == pytest.approx((0.03, -0.05, 0.21))

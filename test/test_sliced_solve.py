@@ -72,6 +72,35 @@ def test_a_long_call_resumes_over_slices_to_the_same_result():
         runner.close()
 
 
+def test_a_slice_pauses_before_a_step_as_long_as_the_last_would_overrun_it():
+    """Steps of 4 clock units in slices of 10: a step at 8 would end at 12, past the slice, so
+    each slice runs two steps and ends within its time (pausing only past the end would run
+    three and overrun by 2)."""
+    clock = StepClock()
+    runner = SlicedRunner(clock, name="t-room")
+    try:
+        log: list = []
+
+        def call(checkpoint):
+            for i in range(12):
+                for _ in range(3):  # the step's work: three reads, and the checkpoint's own
+                    clock()
+                log.append(i)
+                checkpoint()
+            return len(log)
+
+        runner.start(call)
+        per_slice = []
+        while runner.busy:
+            before = len(log)
+            runner.run(10.0)
+            per_slice.append(len(log) - before)
+        assert runner.result() == 12
+        assert per_slice == [2] * 6 + [0]  # the last slice only returns from the last checkpoint
+    finally:
+        runner.close()
+
+
 def test_cancel_unwinds_the_paused_call_and_the_worker_serves_the_next():
     runner = SlicedRunner(StepClock(), name="t-cancel")
     try:

@@ -33,6 +33,7 @@ def stream_lag(period: float, rate: float = 100.0, per_tick: int = 10) -> tuple[
     median and max over the last two periods, and the time lag (s) that makes at the speed."""
     from ..model import load_model
     from ..nodes.com_ik_controller import ComIkController, ComIkSettings
+    from ..nodes.com_ik_motion import MIN_PLANNING_SLICE, PLANNING_SHARE
     from ..sim.servo_model import ServoModel
 
     controller = ComIkController(ComIkSettings(rate=rate))
@@ -42,9 +43,11 @@ def stream_lag(period: float, rate: float = 100.0, per_tick: int = 10) -> tuple[
     def tick() -> None:
         measured = servos.position_dict()
         controller.measured_joint_state(list(measured), list(measured.values()))
-        out = controller.tick()
+        started = time.perf_counter()
+        out = controller.tick(plan=False)  # as the node: the command first, then the planning's share
         if out.joint_positions is not None:
             servos.command(out.joint_positions)
+        controller.plan_motion(max(MIN_PLANNING_SLICE, PLANNING_SHARE / rate - (time.perf_counter() - started)))
         servos.step(1.0 / rate)
 
     def on_ellipse(phase: float) -> np.ndarray:

@@ -7,9 +7,10 @@ host only, and, unless ``--no-sim``, ``nao_sim`` (MuJoCo physics) in a process o
 feeding it joint_states, as the launch file starts them. Another process publishes ``~/target_com`` at ``--flood-rate`` Hz (a new reachable
 COM target every message, so every tick solves a new command; every tenth message also a
 new torso pitch) and records when each ``joint_commands`` message arrives. Reported: the
-tick time measured inside the node's timer callback (the whole callback: solver tick +
-building and publishing joint_commands and ~/com; the status on /diagnostics goes out
-at status_rate), its CPU time on the node's
+tick time measured inside the node's timer callback, from the timer to the command
+published (solver tick + building and publishing joint_commands and ~/com; the status on
+/diagnostics goes out at status_rate; with smooth motion the planning then runs in the
+same callback, after the command, and is reported beside it), its CPU time on the node's
 thread (what the OS spent on the tick, not on other processes) and the solver's share, and
 the rate and the largest gap of joint_commands as the other process received them.
 Targets: tick p99 <= 2 ms, joint_commands >= 95 Hz, no gap over 50 ms. Not a test: the
@@ -137,10 +138,12 @@ def main(argv=None) -> int:
                 ik.tick_durations.clear()
                 ik.solve_durations.clear()
                 ik.tick_cpu_durations.clear()
+                ik.planning_durations.clear()
                 cleared = True
         ticks = list(ik.tick_durations)
         cpu = [1000.0 * t for t in ik.tick_cpu_durations]
         solves = [s for s in ik.solve_durations if s > 0.0]
+        planning = [1000.0 * t for t in ik.planning_durations if t > 0.0]
     finally:
         for n in nodes:
             n.destroy_node()
@@ -171,6 +174,9 @@ def main(argv=None) -> int:
     if solve_ms:
         print(f"  solver part: {len(solve_ms)} ticks solved; p50 {_percentile(solve_ms, 50):.3f} ms  "
               f"p99 {_percentile(solve_ms, 99):.3f} ms  max {max(solve_ms):.3f} ms")
+    if planning and args.motion == "smooth":
+        print(f"  the motion's planning after the command was out: {len(planning)} ticks; p50 "
+              f"{_percentile(planning, 50):.3f} ms  p99 {_percentile(planning, 99):.3f} ms  max {max(planning):.3f} ms")
     rate, gap = received.get("rate_hz", 0.0), received.get("max_gap_ms", float("inf"))
     print(f"  joint_commands received by the other process: {received.get('received', 0)} at "
           f"{rate:.1f} Hz, largest gap {gap:.1f} ms (p99 {received.get('p99_gap_ms', float('inf')):.1f} ms)")

@@ -177,6 +177,8 @@ def plan_com_segment(solver, start: ReferenceState, target, torso_rpy, stance: S
         return ComSegment(start, goal, goal_rotation, duration, stance, floor_depth, inertia, model.total_mass)
 
     def ok(segment: ComSegment) -> bool:
+        if checkpoint is not None:  # each check is a dense grid: the planning may pause between them
+            checkpoint()
         return _kinematic_ok(segment, bounds, margin, limits)
 
     low = _lower_bound(start, goal, bounds, margin, limits, floor_depth)
@@ -207,6 +209,8 @@ def plan_com_segment(solver, start: ReferenceState, target, torso_rpy, stance: S
         segment = build(t_speed)
         if not along_path and not ok(segment):
             segment = build(_shortest_kinematic(build, t_speed, ok))
+    if checkpoint is not None:
+        checkpoint()
     if t_speed >= segment.duration * (1 - 1e-6):
         binding = "joint_speed"
     else:

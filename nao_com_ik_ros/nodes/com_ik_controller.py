@@ -197,10 +197,11 @@ class ComIkController(ComIkMotion, ComIkRuntimeSettings, ComIkCommands):
         """Ticks the cold solve in progress has ended without an answer (0: none in progress)."""
         return self._job.ticks if self._job is not None else 0
 
-    def tick(self, now: float | None = None) -> TickOutput:
+    def tick(self, now: float | None = None, plan: bool = True) -> TickOutput:
         """Solve the current command (warm start, per-tick budget) and report. ``now`` (s, the
         node's clock): in smooth motion the reference is the motion's at that time (None: one
-        tick, 1/rate, after the last).
+        tick, 1/rate, after the last); ``plan`` False: the motion's planning does not run in
+        the tick (give it its time after publishing, with ``plan_motion``).
 
         A final answer (converged, or unreachable) is held without solving again until
         the command, a parameter or the measured arm/head angles change. A target that
@@ -216,7 +217,7 @@ class ComIkController(ComIkMotion, ComIkRuntimeSettings, ComIkCommands):
         a new command or parameter cancels it.
         """
         if self.smooth:
-            return self._tick_smooth(now)
+            return self._tick_smooth(now, plan)
         request = self.tick_request()
         key = self._command_key(request)
         if self._job is not None and self._job.key[:3] != key[:3]:

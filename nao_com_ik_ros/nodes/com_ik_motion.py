@@ -38,9 +38,12 @@ REANCHOR_TRACKING, REANCHOR_TICKS = 0.15, 5
 #: ticks the reference may advance at most in one tick (a node held up longer slows the
 #: motion rather than jumping it); ticks this much shorter than 1/rate keep the velocities
 MAX_ADVANCE_TICKS, MIN_VELOCITY_INTERVAL = 5.0, 0.5
-#: s of a tick its solve and the planning may take together (the planning gets at least
-#: MIN_PLANNING_SLICE): publishing stays within a tick's 2 ms
+#: s of a tick its solve and the planning may take together where the planning runs in the
+#: tick (``tick(plan=True)``; the planning gets at least MIN_PLANNING_SLICE)
 PLANNING_TICK_WORK, MIN_PLANNING_SLICE = 1.5e-3, 2e-4
+#: of the tick period the node's tick and, once its command is out, the planning take
+#: together (of the wall time since the last tick where that is shorter)
+PLANNING_SHARE = 0.4
 PLANNED_ZMP_SAMPLES = 20  #: points of the planned ZMP's path the markers draw
 
 
@@ -159,9 +162,11 @@ class ComIkMotion:
             return tick
         return min(max(now - last, 0.0), MAX_ADVANCE_TICKS * tick)
 
-    def _tick_smooth(self, now: float | None = None):
+    def _tick_smooth(self, now: float | None = None, plan: bool = True):
         """Plan to a new command from the reference state now, advance the reference to the
-        tick's time and solve its IK warm-started within the tick's budget."""
+        tick's time and solve its IK warm-started within the tick's budget; ``plan``: then
+        let the planning run in what is left of PLANNING_TICK_WORK (else the caller gives it
+        its time with :meth:`plan_motion`)."""
         s = self.settings
         started = time.perf_counter()
         advance = self._advance_by(now)
@@ -219,13 +224,21 @@ class ComIkMotion:
             self.joint_velocities = command_velocities(last, self.joint_positions, interval, self.model)
             self._last_tick = (self.joint_positions, now)
         self.com = np.asarray(result.com, dtype=float).copy()
-        # the planning's slice: what is left of the tick's budget
-        elapsed = time.perf_counter() - started
-        refusal = follower.work(max(MIN_PLANNING_SLICE, PLANNING_TICK_WORK - elapsed))
+        if plan:  # the planning's slice: what is left of the tick's budget
+            self.plan_motion(max(MIN_PLANNING_SLICE, PLANNING_TICK_WORK - (time.perf_counter() - started)))
+        return TickOutput(self, result, time.perf_counter() - started)
+
+    def plan_motion(self, seconds: float) -> None:
+        """Let the planning of the newest command run for up to ``seconds`` (s; to the end of
+        the step in progress). A node calls it once a tick's command is out, so the planning
+        fills the time until the next tick instead of delaying the command. A command the
+        planner refuses is refused here."""
+        if not self.smooth or not self.follower.started:
+            return
+        refusal = self.follower.work(seconds)
         if refusal is not None:
             self._refuse_motion(refusal if isinstance(refusal, InvalidInputError)
                                 else self._solver_failure(self._last_topic, refusal))
-        return TickOutput(self, result, time.perf_counter() - started)
 
     def _take_goal(self) -> None:
         target, rpy, spec = self.follower.goal

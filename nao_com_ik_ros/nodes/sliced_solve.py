@@ -8,8 +8,10 @@ does, between passes).
 * :func:`call_within` runs a call on the calling thread and abandons it at the first
   checkpoint past the slice. Most calls end well within it, and this costs nothing.
 * :class:`SlicedRunner` runs a call on a daemon worker thread: :meth:`SlicedRunner.run`
-  lets it run for a slice and returns when it has ended or when a checkpoint finds the
-  slice used up; that checkpoint then blocks until the next slice. Control is handed over
+  lets it run for a slice and returns when it has ended or when a checkpoint finds too
+  little of the slice left for another step as long as the recent ones (so a slice is
+  overrun by a fraction of a step, not by one); that checkpoint then blocks until the next
+  slice. Control is handed over
   under a condition variable, so exactly one of the two threads runs at any time: the call
   competes with nothing for the GIL, and while it is paused the caller may do anything that
   shares no mutable state with it. :meth:`SlicedRunner.cancel` makes the paused
@@ -29,6 +31,9 @@ from typing import Any, Callable, Optional
 Checkpoint = Callable[[], None]
 
 _CALLER, _WORKER = "caller", "worker"
+#: how fast a long step between checkpoints is forgotten (per checkpoint) when the
+#: runner judges whether another step fits in the slice
+STEP_DECAY = 0.7
 _JOIN_TIMEOUT = 5.0  #: s to wait for the worker to end on close (it ends at once unless hung)
 
 
@@ -66,6 +71,8 @@ class _Shared:
         self.running = False  #: a call has started and not ended
         self.seconds = 0.0  #: the slice granted (clock units)
         self.slice_end = -math.inf
+        self.mark = -math.inf  #: clock at the last checkpoint (or the slice's start)
+        self.step = 0.0  #: the recent steps' length between checkpoints, a decaying maximum
         self.cancelled = False
         self.closed = False
         self.outcome: Optional[tuple[bool, Any]] = None  #: (returned, value or exception)
@@ -81,13 +88,18 @@ class _Shared:
 
     def begin_slice(self) -> None:
         # counted from when the worker runs: the handover is not the call's time
-        self.slice_end = self.clock() + self.seconds
+        self.mark = self.clock()
+        self.slice_end = self.mark + self.seconds
 
     def checkpoint(self) -> None:
-        """The call's checkpoint: returns at once within the slice; else pauses until the
-        next slice, or raises :class:`_Stop` if the call was cancelled meanwhile."""
+        """The call's checkpoint: returns at once while the slice has room for a step as
+        long as the recent ones; else pauses until the next slice, or raises
+        :class:`_Stop` if the call was cancelled meanwhile."""
         if not self.cancelled:
-            if self.clock() < self.slice_end:
+            now = self.clock()
+            self.step = max(now - self.mark, STEP_DECAY * self.step)
+            self.mark = now
+            if now + self.step < self.slice_end:
                 return
             self.pass_turn(_CALLER, _WORKER)
             if not self.cancelled:
