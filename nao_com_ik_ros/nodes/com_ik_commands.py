@@ -34,6 +34,9 @@ from .stance_command import FEET_MODES, SUPPORT_MODES, StanceCommand, choice
 
 INPUT_ERROR_HOLD = 1.0  #: s a refused command stays on the status after it arrived
 JOINT_STATE_ERROR_HOLD = 1.0  #: s an ignored JointState stays on the status
+#: rad the measured arm and head angles are held to (the COM moves ~6 µm per step): the solver
+#: keeps the upper body's mass moment per angles, which a measurement's noise would miss every tick
+UPPER_BODY_RESOLUTION = 1e-3
 
 # The message field a solver-side refusal of a command is reported under.
 TOPIC_FIELDS = {"target_com": "target_com.point", "body_orientation": "body_orientation.quaternion",
@@ -225,7 +228,7 @@ class ComIkCommands:
             return self._joint_state_error, ()
         for name, value in reading.positions.items():
             if name in UPPER_BODY_JOINT_NAMES:
-                self.upper_body[name] = value
+                self.upper_body[name] = round(value / UPPER_BODY_RESOLUTION) * UPPER_BODY_RESOLUTION
             else:
                 self.measured_legs[name] = value
         self.ignored_joint_names.update(reading.unknown_names)

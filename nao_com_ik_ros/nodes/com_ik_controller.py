@@ -41,7 +41,7 @@ import numpy as np
 from ..exceptions import InvalidInputError
 from ..model import ALL_JOINT_NAMES, LEG_JOINT_NAMES
 from ..solver.support_polygon import planted_stance_polygon, signed_distance
-from .com_ik_commands import TOPIC_FIELDS, ComIkCommands, Rejection
+from .com_ik_commands import TOPIC_FIELDS, UPPER_BODY_RESOLUTION, ComIkCommands, Rejection
 from .com_ik_motion import ComIkMotion
 from .tick_output import TickOutput
 from .com_ik_runtime_settings import ComIkRuntimeSettings
@@ -58,7 +58,6 @@ STALL_IMPROVEMENT = 1e-6  #: m of COM error a tick must gain, else the request i
 #: m of COM error the last STALL_TICKS ticks must gain together, far from the tolerance, else
 #: the request is solved cold: a crawl along a curved limit that one tick's budget cuts short
 STALL_GAIN, STALL_TICKS = 1e-4, 5
-UPPER_BODY_RESOLUTION = 1e-3  #: rad; smaller arm/head motions (COM shift ~ 6 µm) do not trigger a new solve
 
 
 @dataclass(frozen=True)
