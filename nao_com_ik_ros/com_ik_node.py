@@ -49,7 +49,7 @@ from std_srvs.srv import SetBool
 from .exceptions import InvalidInputError
 from .model import LEG_JOINT_NAMES
 from .nodes.com_ik_controller import ERROR, OK, STALE, ComIkController, ComIkSettings, Rejection, TickOutput
-from .nodes.com_ik_motion import MIN_PLANNING_SLICE, PLANNING_SHARE
+from .nodes.com_ik_motion import MIN_PLANNING_SLICE, PLANNING_SHARE, PLANNING_TICK_WORK
 from .nodes.node_support import LogThrottle, call_guarded
 from .nodes.scene import controller_scene
 from .motion.joint_trajectory import joint_trajectory
@@ -93,7 +93,6 @@ class ComIkNode(Node):
         self.tick_cpu_durations: collections.deque[float] = collections.deque(maxlen=10000)
         #: s the motion's planning ran after each tick's command was out (smooth motion).
         self.planning_durations: collections.deque[float] = collections.deque(maxlen=10000)
-        self._last_tick_start: float | None = None  #: perf_counter at the last tick
 
         qos = command_qos()
         self._joints = conversions.JointStateWriter(LEG_JOINT_NAMES)
@@ -230,6 +229,13 @@ class ComIkNode(Node):
 
     # --- the tick --------------------------------------------------------------------------
 
+    @property
+    def _planning_budget(self) -> float:
+        """s of wall time a tick and the planning after it may take together."""
+        if self._clock_watch.on_sim_time:
+            return PLANNING_TICK_WORK
+        return PLANNING_SHARE / self.controller.settings.rate
+
     def _on_tick(self) -> None:
         if not self.enabled:
             return
@@ -246,13 +252,9 @@ class ComIkNode(Node):
         self.tick_cpu_durations.append(time.thread_time() - cpu_started)
         self.solve_durations.append(out.solve_time)
         self._log_solver_transitions(out)
-        # the command is out: the motion's planning fills the tick's share of the period
-        # (of the wall time since the last tick where that is shorter: sim time runs faster)
-        period = 1.0 / self.controller.settings.rate
-        since = period if self._last_tick_start is None else started - self._last_tick_start
-        self._last_tick_start = started
-        share = PLANNING_SHARE * min(period, max(since, 0.0)) - (done - started)
-        self.controller.plan_motion(max(MIN_PLANNING_SLICE, share))
+        # the command is out: the motion's planning fills the tick's share of the period; on
+        # sim time, which may run faster than the wall clock, the budget of a tick that plans
+        self.controller.plan_motion(max(MIN_PLANNING_SLICE, self._planning_budget - (done - started)))
         self.planning_durations.append(time.perf_counter() - done)
         self.diagnostics.notice(self.controller.status_level())
 

@@ -58,7 +58,7 @@ class Hold:
 class SimTimeLoop(Loop):
     """The two nodes on simulation time, ``real_time_factor`` x real time."""
 
-    def __init__(self, real_time_factor: float = 2.0):
+    def __init__(self, real_time_factor: float = 1.5):
         super().__init__(
             # each tick solves to convergence: its wall-clock budget differs from run to run,
             # the outcome must not

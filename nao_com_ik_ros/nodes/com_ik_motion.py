@@ -42,7 +42,7 @@ MAX_ADVANCE_TICKS, MIN_VELOCITY_INTERVAL = 5.0, 0.5
 #: tick (``tick(plan=True)``; the planning gets at least MIN_PLANNING_SLICE)
 PLANNING_TICK_WORK, MIN_PLANNING_SLICE = 1.5e-3, 2e-4
 #: of the tick period the node's tick and, once its command is out, the planning take
-#: together (of the wall time since the last tick where that is shorter)
+#: together on the wall clock (on sim time, PLANNING_TICK_WORK)
 PLANNING_SHARE = 0.4
 PLANNED_ZMP_SAMPLES = 20  #: points of the planned ZMP's path the markers draw
 
