@@ -49,7 +49,6 @@ from std_srvs.srv import SetBool
 from .exceptions import InvalidInputError
 from .model import LEG_JOINT_NAMES
 from .nodes.com_ik_controller import ERROR, OK, STALE, ComIkController, ComIkSettings, Rejection, TickOutput
-from .nodes.com_ik_motion import MIN_PLANNING_SLICE, PLANNING_SHARE, PLANNING_TICK_WORK
 from .nodes.node_support import LogThrottle, call_guarded
 from .nodes.scene import controller_scene
 from .motion.joint_trajectory import joint_trajectory
@@ -229,13 +228,6 @@ class ComIkNode(Node):
 
     # --- the tick --------------------------------------------------------------------------
 
-    @property
-    def _planning_budget(self) -> float:
-        """s of wall time a tick and the planning after it may take together."""
-        if self._clock_watch.on_sim_time:
-            return PLANNING_TICK_WORK
-        return PLANNING_SHARE / self.controller.settings.rate
-
     def _on_tick(self) -> None:
         if not self.enabled:
             return
@@ -245,16 +237,15 @@ class ComIkNode(Node):
         out = self.controller.tick(now.nanoseconds * 1e-9, plan=False)
         stamp = now.to_msg()
         self._publish_command(out, stamp)
-        self.diagnostics.notice(self.controller.status_level())
         self._last_out = out
         done = time.perf_counter()
         self.tick_durations.append(done - started)
         self.tick_cpu_durations.append(time.thread_time() - cpu_started)
         self.solve_durations.append(out.solve_time)
         self._log_solver_transitions(out)
-        # the command is out: the motion's planning fills the tick's share of the period; on
-        # sim time, which may run faster than the wall clock, the budget of a tick that plans
-        self.controller.plan_motion(max(MIN_PLANNING_SLICE, self._planning_budget - (done - started)))
+        # the command is out: the motion's planning fills the tick's share of the period (on
+        # sim time, which may run faster than the wall clock, a tick's own planning budget)
+        self.controller.plan_motion(done - started, share_of_period=not self._clock_watch.on_sim_time)
         self.planning_durations.append(time.perf_counter() - done)
         self.diagnostics.notice(self.controller.status_level())
 

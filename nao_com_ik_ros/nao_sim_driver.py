@@ -199,21 +199,19 @@ class NaoSimDriver(Node):
             self.get_logger().warning(problem.text + more)
         self.diagnostics.notice(self.sim.status_level())
 
-    def _now(self) -> float:
-        """s on the clock the messages are stamped with (simulation time with /clock)."""
+    def _time(self) -> Time:
+        """Now on the clock the messages are stamped with (simulation time with /clock)."""
         if self._clock_pub is not None:
-            return self.sim_time
-        return self.get_clock().now().nanoseconds * 1e-9
+            return Time(nanoseconds=round(self.sim_time * 1e9))
+        return self.get_clock().now()
 
-    def _stamp(self):
-        if self._clock_pub is not None:
-            return Time(nanoseconds=round(self.sim_time * 1e9)).to_msg()
-        return self.get_clock().now().to_msg()
+    def _now(self) -> float:
+        return self._time().nanoseconds * 1e-9
 
     def _on_tick(self) -> None:
         self.sim.step(self._dt, self._now())
         self.sim_time += self._dt
-        stamp = self._stamp()
+        stamp = self._time().to_msg()
         if self._clock_pub is not None:
             self._clock_pub.publish(ClockMessage(clock=stamp))
         servos = self.sim.servos

@@ -180,7 +180,7 @@ def test_a_tick_without_planning_leaves_it_to_plan_motion(loop):
     assert c.follower.planning and c.follower.plans == plans  # requested, never run
     for _ in range(200):
         c.tick(plan=False)
-        c.plan_motion(0.004)
+        c.plan_motion(0.0, share_of_period=True)
         if c.follower.plans > plans:
             break
     assert c.follower.plans > plans and c.follower.moving

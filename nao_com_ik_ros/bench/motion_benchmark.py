@@ -33,7 +33,6 @@ def stream_lag(period: float, rate: float = 100.0, per_tick: int = 10) -> tuple[
     median and max over the last two periods, and the time lag (s) that makes at the speed."""
     from ..model import load_model
     from ..nodes.com_ik_controller import ComIkController, ComIkSettings
-    from ..nodes.com_ik_motion import MIN_PLANNING_SLICE, PLANNING_SHARE
     from ..sim.servo_model import ServoModel
 
     controller = ComIkController(ComIkSettings(rate=rate))
@@ -47,7 +46,7 @@ def stream_lag(period: float, rate: float = 100.0, per_tick: int = 10) -> tuple[
         out = controller.tick(plan=False)  # as the node: the command first, then the planning's share
         if out.joint_positions is not None:
             servos.command(out.joint_positions)
-        controller.plan_motion(max(MIN_PLANNING_SLICE, PLANNING_SHARE / rate - (time.perf_counter() - started)))
+        controller.plan_motion(time.perf_counter() - started, share_of_period=True)
         servos.step(1.0 / rate)
 
     def on_ellipse(phase: float) -> np.ndarray:

@@ -159,7 +159,7 @@ class ComIkController(ComIkMotion, ComIkRuntimeSettings, ComIkCommands):
         every leg joint measured), else the ``initial_*`` target. Returns which, in words."""
         self._cancel()
         self.last_result, self.joint_positions, self.com = None, None, None
-        self.joint_velocities = self._last_tick = self._last_tick_time = None
+        self._forget_tick_history()
         self.served_margin, self.solver_status, self.last_solve_error = None, "none", None
         self._final_key = self._solving_key = None
         measured = self.measured_com() if self.settings.feedback else None

@@ -70,6 +70,10 @@ class ComIkMotion:
         self._init_motion_follower()
         self._off_reference = 0  #: ticks the measured legs have been far from the command
         self.reanchored = 0  #: times the reference started again from the measured posture
+        self._forget_tick_history()
+
+    def _forget_tick_history(self) -> None:
+        """Start the joint velocities and the reference's clock afresh (no last tick)."""
         #: smooth motion: rad/s of the leg joints along the reference (published with the
         #: command, so a servo can carry it on while a command is late); None in direct mode
         self.joint_velocities: dict[str, float] | None = None
@@ -132,7 +136,7 @@ class ComIkMotion:
     def _motion_settings_changed(self, changed: list[str]) -> None:
         if "motion" in changed or "tolerance" in changed:
             self._init_motion_follower()
-            self.joint_velocities = self._last_tick = self._last_tick_time = None
+            self._forget_tick_history()
         self.follower.limits = self.settings.motion_limits()
 
     def _close_motion(self) -> None:
@@ -165,8 +169,7 @@ class ComIkMotion:
     def _tick_smooth(self, now: float | None = None, plan: bool = True):
         """Plan to a new command from the reference state now, advance the reference to the
         tick's time and solve its IK warm-started within the tick's budget; ``plan``: then
-        let the planning run in what is left of PLANNING_TICK_WORK (else the caller gives it
-        its time with :meth:`plan_motion`)."""
+        let the planning run (else the caller gives it its time with :meth:`plan_motion`)."""
         s = self.settings
         started = time.perf_counter()
         advance = self._advance_by(now)
@@ -224,18 +227,22 @@ class ComIkMotion:
             self.joint_velocities = command_velocities(last, self.joint_positions, interval, self.model)
             self._last_tick = (self.joint_positions, now)
         self.com = np.asarray(result.com, dtype=float).copy()
-        if plan:  # the planning's slice: what is left of the tick's budget
-            self.plan_motion(max(MIN_PLANNING_SLICE, PLANNING_TICK_WORK - (time.perf_counter() - started)))
+        if plan:
+            self.plan_motion(time.perf_counter() - started)
         return TickOutput(self, result, time.perf_counter() - started)
 
-    def plan_motion(self, seconds: float) -> None:
-        """Let the planning of the newest command run for up to ``seconds`` (s; to the end of
-        the step in progress). A node calls it once a tick's command is out, so the planning
-        fills the time until the next tick instead of delaying the command. A command the
-        planner refuses is refused here."""
+    def plan_motion(self, elapsed: float, share_of_period: bool = False) -> None:
+        """Let the planning of the newest command run after a tick that took ``elapsed`` s,
+        for what is left of PLANNING_SHARE of the period (``share_of_period``: a node on the
+        wall clock) or of PLANNING_TICK_WORK (a tick that plans itself, or sim time, where the
+        wall-clock period is not known); at least MIN_PLANNING_SLICE, to the end of the step
+        in progress. A node calls it once a tick's command is out, so the planning fills the
+        time until the next tick instead of delaying the command. A command the planner
+        refuses is refused here."""
         if not self.smooth or not self.follower.started:
             return
-        refusal = self.follower.work(seconds)
+        budget = PLANNING_SHARE / self.settings.rate if share_of_period else PLANNING_TICK_WORK
+        refusal = self.follower.work(max(MIN_PLANNING_SLICE, budget - elapsed))
         if refusal is not None:
             self._refuse_motion(refusal if isinstance(refusal, InvalidInputError)
                                 else self._solver_failure(self._last_topic, refusal))

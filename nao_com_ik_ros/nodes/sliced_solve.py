@@ -11,11 +11,11 @@ does, between passes).
   lets it run for a slice and returns when it has ended or when a checkpoint finds too
   little of the slice left for another step as long as the recent ones (so a slice is
   overrun by a fraction of a step, not by one); that checkpoint then blocks until the next
-  slice. Control is handed over
-  under a condition variable, so exactly one of the two threads runs at any time: the call
-  competes with nothing for the GIL, and while it is paused the caller may do anything that
-  shares no mutable state with it. :meth:`SlicedRunner.cancel` makes the paused
-  checkpoint raise a private exception, so the call unwinds and its result is dropped.
+  slice. Control is handed over under a condition variable, so exactly one of the two
+  threads runs at any time: the call competes with nothing for the GIL, and while it is
+  paused the caller may do anything that shares no mutable state with it.
+  :meth:`SlicedRunner.cancel` makes the paused checkpoint raise a private exception, so the
+  call unwinds and its result is dropped.
 
 Each handover wakes the other thread (some 10–50 µs), so calls that mostly end within a
 slice are better run by :func:`call_within`, and only those that need more handed on.
