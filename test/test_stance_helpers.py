@@ -82,8 +82,21 @@ def assert_stance_result(solver, result, feet: str, support: str, other_ankle, o
     # the support polygon and the margin, rebuilt independently
     bearing = {"double": "LR", "left": "L", "right": "R"}[support]
     polygon = np.concatenate([sole_corners(s, ankles[s], yaws[s]) for s in bearing])
-    hull = polygon[ConvexHull(polygon).vertices]
-    got = np.asarray(result.support_polygon)
+    hull = _without_collinear(polygon[ConvexHull(polygon).vertices])
+    got = _without_collinear(np.asarray(result.support_polygon))
     assert got.shape[1] == 2 and len(got) == len(hull)
     assert max(np.min(np.linalg.norm(got - v, axis=1)) for v in hull) < 1e-9
     assert result.support_margin == pytest.approx(signed_distance(w.com[:2], polygon), abs=1e-9)
+
+
+def _without_collinear(hull: np.ndarray, tolerance: float = 1e-9) -> np.ndarray:
+    """A convex polygon's corners less those on the straight edge between their neighbours
+    (within ``tolerance`` m): Qhull keeps or drops such a corner by rounding."""
+    keep = []
+    for i in range(len(hull)):
+        a, b, c = hull[i - 1], hull[i], hull[(i + 1) % len(hull)]
+        edge = c - a
+        offset = abs(edge[0] * (b - a)[1] - edge[1] * (b - a)[0]) / np.linalg.norm(edge)
+        if offset > tolerance:
+            keep.append(b)
+    return np.array(keep)

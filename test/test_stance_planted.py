@@ -122,22 +122,39 @@ def test_planted_bad_input_names_the_field():
     assert e.value.field == "ankle_distance"
 
 
-def test_yaw_jacobian_matches_finite_differences():
+def test_yaw_conditions_match_the_feet_yaws_and_their_derivatives():
+    """The planted completion's closed-form conditions f = (x_P × d)·e_θ*: zero exactly where
+    the leg's closed form puts the foot at its target yaw (f ≈ −|k|·sin(yaw − yaw*)), and
+    the analytic Jacobian equals central differences."""
     import numpy as np
+
+    from nao_com_ik_ros.solver.stances.planted_surface import PostureSurface
 
     sm = StanceModel(SOLVER.model)
     rng = np.random.default_rng(0)
     for _ in range(20):
+        targets = (rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3))
         ps = StancePostures(sm, rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3),
                             ((0.0, 0.0, 0.0), (rng.uniform(-0.05, 0.05), -0.1, rng.uniform(0.0, 0.03))), True,
-                            0.0, 0.0, (0.0, 0.0), sm.fixed_moment(None), (0.0, 0.0, 0.2))
+                            0.0, 0.0, targets, sm.fixed_moment(None), (0.0, 0.0, 0.2))
+        surface = PostureSurface(ps)
         u = [rng.uniform(-0.03, 0.03), rng.uniform(-0.08, -0.02), rng.uniform(0.2, 0.25),
              rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)]
-        yaws, jac = ps.yaw_jacobian(u)
-        assert np.allclose(yaws, ps.yaws(u), atol=1e-13)
+        f, jac = surface.conditions(u[:3], u[3], u[4])
+        ev = ps.evaluate(u)
+        for side in range(2):
+            error = ev.yaw[side] - targets[side]
+            assert np.sign(f[side]) == -np.sign(np.sin(error))
+            assert 0.05 < abs(f[side] / np.sin(error)) < 0.3  # |k|: about a leg's length
         for k in range(5):
             a, b = list(u), list(u)
             a[k] += 1e-6
             b[k] -= 1e-6
-            fd = (np.array(ps.yaws(a)) - np.array(ps.yaws(b))) / 2e-6
+            fd = (np.array(surface.conditions(a[:3], a[3], a[4])[0])
+                  - np.array(surface.conditions(b[:3], b[3], b[4])[0])) / 2e-6
             assert abs(fd[0] - jac[0][k]) < 1e-8 and abs(fd[1] - jac[1][k]) < 1e-8
+        solved = surface.complete(u[:3], u[3], u[4])
+        if solved is not None:  # where it converges, the closed form's feet hold their yaws
+            held = ps.evaluate((*u[:3], *solved))
+            assert max(abs(e) for e in ps.yaw_error(held)) < 1e-9
+

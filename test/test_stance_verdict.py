@@ -79,7 +79,7 @@ def _reference_search(ps: StancePostures, rng: np.random.Generator, samples: int
         rho = s_ * math.cos(alpha)
         v = np.array([-s_ * math.sin(alpha), rho * math.sin(r), -rho * math.cos(r)])
         p = tuple((np.array(frame.m).reshape(3, 3).T @ (np.array(frame.q) - v)).tolist())
-        ev = surface.at(p, guess=surface.calibrate(p, psi, h)) if ps.planted else surface.at(p)
+        ev = surface.at(p, guess=(psi, h)) if ps.planted else surface.at(p)
         if ev.feasible:
             return True
         if ev.violation != math.inf:

@@ -45,7 +45,7 @@ def thorough_search(modes, ps, sampler, starts: int = 16, steps: int = 40):
     for c in candidates:
         surface = PostureSurface(ps)
         if ps.planted:
-            ev = surface.at(c.p, guess=surface.calibrate(c.p, c.psi, c.hyp))
+            ev = surface.at(c.p, guess=(c.psi, c.hyp))
         else:
             ev = surface.at(c.p)
         if ev.feasible:

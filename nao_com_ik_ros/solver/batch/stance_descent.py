@@ -5,11 +5,10 @@ both feet's yaws, for all rows at once.
 Per row as ``StanceModes.solve``: the torso placed by eq. 8 from the nominal bent-knee
 posture, then p ← p + H·(X_tc − X_c) with H from the model's nominal inverse Jacobian,
 refined by Broyden's update (``torso_update``), while the postures stay feasible and the
-error falls. The completion is a chord Newton iteration on the two yaws, its Jacobian
-∂yaw/∂(ψ, h) taken per row by differences at the start, each step predicted to first
-order from the last posture (∂(ψ, h)/∂p = −(∂yaw/∂(ψ, h))⁻¹·∂yaw/∂p, implicit
-differentiation of the yaw conditions, by differences once at the start); a completed
-posture holds both yaws to ``YAW_TOLERANCE`` by its own evaluation. A row ends here only
+error falls. The completion is Newton's method on the closed-form yaw conditions
+(``yaw_conditions``, on arrays) with their exact Jacobian, each step predicted to first
+order from the last posture (∂(ψ, h)/∂p = −J_q⁻¹·J_p, implicit differentiation); a
+completed posture holds both yaws to ``YAW_TOLERANCE`` by its own evaluation. A row ends here only
 converged; any other (a start outside the feasible set, a step leaving it or not
 lowering the error, a completion that fails, the pass budget) is left to the single
 solve, which also decides its stance.
@@ -23,11 +22,12 @@ import numpy as np
 from ..iteration.torso_update import broyden_update, torso_shift
 from ..numerics.array_ops import ARRAY
 from ..stances.planted_surface import YAW_TOLERANCE
+from ..stances.yaw_conditions import foot_terms, yaw_conditions
 from ..stances.stance_postures import StanceModel
-from .stance_rows import RowPostures, evaluate_rows, rotations, wrap_rows, yaws_rows
+from .stance_rows import RowPostures, evaluate_rows, rotations, wrap_rows
 
-_CHORD_STEPS = 8  #: chord steps of a completion
-_PROBE = 1e-6  #: rad / m: the differences of the chord Jacobian and the prediction
+_NEWTON_STEPS = 6  #: Newton steps of a completion
+_LAST_STEP = 5e-7  #: m: |f| from which the last Newton step is taken unchecked (``planted_surface``)
 
 
 class Descent(NamedTuple):
@@ -51,49 +51,58 @@ class _Stance(NamedTuple):
     planted: bool
     targets: np.ndarray  #: (N, 2) the (left, right) foot yaws a planted row holds
 
+    terms: tuple = ()  #: R₀ = Ry(θ)·Rx(φ) per row and the legs' ``foot_terms`` (planted)
+
+    def planted_terms(self) -> "_Stance":
+        r0 = rotations(self.roll, self.pitch, np.zeros_like(self.roll))
+        ankles = tuple(tuple(a.T) for a in self.ankles)
+        return self._replace(terms=(r0, foot_terms(self.sm, r0, ankles, self.targets.T, ARRAY)))
+
     def take(self, keep: np.ndarray) -> "_Stance":
         return self._replace(roll=self.roll[keep], pitch=self.pitch[keep],
-                             ankles=(self.ankles[0][keep], self.ankles[1][keep]), targets=self.targets[keep])
+                             ankles=(self.ankles[0][keep], self.ankles[1][keep]), targets=self.targets[keep],
+                             terms=_rows_of(self.terms, keep))
 
     def at(self, p: np.ndarray, psi: np.ndarray, h: np.ndarray) -> RowPostures:
         return evaluate_rows(self.sm, self.roll, self.pitch, self.ankles, self.fixed, p, psi, h, self.planted)
 
-    def yaws(self, p: np.ndarray, psi: np.ndarray, h: np.ndarray) -> np.ndarray:
-        return yaws_rows(self.sm, self.roll, self.pitch, self.ankles, p, psi, h)
-
     def yaw_errors(self, yaw: np.ndarray) -> np.ndarray:
         return wrap_rows(yaw - self.targets)
 
+    def newton(self, p: np.ndarray, psi: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Per row the Newton step (Δψ, Δh) on (f_L, f_R) = 0, max |f| (m) and ∂(ψ, h)/∂p =
+        −J_q⁻¹·J_p (6 arrays: ∂ψ/∂p, then ∂h/∂p)."""
+        (fl, fr), (gl, gr) = yaw_conditions(ARRAY, *self.terms, p[:, 0], p[:, 1], p[:, 2], psi, h)
+        a, b, c, d = gl[3], gl[4], gr[3], gr[4]
+        det = a * d - b * c
+        det = np.where(np.abs(det) > 1e-12, det, np.nan)  # singular: those rows' completions fail
+        i00, i01, i10, i11 = d / det, -b / det, -c / det, a / det
+        sens = tuple(-(i00 * gl[k] + i01 * gr[k]) for k in range(3)) + tuple(
+            -(i10 * gl[k] + i11 * gr[k]) for k in range(3))
+        return i00 * fl + i01 * fr, i10 * fl + i11 * fr, np.maximum(np.abs(fl), np.abs(fr)), sens
 
-def _chord(stance: _Stance, p: np.ndarray, psi: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Per row (∂yaw/∂(ψ, h))⁻¹ (N, 2, 2) and ∂(ψ, h)/∂p (N, 2, 3), by differences."""
-    base = stance.yaws(p, psi, h)
-    jq = np.stack([(stance.yaws(p, psi + _PROBE, h) - base) / _PROBE,
-                   (stance.yaws(p, psi, h + _PROBE) - base) / _PROBE], -1)  # (N, 2 yaws, 2 unknowns)
-    jp = np.stack([(stance.yaws(p + _PROBE * np.eye(3)[k], psi, h) - base) / _PROBE for k in range(3)], -1)
-    det = jq[:, 0, 0] * jq[:, 1, 1] - jq[:, 0, 1] * jq[:, 1, 0]
-    det = np.where(np.abs(det) > 1e-9, det, np.nan)  # a singular chord: those rows' completions fail
-    inv = np.stack([np.stack([jq[:, 1, 1], -jq[:, 0, 1]], -1), np.stack([-jq[:, 1, 0], jq[:, 0, 0]], -1)], 1)
-    inv = inv / det[:, None, None]
-    return inv, -np.einsum("nij,njk->nik", inv, jp)
+
+def _rows_of(tree: object, keep: np.ndarray) -> object:
+    """``tree`` (nested tuples of arrays over rows, and constants) at the rows ``keep``."""
+    if isinstance(tree, tuple):
+        return tuple(_rows_of(t, keep) for t in tree)
+    return tree[keep] if isinstance(tree, np.ndarray) else tree
 
 
-def _complete(stance: _Stance, p: np.ndarray, psi: np.ndarray, h: np.ndarray,
-              inv: np.ndarray) -> tuple[np.ndarray, np.ndarray, RowPostures, np.ndarray]:
-    """(ψ, h) holding both yaws at p by chord steps from (ψ, h) (on the yaws alone), the
-    postures there and whether each row's completion held: its posture's own yaws within
-    ``YAW_TOLERANCE``."""
-    for _ in range(_CHORD_STEPS):
-        e = stance.yaw_errors(stance.yaws(p, psi, h))
-        held = np.all(np.abs(e) <= YAW_TOLERANCE, axis=1)
-        if held.all():
+def _complete(stance: _Stance, p: np.ndarray, psi: np.ndarray,
+              h: np.ndarray) -> tuple[np.ndarray, np.ndarray, RowPostures, np.ndarray, tuple]:
+    """(ψ, h) holding both yaws at p by Newton steps from (ψ, h), the postures there, whether
+    each row's completion held (its posture's own yaws within ``YAW_TOLERANCE``) and
+    ∂(ψ, h)/∂p per row."""
+    for _ in range(_NEWTON_STEPS):
+        dpsi, dh, size, sens = stance.newton(p, psi, h)
+        psi, h = psi - dpsi, h - dh
+        if not (size > _LAST_STEP).any():
             break
-        step = np.einsum("nij,nj->ni", inv, e)
-        psi, h = np.where(held, psi, psi - step[:, 0]), np.where(held, h, h - step[:, 1])
     posture = stance.at(p, psi, h)
     held = np.all(np.abs(stance.yaw_errors(posture.yaw)) <= YAW_TOLERANCE, axis=1)
     held &= np.isfinite(psi) & (np.abs(h) < 3.0)
-    return psi, h, posture, held
+    return psi, h, posture, held, sens
 
 
 def descend(sm: StanceModel, target: np.ndarray, roll: np.ndarray, pitch: np.ndarray, psi: np.ndarray,
@@ -104,16 +113,14 @@ def descend(sm: StanceModel, target: np.ndarray, roll: np.ndarray, pitch: np.nda
     (N, 2) the feet's yaws (planted)."""
     n = len(target)
     stance = _Stance(sm, roll, pitch, ankles, sm.fixed_moment(None), planted, yaw_targets)
+    if planted:
+        stance = stance.planted_terms()
     r = np.stack(rotations(roll, pitch, psi), -1).reshape(n, 3, 3)
     p = target - r @ np.array(sm.nominal_com_in_torso)  # eq. 8 from the nominal posture
     h = np.full(n, h0)
-    inv = sens = None
+    sens = None
     if planted:
-        inv, sens = _chord(stance, p, psi, h)
-        e = stance.yaw_errors(stance.yaws(p, psi, h))  # one chord step from the calibration
-        step = np.einsum("nij,nj->ni", inv, e)
-        psi, h = psi - step[:, 0], h - step[:, 1]
-        psi, h, posture, ok = _complete(stance, p, psi, h, inv)
+        psi, h, posture, ok, sens = _complete(stance, p, psi, h)
     else:
         posture = stance.at(p, psi, h)
         ok = np.ones(n, dtype=bool)
@@ -126,12 +133,12 @@ def descend(sm: StanceModel, target: np.ndarray, roll: np.ndarray, pitch: np.nda
     com = posture.com
 
     def keep(mask: np.ndarray) -> None:
-        nonlocal rows, stance, target, p, psi, h, posture, error, com, passes, hm, inv, sens
+        nonlocal rows, stance, target, p, psi, h, posture, error, com, passes, hm, sens
         rows, stance, target, p, psi, h = rows[mask], stance.take(mask), target[mask], p[mask], psi[mask], h[mask]
         posture = _take(posture, mask)
         error, com, passes, hm = error[mask], com[mask], passes[mask], tuple(v[mask] for v in hm)
         if planted:
-            inv, sens = inv[mask], sens[mask]
+            sens = tuple(v[mask] for v in sens)
 
     keep(live)
     while len(rows):
@@ -146,8 +153,10 @@ def descend(sm: StanceModel, target: np.ndarray, roll: np.ndarray, pitch: np.nda
         dp = np.stack(torso_shift(hm, tuple((target - com).T)), -1)
         trial = p + dp
         if planted:
-            predicted = np.einsum("nij,nj->ni", sens, dp)
-            t_psi, t_h, t_posture, held = _complete(stance, trial, psi + predicted[:, 0], h + predicted[:, 1], inv)
+            dx, dy, dz = dp.T
+            t_psi, t_h, t_posture, held, t_sens = _complete(
+                stance, trial, psi + sens[0] * dx + sens[1] * dy + sens[2] * dz,
+                h + sens[3] * dx + sens[4] * dy + sens[5] * dz)
         else:
             t_psi, t_h, t_posture, held = psi, h, stance.at(trial, psi, h), np.ones(len(rows), dtype=bool)
         fine = held & t_posture.feasible
@@ -155,6 +164,8 @@ def descend(sm: StanceModel, target: np.ndarray, roll: np.ndarray, pitch: np.nda
         hm = broyden_update(hm, tuple(dp.T), tuple((t_posture.com - com).T), ARRAY)
         better = fine & (t_error < error)
         p, psi, h, posture, com = trial, t_psi, t_h, t_posture, t_posture.com
+        if planted:
+            sens = t_sens
         error, passes = t_error, passes + 1
         keep(better)  # the others: the single solve (a limit in the way, or the error no longer falling)
     if not out_rows:

@@ -97,27 +97,6 @@ def evaluate_rows(sm: StanceModel, roll: np.ndarray, pitch: np.ndarray, ankles: 
     return RowPostures(legs, tuple(frames), com, yaw, feasible)
 
 
-def yaws_rows(sm: StanceModel, roll: np.ndarray, pitch: np.ndarray, ankles: tuple[np.ndarray, np.ndarray],
-              p: np.ndarray, psi: np.ndarray, h: np.ndarray) -> np.ndarray:
-    """The two feet's yaws (N, 2) alone (``StancePostures.yaws`` on arrays): the hip roll
-    from the ankle's place and the sole's total pitch φ are all a foot's yaw depends on."""
-    r = rotations(roll, pitch, psi)
-    c, s = np.cos(h), np.sin(h)
-    out = []
-    for (nn, cross), (e_o, a_o, b_o), ankle in zip(sm.axis_terms, sm.hip_terms, ankles):
-        m0, m1, m2, m3, m4, m5, m6, m7, m8 = _pelvis_from_world(r, nn, cross, c, s)
-        dx, dy, dz = ankle[:, 0] - p[:, 0], ankle[:, 1] - p[:, 1], ankle[:, 2] - p[:, 2]
-        y = m3 * dx + m4 * dy + m5 * dz - (e_o[1] + c * a_o[1] - s * b_o[1])
-        z = m6 * dx + m7 * dy + m8 * dz - (e_o[2] + c * a_o[2] - s * b_o[2])
-        roll_h = np.arctan2(y, -z)
-        ca, sa = np.cos(roll_h), np.sin(roll_h)
-        phi = np.arctan2(m2, -sa * m5 + ca * m8)
-        cp, sp = np.cos(phi), np.sin(phi)
-        w1, w2 = sa * sp, -ca * sp
-        out.append(np.arctan2(m1 * cp + m4 * w1 + m7 * w2, m0 * cp + m3 * w1 + m6 * w2))
-    return np.stack(out, -1)
-
-
 def wrap_rows(a: np.ndarray) -> np.ndarray:
     """Angles wrapped into (−π, π] (``stance_postures.wrap`` on arrays)."""
     inside = (a > -np.pi) & (a <= np.pi)

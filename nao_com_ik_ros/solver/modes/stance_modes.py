@@ -129,7 +129,7 @@ class StanceModes:
         if chord is not None:
             surface.chord = chord
         run = StanceRun(surface, solver.tolerance, budget, deadline, checkpoint)
-        ev = self._feasible_start(surface, p0, guess, spec, rpy, calibrate=chord is None)
+        ev = self._feasible_start(surface, p0, guess, spec, rpy)
         try:
             descend(run, ev, self.nominal_h if h0 is None else h0)
         except OutOfTime:
@@ -222,10 +222,9 @@ class StanceModes:
         return tuple((support - ps.rotation(psi0) @ ankle).tolist()), (psi0, hyp), None
 
     def _feasible_start(self, surface: PostureSurface, p0: tuple[float, float, float], guess: tuple[float, float],
-                        spec: StanceSpec, rpy: tuple[float, float, float], calibrate: bool = True) -> StanceEvaluation:
+                        spec: StanceSpec, rpy: tuple[float, float, float]) -> StanceEvaluation:
         ps = surface.ps
-        start_guess = surface.calibrate(p0, *guess) if ps.planted and calibrate else guess
-        ev = surface.at(p0, guess=start_guess)
+        ev = surface.at(p0, guess=guess)
         if ev.feasible:
             return ev
         binding = ev.binding
@@ -233,9 +232,8 @@ class StanceModes:
         # calibration there means nothing either; start again at the nominal torso position
         within = ev.violation != math.inf and ev.legs[0].reach_excess <= 0.0 and ev.legs[1].reach_excess <= 0.0
         nominal = self.nominal_position(ps, guess[0])
-        nominal_guess = surface.calibrate(nominal, *guess) if ps.planted else guess
         tries = [ev] if within else []
-        tries.append(surface.at(nominal, guess=nominal_guess))
+        tries.append(surface.at(nominal, guess=guess))
         witness, near = None, ()
         verdicts = self.verdicts
         if not tries[-1].feasible:
@@ -246,7 +244,7 @@ class StanceModes:
                 raise self._infeasible(ps, spec, rpy, f"{verdict.impossible}; binding at the start: {binding}")
             witness, near = verdict.posture, verdict.near
         for dz in (-0.02, -0.04, 0.015):
-            tries.append(surface.at((nominal[0], nominal[1], nominal[2] + dz), guess=nominal_guess))
+            tries.append(surface.at((nominal[0], nominal[1], nominal[2] + dz), guess=guess))
         for start in tries:
             found = self.project(surface, start)
             if found is not None:
@@ -281,7 +279,7 @@ class StanceModes:
                                    ps.fixed_moment, ps.target)
             surface = PostureSurface(trial)
             nominal = self.nominal_position(trial, 0.5 * (yaws[0] + yaws[1]))
-            guess = surface.calibrate(nominal, 0.5 * (yaws[0] + yaws[1]), 0.0) if ps.planted else (0.0, 0.0)
+            guess = (0.5 * (yaws[0] + yaws[1]), 0.0)
             starts = []
             for dz in (0.0, -0.02, -0.04):  # one at a time: the first is usually a posture
                 starts.append(surface.at((nominal[0], nominal[1], nominal[2] + dz), guess=guess))

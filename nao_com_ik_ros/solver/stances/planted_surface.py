@@ -2,30 +2,31 @@
 
 In planted mode each foot's yaw about W's z is fixed. With ``HipYawPitch`` h = 0 that is
 impossible in general once the torso pitches (``stance_modes``' doc), so the torso yaw ψ
-and h are the two extra unknowns, fixed by the two yaw conditions
+and h are the two extra unknowns, fixed by the two yaw conditions. For a torso position p
+they have a solution (ψ(p), h(p)) near the nominal one, and the planted postures form a
+3-D surface parametrised by p, like the paper's postures: the solver iterates on p only
+(eq. 8, Broyden, the constrained search), and every posture it looks at is completed here.
 
-    yaw_L(p, ψ, h) = yaw_L*,   yaw_R(p, ψ, h) = yaw_R*.
-
-For a torso position p they have a solution (ψ(p), h(p)) near the nominal one, and the
-planted postures form a 3-D surface parametrised by p, like the paper's postures: the
-solver iterates on p only (eq. 8, Broyden, the constrained search), and every posture
-it looks at is completed here. The yaws depend on (ψ, h) almost linearly (∂yaw/∂ψ ≈ 1,
-∂yaw/∂h ≈ ∓0.72 on NAO, whose HipYawPitch axes are tilted 45°), so the completion is a
-chord Newton iteration on the yaws alone (``StancePostures.yaws``: hip roll and the sole's
-total pitch, not the whole leg), started from a first-order prediction from the nearest
-posture already completed: usually two or three yaw evaluations, each a fraction of a
-leg solution. The chord Jacobian and the prediction's sensitivity ∂(ψ, h)/∂p are the
-yaws' exact derivatives at the solve's start (``StancePostures.yaw_jacobian``, one pass),
-the sensitivity then refined by a secant after every completion.
+The completion is Newton's method on the closed-form yaw conditions (f_L, f_R) = 0
+(``yaw_conditions``) with their exact 2×2 Jacobian in (ψ, h), started from the first-order
+prediction ∂(ψ, h)/∂p = −J_q⁻¹·J_p (implicit differentiation at the last completed
+posture): usually one or two steps.
 """
 from __future__ import annotations
 
 import math
 from typing import Callable, Optional, Sequence
 
+from ...kinematics.rotations import rpy_entries
+from ..numerics.array_ops import SCALAR
 from .stance_postures import StanceEvaluation, StancePostures, wrap
+from .yaw_conditions import foot_terms, yaw_conditions
 
 YAW_TOLERANCE = 1e-7  #: rad: a planted foot's yaw in every returned posture (10 nm at the toe)
+_CONDITION_TOLERANCE = 1e-12  #: m: |f| (≈ 5e-12 rad of yaw) at which the completion stops
+#: m: |f| from which one more Newton step is taken unchecked (quadratic convergence leaves
+#: ~|f|²/|k| ≈ 1e-12 m); :meth:`PostureSurface.at` checks the yaws of the posture itself
+_LAST_STEP = 5e-7
 _ITERATIONS = 8
 
 
@@ -35,86 +36,69 @@ class PostureSurface:
     def __init__(self, ps: StancePostures) -> None:
         self.ps = ps
         self.planted = ps.planted
-        # chord Jacobian inverse (∂yaw/∂(ψ, h))⁻¹ and sensitivity ∂(ψ, h)/∂p, row-major
-        self._jq_inv = (0.5, 0.5, -0.7, 0.7)
+        if self.planted:
+            self._r0 = rpy_entries(ps.roll, ps.pitch, 0.0)  # R = Rz(ψ)·R₀
+            self._legs = foot_terms(ps.sm, self._r0, ps.ankles, ps.yaw_targets, SCALAR)
+        #: ∂(ψ, h)/∂p at the last completed posture, row-major (2 × 3)
         self._s = (0.0,) * 6
-        self._rate = 0.01  # observed contraction of the chord iteration (error after / before a step)
         #: called before each posture is looked at (a deadline-free solve's checkpoint, see
         #: ComIkSolver.solve); None: not at all
         self.checkpoint: Optional[Callable[[], None]] = None
 
     @property
     def chord(self) -> tuple:
-        """The chord Jacobian inverse and ∂(ψ, h)/∂p (carried to a warm-started solve)."""
-        return self._jq_inv, self._s
+        """∂(ψ, h)/∂p at the last completed posture (carried to a warm-started solve)."""
+        return self._s
 
     @chord.setter
     def chord(self, value: tuple) -> None:
-        self._jq_inv, self._s = value
+        self._s = value
 
-    def calibrate(self, p: Sequence[float], psi: float, h: float) -> tuple[float, float]:
-        """The chord Jacobian ∂yaw/∂(ψ, h) and ∂(ψ, h)/∂p at (p, ψ, h), exactly, from one
-        pass over the feet's yaws (``StancePostures.yaw_jacobian``); returns (ψ, h)
-        corrected by one chord step."""
-        ps = self.ps
-        (y0l, y0r), (gl, gr) = ps.yaw_jacobian((p[0], p[1], p[2], psi, h))
-        a, b, c, d = gl[3], gl[4], gr[3], gr[4]  # ∂yaw_L/∂ψ, ∂yaw_L/∂h, ∂yaw_R/∂ψ, ∂yaw_R/∂h
-        det = a * d - b * c
-        if abs(det) > 1e-9:
+    def conditions(self, p: Sequence[float], psi: float, h: float) -> tuple:
+        """(f_L, f_R) (m) and their derivatives in (p, ψ, h) (``yaw_conditions``)."""
+        return yaw_conditions(SCALAR, self._r0, self._legs, p[0], p[1], p[2], psi, h)
+
+    def _solve(self, p: Sequence[float], psi: float, h: float, trust: bool = False) -> Optional[tuple[float, float]]:
+        """Newton's method on (f_L, f_R) = 0 from (ψ, h); on success ∂(ψ, h)/∂p is kept.
+        ``trust``: the last step, from |f| ≤ ``_LAST_STEP``, is not checked here."""
+        previous = math.inf
+        for _ in range(_ITERATIONS):
+            (fl, fr), (gl, gr) = self.conditions(p, psi, h)
+            a, b, c, d = gl[3], gl[4], gr[3], gr[4]
+            det = a * d - b * c
+            if abs(det) < 1e-12:
+                return None
             i00, i01, i10, i11 = d / det, -b / det, -c / det, a / det
-            self._jq_inv = (i00, i01, i10, i11)
-            # ∂(ψ, h)/∂p = −Jq⁻¹·Jp
-            self._s = tuple(-(i00 * gl[k] + i01 * gr[k]) for k in range(3)) + tuple(
-                -(i10 * gl[k] + i11 * gr[k]) for k in range(3))
-        i00, i01, i10, i11 = self._jq_inv
-        tl, tr = ps.yaw_targets
-        el, er = wrap(y0l - tl), wrap(y0r - tr)
-        return psi - (i00 * el + i01 * er), h - (i10 * el + i11 * er)
+            size = max(abs(fl), abs(fr))
+            if size > previous or not math.isfinite(size):
+                return None
+            last = size <= _CONDITION_TOLERANCE or (trust and size <= _LAST_STEP)
+            if last:
+                # implicit differentiation: ∂(ψ, h)/∂p = −J_q⁻¹·J_p
+                self._s = (-(i00 * gl[0] + i01 * gr[0]), -(i00 * gl[1] + i01 * gr[1]), -(i00 * gl[2] + i01 * gr[2]),
+                           -(i10 * gl[0] + i11 * gr[0]), -(i10 * gl[1] + i11 * gr[1]), -(i10 * gl[2] + i11 * gr[2]))
+                if size <= _CONDITION_TOLERANCE:
+                    return psi, h
+            previous = size
+            psi -= i00 * fl + i01 * fr
+            h -= i10 * fl + i11 * fr
+            if last:
+                return psi, h
+            if abs(h) > 3.0:
+                return None
+        return None
 
-    def complete(self, p: Sequence[float], psi: float, h: float,
-                 near: Optional[Sequence[float]] = None) -> Optional[tuple[float, float]]:
-        """(ψ, h) that should hold both yaws at p, from (ψ, h) at the torso position ``near``
-        (first-order prediction) or at p itself; None if the iteration diverges. The last
-        chord step is not checked here: :meth:`at` checks the yaws of the posture itself."""
-        ps = self.ps
-        s = self._s
+    def complete(self, p: Sequence[float], psi: float, h: float, near: Optional[Sequence[float]] = None,
+                 trust: bool = False) -> Optional[tuple[float, float]]:
+        """(ψ, h) holding both yaws at p, from (ψ, h) at the torso position ``near``
+        (first-order prediction) or at p itself; None if Newton's method fails. ``trust``:
+        see :meth:`_solve`."""
         if near is not None:
+            s = self._s
             dx, dy, dz = p[0] - near[0], p[1] - near[1], p[2] - near[2]
             psi += s[0] * dx + s[1] * dy + s[2] * dz
             h += s[3] * dx + s[4] * dy + s[5] * dz
-        i00, i01, i10, i11 = self._jq_inv
-        tl, tr = ps.yaw_targets
-        px, py, pz = p[0], p[1], p[2]
-        previous = math.inf
-        for _ in range(_ITERATIONS):
-            yl, yr = ps.yaws((px, py, pz, psi, h))
-            el, er = wrap(yl - tl), wrap(yr - tr)
-            size = max(abs(el), abs(er))
-            if size <= YAW_TOLERANCE:
-                return psi, h
-            psi -= i00 * el + i01 * er
-            h -= i10 * el + i11 * er
-            if not (abs(h) < 3.0 and math.isfinite(psi)) or size > previous:
-                return None
-            if previous != math.inf:
-                self._rate = max(1e-4, min(0.5, 0.5 * self._rate + 0.5 * size / previous))
-            if 2.0 * self._rate * size <= YAW_TOLERANCE:
-                return psi, h  # the chord step should leave the yaws within tolerance: at() checks
-            previous = size
-        return None
-
-    def _secant(self, a: StanceEvaluation, b: StanceEvaluation) -> None:
-        """Broyden's update of ∂(ψ, h)/∂p from two completed postures: the prediction then
-        follows the iteration's own direction to second order."""
-        dp = (b.u[0] - a.u[0], b.u[1] - a.u[1], b.u[2] - a.u[2])
-        norm2 = dp[0] * dp[0] + dp[1] * dp[1] + dp[2] * dp[2]
-        if norm2 < 1e-12:
-            return
-        s = self._s
-        rpsi = (b.psi - a.psi) - (s[0] * dp[0] + s[1] * dp[1] + s[2] * dp[2])
-        rh = (b.hyp - a.hyp) - (s[3] * dp[0] + s[4] * dp[1] + s[5] * dp[2])
-        self._s = (s[0] + rpsi * dp[0] / norm2, s[1] + rpsi * dp[1] / norm2, s[2] + rpsi * dp[2] / norm2,
-                   s[3] + rh * dp[0] / norm2, s[4] + rh * dp[1] / norm2, s[5] + rh * dp[2] / norm2)
+        return self._solve(p, psi, h, trust)
 
     def at(self, p: Sequence[float], near: Optional[StanceEvaluation] = None,
            guess: Optional[tuple[float, float]] = None) -> StanceEvaluation:
@@ -126,22 +110,17 @@ class PostureSurface:
         ps = self.ps
         if not self.planted:
             return ps.evaluate((p[0], p[1], p[2]))
-        if near is not None:
-            solved = self.complete(p, near.psi, near.hyp, near.u)
-        else:
-            solved = self.complete(p, *(guess if guess is not None else (ps.fixed_yaw, ps.fixed_hyp)))
-        if solved is not None:
-            i00, i01, i10, i11 = self._jq_inv
-            tl, tr = ps.yaw_targets
-            for _ in range(4):
-                ev = ps.evaluate((p[0], p[1], p[2], solved[0], solved[1]))
-                el, er = wrap(ev.yaw[0] - tl), wrap(ev.yaw[1] - tr)
-                if abs(el) <= YAW_TOLERANCE and abs(er) <= YAW_TOLERANCE:
-                    if near is not None:
-                        self._secant(near, ev)
-                    return ev
-                solved = (solved[0] - (i00 * el + i01 * er), solved[1] - (i10 * el + i11 * er))
-        fallback = (near.psi, near.hyp) if near is not None else (guess or (ps.fixed_yaw, ps.fixed_hyp))
-        ev = ps.evaluate((p[0], p[1], p[2], fallback[0], fallback[1]))
+        start = (near.psi, near.hyp) if near is not None else (guess or (ps.fixed_yaw, ps.fixed_hyp))
+        tl, tr = ps.yaw_targets
+        for trust in (True, False):  # an unchecked last step, then (rarely) checked ones
+            solved = self.complete(p, *start, near.u if near is not None else None, trust)
+            if solved is None:
+                break
+            ev = ps.evaluate((p[0], p[1], p[2], solved[0], solved[1]))
+            if abs(wrap(ev.yaw[0] - tl)) <= YAW_TOLERANCE and abs(wrap(ev.yaw[1] - tr)) <= YAW_TOLERANCE:
+                return ev
+            if ev.legs[0].reach_excess > 0.0 or ev.legs[1].reach_excess > 0.0:
+                return ev  # a leg out of reach: infeasible by its reach, the yaws of no account
+        ev = ps.evaluate((p[0], p[1], p[2], start[0], start[1]))
         ev.violation, ev.binding = math.inf, "feet yaw"
         return ev

@@ -54,22 +54,6 @@ def foot_yaw(frame: LegFrame, sol: LegSolution) -> float:
     return math.atan2(m[1] * v0 + m[4] * v1 + m[7] * v2, m[0] * v0 + m[3] * v1 + m[6] * v2)
 
 
-def _yaw_at_roll(m: tuple, n: tuple, roll: float) -> float:
-    """Foot yaw for hip roll ``roll``: the sole's total pitch φ from the vertical n seen
-    below the hip roll (eq. 9, 14), then :func:`foot_yaw`'s formula."""
-    ca, sa = math.cos(roll), math.sin(roll)
-    phi = math.atan2(n[0], -sa * n[1] + ca * n[2])
-    cp, sp = math.cos(phi), math.sin(phi)
-    v0, v1, v2 = cp, sa * sp, -ca * sp
-    return math.atan2(m[1] * v0 + m[4] * v1 + m[7] * v2, m[0] * v0 + m[3] * v1 + m[6] * v2)
-
-
-def _cross(a: Sequence[float], b: Sequence[float], scale: float) -> tuple[float, float, float]:
-    """scale · (a × b)."""
-    return (scale * (a[1] * b[2] - a[2] * b[1]), scale * (a[2] * b[0] - a[0] * b[2]),
-            scale * (a[0] * b[1] - a[1] * b[0]))
-
-
 def wrap(a: float) -> float:
     """``a`` wrapped into (−π, π]."""
     if -math.pi < a <= math.pi:
@@ -186,6 +170,8 @@ class StancePostures:
             float(v) for v in target)
         self.size = 5 if planted else 3
         self.constraint_count = 24 if planted else 22
+        # R = Rz(ψ)·R₀: fixed with free feet, turned by ψ alone when planted
+        self._r0 = rpy_entries(roll, pitch, 0.0 if planted else yaw)
 
     def _pelvis(self, h: float) -> tuple:
         """Per leg (HipYawPitch T→P as 9 floats or None, hip in P), and the pelvis bodies'
@@ -214,9 +200,13 @@ class StancePostures:
         px, py, pz = u[0], u[1], u[2]
         if self.planted:
             psi, h = u[3], u[4]
+            c, s = math.cos(psi), math.sin(psi)
+            a0, a1, a2, b0, b1, b2, z0, z1, z2 = self._r0
+            r = (c * a0 - s * b0, c * a1 - s * b1, c * a2 - s * b2, s * a0 + c * b0, s * a1 + c * b1, s * a2 + c * b2,
+                 z0, z1, z2)
         else:
             psi, h = self.fixed_yaw, self.fixed_hyp
-        r = rpy_entries(self.roll, self.pitch, psi)
+            r = self._r0
         per_leg, (qx, qy, qz) = self._pelvis(h)
         solve_left, solve_right = self.sm.leg_solvers
         frames = (leg_frame(r, self.ankles[0], per_leg[0][0], per_leg[0][1]),
@@ -232,109 +222,6 @@ class StancePostures:
         yaw = (foot_yaw(frames[0], left), foot_yaw(frames[1], right))
         violation, binding = self._violation(left, right, h)
         return StanceEvaluation(tuple(u), psi, h, (left, right), frames, com, yaw, violation, binding)
-
-    def yaws(self, u: Sequence[float], sensitivity: bool = False):
-        """The two feet's yaws at u (planted), without the rest of the legs: hip roll from the
-        ankle's place and the sole's total pitch φ are all a foot's yaw depends on.
-
-        With ``sensitivity`` also ∂yaw/∂p of each foot (3 floats each): p moves the yaw only
-        through the hip roll a = atan2(y, −z) of the ankle seen from the hip, so
-        ∂yaw/∂p = ∂yaw/∂a · ∂a/∂p with ∂a/∂p = (z·M₁ − y·M₂)/(y² + z²) exactly, and ∂yaw/∂a
-        by a difference in a alone."""
-        return self._yaws(u, sensitivity)
-
-    def _yaws(self, u: Sequence[float], sensitivity: bool = False):
-        """:meth:`yaws` in one flat piece (the planted completion's inner loop): M = Rhypᵀ·Rᵀ,
-        the ankle seen from the hip, the hip roll, φ and the yaw, for both legs."""
-        px, py, pz, psi, h = u
-        r0, r1, r2, r3, r4, r5, r6, r7, r8 = rpy_entries(self.roll, self.pitch, psi)
-        c, s = math.cos(h), math.sin(h)
-        v = 1.0 - c
-        out, grads = [], []
-        for (nn, cross), (e_o, a_o, b_o), (ax, ay, az) in zip(self.sm.axis_terms, self.sm.hip_terms, self.ankles):
-            h0, h1, h2 = c + v * nn[0], s * cross[0] + v * nn[1], s * cross[1] + v * nn[2]
-            h3, h4, h5 = s * cross[2] + v * nn[3], c + v * nn[4], s * cross[3] + v * nn[5]
-            h6, h7, h8 = s * cross[4] + v * nn[6], s * cross[5] + v * nn[7], c + v * nn[8]
-            m0, m1, m2 = h0 * r0 + h1 * r1 + h2 * r2, h0 * r3 + h1 * r4 + h2 * r5, h0 * r6 + h1 * r7 + h2 * r8
-            m3, m4, m5 = h3 * r0 + h4 * r1 + h5 * r2, h3 * r3 + h4 * r4 + h5 * r5, h3 * r6 + h4 * r7 + h5 * r8
-            m6, m7, m8 = h6 * r0 + h7 * r1 + h8 * r2, h6 * r3 + h7 * r4 + h8 * r5, h6 * r6 + h7 * r7 + h8 * r8
-            dx, dy, dz = ax - px, ay - py, az - pz
-            y = m3 * dx + m4 * dy + m5 * dz - (e_o[1] + c * a_o[1] - s * b_o[1])
-            z = m6 * dx + m7 * dy + m8 * dz - (e_o[2] + c * a_o[2] - s * b_o[2])
-            roll = math.atan2(y, -z)
-            ca, sa = math.cos(roll), math.sin(roll)
-            phi = math.atan2(m2, -sa * m5 + ca * m8)
-            cp, sp = math.cos(phi), math.sin(phi)
-            w1, w2 = sa * sp, -ca * sp
-            yaw = math.atan2(m1 * cp + m4 * w1 + m7 * w2, m0 * cp + m3 * w1 + m6 * w2)
-            out.append(yaw)
-            if sensitivity:
-                m = (m0, m1, m2, m3, m4, m5, m6, m7, m8)
-                dyaw = (_yaw_at_roll(m, (m2, m5, m8), roll + 1e-7) - yaw) / 1e-7
-                k = dyaw / (y * y + z * z)
-                grads.append((k * (z * m3 - y * m6), k * (z * m4 - y * m7), k * (z * m5 - y * m8)))
-        if sensitivity:
-            return (out[0], out[1]), (grads[0], grads[1])
-        return out[0], out[1]
-
-    def yaw_jacobian(self, u: Sequence[float]) -> tuple:
-        """Both feet's yaws at u = (p, ψ, h) and their exact derivatives, in one pass:
-        (yaw_L, yaw_R) and, per foot, (∂yaw/∂p_x, ∂yaw/∂p_y, ∂yaw/∂p_z, ∂yaw/∂ψ, ∂yaw/∂h).
-
-        Everything a foot's yaw depends on is v (the ankle seen from the hip in P), n (W's
-        vertical in P) and M (W→P): hip roll a = atan2(v_y, −v_z), the sole's total pitch
-        φ = atan2(n_x, −sin a·n_y + cos a·n_z), the foot's x axis X = Mᵀ·Rx(a)·Ry(φ)·e_x.
-        A torso shift dp moves v by −M·dp; a torso yaw dψ turns M by Rz(−dψ) on the right
-        (v by −n × w, w = M·(ankle − p), and X by dψ about W's z); a HipYawPitch dh turns M
-        by −dh about the joint's axis n_h on the left (v by −n_h × v, n by −n_h × n)."""
-        px, py, pz, psi, h = u
-        r0, r1, r2, r3, r4, r5, r6, r7, r8 = rpy_entries(self.roll, self.pitch, psi)
-        c, s = math.cos(h), math.sin(h)
-        v_ = 1.0 - c
-        yaws, jacobians = [], []
-        for (nn, cross), (e_o, a_o, b_o), ankle, axis in zip(self.sm.axis_terms, self.sm.hip_terms, self.ankles,
-                                                             self.sm.axes):
-            h0, h1, h2 = c + v_ * nn[0], s * cross[0] + v_ * nn[1], s * cross[1] + v_ * nn[2]
-            h3, h4, h5 = s * cross[2] + v_ * nn[3], c + v_ * nn[4], s * cross[3] + v_ * nn[5]
-            h6, h7, h8 = s * cross[4] + v_ * nn[6], s * cross[5] + v_ * nn[7], c + v_ * nn[8]
-            m = (h0 * r0 + h1 * r1 + h2 * r2, h0 * r3 + h1 * r4 + h2 * r5, h0 * r6 + h1 * r7 + h2 * r8,
-                 h3 * r0 + h4 * r1 + h5 * r2, h3 * r3 + h4 * r4 + h5 * r5, h3 * r6 + h4 * r7 + h5 * r8,
-                 h6 * r0 + h7 * r1 + h8 * r2, h6 * r3 + h7 * r4 + h8 * r5, h6 * r6 + h7 * r7 + h8 * r8)
-            d = (ankle[0] - px, ankle[1] - py, ankle[2] - pz)
-            w = (m[0] * d[0] + m[1] * d[1] + m[2] * d[2], m[3] * d[0] + m[4] * d[1] + m[5] * d[2],
-                 m[6] * d[0] + m[7] * d[1] + m[8] * d[2])
-            hip = (e_o[0] + c * a_o[0] - s * b_o[0], e_o[1] + c * a_o[1] - s * b_o[1], e_o[2] + c * a_o[2] - s * b_o[2])
-            v = (w[0] - hip[0], w[1] - hip[1], w[2] - hip[2])
-            n = (m[2], m[5], m[8])
-            roll = math.atan2(v[1], -v[2])
-            ca, sa = math.cos(roll), math.sin(roll)
-            n1p, n2p = ca * n[1] + sa * n[2], -sa * n[1] + ca * n[2]
-            phi = math.atan2(n[0], n2p)
-            cp, sp = math.cos(phi), math.sin(phi)
-            vf = (cp, sa * sp, -ca * sp)
-            x0 = m[0] * vf[0] + m[3] * vf[1] + m[6] * vf[2]
-            x1 = m[1] * vf[0] + m[4] * vf[1] + m[7] * vf[2]
-            yaws.append(math.atan2(x1, x0))
-            yz2, nn2, xx2 = v[1] * v[1] + v[2] * v[2], n[0] * n[0] + n2p * n2p, x0 * x0 + x1 * x1
-
-            def dyaw(dv, dn, direct):
-                da = (-v[2] * dv[1] + v[1] * dv[2]) / yz2
-                dphi = (n2p * dn[0] - n[0] * (-n1p * da - sa * dn[1] + ca * dn[2])) / nn2
-                dvf = (-sp * dphi, ca * sp * da + sa * cp * dphi, sa * sp * da - ca * cp * dphi)
-                dx0 = m[0] * dvf[0] + m[3] * dvf[1] + m[6] * dvf[2] + direct[0]
-                dx1 = m[1] * dvf[0] + m[4] * dvf[1] + m[7] * dvf[2] + direct[1]
-                return (x0 * dx1 - x1 * dx0) / xx2
-
-            zero = (0.0, 0.0, 0.0)
-            row = [dyaw((-m[k], -m[3 + k], -m[6 + k]), zero, zero) for k in range(3)]
-            row.append(dyaw(_cross(n, w, -1.0), zero, (-x1, x0, 0.0)))  # ∂/∂ψ
-            a = axis
-            nxv = _cross(a, vf, 1.0)  # n_h × v_f, then into W
-            direct = (m[0] * nxv[0] + m[3] * nxv[1] + m[6] * nxv[2], m[1] * nxv[0] + m[4] * nxv[1] + m[7] * nxv[2],
-                      0.0)
-            row.append(dyaw(_cross(a, v, -1.0), _cross(a, n, -1.0), direct))  # ∂/∂h
-            jacobians.append(tuple(row))
-        return (yaws[0], yaws[1]), (jacobians[0], jacobians[1])
 
     def _violation(self, left: LegSolution, right: LegSolution, h: float) -> tuple[float, str]:
         lo, hi = self.sm.lower, self.sm.upper

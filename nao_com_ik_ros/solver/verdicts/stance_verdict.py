@@ -174,8 +174,8 @@ class StanceVerdicts:
         for c in candidates:
             if surface is None:
                 ev = ps.evaluate(c.p)
-            else:  # the chord Jacobian at the candidate, then (ψ, h) completed to hold both yaws
-                ev = surface.at(c.p, guess=surface.calibrate(c.p, c.psi, c.hyp))
+            else:  # (ψ, h) completed from the candidate's to hold both yaws
+                ev = surface.at(c.p, guess=(c.psi, c.hyp))
             if ev.feasible:
                 return ev
         return None
@@ -207,7 +207,7 @@ def project_from(project: Callable[[PostureSurface, StanceEvaluation, int], Opti
     start of ``near``, planted ones completed from their (ψ, h); the first posture found."""
     ps = surface.ps
     for c in near:
-        start = surface.at(c.p, guess=surface.calibrate(c.p, c.psi, c.hyp) if ps.planted else None)
+        start = surface.at(c.p, guess=(c.psi, c.hyp) if ps.planted else None)
         found = project(surface, start, NEAR_STEPS)
         if found is not None:
             return found
