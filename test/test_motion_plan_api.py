@@ -52,7 +52,10 @@ def test_timed_path_is_followed_at_its_times_or_retimed_or_refused(solver):
         plan_timed_path(solver, start, [1.0, 0.5, 2.0], coms, rpys, DOUBLE)  # times must increase
 
 
-def test_joint_trajectory_of_a_plan_is_its_ik_samples_in_time(solver):
+def test_joint_trajectory_of_a_plan_is_its_ik_samples_in_time():
+    # a tight tolerance, so that a solution is one posture (at 0.5 mm, solves from different
+    # starts may differ by a few mrad in a deep squat)
+    solver = ComIkSolver(model="v50", tolerance=1e-7)
     path = plan_timed_path(solver, ReferenceState.at_rest((0.01, -0.05, 0.21)), [1.0, 2.0],
                            [(0.02, -0.05, 0.2), (0.01, -0.05, 0.21)], [(0.0, 0.0), (0.0, 0.0)], DOUBLE)
     trajectory = joint_trajectory(MotionSequence([path]))

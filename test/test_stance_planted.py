@@ -82,8 +82,11 @@ def test_planted_unreachable_is_closest_feasible_and_names_the_binding():
 
 def test_planted_torso_rpy_forms_and_warm_start():
     a = SOLVER.solve((0.01, -0.05, 0.2), (0.05, 0.1), feet="planted")
-    b = SOLVER.solve((0.01, -0.05, 0.2), (0.05, 0.1, 0.3), feet="planted")  # yaw: a guess only
-    assert a.torso_rpy[2] == pytest.approx(b.torso_rpy[2], abs=1e-5)
+    # the yaw in three values is a guess only: to a tolerance where the COM pins the posture
+    # down (at 0.5 mm, postures whose yaws differ by 1e-4 rad both converge), the same answer
+    tight = ComIkSolver(model="v50", tolerance=1e-7)
+    same = [tight.solve((0.01, -0.05, 0.2), rpy, feet="planted") for rpy in ((0.05, 0.1), (0.05, 0.1, 0.3))]
+    assert same[0].torso_rpy[2] == pytest.approx(same[1].torso_rpy[2], abs=1e-5)
     warm = SOLVER.solve((0.012, -0.05, 0.2), (0.05, 0.1), initial=a, feet="planted")
     assert_stance_result(SOLVER, warm, "planted", "double", (0.0, -0.1, 0.0))
     assert warm.iterations <= a.iterations

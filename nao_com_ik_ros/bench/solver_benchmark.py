@@ -128,7 +128,7 @@ def _pass_time(solver: ComIkSolver, targets: Targets, repeats: int) -> np.ndarra
         stance = space.stance(com.tolist(), rpy_entries(*rpy), float(d), solver.paper.zero_pose_moment)
         run = Run(space, stance, solver.tolerance, 10 ** 9, float("inf"), solver.paper.initial_inverse_jacobian,
                   solver.paper.initial_inverse_jacobian)
-        p, _ = solver.paper.initial_position(stance, None)
+        p, _ = solver.paper.initial_position(stance, float(d), None)
         points = (p, (p[0] + 1e-4, p[1], p[2] - 1e-4))
         start = time.perf_counter()
         for i in range(repeats):

@@ -35,7 +35,7 @@ from ..stances.sole_overlap import paper_stance_overlaps
 from ..legs.leg_kinematics import LegFrame, LegSolution, leg_angles, leg_frames, solve_leg
 from ..results.result_types import BatchResult, SolveStatus
 from ..verdicts.stance_feasibility import stance_bindings
-from ..iteration.torso_update import broyden_update, torso_shift
+from ..iteration.torso_update import broyden_update, placement_for_stance, torso_shift
 from ..stances.validation import finite_array
 
 if TYPE_CHECKING:
@@ -188,8 +188,11 @@ def solve_batch(solver: "PaperMode", coms: Any, torso_rpys: Any, ankle_distances
     frames = all_frames = [leg_frames(rotation, ankle, hyp.T, np.array(hip))
                            for ankle, hyp, hip in zip(ankles, solver.hyp_rotations, solver.hips_in_pelvis)]
     offset = all_offset = rotation @ solver.zero_pose_moment / solver.mass
-    p = target - rotation @ np.array(solver.nominal_com_t)  # eq. 8 from the nominal posture, as solve()
     h = tuple(np.full(n, v) for v in solver.initial_inverse_jacobian)
+    # eq. 8 from the nominal posture with the legs' response to where the ankles are, as solve()
+    p = np.stack(placement_for_stance(tuple(rotation.reshape(n, 9).T), solver.nominal_com_t, solver.nominal_ankles,
+                                      solver.initial_inverse_jacobian, tuple(tuple(a.T) for a in ankles),
+                                      tuple(target.T)), -1)
 
     joints = np.zeros((n, len(LEG_JOINT_NAMES)))
     joints[:, 0] = joints[:, 6] = solver.hip_yaw_pitch

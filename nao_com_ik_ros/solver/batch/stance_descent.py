@@ -19,7 +19,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..iteration.torso_update import broyden_update, torso_shift
+from ..iteration.torso_update import broyden_update, placement_for_stance, torso_shift
 from ..numerics.array_ops import ARRAY
 from ..stances.planted_surface import YAW_TOLERANCE
 from ..stances.yaw_conditions import foot_terms, yaw_conditions
@@ -115,8 +115,9 @@ def descend(sm: StanceModel, target: np.ndarray, roll: np.ndarray, pitch: np.nda
     stance = _Stance(sm, roll, pitch, ankles, sm.fixed_moment(None), planted, yaw_targets)
     if planted:
         stance = stance.planted_terms()
-    r = np.stack(rotations(roll, pitch, psi), -1).reshape(n, 3, 3)
-    p = target - r @ np.array(sm.nominal_com_in_torso)  # eq. 8 from the nominal posture
+    # eq. 8 from the nominal posture, with the legs' response to where the ankles are
+    p = np.stack(placement_for_stance(rotations(roll, pitch, psi), sm.nominal_com_in_torso, sm.nominal_ankles,
+                                      nominal_h, tuple(tuple(a.T) for a in ankles), tuple(target.T)), -1)
     h = np.full(n, h0)
     sens = None
     if planted:

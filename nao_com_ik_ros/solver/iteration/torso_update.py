@@ -28,13 +28,27 @@ def torso_shift(h: Matrix3, com_error: Vector3) -> Vector3:
             h[6] * ex + h[7] * ey + h[8] * ez)
 
 
-def placement_for_fixed_com(r: Matrix3, com_in_torso: Vector3, target: Vector3) -> Vector3:
-    """The torso position that puts a COM fixed in the body (``com_in_torso``, torso frame)
-    on ``target`` with the torso at rotation ``r``: eq. 8 from a nominal posture."""
+def placement_for_stance(r: Matrix3, com_in_torso: Vector3, nominal_ankles: tuple[Vector3, Vector3],
+                         h: Matrix3, ankles: tuple[Vector3, Vector3], target: Vector3) -> Vector3:
+    """The torso position a cold solve starts from (eq. 8 from the nominal bent-knee posture,
+    with the legs' response to where the ankles are), the torso at rotation ``r``.
+
+    Eq. 8 alone places the torso so that the COM, were it fixed in the body at
+    ``com_in_torso`` (c_T, torso frame), is on ``target``. Near the nominal posture X_c ≈ p + R·c_T + K·Σᵢ δᵢ, δᵢ = Aᵢ − p − R·aᵢ each ankle's offset
+    from its nominal place aᵢ (torso frame), K = (I − J)/2 the share of an ankle's offset the
+    COM follows (J = ∂X_c/∂p = H⁻¹ at the nominal stance: a torso shift is both ankles'
+    offset by −dp). X_c = target gives p = H·(target − R·c_T − K·Σᵢ(Aᵢ − R·aᵢ))."""
     cx, cy, cz = com_in_torso
-    return (target[0] - (r[0] * cx + r[1] * cy + r[2] * cz),
-            target[1] - (r[3] * cx + r[4] * cy + r[5] * cz),
-            target[2] - (r[6] * cx + r[7] * cy + r[8] * cz))
+    e = [target[0] - (r[0] * cx + r[1] * cy + r[2] * cz), target[1] - (r[3] * cx + r[4] * cy + r[5] * cz),
+         target[2] - (r[6] * cx + r[7] * cy + r[8] * cz)]
+    sx = sy = sz = 0.0
+    for (ax, ay, az), (nx, ny, nz) in zip(ankles, nominal_ankles):
+        sx += ax - (r[0] * nx + r[1] * ny + r[2] * nz)
+        sy += ay - (r[3] * nx + r[4] * ny + r[5] * nz)
+        sz += az - (r[6] * nx + r[7] * ny + r[8] * nz)
+    # J·p = target − R·c_T − K·s with K = (I − J)/2  ⇔  J·(p − s/2) = target − R·c_T − s/2
+    base = torso_shift(h, (e[0] - 0.5 * sx, e[1] - 0.5 * sy, e[2] - 0.5 * sz))
+    return (base[0] + 0.5 * sx, base[1] + 0.5 * sy, base[2] + 0.5 * sz)
 
 
 def broyden_update(h: Matrix3, dp: Vector3, dc: Vector3, ops: Any) -> Matrix3:

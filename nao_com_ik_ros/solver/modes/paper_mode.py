@@ -32,7 +32,7 @@ from ...model import LEG_JOINT_NAMES, MODEL_VERSIONS, UPPER_BODY_JOINT_NAMES, Na
 from ..iteration.constrained_search import constrained_descent
 from ..iteration.outer_iteration import Outcome, Run
 from ..iteration.restarts import SECOND_START_MARGIN, restart_point, starts
-from ..iteration.torso_update import placement_for_fixed_com
+from ..iteration.torso_update import placement_for_stance
 from ..legs.leg_kinematics import LegBodies, LegFrame, LegSolution
 from ..results.result_types import ComIkResult, Explanation, InitialGuess, SolveStatus
 from ..stances.feasible_set import Stance, TorsoSpace, Vector
@@ -92,7 +92,7 @@ class PaperMode:
         self._upright_range: Optional[tuple[float, float]] = None  # see _upright_ankle_distances
         self.zero_pose_moment: Optional[np.ndarray] = None
         self.zero_pose_moment = self._fixed_moment(None)
-        self.nominal_com_t = tuple(self._nominal_com_in_torso().tolist())
+        self.nominal_com_t, self.nominal_ankles = self._nominal_com_in_torso()
         self.initial_inverse_jacobian = self._nominal_inverse_jacobian()
         self._upright_ankle_distances()  # now, not in the first impossible request's time
 
@@ -126,12 +126,12 @@ class PaperMode:
             deadline = started + positive("time_budget", time_budget)
         stance = self.space.stance(_within_reach_of_numbers(target), rpy_entries(*rpy), d,
                                    self._fixed_moment(upper_body))
-        p0, h0 = self.initial_position(stance, initial)
+        p0, h0 = self.initial_position(stance, d, initial)
         run = self._run(stance, p0, h0, rpy, d, budget, deadline, checkpoint)
         if initial is not None and run.stalled:
             # the verdict of the request alone: the cold solve's, with the same pass budget
             # (no deadline: a time budget would make it depend on the machine)
-            run = self._run(stance, self.initial_position(stance, None)[0], self.initial_inverse_jacobian,
+            run = self._run(stance, self.initial_position(stance, d, None)[0], self.initial_inverse_jacobian,
                             rpy, d, budget, math.inf, checkpoint)
         result = self._result(run, stance, rpy, d, target)
         result.solve_time = time.perf_counter() - started
@@ -254,14 +254,17 @@ class PaperMode:
         self._fixed_moment_cache[angles] = moment
         return moment
 
-    def _nominal_com_in_torso(self) -> np.ndarray:
+    def _nominal_com_in_torso(self) -> tuple[tuple[float, float, float], tuple]:
+        """The nominal bent-knee posture's COM and ankles, in the torso frame."""
         q = {}
         for side in "LR":
             q[side + "HipYawPitch"] = self.hip_yaw_pitch
             q[side + "HipPitch"] = NOMINAL_HIP_PITCH
             q[side + "KneePitch"] = NOMINAL_KNEE
             q[side + "AnklePitch"] = NOMINAL_ANKLE_PITCH
-        return com_in_torso(self.model, q)
+        poses = body_poses(self.model, q)
+        return (tuple(com_in_torso(self.model, q).tolist()),
+                tuple(tuple(float(v) for v in poses[side + "AnkleRoll"][1]) for side in "LR"))
 
     def nominal_torso_position(self, r: tuple[float, ...], d: float) -> Vector:
         """Torso position that puts the hips' midpoint above the ankles' at the nominal
@@ -293,14 +296,16 @@ class PaperMode:
             jac[:, i] = (np.array(plus) - np.array(minus)) / 2e-5
         return tuple(np.linalg.inv(jac).ravel().tolist())
 
-    def initial_position(self, stance: Stance, initial: InitialGuess) -> tuple[Vector, tuple[float, ...]]:
+    def initial_position(self, stance: Stance, d: float, initial: InitialGuess) -> tuple[Vector, tuple[float, ...]]:
+        """The torso position a solve starts from, and its H."""
         if isinstance(initial, ComIkResult):
             return tuple(float(v) for v in initial.torso_position), initial.inverse_jacobian
         h0 = self.initial_inverse_jacobian
         if initial is None:
-            # eq. 8 from the nominal bent-knee posture: the torso placed so that, were the COM
-            # fixed in the body, it would be on target
-            return placement_for_fixed_com(stance.r, self.nominal_com_t, stance.target), h0
+            # eq. 8 from the nominal bent-knee posture, with the legs' response to where the
+            # ankles are
+            return placement_for_stance(stance.r, self.nominal_com_t, self.nominal_ankles, h0,
+                                        ((0.0, 0.0, 0.0), (0.0, -d, 0.0)), stance.target), h0
         q = leg_joint_angles(initial)
         q["LHipYawPitch"] = q["RHipYawPitch"] = self.hip_yaw_pitch
         # the left sole flat at W's origin under the given angles fixes the torso position

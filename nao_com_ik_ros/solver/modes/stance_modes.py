@@ -62,7 +62,7 @@ from ...kinematics.rotations import rpy_entries
 from ...model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES
 from ..iteration.stance_search import OutOfTime, StanceRun, descend
 from ..iteration.stance_steps import Linearisation, restore_step
-from ..iteration.torso_update import placement_for_fixed_com
+from ..iteration.torso_update import placement_for_stance
 from ..results.result_types import ComIkResult, Explanation, SolveStatus
 from ..results.stance_results import StanceResult
 from ..stances.planted_surface import PostureSurface
@@ -202,10 +202,10 @@ class StanceModes:
         """Starting torso position, (ψ, h) guess and H (None: the nominal one)."""
         hyp0 = ps.fixed_hyp if not ps.planted else 0.0
         if initial is None:
-            # eq. 8 from the nominal posture: the torso where the COM would be on target were
-            # it fixed in the body
+            # eq. 8 from the nominal posture, with the legs' response to where the ankles are
             r = rpy_entries(ps.roll, ps.pitch, psi0)
-            return placement_for_fixed_com(r, self.sm.nominal_com_in_torso, goal), (psi0, hyp0), None
+            return placement_for_stance(r, self.sm.nominal_com_in_torso, self.sm.nominal_ankles, self.nominal_h,
+                                        ps.ankles, goal), (psi0, hyp0), None
         if isinstance(initial, ComIkResult):
             psi = float(initial.torso_rpy[2]) if ps.planted else ps.fixed_yaw
             hyp = float(initial.joint_positions["LHipYawPitch"]) if ps.planted else ps.fixed_hyp

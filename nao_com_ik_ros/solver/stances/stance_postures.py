@@ -26,7 +26,7 @@ from typing import Mapping, Optional, Sequence
 
 import numpy as np
 
-from ...kinematics.forward_kinematics import com_in_torso, mass_moment
+from ...kinematics.forward_kinematics import body_poses, com_in_torso, mass_moment
 from ...kinematics.rotations import rpy_entries
 from ...model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES, NaoModel
 from ..legs.leg_kinematics import LegBodies, LegFrame, LegSolution, leg_frame, scalar_leg_solver
@@ -128,6 +128,9 @@ class StanceModel:
             q[side + "KneePitch"] = NOMINAL_KNEE
             q[side + "AnklePitch"] = NOMINAL_ANKLE_PITCH
         self.nominal_com_in_torso = tuple(com_in_torso(model, q).tolist())
+        poses = body_poses(model, q)
+        #: the ankles (torso frame) in that posture
+        self.nominal_ankles = tuple(tuple(float(v) for v in poses[side + "AnkleRoll"][1]) for side in "LR")
         legs = model.legs
         self.nominal_hip_height = (legs.thigh_length * math.cos(NOMINAL_HIP_PITCH)
                                    + legs.tibia_length * math.cos(NOMINAL_HIP_PITCH + NOMINAL_KNEE))
