@@ -25,8 +25,8 @@ from .yaw_conditions import foot_terms, yaw_conditions
 YAW_TOLERANCE = 1e-7  #: rad: a planted foot's yaw in every returned posture (10 nm at the toe)
 _CONDITION_TOLERANCE = 1e-12  #: m: |f| (≈ 5e-12 rad of yaw) at which the completion stops
 #: m: |f| from which one more Newton step is taken unchecked (quadratic convergence leaves
-#: ~|f|²/|k| ≈ 1e-12 m); :meth:`PostureSurface.at` checks the yaws of the posture itself
-_LAST_STEP = 5e-7
+#: ~|f|²/|k| ≈ 1e-9 m, 1e-8 rad); :meth:`PostureSurface.at` checks the yaws of the posture itself
+_LAST_STEP = 2e-5
 _ITERATIONS = 8
 
 
