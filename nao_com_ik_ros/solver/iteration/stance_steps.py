@@ -1,9 +1,13 @@
 """The stance modes' first-order model and the two steps taken on it (section 2).
 
 At a posture of a stance (``planted_surface``: a function of the torso position p alone)
-:class:`Linearisation` takes the COM X_c(p) and the constraints g(p) ≤ 0 (joint limits and
-reach, ``StancePostures.values``) with their Jacobians by forward differences (each probe
-a posture of its own, planted ones completed to hold the feet's yaws). On it:
+:class:`Linearisation` takes the COM X_c(p) and the constraints g(p) ≤ 0 (joint limits in
+the smooth form of ``leg_linearisation``, reach and, planted, h's limits) with their
+Jacobians in closed form: the legs' (``leg_linearisation``) with the frames held, and, in
+planted mode, the completion's (ψ, h) by implicit differentiation, ∂(ψ, h)/∂p = −J_q⁻¹·J_p
+of the yaw conditions, through ∂/∂ψ in closed form (the torso turning about W's z is, to a
+leg, a torso shift of e_z × (A − p), and turns the COM about p) and ∂/∂h by one difference.
+On it:
 
     z = argmin ‖r + A·z‖² + λs‖z‖²  s.t.  b + B·z ≤ 0          (:func:`qp_step`)
 
@@ -21,36 +25,61 @@ import numpy as np
 
 from ..numerics.small_systems import inverse_3x3 as _inverse
 from ..numerics.small_systems import solve_small as _solve_small
+from ..legs.leg_linearisation import linearise_legs, smooth_limits
 from ..stances.planted_surface import PostureSurface
-from ..stances.stance_postures import StanceEvaluation
+from ..stances.stance_postures import StanceEvaluation, StancePostures
 
 LIMIT_MARGIN = 1e-9  #: rad (m for reach) kept inside a bound by a correction
-PROBE = 1e-6  #: forward-difference step (m, rad)
+PROBE = 1e-6  #: rad: the difference in h
+
+
+def limits(ps: StancePostures, ev: StanceEvaluation) -> list[float]:
+    """g at ``ev``: the legs' limits in the smooth form (22) and, planted, h's (2)."""
+    g = smooth_limits(ps.sm.legs, ev.legs)
+    if ps.planted:
+        g += [ev.hyp - ps.sm.hyp_upper, ps.sm.hyp_lower - ev.hyp]
+    return g
 
 
 class Linearisation:
-    """COM and constraints and their gradients in p at one posture (forward differences)."""
+    """COM and constraints and their gradients in p at one posture (module doc)."""
 
     def __init__(self, surface: PostureSurface, ev: StanceEvaluation) -> None:
         ps = surface.ps
-        c0 = np.array(ev.com)
-        g0 = np.array(ps.values(ev))
-        jc = np.empty((3, 3))
-        jg = np.empty((len(g0), 3))
-        for k in range(3):
-            step = PROBE
-            for _ in range(2):
-                p = list(ev.p)
-                p[k] += step
-                probe = surface.at(p, near=ev)
-                if probe.legs[0].reach_excess <= 0.0 and probe.legs[1].reach_excess <= 0.0 \
-                        and probe.violation != math.inf:
-                    break
-                step = -step
-            jc[:, k] = (np.array(probe.com) - c0) / step
-            jg[:, k] = (np.array(ps.values(probe)) - g0) / step
-        self.ev, self.com, self.g, self.jc, self.jg = ev, c0, g0, jc, jg
-        self.rows = jg.tolist()  #: the constraint gradients by rows, as floats
+        sm = ps.sm
+        p = ev.p
+        jc, jg, _, shares = linearise_legs(sm.leg_gradients, ev.frames, p, ev.legs, 1.0 / sm.mass,
+                                           sm.nominal_jacobian)
+        g0 = limits(ps, ev)
+        if ps.planted:
+            (_, _), (gl, gr) = surface.conditions(p, ev.psi, ev.hyp)
+            det = gl[3] * gr[4] - gl[4] * gr[3]
+            i00, i01, i10, i11 = gr[4] / det, -gl[4] / det, -gr[3] / det, gl[3] / det
+            s_psi = [-(i00 * gl[k] + i01 * gr[k]) for k in range(3)]
+            s_h = [-(i10 * gl[k] + i11 * gr[k]) for k in range(3)]
+            # ∂/∂ψ: leg i sees a torso shift t_i = e_z × (A_i − p); the COM turns about p
+            c = ev.com
+            dc_psi = [-(c[1] - p[1]), c[0] - p[0], 0.0]
+            dg_psi = [0.0] * 24
+            for i, ankle in enumerate(ps.ankles):
+                t = (-(ankle[1] - p[1]), ankle[0] - p[0], 0.0)
+                for r in (5 * i, 5 * i + 1, 5 * i + 2, 5 * i + 3, 5 * i + 4,
+                          10 + 5 * i, 11 + 5 * i, 12 + 5 * i, 13 + 5 * i, 14 + 5 * i, 20 + i):
+                    row = jg[r]
+                    dg_psi[r] = row[0] * t[0] + row[1] * t[1]
+                for k, row in enumerate(shares[i]):
+                    dc_psi[k] += row[0] * t[0] + row[1] * t[1]
+            # ∂/∂h: one posture with h moved, its frames with it
+            probe = ps.evaluate((p[0], p[1], p[2], ev.psi, ev.hyp + PROBE))
+            gh = limits(ps, probe)
+            dg_h = [(a - b) / PROBE for a, b in zip(gh, g0)]
+            dc_h = [(probe.com[k] - c[k]) / PROBE for k in range(3)]
+            jg = jg + [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+            jg = [[row[k] + a * s_psi[k] + b * s_h[k] for k in range(3)] for row, a, b in zip(jg, dg_psi, dg_h)]
+            jc = [[row[k] + a * s_psi[k] + b * s_h[k] for k in range(3)] for row, a, b in zip(jc, dc_psi, dc_h)]
+        self.ev, self.com, self.g = ev, np.array(ev.com), np.array(g0)
+        self.jc, self.jg = np.array(jc), np.array(jg)
+        self.rows = jg  #: the constraint gradients by rows, as floats
 
 
 def qp_step(a: np.ndarray, r: np.ndarray, b: np.ndarray, bg: np.ndarray, damping: float) -> np.ndarray:
@@ -112,8 +141,7 @@ def restore_step(surface: PostureSurface, ev: StanceEvaluation,
                  lin: Linearisation) -> Optional[StanceEvaluation]:
     """One least-norm step from ``ev`` onto the violated constraints along ``lin``'s
     gradients (the paper's clamp, on the torso position)."""
-    ps = surface.ps
-    g = ps.values(ev)
+    g = limits(surface.ps, ev)
     violated = [i for i in (20, 21) if g[i] > 0.0] or [i for i, v in enumerate(g) if v > 0.0]
     if not violated:
         return ev

@@ -90,6 +90,7 @@ class StanceModes:
         self.geometry = StanceGeometry(self.sm)  #: proofs that a stance has no posture
         self.verdicts = StanceVerdicts(self.sm, self.geometry)  #: decides a stance before any projection
         self.nominal_h = self._nominal_inverse_jacobian()
+        self.sm.nominal_jacobian = np.linalg.inv(np.reshape(self.nominal_h, (3, 3))).tolist()
 
     # ------------------------------------------------------------------ public
 

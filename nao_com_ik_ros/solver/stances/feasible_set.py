@@ -24,6 +24,7 @@ import numpy as np
 
 from ..numerics.small_systems import solve_small as _solve_small
 from ..legs.leg_derivatives import scalar_leg_gradients
+from ..legs.leg_linearisation import linearise_legs, smooth_limits
 from ..legs.leg_kinematics import LegBodies, LegFrame, LegSolution, leg_frame, scalar_leg_solver
 
 Vector = tuple[float, float, float]
@@ -33,7 +34,6 @@ LIMIT_MARGIN = 1e-9  #: rad kept inside a bound after a correction, so outputs n
 REACH_MARGIN = 1e-10  #: m kept inside full stretch after a correction
 BINDING_TOLERANCE = 1e-4  #: rad (or 0.1 mm of reach) within which a constraint binds in a result
 PROBE_STEP = 1e-6  #: m, forward-difference step of the batch's linearisation and clamp
-_STRETCHED = 1e-6  #: m from full stretch within which a leg counts as straight
 _FAR_OUT = 1e-4  #: m out of reach beyond which a correction restores the reach alone
 
 
@@ -148,34 +148,10 @@ class TorsoSpace:
         return Evaluation(p, legs, worst, binding)
 
     def values(self, ev: Evaluation) -> list[float]:
-        """g(p) of the module doc, > 0 where violated, in a form that stays smooth at full
-        stretch (what :meth:`linearise` differentiates).
-
-        Hip pitch is θ − β and ankle pitch φ − θ − γ, with θ the hip–ankle line's pitch and
-        β, γ the thigh–line and tibia–line angles of the leg's triangle: β and γ grow like
-        √(stretch left), so the pitch limits curve infinitely sharply onto the reach sphere.
-        Their constraints are kept in the equivalent form u·|u| ≶ β² (u = θ − bound, and
-        likewise for the ankle), which is smooth there: same sign, same zero set, units rad².
-        """
-        if ev.g is not None:
-            return ev.g
-        out_upper, out_lower, reach = [], [], []
-        for leg, sol in zip(self.legs, ev.legs):
-            l1, l2 = leg.thigh, leg.tibia
-            lo, hi = leg.lower, leg.upper
-            s = min(l1 + l2 + sol.reach_excess, l1 + l2)
-            beta = math.acos(max(-1.0, min(1.0, (l1 * l1 + s * s - l2 * l2) / (2.0 * l1 * s))))
-            gamma = math.acos(max(-1.0, min(1.0, (l2 * l2 + s * s - l1 * l1) / (2.0 * l2 * s))))
-            theta = sol.pitch + beta
-            phi = sol.pitch + sol.knee + sol.ankle_pitch
-            u_hi, u_lo = theta - hi[1], theta - lo[1]
-            a_hi, a_lo = phi - theta - hi[3], phi - theta - lo[3]
-            out_upper += [sol.roll - hi[0], u_hi * abs(u_hi) - beta * beta, sol.knee - hi[2],
-                          a_hi * abs(a_hi) - gamma * gamma, sol.ankle_roll - hi[4]]
-            out_lower += [lo[0] - sol.roll, beta * beta - u_lo * abs(u_lo), lo[2] - sol.knee,
-                          gamma * gamma - a_lo * abs(a_lo), lo[4] - sol.ankle_roll]
-            reach.append(sol.reach_excess)
-        ev.g = out_upper + out_lower + reach
+        """g(p) of the module doc, > 0 where violated, the pitch limits in the form that stays
+        smooth at full stretch (``leg_linearisation``; what :meth:`linearise` differentiates)."""
+        if ev.g is None:
+            ev.g = smooth_limits(self.legs, ev.legs)
         return ev.g
 
     # ------------------------------------------------------------------ first-order model
@@ -183,41 +159,11 @@ class TorsoSpace:
     def linearise(self, stance: Stance, ev: Evaluation,
                   nominal_jacobian: Optional[np.ndarray] = None) -> Linearisation:
         """COM, constraints and their gradients at a feasible p, in closed form
-        (``leg_derivatives``).
-
-        With a leg at full stretch the COM moves like √(distance) inwards from the reach
-        sphere, but smoothly along it: its response along the sphere's normal n is then
-        ``nominal_jacobian``'s (the model's ∂X_c/∂p), J = J_t·(I − n·nᵀ) + J_nominal·n·nᵀ,
-        J_t the closed form without the stretched leg's terms through s."""
-        com0 = self.com(stance, ev)
-        g0 = self.values(ev)
-        p = ev.p
-        slack = (-ev.legs[0].reach_excess, -ev.legs[1].reach_excess)
-        straight = 0 if slack[0] <= slack[1] else 1
-        stretched = slack[straight] < _STRETCHED and nominal_jacobian is not None
-        jac = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
-        upper, lower, reach = [], [], []
-        k = self.inverse_mass
-        for i, (gradients, frame, sol) in enumerate(zip(self._leg_gradients, stance.frames, ev.legs)):
-            up, lo, normal, moment, along_s = gradients(frame, p, sol)
-            upper += up
-            lower += lo
-            reach.append(normal)
-            through_s = 0.0 if stretched and i == straight else k
-            for row, dm, c in zip(jac, moment, along_s):
-                c *= through_s
-                row[0] += k * dm[0] + c * normal[0]
-                row[1] += k * dm[1] + c * normal[1]
-                row[2] += k * dm[2] + c * normal[2]
-        if stretched:
-            n = reach[straight]  # outwards, unit
-            along = (nominal_jacobian @ np.array(n)).tolist()
-            for row, a in zip(jac, along):
-                dot = row[0] * n[0] + row[1] * n[1] + row[2] * n[2]
-                row[0] += (a - dot) * n[0]
-                row[1] += (a - dot) * n[1]
-                row[2] += (a - dot) * n[2]
-        return Linearisation(com0, jac, list(g0), upper + lower + reach, stretched)
+        (``leg_linearisation``; at full stretch the COM's response along the reach sphere's
+        normal is ``nominal_jacobian``'s)."""
+        jac, rows, stretched, _ = linearise_legs(self._leg_gradients, stance.frames, ev.p, ev.legs,
+                                                 self.inverse_mass, nominal_jacobian)
+        return Linearisation(self.com(stance, ev), jac, list(self.values(ev)), rows, stretched)
 
     def correct(self, stance: Stance, ev: Evaluation, gradients: list[list[float]],
                 steps: int = 5) -> Optional[Evaluation]:

@@ -29,6 +29,7 @@ import numpy as np
 from ...kinematics.forward_kinematics import body_poses, com_in_torso, mass_moment
 from ...kinematics.rotations import rpy_entries
 from ...model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES, NaoModel
+from ..legs.leg_derivatives import scalar_leg_gradients
 from ..legs.leg_kinematics import LegBodies, LegFrame, LegSolution, leg_frame, scalar_leg_solver
 
 #: The nominal bent-knee stance (rad), as the paper's solver's.
@@ -92,6 +93,10 @@ class StanceModel:
         self.legs = (LegBodies.from_model(model, "L"), LegBodies.from_model(model, "R"))
         #: ``solve_leg`` on floats, each leg's constants bound once (the same result to the bit)
         self.leg_solvers = (scalar_leg_solver(self.legs[0]), scalar_leg_solver(self.legs[1]))
+        self.leg_gradients = (scalar_leg_gradients(self.legs[0]), scalar_leg_gradients(self.legs[1]))
+        #: ∂X_c/∂p at the nominal stance (by rows; set by the solver that works it out): the
+        #: COM's response along a stretched leg (``leg_linearisation``)
+        self.nominal_jacobian: Optional[list[list[float]]] = None
         self.mass = model.total_mass
         hyp = model.joints["LHipYawPitch"]
         self.hyp_lower, self.hyp_upper = hyp.lower, hyp.upper
@@ -175,6 +180,7 @@ class StancePostures:
         self.constraint_count = 24 if planted else 22
         # R = Rz(ψ)·R₀: fixed with free feet, turned by ψ alone when planted
         self._r0 = rpy_entries(roll, pitch, 0.0 if planted else yaw)
+        self._fixed = None if planted else self._frames(self._r0, hyp)  # free feet: frames once
 
     def _pelvis(self, h: float) -> tuple:
         """Per leg (HipYawPitch T→P as 9 floats or None, hip in P), and the pelvis bodies'
@@ -199,6 +205,12 @@ class StancePostures:
         return (float(p[0]), float(p[1]), float(p[2]), float(psi), float(hyp)) if self.planted else \
             (float(p[0]), float(p[1]), float(p[2]))
 
+    def _frames(self, r: tuple[float, ...], h: float) -> tuple[tuple[LegFrame, LegFrame], tuple[float, float, float]]:
+        """Both legs' frames at torso rotation ``r`` and HipYawPitch h, and the pelvis bodies' moment."""
+        per_leg, moment = self._pelvis(h)
+        return (leg_frame(r, self.ankles[0], per_leg[0][0], per_leg[0][1]),
+                leg_frame(r, self.ankles[1], per_leg[1][0], per_leg[1][1])), moment
+
     def evaluate(self, u: Sequence[float]) -> StanceEvaluation:
         px, py, pz = u[0], u[1], u[2]
         if self.planted:
@@ -207,13 +219,12 @@ class StancePostures:
             a0, a1, a2, b0, b1, b2, z0, z1, z2 = self._r0
             r = (c * a0 - s * b0, c * a1 - s * b1, c * a2 - s * b2, s * a0 + c * b0, s * a1 + c * b1, s * a2 + c * b2,
                  z0, z1, z2)
+            frames, (qx, qy, qz) = self._frames(r, h)
         else:
             psi, h = self.fixed_yaw, self.fixed_hyp
             r = self._r0
-        per_leg, (qx, qy, qz) = self._pelvis(h)
+            frames, (qx, qy, qz) = self._fixed
         solve_left, solve_right = self.sm.leg_solvers
-        frames = (leg_frame(r, self.ankles[0], per_leg[0][0], per_leg[0][1]),
-                  leg_frame(r, self.ankles[1], per_leg[1][0], per_leg[1][1]))
         left, right = solve_left(frames[0], px, py, pz), solve_right(frames[1], px, py, pz)
         fx, fy, fz = self.fixed_moment
         fx, fy, fz = fx + qx, fy + qy, fz + qz
