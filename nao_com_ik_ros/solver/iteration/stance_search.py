@@ -58,7 +58,7 @@ class StanceRun:
         self.history: list[float] = []
         self.stalled = False
         self.h: Optional[tuple[float, ...]] = None
-        self.state: Optional[tuple] = None  #: (stance key, H, chord) for a warm start
+        self.state: Optional[tuple] = None  #: (stance key, H, ∂(ψ, h)/∂p) for a warm start
 
     def _check_deadline(self) -> None:
         if self.best is not None and time.perf_counter() > self.deadline:

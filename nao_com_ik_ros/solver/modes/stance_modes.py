@@ -21,7 +21,8 @@ A solve iterates on the torso position p only, as the paper's does; in planted m
 posture looked at is completed by the (ψ, h) that hold the feet's yaws
 (``planted_surface``), so the planted postures are a 3-D surface over p like the paper's:
 
-1. a feasible start: the torso placed by eq. 8 from the nominal bent-knee posture; if a
+1. a feasible start: the torso placed by eq. 8 from the nominal bent-knee posture, with
+   the legs' response to where the ankles are (``torso_update``); if a
    joint or a leg's reach is violated there (or at the nominal torso position and a few
    heights), Newton steps along the violated constraints' gradients bring it inside, else
    :class:`InfeasibleStanceError` names the field (``other_ankle`` or ``ankle_distance``
@@ -37,9 +38,9 @@ posture looked at is completed by the (ψ, h) that hold the feet's yaws
 2. the free descent: p ← p + H·(X_tc − X_c) (eq. 8), H ≈ (∂X_c/∂p)⁻¹ from the model at a
    nominal stance, refined by Broyden's update after every pass;
 3. where a step would leave the feasible set or stops lowering the error, the constrained
-   search (``stance_search``; its model and steps in ``stance_steps``): linearise the COM and the constraints
-   g(p) ≤ 0 (forward differences), take
-   section 2's damped least-squares step within the linearised limits (a small
+   search (``stance_search``; its model and steps in ``stance_steps``): linearise the COM
+   and the constraints g(p) ≤ 0 in closed form, take section 2's damped least-squares
+   step within the linearised limits (a small
    active-set QP), pull the result back onto the limits along the linearised constraints
    (the paper's clamp, generalised), and keep it only if the error falls (else halve it).
    It ends at the tolerance (converged) or at a constrained optimum (unreachable: the
@@ -121,21 +122,18 @@ class StanceModes:
             raise refusal
         key = (planted, rpy[0], rpy[1], spec.ankles, yaw_targets)
         p0, guess, h0 = self._start(ps, goal, psi0, initial)
-        chord = None
-        if h0 is not None:  # a warm start of the same stance: its H and chord carry over
+        if h0 is not None:  # a warm start of the same stance: its H and ∂(ψ, h)/∂p carry over
             if h0[0] == key:
-                h0, chord = h0[1], h0[2]
+                h0, surface.sensitivity = h0[1], h0[2]
             else:
                 h0 = None
-        if chord is not None:
-            surface.chord = chord
         run = StanceRun(surface, solver.tolerance, budget, deadline, checkpoint)
         ev = self._feasible_start(surface, p0, guess, spec, rpy)
         try:
             descend(run, ev, self.nominal_h if h0 is None else h0)
         except OutOfTime:
             pass  # the best posture so far, not final (run.stalled stays False)
-        run.state = (key, run.h, surface.chord) if run.h is not None else None
+        run.state = (key, run.h, surface.sensitivity) if run.h is not None else None
         if initial is not None and run.stalled:
             # as the paper's solver: an unreachable verdict and its posture are the request's
             # alone, the cold solve's with the same pass budget (and no deadline)

@@ -46,12 +46,12 @@ class PostureSurface:
         self.checkpoint: Optional[Callable[[], None]] = None
 
     @property
-    def chord(self) -> tuple:
+    def sensitivity(self) -> tuple:
         """∂(ψ, h)/∂p at the last completed posture (carried to a warm-started solve)."""
         return self._s
 
-    @chord.setter
-    def chord(self, value: tuple) -> None:
+    @sensitivity.setter
+    def sensitivity(self, value: tuple) -> None:
         self._s = value
 
     def conditions(self, p: Sequence[float], psi: float, h: float) -> tuple:

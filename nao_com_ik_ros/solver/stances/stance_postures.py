@@ -36,16 +36,6 @@ from ..legs.leg_kinematics import LegBodies, LegFrame, LegSolution, leg_frame, s
 NOMINAL_HIP_PITCH, NOMINAL_KNEE, NOMINAL_ANKLE_PITCH = -0.45, 0.9, -0.45
 
 
-def _axis_rotation(axis: Sequence[float], angle: float) -> tuple[float, ...]:
-    """Rodrigues (eq. 3) as 9 floats, row-major: rotation by ``angle`` about unit ``axis``."""
-    x, y, z = axis
-    c, s = math.cos(angle), math.sin(angle)
-    v = 1.0 - c
-    return (x * x * v + c, x * y * v - z * s, x * z * v + y * s,
-            y * x * v + z * s, y * y * v + c, y * z * v - x * s,
-            z * x * v - y * s, z * y * v + x * s, z * z * v + c)
-
-
 def foot_yaw(frame: LegFrame, sol: LegSolution) -> float:
     """Yaw of the sole about W's z: the foot's x axis Mᵀ·Rx(roll)·Ry(φ)·e_x in W."""
     phi = sol.pitch + sol.knee + sol.ankle_pitch

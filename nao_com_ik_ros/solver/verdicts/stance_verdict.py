@@ -19,10 +19,11 @@ nor the nominal torso position is a posture; ``_blame`` asks for its variants):
    ``stance_refusal_check.refusal_check`` solves 4,000 random requests, half of them absurd,
    and searches every refused stance again (a sampler far denser than any here, then 40
    projection steps from each of its 16 nearest samples and 5 nominal torso heights). With
-   the thresholds here (seed 79): of 1,629 refusals it found a posture for 6 (0.37 %):
-   none of 1,138 proved, none of 36 sampled, 1 of 258 zoomed in, 5 of 197 refused by the
-   projections after an undecided verdict. Lower thresholds refused postures: 2 of 216 at
-   FAR_MISS = 0.25, 3 of 229 at FAR_REFINED = 0.05.
+   the thresholds here (seed 79): of 1,071 refusals not for overlapping soles it found a
+   posture for 1 (0.09 %): none of 765 proved, none of 18 sampled, none of 107 zoomed in,
+   1 of 181 refused by the projections after an undecided verdict. Lower thresholds refused
+   postures: 2 of 216 at FAR_MISS = 0.25; at FAR_REFINED = 0.12, 3 of 20,000 stances built
+   around a posture (``test_stance_verdict``'s), zoomed misses of 0.13–0.15 rad.
 
 Anything else is undecided (``Verdict(None, None, near=…)``): the caller projects from
 its tries, then from the nearest samples, then takes a closer look (:meth:`closer_look`:
@@ -43,7 +44,7 @@ from .stance_witness import Candidate, PostureSampler
 #: rad: a sampler's nearest miss this far from fitting refuses the stance (measured: module doc)
 FAR_MISS = 0.6
 CLOSER_FREE, CLOSER_PLANTED = (17, 13, 9), (13, 10, 6, 30)  #: the closer look's grids
-FAR_REFINED = 0.12  #: rad: the same after zooming in on the nearest samples (measured likewise)
+FAR_REFINED = 0.2  #: rad: the same after zooming in on the nearest samples (measured likewise)
 REFINE_LEVELS = 3  #: levels of ``PostureSampler.refine``
 CLOSER_STARTS = 10  #: the closer look's least violating grid samples handed back as starts
 NEAR_STEPS = 8  #: projection steps from each of those starts
