@@ -21,13 +21,12 @@ import numpy as np
 
 from ..iteration.torso_update import broyden_update, placement_for_stance, torso_shift
 from ..numerics.array_ops import ARRAY
-from ..stances.planted_surface import YAW_TOLERANCE
+from ..stances.planted_surface import LAST_STEP, YAW_TOLERANCE
 from ..stances.yaw_conditions import foot_terms, yaw_conditions
 from ..stances.stance_postures import StanceModel
 from .stance_rows import RowPostures, evaluate_rows, rotations, wrap_rows
 
 _NEWTON_STEPS = 6  #: Newton steps of a completion
-_LAST_STEP = 5e-7  #: m: |f| from which the last Newton step is taken unchecked (``planted_surface``)
 
 
 class Descent(NamedTuple):
@@ -64,7 +63,8 @@ class _Stance(NamedTuple):
                              terms=_rows_of(self.terms, keep))
 
     def at(self, p: np.ndarray, psi: np.ndarray, h: np.ndarray) -> RowPostures:
-        return evaluate_rows(self.sm, self.roll, self.pitch, self.ankles, self.fixed, p, psi, h, self.planted)
+        return evaluate_rows(self.sm, self.roll, self.pitch, self.ankles, self.fixed, p, psi, h, self.planted,
+                             self.terms[0] if self.terms else None)
 
     def yaw_errors(self, yaw: np.ndarray) -> np.ndarray:
         return wrap_rows(yaw - self.targets)
@@ -97,7 +97,7 @@ def _complete(stance: _Stance, p: np.ndarray, psi: np.ndarray,
     for _ in range(_NEWTON_STEPS):
         dpsi, dh, size, sens = stance.newton(p, psi, h)
         psi, h = psi - dpsi, h - dh
-        if not (size > _LAST_STEP).any():
+        if not (size > LAST_STEP).any():
             break
     posture = stance.at(p, psi, h)
     held = np.all(np.abs(stance.yaw_errors(posture.yaw)) <= YAW_TOLERANCE, axis=1)
@@ -135,6 +135,8 @@ def descend(sm: StanceModel, target: np.ndarray, roll: np.ndarray, pitch: np.nda
 
     def keep(mask: np.ndarray) -> None:
         nonlocal rows, stance, target, p, psi, h, posture, error, com, passes, hm, sens
+        if mask.all():
+            return
         rows, stance, target, p, psi, h = rows[mask], stance.take(mask), target[mask], p[mask], psi[mask], h[mask]
         posture = _take(posture, mask)
         error, com, passes, hm = error[mask], com[mask], passes[mask], tuple(v[mask] for v in hm)

@@ -8,7 +8,7 @@ h) is inside its limits with both ankles in reach.
 """
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import NamedTuple, Optional
 
 import numpy as np
 
@@ -25,6 +25,14 @@ class RowPostures(NamedTuple):
     com: np.ndarray  #: (N, 3) m in W
     yaw: np.ndarray  #: (N, 2) (left, right) foot yaw (rad)
     feasible: np.ndarray  #: (N,) every joint inside its limits, both ankles in reach
+
+
+def turned(r0: tuple, psi: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Rz(ψ)·R₀ per row, R₀'s 9 entries (row-major) given."""
+    c, s = np.cos(psi), np.sin(psi)
+    a0, a1, a2, b0, b1, b2, z0, z1, z2 = r0
+    return (c * a0 - s * b0, c * a1 - s * b1, c * a2 - s * b2, s * a0 + c * b0, s * a1 + c * b1, s * a2 + c * b2,
+            z0, z1, z2)
 
 
 def rotations(roll: np.ndarray, pitch: np.ndarray, psi: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -76,9 +84,10 @@ def foot_yaws(frame: LegFrame, sol: LegSolution) -> np.ndarray:
 
 def evaluate_rows(sm: StanceModel, roll: np.ndarray, pitch: np.ndarray, ankles: tuple[np.ndarray, np.ndarray],
                   fixed_moment: tuple[float, float, float], p: np.ndarray, psi: np.ndarray, h: np.ndarray,
-                  planted: bool) -> RowPostures:
-    """The postures at torso positions ``p`` (N, 3), torso yaws ``psi`` and HipYawPitch ``h``."""
-    r = rotations(roll, pitch, psi)
+                  planted: bool, r0: Optional[tuple] = None) -> RowPostures:
+    """The postures at torso positions ``p`` (N, 3), torso yaws ``psi`` and HipYawPitch ``h``
+    (``r0``: Ry(θ)·Rx(φ) per row, if worked out already)."""
+    r = rotations(roll, pitch, psi) if r0 is None else turned(r0, psi)
     frames, (qx, qy, qz) = _frames(sm, r, ankles, h)
     px, py, pz = p[:, 0], p[:, 1], p[:, 2]
     legs = tuple(solve_leg(leg, fr, px, py, pz, ARRAY) for leg, fr in zip(sm.legs, frames))
@@ -91,7 +100,7 @@ def evaluate_rows(sm: StanceModel, roll: np.ndarray, pitch: np.ndarray, ankles: 
     yaw = np.stack([foot_yaws(frames[0], legs[0]), foot_yaws(frames[1], legs[1])], -1)
     angles = np.stack([a for sol in legs for a in sol[:5]], -1)
     feasible = ((legs[0].reach_excess <= 0.0) & (legs[1].reach_excess <= 0.0)
-                & np.all((angles >= np.array(sm.lower)) & (angles <= np.array(sm.upper)), axis=1))
+                & np.all((angles >= sm.lower_array) & (angles <= sm.upper_array), axis=1))
     if planted:
         feasible &= (h >= sm.hyp_lower) & (h <= sm.hyp_upper)
     return RowPostures(legs, tuple(frames), com, yaw, feasible)

@@ -26,7 +26,7 @@ YAW_TOLERANCE = 1e-7  #: rad: a planted foot's yaw in every returned posture (10
 _CONDITION_TOLERANCE = 1e-12  #: m: |f| (≈ 5e-12 rad of yaw) at which the completion stops
 #: m: |f| from which one more Newton step is taken unchecked (quadratic convergence leaves
 #: ~|f|²/|k| ≈ 1e-9 m, 1e-8 rad); :meth:`PostureSurface.at` checks the yaws of the posture itself
-_LAST_STEP = 2e-5
+LAST_STEP = 2e-5
 _ITERATIONS = 8
 
 
@@ -60,7 +60,7 @@ class PostureSurface:
 
     def _solve(self, p: Sequence[float], psi: float, h: float, trust: bool = False) -> Optional[tuple[float, float]]:
         """Newton's method on (f_L, f_R) = 0 from (ψ, h); on success ∂(ψ, h)/∂p is kept.
-        ``trust``: the last step, from |f| ≤ ``_LAST_STEP``, is not checked here."""
+        ``trust``: the last step, from |f| ≤ ``LAST_STEP``, is not checked here."""
         previous = math.inf
         for _ in range(_ITERATIONS):
             (fl, fr), (gl, gr) = self.conditions(p, psi, h)
@@ -72,7 +72,7 @@ class PostureSurface:
             size = max(abs(fl), abs(fr))
             if size > previous or not math.isfinite(size):
                 return None
-            last = size <= _CONDITION_TOLERANCE or (trust and size <= _LAST_STEP)
+            last = size <= _CONDITION_TOLERANCE or (trust and size <= LAST_STEP)
             if last:
                 # implicit differentiation: ∂(ψ, h)/∂p = −J_q⁻¹·J_p
                 self._s = (-(i00 * gl[0] + i01 * gr[0]), -(i00 * gl[1] + i01 * gr[1]), -(i00 * gl[2] + i01 * gr[2]),

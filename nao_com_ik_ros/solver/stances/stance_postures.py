@@ -93,6 +93,7 @@ class StanceModel:
         self.names = self.legs[0].names + self.legs[1].names
         self.lower = self.legs[0].lower + self.legs[1].lower
         self.upper = self.legs[0].upper + self.legs[1].upper
+        self.lower_array, self.upper_array = np.array(self.lower), np.array(self.upper)
         self._moments: dict[tuple[float, ...], tuple[float, float, float]] = {}
         self._zero_moment: Optional[tuple[float, float, float]] = None
         self.hip_origins = tuple(tuple(float(v) for v in leg.hip_origin) for leg in self.legs)
