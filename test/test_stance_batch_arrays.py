@@ -66,3 +66,32 @@ def test_the_other_foot_yaw_may_differ_per_row():
     with pytest.raises(InvalidInputError) as e:
         SOLVER.solve_batch(coms, rpys, feet="planted", other_ankle=others, other_foot_yaw=np.full(len(coms), 4.0))
     assert e.value.field == "other_foot_yaw"
+
+
+def test_the_support_may_differ_per_row():
+    """Left and right single supports in one batch: each row is its single solve's posture
+    of its own stance, and a bad support names the field (and the row)."""
+    targets = random_stance_targets("v40", "single", 30, seed=7)
+    coms = np.array([t.com for t in targets])
+    rpys = np.array([t.torso_rpy for t in targets])
+    others = np.array([t.spec.other_ankle for t in targets])
+    yaws = np.array([t.spec.other_foot_yaw for t in targets])
+    supports = [t.spec.support for t in targets]
+    assert {"left", "right"} <= set(supports)
+    b = SOLVER.solve_batch(coms, rpys, feet="planted", support=supports, other_ankle=others, other_foot_yaw=yaws)
+    assert list(b.support) == supports
+    for i in range(len(coms)):
+        single = SOLVER.solve(coms[i], rpys[i], feet="planted", support=supports[i], other_ankle=others[i],
+                              other_foot_yaw=yaws[i])
+        assert b.status[i] == single.status.value == "converged"
+        np.testing.assert_allclose(b.joint_positions[i], [single.joint_positions[n] for n in b.joint_names],
+                                   atol=1e-6)
+        assert b.support_margin[i] == pytest.approx(single.support_margin, abs=1e-9)
+        ankles = {"L": (0.0, 0.0, 0.0), "R": tuple(others[i])} if supports[i] == "left" else {
+            "R": (0.0, 0.0, 0.0), "L": tuple(others[i])}
+        assert_stance_result(SOLVER, _row(b, i, coms[i], "planted", supports[i], ankles), "planted", supports[i],
+                             others[i], yaws[i])
+    for bad in (supports[:-1], supports[:-1] + ["up"]):
+        with pytest.raises(InvalidInputError) as e:
+            SOLVER.solve_batch(coms, rpys, feet="planted", support=bad, other_ankle=others, other_foot_yaw=yaws)
+        assert e.value.field == "support"

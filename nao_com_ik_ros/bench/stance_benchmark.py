@@ -29,6 +29,7 @@ from ..solver.stances.stance_spec import StanceSpec, stance_spec
 from .stance_refusal_check import refusal_kind
 
 KINDS = ("paper", "planted", "step", "single")
+_BATCH_REPEATS = 7  #: batches timed per kind (the best counts: the machine's load only slows one down)
 
 
 class StanceTarget(NamedTuple):
@@ -208,37 +209,30 @@ def run_stance_benchmark(model: str = "v40", targets: int = 200, seed: int = 1, 
 
 
 def _batch_figures(solver, rows: dict, size: int = 2000) -> dict:
-    """Each kind's targets tiled to ``size`` rows and solved by ``solve_batch`` (other ankle
-    and other foot's yaw per row), best of 3. A batch takes one ``support``: the single-
-    support kind (left and right) is solved in one batch per side."""
+    """Each kind's targets tiled to ``size`` rows and solved by one ``solve_batch`` (other
+    ankle, other foot's yaw and, single support, the support per row), best of
+    :data:`_BATCH_REPEATS`."""
     rates = {}
     for kind in KINDS:
-        tiled = [rows[kind][i % len(rows[kind])] for i in range(size)]
-        groups: dict = {}
-        for t in tiled:
-            kw = _solve_kwargs(t)
-            key = (kw.get("feet"), kw.get("support"))
-            groups.setdefault(key, []).append(t)
+        ts = [rows[kind][i % len(rows[kind])] for i in range(size)]
+        args = (np.array([t.com for t in ts]), np.array([t.torso_rpy for t in ts]))
+        if kind == "paper":
+            args += (np.array([-t.spec.other_ankle[1] for t in ts]),)
+            kw: dict = {}
+        else:
+            kw = dict(feet="planted", support=[t.spec.support for t in ts],
+                      other_foot_yaw=np.array([t.spec.other_foot_yaw for t in ts]),
+                      other_ankle=np.array([t.spec.other_ankle for t in ts]))
         best = math.inf
-        for _ in range(3):
-            elapsed = 0.0
-            for (feet, support), ts in groups.items():
-                coms = np.array([t.com for t in ts])
-                rpys = np.array([t.torso_rpy for t in ts])
-                start = time.perf_counter()
-                if feet is None:
-                    solver.solve_batch(coms, rpys, np.array([-t.spec.other_ankle[1] for t in ts]))
-                else:
-                    yaws = np.array([t.spec.other_foot_yaw for t in ts]) if feet == "planted" else None
-                    solver.solve_batch(coms, rpys, feet=feet, support=support, other_foot_yaw=yaws,
-                                       other_ankle=np.array([t.spec.other_ankle for t in ts]))
-                elapsed += time.perf_counter() - start
-            best = min(best, elapsed)
-        rates[kind] = {"solves_per_s": size / best, "batches": len(groups)}
+        for _ in range(_BATCH_REPEATS):
+            start = time.perf_counter()
+            solver.solve_batch(*args, **kw)
+            best = min(best, time.perf_counter() - start)
+        rates[kind] = {"solves_per_s": size / best}
     base = rates["paper"]["solves_per_s"]
-    print(f"  batch ({size} rows per kind, its {len(rows['paper'])} targets tiled; best of 3): " + "; ".join(
-        f"{kind} {r['solves_per_s']:,.0f}/s ({r['solves_per_s'] / base * 100:.1f} % of the paper mode's"
-        + (f", {r['batches']} batches" if r["batches"] > 1 else "") + ")" for kind, r in rates.items()))
+    print(f"  batch ({size} rows per kind, its {len(rows['paper'])} targets tiled; best of {_BATCH_REPEATS}): " + "; ".join(
+        f"{kind} {r['solves_per_s']:,.0f}/s ({r['solves_per_s'] / base * 100:.1f} % of the paper mode's)"
+        for kind, r in rates.items()))
     return rates
 
 

@@ -125,14 +125,16 @@ class ComIkSolver:
                                        started=started, checkpoint=checkpoint)
 
     def solve_batch(self, coms: Any, torso_rpys: Any, ankle_distances: Any = None, *, feet: str = "free",
-                    support: str = "double", other_ankle: Any = None,
+                    support: Any = "double", other_ankle: Any = None,
                     other_foot_yaw: Optional[float] = None) -> BatchResult:
         """Many targets at once: arrays (N, 3), (N, 3), (N,) (see ``batch``). Never fails
         as a whole for a row's sake: each row gets a status, ``infeasible_stance`` where
         no posture exists (holding the nominal posture). The stance keywords are
-        :meth:`solve`'s; ``other_ankle`` may be (3,) or (N, 3), ``ankle_distances`` and
-        ``other_foot_yaw`` one for all rows or (N,)."""
-        if (feet == "free" and support == "double" and other_ankle is None and other_foot_yaw is None
+        :meth:`solve`'s; ``support`` may be one for all rows or N (one per row),
+        ``other_ankle`` (3,) or (N, 3), ``ankle_distances`` and ``other_foot_yaw`` one for all
+        rows or (N,)."""
+        if (feet == "free" and isinstance(support, str) and support == "double" and other_ankle is None
+                and other_foot_yaw is None
                 and (ankle_distances is None or np.ndim(ankle_distances) > 0)):
             return solve_paper_batch(self.paper, coms, torso_rpys, ankle_distances)
         return solve_stance_batch(self.paper, lambda: self.stance_modes, coms, torso_rpys, ankle_distances,

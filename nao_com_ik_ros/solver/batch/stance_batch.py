@@ -1,6 +1,7 @@
 """Many targets in one stance mode: ``solve_batch`` with the stance keywords.
 
-One stance kind (``feet``, ``support``) for the whole batch; ``other_ankle`` may be one
+One ``feet`` mode for the whole batch; ``support`` one for all rows or one per row (N
+strings: a gait's left and right single supports in one batch); ``other_ankle`` one
 position for all rows or one per row ((N, 3)), ``ankle_distances`` and ``other_foot_yaw``
 likewise ((N,)).
 The paper's own stance goes to the paper's vectorised batch solver. Any other stance: from
@@ -24,7 +25,7 @@ from ...kinematics.rotations import rpy_to_matrix
 from ...model import LEG_JOINT_NAMES, NaoModel
 from ..results.result_types import BatchResult, SolveStatus
 from ..stances.stance_postures import NOMINAL_ANKLE_PITCH, NOMINAL_HIP_PITCH, NOMINAL_KNEE
-from ..stances.stance_spec import StanceSpec, stance_spec
+from ..stances.stance_spec import SUPPORT_MODES, StanceSpec, stance_spec
 from ..stances.sole_overlap import apart_rows
 from ..stances.support_polygon import stability_margin, support_polygon
 from ..stances.validation import finite_array
@@ -39,14 +40,15 @@ if TYPE_CHECKING:
 
 @dataclass
 class StanceBatchResult(BatchResult):
-    """:class:`BatchResult` with each row's stance fields: ``feet``, ``support``,
+    """:class:`BatchResult` with each row's stance fields: ``feet``, ``support`` (a string, or
+    (N,) strings when given per row),
     ``other_ankle`` (N, 3), ``torso_rpy`` (N, 3; planted: the yaw solved), ``foot_yaw``
     (N, 2) and ``support_margin`` (N,; NaN where the stance is infeasible). Both are worked
     out when first read: by FK for the paper's stance (the vectorised path), else from each
     row's result."""
 
     feet: str = "free"
-    support: str = "double"
+    support: Any = "double"
     other_ankle: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     torso_rpy: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     _foot_yaw: Optional[np.ndarray] = field(default=None, repr=False)
@@ -66,11 +68,12 @@ class StanceBatchResult(BatchResult):
                     self._foot_yaw[i], self._support_margin[i] = r.foot_yaw, r.support_margin
                 self._rows = None
             if self._arrays is not None:
-                rows, yaws, bearing, version, spec_of = self._arrays
+                rows, yaws, version, spec_of = self._arrays
                 for i, yaw in zip(rows.tolist(), yaws):
-                    ankles = dict(zip("LR", spec_of(i).ankles))
-                    polygon = support_polygon([(side, ankles[side][:2], yaw["LR".index(side)]) for side in bearing],
-                                              version)
+                    spec = spec_of(i)
+                    ankles = dict(zip("LR", spec.ankles))
+                    polygon = support_polygon([(side, ankles[side][:2], yaw["LR".index(side)])
+                                               for side in spec.bearing], version)
                     self._foot_yaw[i], self._support_margin[i] = yaw, stability_margin(self.com[i], polygon)
                 self._arrays = None
 
@@ -90,16 +93,16 @@ class StanceBatchResult(BatchResult):
 _VECTORISED_FROM = 16
 
 
-def _descend_on_arrays(modes: "StanceModes", spec0: StanceSpec, other: np.ndarray, other_yaw: np.ndarray,
-                       target: np.ndarray, rpy: np.ndarray) -> Descent:
+def _descend_on_arrays(modes: "StanceModes", spec0: StanceSpec, supports: np.ndarray, other: np.ndarray,
+                       other_yaw: np.ndarray, target: np.ndarray, rpy: np.ndarray) -> Descent:
     """The free descents of the rows whose stance passes the checks of geometry alone on
-    arrays (ankles within the legs' span, soles proved apart)."""
+    arrays (ankles within the legs' span, soles proved apart); ``supports`` (N,) each row's."""
     planted = spec0.feet == "planted"
-    support = np.zeros_like(other)
-    left, right = (other, support) if spec0.support == "right" else (support, other)
     n = len(other)
-    turned = np.broadcast_to(other_yaw, (n,))
-    t = np.stack([turned, np.zeros(n)] if spec0.support == "right" else [np.zeros(n), turned], -1)
+    on_right = (supports == "right")[:, None]  # the right foot at W's origin, the left the other
+    left, right = np.where(on_right, other, 0.0), np.where(on_right, 0.0, other)
+    turned = np.broadcast_to(other_yaw, (n,))[:, None]
+    t = np.where(on_right, np.concatenate([turned, np.zeros((n, 1))], 1), np.concatenate([np.zeros((n, 1)), turned], 1))
     psi = rpy[:, 2] if rpy.shape[1] == 3 else 0.5 * (t[:, 0] + t[:, 1])
     yaws = (t[:, 0], t[:, 1]) if planted else (psi, psi)
     legs = modes.solver.model.legs
@@ -115,26 +118,51 @@ def _descend_on_arrays(modes: "StanceModes", spec0: StanceSpec, other: np.ndarra
     return d._replace(rows=rows[d.rows])
 
 
-def _other_ankles(feet: str, support: str, ankle_distances: Any, other_ankle: Any, other_foot_yaw: Optional[float],
-                  n: int) -> tuple[np.ndarray, StanceSpec]:
+def _supports(support: Any, n: int) -> np.ndarray:
+    """Each row's support (N,), from one for all rows or one per row (each checked)."""
+    if isinstance(support, str):
+        return np.full(n, _choice_of(support))
+    try:
+        rows = [str(v) if isinstance(v, (str, np.str_)) else v for v in support]
+    except TypeError:
+        rows = None
+    if rows is None or len(rows) != n:
+        got = f"{len(rows)} values" if rows is not None else repr(support)
+        raise InvalidInputError("support", f"expected one of {', '.join(SUPPORT_MODES)} or {n} of them (one per row), "
+                                           f"got {got}")
+    for i, v in enumerate(rows):
+        if v not in SUPPORT_MODES:
+            raise InvalidInputError("support", f"row {i}: expected one of {', '.join(SUPPORT_MODES)}, got {v!r}")
+    return np.array(rows)
+
+
+def _choice_of(support: str) -> str:
+    return stance_spec("free", support, 0.1).support  # its check, naming the field
+
+
+def _other_ankles(feet: str, supports: np.ndarray, ankle_distances: Any, other_ankle: Any,
+                  other_foot_yaw: Optional[float], n: int) -> tuple[np.ndarray, StanceSpec]:
     """Each row's other ankle (N, 3), checked as ``stance_spec`` checks one (a bad row raises
-    its error), and the stance of the first row."""
+    its error; each support's rows by its rules), and the stance of the first row."""
     if other_ankle is not None:
         others = np.asarray(other_ankle, dtype=float)
         others = finite_array("other_ankle", np.broadcast_to(others, (n, 3)) if others.shape == (3,) else others,
                               (n, 3))
         x, y, z = others.T
-        bad = (z < 0.0) | ((np.hypot(x, y) < 1e-3) & (z < 0.05)) | ((z != 0.0) if support == "double" else False)
+        bad = (z < 0.0) | ((np.hypot(x, y) < 1e-3) & (z < 0.05)) | ((z != 0.0) & (supports == "double"))
         first = int(np.argmax(bad)) if bad.any() else 0
-        spec = stance_spec(feet, support, None, tuple(others[first].tolist()) if n else (0.0, -0.1, 0.0),
-                           other_foot_yaw)
+        spec = stance_spec(feet, str(supports[first]) if n else "double", None,
+                           tuple(others[first].tolist()) if n else (0.0, -0.1, 0.0), other_foot_yaw)
+        if bad.any():  # the row's own rules where the first bad one's did not raise
+            for i in np.flatnonzero(bad).tolist():
+                stance_spec(feet, str(supports[i]), None, tuple(others[i].tolist()), other_foot_yaw)
         return others, spec
     d = np.broadcast_to(np.asarray(0.1 if ankle_distances is None else ankle_distances, dtype=float), (n,))
     d = finite_array("ankle_distances", d, (n,))
     if (d <= 0).any():
         raise InvalidInputError("ankle_distances", f"must be > 0 (first bad row {int(np.argmax(d <= 0))})")
-    spec = stance_spec(feet, support, float(d[0]) if n else 0.1, None, other_foot_yaw)
-    return np.stack([np.zeros(n), d if support == "right" else -d, np.zeros(n)], -1), spec
+    spec = stance_spec(feet, str(supports[0]) if n else "double", float(d[0]) if n else 0.1, None, other_foot_yaw)
+    return np.stack([np.zeros(n), np.where(supports == "right", d, -d), np.zeros(n)], -1), spec
 
 
 def _nominal_row() -> list[float]:
@@ -144,7 +172,7 @@ def _nominal_row() -> list[float]:
 
 def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceModes"], coms: Any, torso_rpys: Any,
                        ankle_distances: Any = None, *,
-                       feet: str = "free", support: str = "double", other_ankle: Any = None,
+                       feet: str = "free", support: Any = "double", other_ankle: Any = None,
                        other_foot_yaw: Optional[float] = None) -> StanceBatchResult:
     """Solve N targets: ``coms`` (N, 3), ``torso_rpys`` (N, 3) — (N, 2) also in planted mode —
     and either ``ankle_distances`` (N,) or a scalar, or ``other_ankle`` (3,) or (N, 3).
@@ -158,23 +186,24 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
     rpy = finite_array("torso_rpys", rpy, (n, rpy.shape[1]))
     if other_ankle is not None and ankle_distances is not None:
         raise InvalidInputError("other_ankle", "give either ankle_distances or other_ankle, not both")
+    supports = _supports(support, n)
     if other_foot_yaw is not None and np.ndim(other_foot_yaw) == 1:  # one per row
         turned = finite_array("other_foot_yaw", other_foot_yaw, (n,))
         worst = int(np.argmax(np.abs(turned))) if n else 0
-        other, spec0 = _other_ankles(feet, support, ankle_distances, other_ankle,
+        other, spec0 = _other_ankles(feet, supports, ankle_distances, other_ankle,
                                      float(turned[worst]) if n else 0.0, n)  # its checks, on the widest
     else:
-        other, spec0 = _other_ankles(feet, support, ankle_distances, other_ankle, other_foot_yaw, n)
+        other, spec0 = _other_ankles(feet, supports, ankle_distances, other_ankle, other_foot_yaw, n)
         turned = np.full(n, spec0.other_foot_yaw)
     solved_rpy = np.zeros((n, 3))
     solved_rpy[:, :rpy.shape[1]] = rpy
-    if feet == "free" and support == "double" and np.all((other[:, 0] == 0.0) & (other[:, 1] < 0.0)):
+    if feet == "free" and np.all(supports == "double") and np.all((other[:, 0] == 0.0) & (other[:, 1] < 0.0)):
         b = solve_batch(solver, target, rpy, -other[:, 1])  # the paper's stance: its vectorised batch
         return StanceBatchResult(**{k: getattr(b, k) for k in BatchResult.__dataclass_fields__}, feet=feet,
-                                 support=support, other_ankle=other, torso_rpy=solved_rpy, _model=solver.model)
+                                 support=support if isinstance(support, str) else supports, other_ankle=other, torso_rpy=solved_rpy, _model=solver.model)
 
     def spec_of(i: int) -> StanceSpec:
-        return StanceSpec(feet, support, tuple(other[i].tolist()), float(turned[i]))
+        return StanceSpec(feet, str(supports[i]), tuple(other[i].tolist()), float(turned[i]))
 
     modes = stance_modes()
     joints = np.zeros((n, len(LEG_JOINT_NAMES)))
@@ -183,7 +212,7 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
     status = np.empty(n, dtype=object)
     reasons: dict[int, str] = {}
     rows: dict[int, "StanceResult"] = {}  # their foot yaws and margins are worked out when read
-    vector = _descend_on_arrays(modes, spec0, other, turned, target, rpy) if n >= _VECTORISED_FROM else None
+    vector = _descend_on_arrays(modes, spec0, supports, other, turned, target, rpy) if n >= _VECTORISED_FROM else None
     if vector is not None:
         d = vector
         joints[d.rows] = np.stack([d.h, *d.postures.legs[0][:5], d.h, *d.postures.legs[1][:5]], -1)
@@ -207,9 +236,9 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
         rows[i] = r
     return StanceBatchResult(status=status.astype(str), com_error=error, iterations=passes, joint_positions=joints,
                              joint_names=LEG_JOINT_NAMES, com=com, torso_position=torso, stance_reasons=reasons,
-                             feet=feet, support=support, other_ankle=other, torso_rpy=solved_rpy, _rows=rows,
+                             feet=feet, support=support if isinstance(support, str) else supports, other_ankle=other, torso_rpy=solved_rpy, _rows=rows,
                              _arrays=None if vector is None else (vector.rows, vector.postures.yaw,
-                                                                  spec0.bearing, solver.model.version, spec_of))
+                                                                  solver.model.version, spec_of))
 
 
 def _paper_margins(out: StanceBatchResult, other: np.ndarray, model: NaoModel) -> None:
