@@ -64,28 +64,23 @@ class PostureSurface:
         previous = math.inf
         for _ in range(_ITERATIONS):
             (fl, fr), (gl, gr) = self.conditions(p, psi, h)
+            size = max(abs(fl), abs(fr))
             a, b, c, d = gl[3], gl[4], gr[3], gr[4]
             det = a * d - b * c
-            if abs(det) < 1e-12:
-                return None
+            if abs(det) < 1e-12 or not size <= previous or abs(h) > 3.0:
+                return None  # singular, diverging (or NaN), or far beyond any joint range
             i00, i01, i10, i11 = d / det, -b / det, -c / det, a / det
-            size = max(abs(fl), abs(fr))
-            if size > previous or not math.isfinite(size):
-                return None
-            last = size <= _CONDITION_TOLERANCE or (trust and size <= LAST_STEP)
-            if last:
+            done = size <= _CONDITION_TOLERANCE
+            if done or (trust and size <= LAST_STEP):
                 # implicit differentiation: ∂(ψ, h)/∂p = −J_q⁻¹·J_p
                 self._s = (-(i00 * gl[0] + i01 * gr[0]), -(i00 * gl[1] + i01 * gr[1]), -(i00 * gl[2] + i01 * gr[2]),
                            -(i10 * gl[0] + i11 * gr[0]), -(i10 * gl[1] + i11 * gr[1]), -(i10 * gl[2] + i11 * gr[2]))
-                if size <= _CONDITION_TOLERANCE:
+                if done:
                     return psi, h
+                return psi - (i00 * fl + i01 * fr), h - (i10 * fl + i11 * fr)
             previous = size
             psi -= i00 * fl + i01 * fr
             h -= i10 * fl + i11 * fr
-            if last:
-                return psi, h
-            if abs(h) > 3.0:
-                return None
         return None
 
     def complete(self, p: Sequence[float], psi: float, h: float, near: Optional[Sequence[float]] = None,
