@@ -161,3 +161,31 @@ def test_yaw_conditions_match_the_feet_yaws_and_their_derivatives():
             held = ps.evaluate((*u[:3], *solved))
             assert max(abs(e) for e in ps.yaw_error(held)) < 1e-9
 
+
+
+@pytest.mark.parametrize("kind", ["planted", "step", "single"])
+def test_linearisation_on_the_planted_surface_matches_central_differences(kind):
+    """The constrained search's first-order model in closed form (the legs' derivatives, the
+    completion's by implicit differentiation) against central differences of completed
+    postures along the surface."""
+    from nao_com_ik_ros.solver.iteration.stance_steps import Linearisation, limits
+    from nao_com_ik_ros.solver.stances.planted_surface import PostureSurface
+
+    modes = SOLVER.stance_modes
+    for t in random_stance_targets("v50", kind, 12, seed=4):
+        r = SOLVER.solve(t.com, t.torso_rpy, feet="planted", support=t.spec.support, other_ankle=t.spec.other_ankle,
+                         other_foot_yaw=t.spec.other_foot_yaw)
+        ps = StancePostures(modes.sm, t.torso_rpy[0], t.torso_rpy[1], t.spec.ankles, True, 0.0, 0.0,
+                            t.spec.foot_yaw_targets, modes.sm.fixed_moment(None), t.com)
+        surface = PostureSurface(ps)
+        ev = surface.at(tuple(r.torso_position), guess=(r.torso_rpy[2], r.joint_positions["LHipYawPitch"]))
+        lin = Linearisation(surface, ev)
+        for k in range(3):
+            plus, minus = list(ev.p), list(ev.p)
+            plus[k] += 1e-6
+            minus[k] -= 1e-6
+            a, b = surface.at(plus, near=ev), surface.at(minus, near=ev)
+            dc = (np.array(a.com) - np.array(b.com)) / 2e-6
+            dg = (np.array(limits(ps, a)) - np.array(limits(ps, b))) / 2e-6
+            assert np.abs(dc - lin.jc[:, k]).max() < 1e-5
+            assert np.abs(dg - lin.jg[:, k]).max() < 1e-5 * (1.0 + np.abs(dg).max())

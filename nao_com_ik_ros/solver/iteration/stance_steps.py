@@ -52,34 +52,42 @@ class Linearisation:
                                            sm.nominal_jacobian)
         g0 = limits(ps, ev)
         if ps.planted:
-            (_, _), (gl, gr) = surface.conditions(p, ev.psi, ev.hyp)
-            det = gl[3] * gr[4] - gl[4] * gr[3]
-            i00, i01, i10, i11 = gr[4] / det, -gl[4] / det, -gr[3] / det, gl[3] / det
-            s_psi = [-(i00 * gl[k] + i01 * gr[k]) for k in range(3)]
-            s_h = [-(i10 * gl[k] + i11 * gr[k]) for k in range(3)]
-            # ∂/∂ψ: leg i sees a torso shift t_i = e_z × (A_i − p); the COM turns about p
-            c = ev.com
-            dc_psi = [-(c[1] - p[1]), c[0] - p[0], 0.0]
-            dg_psi = [0.0] * 24
-            for i, ankle in enumerate(ps.ankles):
-                t = (-(ankle[1] - p[1]), ankle[0] - p[0], 0.0)
-                for r in (5 * i, 5 * i + 1, 5 * i + 2, 5 * i + 3, 5 * i + 4,
-                          10 + 5 * i, 11 + 5 * i, 12 + 5 * i, 13 + 5 * i, 14 + 5 * i, 20 + i):
-                    row = jg[r]
-                    dg_psi[r] = row[0] * t[0] + row[1] * t[1]
-                for k, row in enumerate(shares[i]):
-                    dc_psi[k] += row[0] * t[0] + row[1] * t[1]
-            # ∂/∂h: one posture with h moved, its frames with it
-            probe = ps.evaluate((p[0], p[1], p[2], ev.psi, ev.hyp + PROBE))
-            gh = limits(ps, probe)
-            dg_h = [(a - b) / PROBE for a, b in zip(gh, g0)]
-            dc_h = [(probe.com[k] - c[k]) / PROBE for k in range(3)]
-            jg = jg + [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
-            jg = [[row[k] + a * s_psi[k] + b * s_h[k] for k in range(3)] for row, a, b in zip(jg, dg_psi, dg_h)]
-            jc = [[row[k] + a * s_psi[k] + b * s_h[k] for k in range(3)] for row, a, b in zip(jc, dc_psi, dc_h)]
+            jc, jg = _through_completion(surface, ev, jc, jg, shares, g0)
         self.ev, self.com, self.g = ev, np.array(ev.com), np.array(g0)
         self.jc, self.jg = np.array(jc), np.array(jg)
         self.rows = jg  #: the constraint gradients by rows, as floats
+
+
+def _through_completion(surface: PostureSurface, ev: StanceEvaluation, jc: list, jg: list, shares: list,
+                        g0: list[float]) -> tuple[list, list]:
+    """∂X_c/∂p and ∂g/∂p on the planted surface, from those with ψ and h held (``jc``, ``jg``;
+    ``shares`` each leg's part of ``jc``): plus ∂/∂ψ·∂ψ/∂p + ∂/∂h·∂h/∂p, the completion's
+    sensitivity by implicit differentiation of the yaw conditions (module doc)."""
+    ps, p = surface.ps, ev.p
+    (_, _), (gl, gr) = surface.conditions(p, ev.psi, ev.hyp)
+    det = gl[3] * gr[4] - gl[4] * gr[3]
+    i00, i01, i10, i11 = gr[4] / det, -gl[4] / det, -gr[3] / det, gl[3] / det
+    s_psi = [-(i00 * gl[k] + i01 * gr[k]) for k in range(3)]
+    s_h = [-(i10 * gl[k] + i11 * gr[k]) for k in range(3)]
+    # ∂/∂ψ: leg i sees a torso shift t_i = e_z × (A_i − p); the COM turns about p
+    c = ev.com
+    dc_psi = [-(c[1] - p[1]), c[0] - p[0], 0.0]
+    dg_psi = [0.0] * len(g0)
+    for i, ankle in enumerate(ps.ankles):
+        t = (-(ankle[1] - p[1]), ankle[0] - p[0], 0.0)
+        for r in (5 * i, 5 * i + 1, 5 * i + 2, 5 * i + 3, 5 * i + 4,
+                  10 + 5 * i, 11 + 5 * i, 12 + 5 * i, 13 + 5 * i, 14 + 5 * i, 20 + i):
+            row = jg[r]
+            dg_psi[r] = row[0] * t[0] + row[1] * t[1]
+        for k, row in enumerate(shares[i]):
+            dc_psi[k] += row[0] * t[0] + row[1] * t[1]
+    # ∂/∂h: one posture with h moved, its frames with it (h's own limits: ±1)
+    probe = ps.evaluate((p[0], p[1], p[2], ev.psi, ev.hyp + PROBE))
+    dg_h = [(a - b) / PROBE for a, b in zip(limits(ps, probe), g0)]
+    dc_h = [(probe.com[k] - c[k]) / PROBE for k in range(3)]
+    jg = jg + [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+    return ([[row[k] + a * s_psi[k] + b * s_h[k] for k in range(3)] for row, a, b in zip(jc, dc_psi, dc_h)],
+            [[row[k] + a * s_psi[k] + b * s_h[k] for k in range(3)] for row, a, b in zip(jg, dg_psi, dg_h)])
 
 
 def qp_step(a: np.ndarray, r: np.ndarray, b: np.ndarray, bg: np.ndarray, damping: float) -> np.ndarray:
