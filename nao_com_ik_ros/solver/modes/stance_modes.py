@@ -227,8 +227,8 @@ class StanceModes:
         if ev.feasible:
             return ev
         binding = ev.binding
-        # far from any posture (a leg out of reach, or the yaws not holdable there): the
-        # calibration there means nothing either; start again at the nominal torso position
+        # far from any posture (a leg out of reach, or the yaws not holdable there): no start
+        # for the projections; start again at the nominal torso position
         within = ev.violation != math.inf and ev.legs[0].reach_excess <= 0.0 and ev.legs[1].reach_excess <= 0.0
         nominal = self.nominal_position(ps, guess[0])
         tries = [ev] if within else []
