@@ -230,9 +230,9 @@ def _batch_figures(solver, rows: dict, size: int = 2000) -> dict:
             best = min(best, time.perf_counter() - start)
         rates[kind] = {"solves_per_s": size / best}
     base = rates["paper"]["solves_per_s"]
-    print(f"  batch ({size} rows per kind, its {len(rows['paper'])} targets tiled; best of {_BATCH_REPEATS}): " + "; ".join(
-        f"{kind} {r['solves_per_s']:,.0f}/s ({r['solves_per_s'] / base * 100:.1f} % of the paper mode's)"
-        for kind, r in rates.items()))
+    shares = "; ".join(f"{kind} {r['solves_per_s']:,.0f}/s ({r['solves_per_s'] / base * 100:.1f} % of the paper "
+                       f"mode's)" for kind, r in rates.items())
+    print(f"  batch ({size} rows per kind, its {len(rows['paper'])} targets tiled; best of {_BATCH_REPEATS}): {shares}")
     return rates
 
 

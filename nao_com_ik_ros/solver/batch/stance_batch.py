@@ -197,10 +197,11 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
         turned = np.full(n, spec0.other_foot_yaw)
     solved_rpy = np.zeros((n, 3))
     solved_rpy[:, :rpy.shape[1]] = rpy
+    support_out = support if isinstance(support, str) else supports  # as given: one, or per row
     if feet == "free" and np.all(supports == "double") and np.all((other[:, 0] == 0.0) & (other[:, 1] < 0.0)):
         b = solve_batch(solver, target, rpy, -other[:, 1])  # the paper's stance: its vectorised batch
         return StanceBatchResult(**{k: getattr(b, k) for k in BatchResult.__dataclass_fields__}, feet=feet,
-                                 support=support if isinstance(support, str) else supports, other_ankle=other, torso_rpy=solved_rpy, _model=solver.model)
+                                 support=support_out, other_ankle=other, torso_rpy=solved_rpy, _model=solver.model)
 
     def spec_of(i: int) -> StanceSpec:
         return StanceSpec(feet, str(supports[i]), tuple(other[i].tolist()), float(turned[i]))
@@ -236,7 +237,7 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
         rows[i] = r
     return StanceBatchResult(status=status.astype(str), com_error=error, iterations=passes, joint_positions=joints,
                              joint_names=LEG_JOINT_NAMES, com=com, torso_position=torso, stance_reasons=reasons,
-                             feet=feet, support=support if isinstance(support, str) else supports, other_ankle=other, torso_rpy=solved_rpy, _rows=rows,
+                             feet=feet, support=support_out, other_ankle=other, torso_rpy=solved_rpy, _rows=rows,
                              _arrays=None if vector is None else (vector.rows, vector.postures.yaw,
                                                                   solver.model.version, spec_of))
 

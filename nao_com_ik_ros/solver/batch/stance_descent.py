@@ -69,17 +69,22 @@ class _Stance(NamedTuple):
     def yaw_errors(self, yaw: np.ndarray) -> np.ndarray:
         return wrap_rows(yaw - self.targets)
 
-    def newton(self, p: np.ndarray, psi: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, ...]:
-        """Per row the Newton step (Δψ, Δh) on (f_L, f_R) = 0, max |f| (m) and ∂(ψ, h)/∂p =
-        −J_q⁻¹·J_p (6 arrays: ∂ψ/∂p, then ∂h/∂p)."""
+    def newton(self, p: np.ndarray, psi: np.ndarray, h: np.ndarray) -> tuple:
+        """Per row the Newton step (Δψ, Δh) on (f_L, f_R) = 0, max |f| (m), and J_q⁻¹ with J_p
+        (for :func:`_sensitivity`)."""
         (fl, fr), (gl, gr) = yaw_conditions(ARRAY, *self.terms, p[:, 0], p[:, 1], p[:, 2], psi, h)
         a, b, c, d = gl[3], gl[4], gr[3], gr[4]
         det = a * d - b * c
         det = np.where(np.abs(det) > 1e-12, det, np.nan)  # singular: those rows' completions fail
         i00, i01, i10, i11 = d / det, -b / det, -c / det, a / det
-        sens = tuple(-(i00 * gl[k] + i01 * gr[k]) for k in range(3)) + tuple(
-            -(i10 * gl[k] + i11 * gr[k]) for k in range(3))
-        return i00 * fl + i01 * fr, i10 * fl + i11 * fr, np.maximum(np.abs(fl), np.abs(fr)), sens
+        size = np.maximum(np.abs(fl), np.abs(fr))
+        return i00 * fl + i01 * fr, i10 * fl + i11 * fr, size, (i00, i01, i10, i11, gl, gr)
+
+
+def _sensitivity(jacobians: tuple) -> tuple:
+    """∂(ψ, h)/∂p = −J_q⁻¹·J_p per row (6 arrays: ∂ψ/∂p, then ∂h/∂p)."""
+    i00, i01, i10, i11, gl, gr = jacobians
+    return tuple(-(i00 * gl[k] + i01 * gr[k]) for k in range(3)) + tuple(-(i10 * gl[k] + i11 * gr[k]) for k in range(3))
 
 
 def _rows_of(tree: object, keep: np.ndarray) -> object:
@@ -95,14 +100,14 @@ def _complete(stance: _Stance, p: np.ndarray, psi: np.ndarray,
     each row's completion held (its posture's own yaws within ``YAW_TOLERANCE``) and
     ∂(ψ, h)/∂p per row."""
     for _ in range(_NEWTON_STEPS):
-        dpsi, dh, size, sens = stance.newton(p, psi, h)
+        dpsi, dh, size, jacobians = stance.newton(p, psi, h)
         psi, h = psi - dpsi, h - dh
         if not (size > LAST_STEP).any():
             break
     posture = stance.at(p, psi, h)
     held = np.all(np.abs(stance.yaw_errors(posture.yaw)) <= YAW_TOLERANCE, axis=1)
     held &= np.isfinite(psi) & (np.abs(h) < 3.0)
-    return psi, h, posture, held, sens
+    return psi, h, posture, held, _sensitivity(jacobians)
 
 
 def descend(sm: StanceModel, target: np.ndarray, roll: np.ndarray, pitch: np.ndarray, psi: np.ndarray,

@@ -34,10 +34,14 @@ def placement_for_stance(r: Matrix3, com_in_torso: Vector3, nominal_ankles: tupl
     with the legs' response to where the ankles are), the torso at rotation ``r``.
 
     Eq. 8 alone places the torso so that the COM, were it fixed in the body at
-    ``com_in_torso`` (c_T, torso frame), is on ``target``. Near the nominal posture X_c ≈ p + R·c_T + K·Σᵢ δᵢ, δᵢ = Aᵢ − p − R·aᵢ each ankle's offset
-    from its nominal place aᵢ (torso frame), K = (I − J)/2 the share of an ankle's offset the
-    COM follows (J = ∂X_c/∂p = H⁻¹ at the nominal stance: a torso shift is both ankles'
-    offset by −dp). X_c = target gives p = H·(target − R·c_T − K·Σᵢ(Aᵢ − R·aᵢ))."""
+    ``com_in_torso`` (c_T, torso frame), is on ``target``. Near the nominal posture
+
+        X_c ≈ p + R·c_T + K·Σᵢ δᵢ,   δᵢ = Aᵢ − p − R·aᵢ
+
+    δᵢ each ankle's offset from its place aᵢ in that posture (``nominal_ankles``, torso
+    frame), K = (I − J)/2 the share of an ankle's offset the COM follows (J = ∂X_c/∂p = H⁻¹
+    at the nominal stance: a torso shift is both ankles' offset by −dp). X_c = target gives
+    p = H·(target − R·c_T − K·Σᵢ(Aᵢ − R·aᵢ))."""
     cx, cy, cz = com_in_torso
     e = [target[0] - (r[0] * cx + r[1] * cy + r[2] * cz), target[1] - (r[3] * cx + r[4] * cy + r[5] * cz),
          target[2] - (r[6] * cx + r[7] * cy + r[8] * cz)]
