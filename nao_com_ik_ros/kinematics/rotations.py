@@ -34,6 +34,14 @@ def rpy_entries(roll: float, pitch: float, yaw: float) -> tuple[float, ...]:
             -sp, cp * sr, cp * cr)
 
 
+def yaw_turned(r0: Sequence, c, s) -> tuple:
+    """Rz(yaw)·R₀ as 9 entries (row-major), from R₀'s 9 entries and c = cos(yaw), s = sin(yaw):
+    a yaw turns R₀'s first two rows only. Floats or numpy arrays of rows alike."""
+    a0, a1, a2, b0, b1, b2, z0, z1, z2 = r0
+    return (c * a0 - s * b0, c * a1 - s * b1, c * a2 - s * b2, s * a0 + c * b0, s * a1 + c * b1, s * a2 + c * b2,
+            z0, z1, z2)
+
+
 def rpy_to_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
     """R = Rz(yaw)·Ry(pitch)·Rx(roll)."""
     return np.array(rpy_entries(roll, pitch, yaw)).reshape(3, 3)

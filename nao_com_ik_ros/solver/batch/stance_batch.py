@@ -25,7 +25,7 @@ from ...kinematics.rotations import rpy_to_matrix
 from ...model import LEG_JOINT_NAMES, NaoModel
 from ..results.result_types import BatchResult, SolveStatus
 from ..stances.stance_postures import NOMINAL_ANKLE_PITCH, NOMINAL_HIP_PITCH, NOMINAL_KNEE
-from ..stances.stance_spec import SUPPORT_MODES, StanceSpec, stance_spec
+from ..stances.stance_spec import SUPPORT_MODES, StanceSpec, one_of, stance_spec
 from ..stances.sole_overlap import apart_rows
 from ..stances.support_polygon import stability_margin, support_polygon
 from ..stances.validation import finite_array
@@ -121,7 +121,7 @@ def _descend_on_arrays(modes: "StanceModes", spec0: StanceSpec, supports: np.nda
 def _supports(support: Any, n: int) -> np.ndarray:
     """Each row's support (N,), from one for all rows or one per row (each checked)."""
     if isinstance(support, str):
-        return np.full(n, _choice_of(support))
+        return np.full(n, one_of("support", support, SUPPORT_MODES))
     try:
         rows = [str(v) if isinstance(v, (str, np.str_)) else v for v in support]
     except TypeError:
@@ -136,10 +136,6 @@ def _supports(support: Any, n: int) -> np.ndarray:
     return np.array(rows)
 
 
-def _choice_of(support: str) -> str:
-    return stance_spec("free", support, 0.1).support  # its check, naming the field
-
-
 def _other_ankles(feet: str, supports: np.ndarray, ankle_distances: Any, other_ankle: Any,
                   other_foot_yaw: Optional[float], n: int) -> tuple[np.ndarray, StanceSpec]:
     """Each row's other ankle (N, 3), checked as ``stance_spec`` checks one (a bad row raises
@@ -149,13 +145,11 @@ def _other_ankles(feet: str, supports: np.ndarray, ankle_distances: Any, other_a
         others = finite_array("other_ankle", np.broadcast_to(others, (n, 3)) if others.shape == (3,) else others,
                               (n, 3))
         x, y, z = others.T
+        # stance_spec's rules on every row: the first row that breaks one raises its error
         bad = (z < 0.0) | ((np.hypot(x, y) < 1e-3) & (z < 0.05)) | ((z != 0.0) & (supports == "double"))
         first = int(np.argmax(bad)) if bad.any() else 0
         spec = stance_spec(feet, str(supports[first]) if n else "double", None,
                            tuple(others[first].tolist()) if n else (0.0, -0.1, 0.0), other_foot_yaw)
-        if bad.any():  # the row's own rules where the first bad one's did not raise
-            for i in np.flatnonzero(bad).tolist():
-                stance_spec(feet, str(supports[i]), None, tuple(others[i].tolist()), other_foot_yaw)
         return others, spec
     d = np.broadcast_to(np.asarray(0.1 if ankle_distances is None else ankle_distances, dtype=float), (n,))
     d = finite_array("ankle_distances", d, (n,))

@@ -22,7 +22,7 @@ import numpy as np
 from ..iteration.torso_update import broyden_update, placement_for_stance, torso_shift
 from ..numerics.array_ops import ARRAY
 from ..stances.planted_surface import LAST_STEP, YAW_TOLERANCE
-from ..stances.yaw_conditions import foot_terms, yaw_conditions
+from ..stances.yaw_conditions import foot_terms, sensitivity, yaw_conditions
 from ..stances.stance_postures import StanceModel
 from .stance_rows import RowPostures, evaluate_rows, rotations, wrap_rows
 
@@ -70,21 +70,15 @@ class _Stance(NamedTuple):
         return wrap_rows(yaw - self.targets)
 
     def newton(self, p: np.ndarray, psi: np.ndarray, h: np.ndarray) -> tuple:
-        """Per row the Newton step (Δψ, Δh) on (f_L, f_R) = 0, max |f| (m), and J_q⁻¹ with J_p
-        (for :func:`_sensitivity`)."""
+        """Per row the Newton step (Δψ, Δh) on (f_L, f_R) = 0, max |f| (m), and J_q⁻¹ with the
+        conditions' rows (for ``yaw_conditions.sensitivity``)."""
         (fl, fr), (gl, gr) = yaw_conditions(ARRAY, *self.terms, p[:, 0], p[:, 1], p[:, 2], psi, h)
         a, b, c, d = gl[3], gl[4], gr[3], gr[4]
         det = a * d - b * c
         det = np.where(np.abs(det) > 1e-12, det, np.nan)  # singular: those rows' completions fail
         i00, i01, i10, i11 = d / det, -b / det, -c / det, a / det
         size = np.maximum(np.abs(fl), np.abs(fr))
-        return i00 * fl + i01 * fr, i10 * fl + i11 * fr, size, (i00, i01, i10, i11, gl, gr)
-
-
-def _sensitivity(jacobians: tuple) -> tuple:
-    """∂(ψ, h)/∂p = −J_q⁻¹·J_p per row (6 arrays: ∂ψ/∂p, then ∂h/∂p)."""
-    i00, i01, i10, i11, gl, gr = jacobians
-    return tuple(-(i00 * gl[k] + i01 * gr[k]) for k in range(3)) + tuple(-(i10 * gl[k] + i11 * gr[k]) for k in range(3))
+        return i00 * fl + i01 * fr, i10 * fl + i11 * fr, size, ((i00, i01, i10, i11), gl, gr)
 
 
 def _rows_of(tree: object, keep: np.ndarray) -> object:
@@ -107,7 +101,7 @@ def _complete(stance: _Stance, p: np.ndarray, psi: np.ndarray,
     posture = stance.at(p, psi, h)
     held = np.all(np.abs(stance.yaw_errors(posture.yaw)) <= YAW_TOLERANCE, axis=1)
     held &= np.isfinite(psi) & (np.abs(h) < 3.0)
-    return psi, h, posture, held, _sensitivity(jacobians)
+    return psi, h, posture, held, sensitivity(*jacobians)
 
 
 def descend(sm: StanceModel, target: np.ndarray, roll: np.ndarray, pitch: np.ndarray, psi: np.ndarray,

@@ -12,6 +12,7 @@ from typing import NamedTuple, Optional
 
 import numpy as np
 
+from ...kinematics.rotations import yaw_turned
 from ..legs.leg_kinematics import LegFrame, LegSolution, solve_leg
 from ..numerics.array_ops import ARRAY
 from ..stances.stance_postures import StanceModel
@@ -25,14 +26,6 @@ class RowPostures(NamedTuple):
     com: np.ndarray  #: (N, 3) m in W
     yaw: np.ndarray  #: (N, 2) (left, right) foot yaw (rad)
     feasible: np.ndarray  #: (N,) every joint inside its limits, both ankles in reach
-
-
-def turned(r0: tuple, psi: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Rz(ψ)·R₀ per row, R₀'s 9 entries (row-major) given."""
-    c, s = np.cos(psi), np.sin(psi)
-    a0, a1, a2, b0, b1, b2, z0, z1, z2 = r0
-    return (c * a0 - s * b0, c * a1 - s * b1, c * a2 - s * b2, s * a0 + c * b0, s * a1 + c * b1, s * a2 + c * b2,
-            z0, z1, z2)
 
 
 def rotations(roll: np.ndarray, pitch: np.ndarray, psi: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -87,7 +80,7 @@ def evaluate_rows(sm: StanceModel, roll: np.ndarray, pitch: np.ndarray, ankles: 
                   planted: bool, r0: Optional[tuple] = None) -> RowPostures:
     """The postures at torso positions ``p`` (N, 3), torso yaws ``psi`` and HipYawPitch ``h``
     (``r0``: Ry(θ)·Rx(φ) per row, if worked out already)."""
-    r = rotations(roll, pitch, psi) if r0 is None else turned(r0, psi)
+    r = rotations(roll, pitch, psi) if r0 is None else yaw_turned(r0, np.cos(psi), np.sin(psi))
     frames, (qx, qy, qz) = _frames(sm, r, ankles, h)
     px, py, pz = p[:, 0], p[:, 1], p[:, 2]
     legs = tuple(solve_leg(leg, fr, px, py, pz, ARRAY) for leg, fr in zip(sm.legs, frames))

@@ -64,11 +64,8 @@ def _through_completion(surface: PostureSurface, ev: StanceEvaluation, jc: list,
     ``shares`` each leg's part of ``jc``): plus ∂/∂ψ·∂ψ/∂p + ∂/∂h·∂h/∂p, the completion's
     sensitivity by implicit differentiation of the yaw conditions (module doc)."""
     ps, p = surface.ps, ev.p
-    (_, _), (gl, gr) = surface.conditions(p, ev.psi, ev.hyp)
-    det = gl[3] * gr[4] - gl[4] * gr[3]
-    i00, i01, i10, i11 = gr[4] / det, -gl[4] / det, -gr[3] / det, gl[3] / det
-    s_psi = [-(i00 * gl[k] + i01 * gr[k]) for k in range(3)]
-    s_h = [-(i10 * gl[k] + i11 * gr[k]) for k in range(3)]
+    s = surface.sensitivity_at(ev)
+    s_psi, s_h = s[:3], s[3:]
     # ∂/∂ψ: leg i sees a torso shift t_i = e_z × (A_i − p); the COM turns about p
     c = ev.com
     dc_psi = [-(c[1] - p[1]), c[0] - p[0], 0.0]

@@ -17,10 +17,9 @@ from __future__ import annotations
 import math
 from typing import Callable, Optional, Sequence
 
-from ...kinematics.rotations import rpy_entries
 from ..numerics.array_ops import SCALAR
 from .stance_postures import StanceEvaluation, StancePostures, wrap
-from .yaw_conditions import foot_terms, yaw_conditions
+from .yaw_conditions import foot_terms, sensitivity, yaw_conditions
 
 YAW_TOLERANCE = 1e-7  #: rad: a planted foot's yaw in every returned posture (10 nm at the toe)
 _CONDITION_TOLERANCE = 1e-12  #: m: |f| (≈ 5e-12 rad of yaw) at which the completion stops
@@ -37,8 +36,7 @@ class PostureSurface:
         self.ps = ps
         self.planted = ps.planted
         if self.planted:
-            self._r0 = rpy_entries(ps.roll, ps.pitch, 0.0)  # R = Rz(ψ)·R₀
-            self._legs = foot_terms(ps.sm, self._r0, ps.ankles, ps.yaw_targets, SCALAR)
+            self._legs = foot_terms(ps.sm, ps.r0, ps.ankles, ps.yaw_targets, SCALAR)
         #: ∂(ψ, h)/∂p at the last completed posture, row-major (2 × 3)
         self._s = (0.0,) * 6
         #: called before each posture is looked at (a deadline-free solve's checkpoint, see
@@ -56,7 +54,13 @@ class PostureSurface:
 
     def conditions(self, p: Sequence[float], psi: float, h: float) -> tuple:
         """(f_L, f_R) (m) and their derivatives in (p, ψ, h) (``yaw_conditions``)."""
-        return yaw_conditions(SCALAR, self._r0, self._legs, p[0], p[1], p[2], psi, h)
+        return yaw_conditions(SCALAR, self.ps.r0, self._legs, p[0], p[1], p[2], psi, h)
+
+    def sensitivity_at(self, ev: StanceEvaluation) -> tuple:
+        """∂(ψ, h)/∂p at the completed posture ``ev`` (implicit differentiation of its yaw conditions)."""
+        (_, _), (gl, gr) = self.conditions(ev.p, ev.psi, ev.hyp)
+        det = gl[3] * gr[4] - gl[4] * gr[3]
+        return sensitivity((gr[4] / det, -gl[4] / det, -gr[3] / det, gl[3] / det), gl, gr)
 
     def _solve(self, p: Sequence[float], psi: float, h: float, trust: bool = False) -> Optional[tuple[float, float]]:
         """Newton's method on (f_L, f_R) = 0 from (ψ, h); on success ∂(ψ, h)/∂p is kept.
@@ -72,9 +76,7 @@ class PostureSurface:
             i00, i01, i10, i11 = d / det, -b / det, -c / det, a / det
             done = size <= _CONDITION_TOLERANCE
             if done or (trust and size <= LAST_STEP):
-                # implicit differentiation: ∂(ψ, h)/∂p = −J_q⁻¹·J_p
-                self._s = (-(i00 * gl[0] + i01 * gr[0]), -(i00 * gl[1] + i01 * gr[1]), -(i00 * gl[2] + i01 * gr[2]),
-                           -(i10 * gl[0] + i11 * gr[0]), -(i10 * gl[1] + i11 * gr[1]), -(i10 * gl[2] + i11 * gr[2]))
+                self._s = sensitivity((i00, i01, i10, i11), gl, gr)
                 if done:
                     return psi, h
                 return psi - (i00 * fl + i01 * fr), h - (i10 * fl + i11 * fr)

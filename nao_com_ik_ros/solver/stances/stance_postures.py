@@ -27,7 +27,7 @@ from typing import Mapping, Optional, Sequence
 import numpy as np
 
 from ...kinematics.forward_kinematics import body_poses, com_in_torso, mass_moment
-from ...kinematics.rotations import rpy_entries
+from ...kinematics.rotations import rpy_entries, yaw_turned
 from ...model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES, NaoModel
 from ..legs.leg_derivatives import scalar_leg_gradients
 from ..legs.leg_kinematics import LegBodies, LegFrame, LegSolution, leg_frame, scalar_leg_solver
@@ -169,9 +169,10 @@ class StancePostures:
             float(v) for v in target)
         self.size = 5 if planted else 3
         self.constraint_count = 24 if planted else 22
-        # R = Rz(ψ)·R₀: fixed with free feet, turned by ψ alone when planted
-        self._r0 = rpy_entries(roll, pitch, 0.0 if planted else yaw)
-        self._fixed = None if planted else self._frames(self._r0, hyp)  # free feet: frames once
+        #: R = Rz(ψ)·R₀, R₀'s entries: the torso's whole rotation with free feet, its roll and
+        #: pitch when planted (ψ solved)
+        self.r0 = rpy_entries(roll, pitch, 0.0 if planted else yaw)
+        self._fixed = None if planted else self._frames(self.r0, hyp)  # free feet: frames once
 
     def _pelvis(self, h: float) -> tuple:
         """Per leg (HipYawPitch T→P as 9 floats or None, hip in P), and the pelvis bodies'
@@ -206,14 +207,11 @@ class StancePostures:
         px, py, pz = u[0], u[1], u[2]
         if self.planted:
             psi, h = u[3], u[4]
-            c, s = math.cos(psi), math.sin(psi)
-            a0, a1, a2, b0, b1, b2, z0, z1, z2 = self._r0
-            r = (c * a0 - s * b0, c * a1 - s * b1, c * a2 - s * b2, s * a0 + c * b0, s * a1 + c * b1, s * a2 + c * b2,
-                 z0, z1, z2)
+            r = yaw_turned(self.r0, math.cos(psi), math.sin(psi))
             frames, (qx, qy, qz) = self._frames(r, h)
         else:
             psi, h = self.fixed_yaw, self.fixed_hyp
-            r = self._r0
+            r = self.r0
             frames, (qx, qy, qz) = self._fixed
         solve_left, solve_right = self.sm.leg_solvers
         left, right = solve_left(frames[0], px, py, pz), solve_right(frames[1], px, py, pz)

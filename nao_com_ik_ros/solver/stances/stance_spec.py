@@ -67,7 +67,8 @@ class StanceSpec:
         return math.hypot(*self.other_ankle)
 
 
-def _choice(field: str, value: Any, options: tuple[str, ...]) -> str:
+def one_of(field: str, value: Any, options: tuple[str, ...]) -> str:
+    """``value`` if it is one of ``options``, else :class:`InvalidInputError` naming ``field``."""
     if not isinstance(value, str) or value not in options:
         raise InvalidInputError(field, f"must be one of {', '.join(repr(o) for o in options)}, got {value!r}")
     return value
@@ -76,8 +77,8 @@ def _choice(field: str, value: Any, options: tuple[str, ...]) -> str:
 def stance_spec(feet: str = "free", support: str = "double", ankle_distance: Optional[float] = 0.1,
                 other_ankle: Any = None, other_foot_yaw: Optional[float] = None) -> StanceSpec:
     """Validate a stance's keywords (each error names its field)."""
-    feet = _choice("feet", feet, FEET_MODES)
-    support = _choice("support", support, SUPPORT_MODES)
+    feet = one_of("feet", feet, FEET_MODES)
+    support = one_of("support", support, SUPPORT_MODES)
     if other_ankle is None:
         d = positive("ankle_distance", 0.1 if ankle_distance is None else ankle_distance)
         other = (0.0, d if support == "right" else -d, 0.0)

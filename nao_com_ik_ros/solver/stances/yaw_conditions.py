@@ -33,6 +33,14 @@ def foot_terms(sm: StanceModel, r0: Sequence[Any], ankles: Sequence[Sequence[Any
                  for o, n, ankle, t, (nn, _) in zip(sm.hip_origins, sm.axes, ankles, yaw_targets, sm.axis_terms))
 
 
+def sensitivity(inverse: Sequence[Any], gl: Sequence[Any], gr: Sequence[Any]) -> tuple:
+    """∂(ψ, h)/∂p = −J_q⁻¹·J_p, implicit differentiation of (f_L, f_R) = 0: from J_q⁻¹'s
+    entries (row-major) and each foot's row of :func:`yaw_conditions`; 6 entries, ∂ψ/∂p then ∂h/∂p."""
+    i00, i01, i10, i11 = inverse
+    return (-(i00 * gl[0] + i01 * gr[0]), -(i00 * gl[1] + i01 * gr[1]), -(i00 * gl[2] + i01 * gr[2]),
+            -(i10 * gl[0] + i11 * gr[0]), -(i10 * gl[1] + i11 * gr[1]), -(i10 * gl[2] + i11 * gr[2]))
+
+
 def yaw_conditions(ops: Any, r0: Sequence[Any], legs: tuple, px: Any, py: Any, pz: Any, psi: Any, h: Any) -> tuple:
     """(f_L, f_R) of the module doc (m) and, per foot, (∂f/∂p_x, ∂f/∂p_y, ∂f/∂p_z, ∂f/∂ψ, ∂f/∂h),
     at torso position (px, py, pz), torso yaw ψ and HipYawPitch h."""
