@@ -10,6 +10,7 @@ import pytest
 from helpers_solver import random_reachable_targets
 from nao_com_ik_ros import ComIkSolver
 from nao_com_ik_ros.kinematics.rotations import rpy_entries
+from nao_com_ik_ros.solver.stances.sole_overlap import paper_stance_ankles
 
 STEP = 1e-7  # m
 
@@ -20,7 +21,8 @@ def solver(request):
 
 
 def _stance(solver, target):
-    return solver.paper.space.stance((0.0, 0.0, 0.0), rpy_entries(*target.torso_rpy), target.ankle_distance,
+    return solver.paper.space.stance((0.0, 0.0, 0.0), rpy_entries(*target.torso_rpy),
+                                      paper_stance_ankles(target.ankle_distance),
                                solver.paper.zero_pose_moment)
 
 

@@ -8,7 +8,7 @@ import pytest
 
 from nao_com_ik_ros import ComIkSolver, InfeasibleStanceError, cli
 from nao_com_ik_ros.kinematics.sole_outline import soles_overlap
-from nao_com_ik_ros.solver.stances.sole_overlap import min_parallel_distance
+from nao_com_ik_ros.solver.stances.sole_overlap import min_parallel_distance, paper_stance_ankles
 
 SOLVER = ComIkSolver("v40")
 COM = (0.0, -0.04, 0.2)
@@ -65,7 +65,7 @@ def test_a_paper_batch_row_with_overlapping_soles_is_infeasible_with_the_reason(
     assert "the soles overlap by" in b.reason(1) and b.reason(1).startswith("ankle_distance")
     single = SOLVER.solve(COM, (0.0, 0.0, 0.0), 0.1)
     np.testing.assert_allclose(b.joint_positions[0], [single.joint_positions[n] for n in b.joint_names])
-    nominal = SOLVER.paper.nominal_posture(np.eye(3), 0.05)[0]
+    nominal = SOLVER.paper.nominal_posture(np.eye(3), paper_stance_ankles(0.05))[0]
     np.testing.assert_allclose(b.joint_positions[1], nominal)
 
 

@@ -20,6 +20,7 @@ from nao_com_ik_ros.kinematics.rotations import rpy_to_matrix
 from nao_com_ik_ros.model import LEG_JOINT_NAMES, load_model
 from nao_com_ik_ros.solver.numerics.array_ops import ARRAY
 from nao_com_ik_ros.solver.legs.leg_kinematics import LegBodies, solve_leg
+from nao_com_ik_ros.solver.stances.sole_overlap import paper_stance_ankles
 
 MODEL = "v50"
 SOLVER = ComIkSolver(MODEL)
@@ -192,7 +193,7 @@ def test_far_targets_are_not_left_at_a_corner_of_their_first_start(model, com, r
 
     solver = ComIkSolver(model)
     space = solver.paper.space
-    stance = space.stance(com, rpy_entries(*rpy), d, solver.paper.zero_pose_moment)
+    stance = space.stance(com, rpy_entries(*rpy), paper_stance_ankles(d), solver.paper.zero_pose_moment)
     samples = sample_postures(space, stance)
     starts = samples.p[samples.interior]
     errors = [math.dist(space.com(stance, space.evaluate(stance, tuple(p))), com) for p in starts.tolist()]

@@ -25,7 +25,7 @@ from ..kinematics.forward_kinematics import com_in_support
 from ..kinematics.rotations import rpy_entries
 from ..model import LEG_JOINT_NAMES
 from ..solver import ComIkSolver
-from ..solver.stances.sole_overlap import paper_stance_overlap
+from ..solver.stances.sole_overlap import paper_stance_ankles, paper_stance_overlap
 
 
 class Targets(NamedTuple):
@@ -47,8 +47,8 @@ def random_reachable_targets(solver: ComIkSolver, count: int, seed: int = 0,
     while len(coms) < count:
         rpy = np.array([rng.uniform(-tilt, tilt), rng.uniform(-tilt, tilt), rng.uniform(-yaw, yaw)])
         d = rng.uniform(*ankle_distance)
-        stance = space.stance((0.0, 0.0, 0.0), rpy_entries(*rpy), d, solver.paper.zero_pose_moment)
-        p = np.array(solver.paper.nominal_torso_position(stance.r, d)) + rng.uniform(
+        stance = space.stance((0.0, 0.0, 0.0), rpy_entries(*rpy), paper_stance_ankles(d), solver.paper.zero_pose_moment)
+        p = np.array(solver.paper.nominal_torso_position(stance.r, paper_stance_ankles(d))) + rng.uniform(
             [-0.03, -0.025, -0.04], [0.03, 0.025, 0.02])
         ev = space.evaluate(stance, tuple(p.tolist()))
         if not ev.feasible or paper_stance_overlap(d, rpy[2], solver.model.version) is not None:
@@ -125,7 +125,8 @@ def _pass_time(solver: ComIkSolver, targets: Targets, repeats: int) -> np.ndarra
 
     space, times = solver.paper.space, []
     for com, rpy, d in zip(targets.coms, targets.torso_rpys, targets.ankle_distances):
-        stance = space.stance(com.tolist(), rpy_entries(*rpy), float(d), solver.paper.zero_pose_moment)
+        stance = space.stance(com.tolist(), rpy_entries(*rpy), paper_stance_ankles(float(d)),
+                              solver.paper.zero_pose_moment)
         run = Run(space, stance, solver.tolerance, 10 ** 9, float("inf"), solver.paper.initial_inverse_jacobian,
                   solver.paper.initial_inverse_jacobian)
         p, _ = solver.paper.initial_position(stance, float(d), None)

@@ -121,6 +121,9 @@ class ComIkSolver:
         if spec.is_paper:
             return as_paper_result(self.paper.solve(com, torso_rpy, -spec.other_ankle[1], initial, upper_body,
                                                     max_iterations, time_budget, checkpoint))
+        if spec.feet == "free":
+            return self.paper.solve_stance(com, torso_rpy, spec, initial, upper_body, max_iterations, time_budget,
+                                           checkpoint, started)
         return self.stance_modes.solve(com, torso_rpy, spec, initial, upper_body, max_iterations, time_budget,
                                        started=started, checkpoint=checkpoint)
 

@@ -21,7 +21,7 @@ non-finite numbers, an ankle distance ≤ 0.
 """
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
@@ -32,6 +32,7 @@ from .rows import Rows, com_of, legs_at
 from .unreachable import finish
 from ..stances.feasible_set import LIMIT_MARGIN, PROBE_STEP, REACH_MARGIN
 from ..stances.sole_overlap import paper_stance_overlaps
+from ..stances.stance_spec import StanceSpec
 from ..legs.leg_kinematics import LegFrame, LegSolution, leg_angles, leg_frames, solve_leg
 from ..results.result_types import BatchResult, SolveStatus
 from ..verdicts.stance_feasibility import stance_bindings
@@ -131,16 +132,24 @@ def _clamp(solver: "PaperMode", frames: list[LegFrame], p: np.ndarray) -> tuple[
     return p, ok
 
 
-def _impossible_stances(solver: "PaperMode", hand: np.ndarray, rotation: np.ndarray, d: np.ndarray,
-                        frames: list[LegFrame]) -> dict[int, str]:
+#: a row's stance (its other ankle and support), for the rows the single solver finishes
+SpecOf = Callable[[int], StanceSpec]
+
+
+def _row_ankles(ankles: tuple[np.ndarray, np.ndarray], i: int) -> tuple:
+    return tuple(ankles[0][i].tolist()), tuple(ankles[1][i].tolist())
+
+
+def _impossible_stances(solver: "PaperMode", hand: np.ndarray, rotation: np.ndarray,
+                        ankles: tuple[np.ndarray, np.ndarray], frames: list[LegFrame]) -> dict[int, str]:
     """Of the rows without a posture, those whose stance the single solver would refuse,
     with the constraint it names, from the same checks on arrays: the nominal torso
     position infeasible, then no sample fitting both legs (``stance_bindings``). The rest
     (a possible stance, a near miss, ankles beyond any span) are the single solver's."""
-    rows = hand[d[hand] <= solver.max_ankle_distance]
+    rows = hand[np.linalg.norm(ankles[0][hand] - ankles[1][hand], axis=1) <= solver.max_ankle_distance]
     if len(rows) < _SCREENED_FROM:
         return {}
-    nominal = np.array([solver.nominal_torso_position(tuple(rotation[i].ravel().tolist()), float(d[i]))
+    nominal = np.array([solver.nominal_torso_position(tuple(rotation[i].ravel().tolist()), _row_ankles(ankles, i))
                         for i in rows.tolist()])
     sub = [_take(fr, rows) for fr in frames]
     rows = rows[~_feasible(solver, _legs_at(solver, sub, nominal))]
@@ -148,8 +157,8 @@ def _impossible_stances(solver: "PaperMode", hand: np.ndarray, rotation: np.ndar
     return {int(i): name for i, name in zip(rows.tolist(), names) if name is not None}
 
 
-def _without_rows(solver: "PaperMode", target: np.ndarray, rpy: np.ndarray, d: np.ndarray,
-                  refused: dict[int, str]) -> BatchResult:
+def _without_rows(solver: "PaperMode", target: np.ndarray, rpy: np.ndarray, ankles: tuple[np.ndarray, np.ndarray],
+                  spec_of: SpecOf, refused: dict[int, str]) -> BatchResult:
     """The batch of the rows not ``refused`` (row → reason), and the refused ones as
     ``infeasible_stance`` rows holding the nominal posture."""
     n = len(target)
@@ -159,13 +168,14 @@ def _without_rows(solver: "PaperMode", target: np.ndarray, rpy: np.ndarray, d: n
     status = np.full(n, SolveStatus.INFEASIBLE_STANCE.value, dtype=object)
     reasons = dict(refused)
     if len(keep):
-        part = solve_batch(solver, target[keep], rpy[keep], d[keep])
+        part = solve_rows(solver, target[keep], rpy[keep], (ankles[0][keep], ankles[1][keep]),
+                          lambda i: spec_of(int(keep[i])))
         joints[keep], torso[keep], com[keep] = part.joint_positions, part.torso_position, part.com
         error[keep], passes[keep], status[keep] = part.com_error, part.iterations, part.status
         reasons.update({int(keep[i]): why for i, why in part.stance_reasons.items()})
     rotation = rpy_matrices(rpy)
     for i in refused:
-        joints[i], torso[i], com[i] = solver.nominal_posture(rotation[i], float(d[i]))
+        joints[i], torso[i], com[i] = solver.nominal_posture(rotation[i], _row_ankles(ankles, i))
         error[i] = float(np.linalg.norm(target[i] - com[i]))
     return BatchResult(status=status.astype(str), com_error=error, iterations=passes, joint_positions=joints,
                        joint_names=LEG_JOINT_NAMES, com=com, torso_position=torso, stance_reasons=reasons)
@@ -179,12 +189,26 @@ def solve_batch(solver: "PaperMode", coms: Any, torso_rpys: Any, ankle_distances
     d = finite_array("ankle_distances", ankle_distances, (n,))
     if (d <= 0).any():
         raise InvalidInputError("ankle_distances", f"must be > 0 (first bad row {int(np.argmax(d <= 0))})")
+    ankles = (np.zeros((n, 3)), np.stack([np.zeros(n), -d, np.zeros(n)], -1))
+
+    def spec_of(i: int) -> StanceSpec:
+        return StanceSpec("free", "double", (0.0, -float(d[i]), 0.0), 0.0)
+
     overlapping = paper_stance_overlaps(rpy[:, 2], d, solver.model.version)
     if overlapping:
-        return _without_rows(solver, target, rpy, d, overlapping)
+        return _without_rows(solver, target, rpy, ankles, spec_of, overlapping)
+    return solve_rows(solver, target, rpy, ankles, spec_of)
 
+
+def solve_rows(solver: "PaperMode", target: np.ndarray, rpy: np.ndarray, ankles: tuple[np.ndarray, np.ndarray],
+               spec_of: SpecOf, refused: dict[int, str] | None = None) -> BatchResult:
+    """Solve N checked rows of free-feet stances: ``target`` (N, 3), ``rpy`` (N, 3), the
+    (left, right) ankles (N, 3) each, ``spec_of(i)`` row i's stance; ``refused`` rows (row
+    → reason) are ``infeasible_stance`` without a search."""
+    if refused:
+        return _without_rows(solver, target, rpy, ankles, spec_of, refused)
+    n = len(target)
     rotation = rpy_matrices(rpy)
-    ankles = (np.zeros((n, 3)), np.stack([np.zeros(n), -d, np.zeros(n)], -1))
     frames = all_frames = [leg_frames(rotation, ankle, hyp.T, np.array(hip))
                            for ankle, hyp, hip in zip(ankles, solver.hyp_rotations, solver.hips_in_pelvis)]
     offset = all_offset = rotation @ solver.zero_pose_moment / solver.mass
@@ -248,7 +272,8 @@ def solve_batch(solver: "PaperMode", coms: Any, torso_rpys: Any, ankle_distances
         sub = Rows.of([_take(fr, hand) for fr in all_frames], all_offset[hand], goal)
         nominal = np.full((len(hand), 3), np.nan)  # needed only where eq. 8 never had a feasible posture
         for k in np.flatnonzero(~np.isfinite(error_out[hand])):
-            nominal[k] = solver.nominal_torso_position(tuple(rotation[hand[k]].ravel().tolist()), float(d[hand[k]]))
+            nominal[k] = solver.nominal_torso_position(tuple(rotation[hand[k]].ravel().tolist()),
+                                                       _row_ankles(ankles, int(hand[k])))
         done = finish(solver, sub, torso_out[hand], error_out[hand], passes[hand], nominal)
         ok, solved = hand[~done.scalar], ~done.scalar
         legs = legs_at(solver, sub.take(solved), done.p[solved])
@@ -260,16 +285,20 @@ def solve_batch(solver: "PaperMode", coms: Any, torso_rpys: Any, ankle_distances
         hand = hand[done.scalar]
 
     reasons: dict[int, str] = {}
-    bindings = _impossible_stances(solver, hand, rotation, d, all_frames)
+    bindings = _impossible_stances(solver, hand, rotation, ankles, all_frames)
     for i in hand:  # no feasible posture found yet: the single solver decides the stance
+        spec = spec_of(int(i))
         try:
             binding = bindings.get(int(i))
             if binding is not None:  # the single solver's verdict, from the same samples
-                raise solver.infeasible_stance(tuple(rpy[i].tolist()), float(d[i]), binding)
-            r = solver.solve(target[i].tolist(), rpy[i].tolist(), float(d[i]))
+                raise solver.infeasible_stance(tuple(rpy[i].tolist()), spec, binding)
+            if spec.is_paper:
+                r = solver.solve(target[i].tolist(), rpy[i].tolist(), -spec.other_ankle[1])
+            else:
+                r = solver.solve_stance(target[i].tolist(), rpy[i].tolist(), spec)
         except InfeasibleStanceError as error:
             status[i], reasons[int(i)] = SolveStatus.INFEASIBLE_STANCE.value, str(error)
-            joints[i], torso_out[i], com_out[i] = solver.nominal_posture(rotation[i], float(d[i]))
+            joints[i], torso_out[i], com_out[i] = solver.nominal_posture(rotation[i], _row_ankles(ankles, int(i)))
             error_out[i], passes[i] = float(np.linalg.norm(target[i] - com_out[i])), 0
             continue
         joints[i] = [r.joint_positions[name] for name in LEG_JOINT_NAMES]

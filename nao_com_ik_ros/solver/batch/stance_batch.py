@@ -26,10 +26,10 @@ from ...model import LEG_JOINT_NAMES, NaoModel
 from ..results.result_types import BatchResult, SolveStatus
 from ..stances.stance_postures import NOMINAL_ANKLE_PITCH, NOMINAL_HIP_PITCH, NOMINAL_KNEE
 from ..stances.stance_spec import SUPPORT_MODES, StanceSpec, one_of, stance_spec
-from ..stances.sole_overlap import apart_rows
+from ..stances.sole_overlap import apart_rows, placement_refusal
 from ..stances.support_polygon import stability_margin, support_polygon
 from ..stances.validation import finite_array
-from .paper_batch import solve_batch
+from .paper_batch import solve_batch, solve_rows
 from .stance_descent import Descent, descend
 
 if TYPE_CHECKING:
@@ -99,8 +99,8 @@ def _descend_on_arrays(modes: "StanceModes", spec0: StanceSpec, supports: np.nda
     arrays (ankles within the legs' span, soles proved apart); ``supports`` (N,) each row's."""
     planted = spec0.feet == "planted"
     n = len(other)
-    on_right = (supports == "right")[:, None]  # the right foot at W's origin, the left the other
-    left, right = np.where(on_right, other, 0.0), np.where(on_right, 0.0, other)
+    on_right = (supports == "right")[:, None]
+    left, right = _ankles(supports, other)
     turned = np.broadcast_to(other_yaw, (n,))[:, None]
     t = np.where(on_right, np.concatenate([turned, np.zeros((n, 1))], 1), np.concatenate([np.zeros((n, 1)), turned], 1))
     psi = rpy[:, 2] if rpy.shape[1] == 3 else 0.5 * (t[:, 0] + t[:, 1])
@@ -192,13 +192,17 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
     solved_rpy = np.zeros((n, 3))
     solved_rpy[:, :rpy.shape[1]] = rpy
     support_out = support if isinstance(support, str) else supports  # as given: one, or per row
-    if feet == "free" and np.all(supports == "double") and np.all((other[:, 0] == 0.0) & (other[:, 1] < 0.0)):
-        b = solve_batch(solver, target, rpy, -other[:, 1])  # the paper's stance: its vectorised batch
-        return StanceBatchResult(**{k: getattr(b, k) for k in BatchResult.__dataclass_fields__}, feet=feet,
-                                 support=support_out, other_ankle=other, torso_rpy=solved_rpy, _model=solver.model)
 
     def spec_of(i: int) -> StanceSpec:
         return StanceSpec(feet, str(supports[i]), tuple(other[i].tolist()), float(turned[i]))
+
+    if feet == "free":  # the paper's vectorised batch, for its own stance and any other free-feet one
+        if np.all(supports == "double") and np.all((other[:, 0] == 0.0) & (other[:, 1] < 0.0)):
+            b = solve_batch(solver, target, rpy, -other[:, 1])
+        else:
+            b = _free_rows(solver, target, rpy, supports, other, spec_of)
+        return StanceBatchResult(**{k: getattr(b, k) for k in BatchResult.__dataclass_fields__}, feet=feet,
+                                 support=support_out, other_ankle=other, torso_rpy=solved_rpy, _model=solver.model)
 
     modes = stance_modes()
     joints = np.zeros((n, len(LEG_JOINT_NAMES)))
@@ -236,9 +240,36 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
                                                                   solver.model.version, spec_of))
 
 
+def _ankles(supports: np.ndarray, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(left, right) ankles (N, 3) of rows with ``supports`` (N,) and ``other`` ankles (N, 3)."""
+    on_right = (supports == "right")[:, None]  # the right foot at W's origin, the left the other
+    return np.where(on_right, other, 0.0), np.where(on_right, 0.0, other)
+
+
+def _free_rows(solver: "PaperMode", target: np.ndarray, rpy: np.ndarray, supports: np.ndarray, other: np.ndarray,
+               spec_of: Callable[[int], StanceSpec]) -> BatchResult:
+    """Free-feet rows by the paper's batch, the rows refused by their placement alone
+    (``placement_refusal``) set aside first: those the checks on arrays do not clear."""
+    ankles = _ankles(supports, other)
+    version = solver.model.version
+    clear = ((np.linalg.norm(other, axis=1) <= solver.max_ankle_distance)
+             & apart_rows(ankles[0], rpy[:, 2], ankles[1], rpy[:, 2], version))
+    refused = {}
+    for i in np.flatnonzero(~clear).tolist():
+        refusal = placement_refusal(spec_of(i), float(rpy[i, 2]), solver.max_ankle_distance, version)
+        if refusal is not None:
+            refused[i] = str(refusal)
+    return solve_rows(solver, target, rpy, ankles, spec_of, refused)
+
+
 def _paper_margins(out: StanceBatchResult, other: np.ndarray, model: NaoModel) -> None:
-    """Foot yaws and margins of the paper's batch rows, from each row's posture by FK."""
-    for i in range(len(out.status)):
+    """Foot yaws and margins of the rows of the paper's batch (free feet), from each row's
+    posture by FK."""
+    n = len(out.status)
+    supports = np.full(n, out.support) if isinstance(out.support, str) else np.asarray(out.support)
+    left, right = _ankles(supports, other)
+    bearing = {"double": "LR", "left": "L", "right": "R"}
+    for i in range(n):
         if out.status[i] == SolveStatus.INFEASIBLE_STANCE.value:
             continue
         poses = body_poses(model, dict(zip(out.joint_names, out.joint_positions[i])))
@@ -248,5 +279,6 @@ def _paper_margins(out: StanceBatchResult, other: np.ndarray, model: NaoModel) -
             x = r @ poses[side + "AnkleRoll"][0][:, 0]
             yaws.append(float(np.arctan2(x[1], x[0])))
         out._foot_yaw[i] = yaws
-        polygon = support_polygon([("L", (0.0, 0.0), yaws[0]), ("R", other[i][:2], yaws[1])], model.version)
+        feet = {"L": ("L", left[i][:2], yaws[0]), "R": ("R", right[i][:2], yaws[1])}
+        polygon = support_polygon([feet[side] for side in bearing[str(supports[i])]], model.version)
         out._support_margin[i] = stability_margin(out.com[i], polygon)

@@ -1,11 +1,14 @@
-"""The paper's mode: COM inverse kinematics for NAO in double support, free feet (section 4).
+"""The paper's mode: COM inverse kinematics for NAO with free feet (section 4), for any two ankles.
 
-Unknown: the torso position p in W (its orientation and the two ankles are given).
-A solve:
+Unknown: the torso position p in W (its orientation, ``HipYawPitch`` and the two ankles
+are given; each foot's yaw is an output). The paper's own stance is double support with
+the right ankle at (0, −d, 0); the same method serves any free-feet stance: a step stance,
+or single support with the swing foot's ankle anywhere. A solve:
 
-1. checks the stance: a torso orientation and ankle distance that admit no
-   double-support posture at all raise :class:`InfeasibleStanceError`, decided from the
-   legs' joint ranges (``stance_feasibility``);
+1. checks the stance: ankles farther apart than the legs can span and overlapping soles
+   are refused from the placement alone (``sole_overlap``); a torso orientation and
+   ankles that admit no posture at all raise :class:`InfeasibleStanceError`, decided from
+   the legs' joint ranges (``stance_feasibility``);
 2. iterates the paper's passes (``outer_iteration``): both legs in closed form for the
    torso at p (eq. 9–14), the whole-body COM X_c, and the torso shift of eq. 8 corrected
    by a Broyden estimate of how much the legs' own motion makes the COM lag the torso;
@@ -35,9 +38,11 @@ from ..iteration.restarts import SECOND_START_MARGIN, restart_point, starts
 from ..iteration.torso_update import placement_for_stance
 from ..legs.leg_kinematics import LegBodies, LegFrame, LegSolution
 from ..results.result_types import ComIkResult, Explanation, InitialGuess, SolveStatus
+from ..results.stance_results import StanceResult
 from ..stances.feasible_set import Stance, TorsoSpace, Vector
-from ..stances.sole_overlap import check_soles_apart, paper_stance_ankles, paper_stance_apart
-from ..stances.validation import finite_vector, leg_joint_angles, pass_budget, positive
+from ..stances.sole_overlap import check_soles_apart, paper_stance_ankles, paper_stance_apart, placement_refusal
+from ..stances.stance_spec import StanceSpec
+from ..stances.validation import finite_vector, leg_joint_angles, pass_budget, positive, upper_body_angles
 from ..verdicts.stance_feasibility import feasible_start
 from ..verdicts.stance_feasibility import max_ankle_distance as widest_span
 
@@ -54,8 +59,8 @@ FAR_OUTSIDE = 0.05
 
 
 class PaperMode:
-    """Wang & Ou's iterative COM inverse kinematics in the paper's stance: free feet, double
-    support, the right ankle at (0, −d, 0).
+    """Wang & Ou's iterative COM inverse kinematics with free feet: the paper's stance
+    (double support, the right ankle at (0, −d, 0)) and any other free-feet stance.
 
     Parameters: ``model`` "v33" | "v40" | "v50"; ``tolerance`` COM error (m) to stop at;
     ``max_iterations`` pass budget; ``hip_yaw_pitch`` the fixed shared HipYawPitch (rad).
@@ -120,20 +125,43 @@ class PaperMode:
         # the feet's yaws are outputs: checked at the torso's (``sole_overlap``)
         if not paper_stance_apart(d, rpy[2], self.model.version):
             check_soles_apart("ankle_distance", paper_stance_ankles(d), (rpy[2], rpy[2]), self.model.version)
+        return self._solve(started, target, rpy, StanceSpec("free", "double", (0.0, -d, 0.0), 0.0), initial,
+                           upper_body, max_iterations, time_budget, checkpoint)
+
+    def solve_stance(self, com: Sequence[float], torso_rpy: Sequence[float], spec: StanceSpec,
+                     initial: InitialGuess = None, upper_body: Optional[Mapping[str, float]] = None,
+                     max_iterations: Optional[int] = None, time_budget: Optional[float] = None,
+                     checkpoint: Optional[Callable[[], None]] = None,
+                     started: Optional[float] = None) -> StanceResult:
+        """:meth:`solve` for any free-feet stance ``spec`` (``stance_spec``): a
+        :class:`StanceResult`. Raises :class:`InfeasibleStanceError` naming the field: the
+        other ankle's place (``other_ankle``, or ``ankle_distance`` for feet side by side)
+        when the stance has no posture even with the torso upright, else ``torso_rpy``."""
+        started = time.perf_counter() if started is None else started
+        target = finite_vector("com", com, 3)
+        rpy = finite_vector("torso_rpy", torso_rpy, 3)
+        refusal = placement_refusal(spec, rpy[2], self.max_ankle_distance, self.model.version)
+        if refusal is not None:
+            raise refusal
+        return self._solve(started, target, rpy, spec, initial, upper_body, max_iterations, time_budget, checkpoint)
+
+    def _solve(self, started: float, target: Vector, rpy: tuple[float, float, float], spec: StanceSpec,
+               initial: InitialGuess, upper_body: Optional[Mapping[str, float]], max_iterations: Optional[int],
+               time_budget: Optional[float], checkpoint: Optional[Callable[[], None]]) -> ComIkResult:
         budget = self.max_iterations if max_iterations is None else pass_budget("max_iterations", max_iterations)
         deadline = math.inf
         if time_budget is not None:
             deadline = started + positive("time_budget", time_budget)
-        stance = self.space.stance(_within_reach_of_numbers(target), rpy_entries(*rpy), d,
+        stance = self.space.stance(_within_reach_of_numbers(target), rpy_entries(*rpy), spec.ankles,
                                    self._fixed_moment(upper_body))
-        p0, h0 = self.initial_position(stance, d, initial)
-        run = self._run(stance, p0, h0, rpy, d, budget, deadline, checkpoint)
+        p0, h0 = self.initial_position(stance, spec, initial)
+        run = self._run(stance, p0, h0, rpy, spec, budget, deadline, checkpoint)
         if initial is not None and run.stalled:
             # the verdict of the request alone: the cold solve's, with the same pass budget
             # (no deadline: a time budget would make it depend on the machine)
-            run = self._run(stance, self.initial_position(stance, d, None)[0], self.initial_inverse_jacobian,
-                            rpy, d, budget, math.inf, checkpoint)
-        result = self._result(run, stance, rpy, d, target)
+            run = self._run(stance, self.initial_position(stance, spec, None)[0], self.initial_inverse_jacobian,
+                            rpy, spec, budget, math.inf, checkpoint)
+        result = self._result(run, stance, rpy, spec, target)
         result.solve_time = time.perf_counter() - started
         return result
 
@@ -150,16 +178,16 @@ class PaperMode:
     # ------------------------------------------------------------------ the search
 
     def _run(self, stance: Stance, p0: Vector, h0: tuple[float, ...], rpy: tuple[float, float, float],
-             d: float, budget: int, deadline: float, checkpoint: Optional[Callable[[], None]] = None) -> Run:
+             spec: StanceSpec, budget: int, deadline: float, checkpoint: Optional[Callable[[], None]] = None) -> Run:
         """One search from p0: eq. 8 while free, the constrained search where a limit binds,
         and restarts where the feasible set has several local optima."""
         run = Run(self.space, stance, self.tolerance, budget, deadline, h0, self.initial_inverse_jacobian,
                   checkpoint)
         ev = self.space.evaluate(stance, p0)
         if not ev.feasible:
-            check = feasible_start(self.space, stance, self.nominal_torso_position(stance.r, d))
+            check = feasible_start(self.space, stance, self.nominal_torso_position(stance.r, spec.ankles))
             if check.start is None:
-                raise self.infeasible_stance(rpy, d, check.binding)
+                raise self.infeasible_stance(rpy, spec, check.binding)
             ev = check.start
         outcome = run.free_descent(ev)
         if outcome is Outcome.BOUNDARY and run.best_error <= FAR_OUTSIDE and run.blocked is not None:
@@ -190,9 +218,19 @@ class PaperMode:
         outcome = constrained_descent(run, seed)
         run.stalled = outcome is not Outcome.CONVERGED
 
-    def infeasible_stance(self, rpy: tuple[float, float, float], d: float, binding: str) -> InfeasibleStanceError:
-        """Which input makes double support impossible: the ankle distance if it is
+    def infeasible_stance(self, rpy: tuple[float, float, float], spec: StanceSpec,
+                          binding: str) -> InfeasibleStanceError:
+        """Which input makes the stance impossible: the ankles' placement if it is
         impossible even with the torso upright, else the orientation."""
+        if not spec.is_paper:
+            upright = self.space.stance((0.0, 0.0, 0.0), rpy_entries(0.0, 0.0, 0.0), spec.ankles, self.zero_pose_moment)
+            possible = feasible_start(self.space, upright,
+                                      self.nominal_torso_position(upright.r, spec.ankles)).start is not None
+            return InfeasibleStanceError(
+                "torso_rpy" if possible else spec.ankle_field,
+                f"no free-feet {spec.support}-support posture exists with the torso at roll/pitch/yaw "
+                f"{[round(v, 4) for v in rpy]} rad and the other ankle at {list(spec.other_ankle)} (binding: {binding})")
+        d = -spec.other_ankle[1]
         lowest, highest = self._upright_ankle_distances()
         if not lowest <= d <= highest:
             return InfeasibleStanceError(
@@ -211,8 +249,10 @@ class PaperMode:
             self._upright_range = _UPRIGHT_RANGES.get(key)
         if self._upright_range is None:
             def possible(d: float) -> bool:
-                upright = self.space.stance((0.0, 0.0, 0.0), rpy_entries(0.0, 0.0, 0.0), d, self.zero_pose_moment)
-                return feasible_start(self.space, upright, self.nominal_torso_position(upright.r, d)).start is not None
+                ankles = paper_stance_ankles(d)
+                upright = self.space.stance((0.0, 0.0, 0.0), rpy_entries(0.0, 0.0, 0.0), ankles, self.zero_pose_moment)
+                return feasible_start(self.space, upright,
+                                      self.nominal_torso_position(upright.r, ankles)).start is not None
 
             def edge(inside: float, outside: float) -> float:
                 while abs(outside - inside) > 1e-5:
@@ -231,13 +271,7 @@ class PaperMode:
         arms (at ``upper_body`` angles), both pelvis bodies; plus the legs' mass at the hips."""
         if not upper_body and self.zero_pose_moment is not None:
             return self.zero_pose_moment
-        angles = tuple(float((upper_body or {}).get(n, 0.0)) for n in UPPER_BODY_JOINT_NAMES)
-        if upper_body:
-            unknown = set(upper_body) - set(UPPER_BODY_JOINT_NAMES) - set(LEG_JOINT_NAMES)
-            if unknown:
-                raise InvalidInputError("upper_body", f"unknown joint names {sorted(unknown)}")
-            if not all(math.isfinite(a) for a in angles):
-                raise InvalidInputError("upper_body", "joint angles must be finite")
+        angles = upper_body_angles(upper_body)
         cached = self._fixed_moment_cache.get(angles)
         if cached is not None:
             return cached
@@ -266,27 +300,30 @@ class PaperMode:
         return (tuple(com_in_torso(self.model, q).tolist()),
                 tuple(tuple(float(v) for v in poses[side + "AnkleRoll"][1]) for side in "LR"))
 
-    def nominal_torso_position(self, r: tuple[float, ...], d: float) -> Vector:
-        """Torso position that puts the hips' midpoint above the ankles' at the nominal
-        height (``r`` the torso rotation T→W, 9 entries)."""
+    def nominal_torso_position(self, r: tuple[float, ...], ankles: tuple[Vector, Vector]) -> Vector:
+        """Torso position that puts the hips' midpoint above the (left, right) ankles'
+        midpoint at the nominal height (``r`` the torso rotation T→W, 9 entries)."""
         legs = self.model.legs
         height = legs.thigh_length * math.cos(NOMINAL_HIP_PITCH) + legs.tibia_length * math.cos(
             NOMINAL_HIP_PITCH + NOMINAL_KNEE)
         hz = legs.hip_offset_z
-        return (-r[2] * hz, -d / 2.0 - r[5] * hz, height - r[8] * hz)
+        (lx, ly, lz), (rx, ry, rz) = ankles
+        return (0.5 * (lx + rx) - r[2] * hz, 0.5 * (ly + ry) - r[5] * hz, 0.5 * (lz + rz) + height - r[8] * hz)
 
-    def nominal_posture(self, rotation: np.ndarray, d: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def nominal_posture(self, rotation: np.ndarray,
+                        ankles: tuple[Vector, Vector]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The nominal bent-knee leg angles (12, LEG_JOINT_NAMES order; inside every limit),
         the nominal torso position for this orientation and the COM they give in W — what
         a batch row with no feasible posture holds."""
         side = (self.hip_yaw_pitch, 0.0, NOMINAL_HIP_PITCH, NOMINAL_KNEE, NOMINAL_ANKLE_PITCH, 0.0)
-        p = np.array(self.nominal_torso_position(tuple(rotation.ravel().tolist()), d))
+        p = np.array(self.nominal_torso_position(tuple(rotation.ravel().tolist()), ankles))
         return np.array(side + side), p, p + rotation @ np.array(self.nominal_com_t)
 
     def _nominal_inverse_jacobian(self) -> tuple[float, ...]:
         """(∂X_c/∂p)⁻¹ by central differences at the nominal upright stance."""
-        stance = self.space.stance((0.0, 0.0, 0.0), rpy_entries(0.0, 0.0, 0.0), 0.1, self.zero_pose_moment)
-        p = np.array(self.nominal_torso_position(stance.r, 0.1))
+        ankles = paper_stance_ankles(0.1)
+        stance = self.space.stance((0.0, 0.0, 0.0), rpy_entries(0.0, 0.0, 0.0), ankles, self.zero_pose_moment)
+        p = np.array(self.nominal_torso_position(stance.r, ankles))
         jac = np.empty((3, 3))
         for i in range(3):
             dp = np.zeros(3)
@@ -296,7 +333,8 @@ class PaperMode:
             jac[:, i] = (np.array(plus) - np.array(minus)) / 2e-5
         return tuple(np.linalg.inv(jac).ravel().tolist())
 
-    def initial_position(self, stance: Stance, d: float, initial: InitialGuess) -> tuple[Vector, tuple[float, ...]]:
+    def initial_position(self, stance: Stance, spec: StanceSpec,
+                         initial: InitialGuess) -> tuple[Vector, tuple[float, ...]]:
         """The torso position a solve starts from, and its H."""
         if isinstance(initial, ComIkResult):
             return tuple(float(v) for v in initial.torso_position), initial.inverse_jacobian
@@ -305,17 +343,18 @@ class PaperMode:
             # eq. 8 from the nominal bent-knee posture, with the legs' response to where the
             # ankles are
             return placement_for_stance(stance.r, self.nominal_com_t, self.nominal_ankles, h0,
-                                        ((0.0, 0.0, 0.0), (0.0, -d, 0.0)), stance.target), h0
+                                        spec.ankles, stance.target), h0
         q = leg_joint_angles(initial)
         q["LHipYawPitch"] = q["RHipYawPitch"] = self.hip_yaw_pitch
-        # the left sole flat at W's origin under the given angles fixes the torso position
-        left_ankle = body_poses(self.model, q)["LAnkleRoll"][1]
-        return tuple((-stance.rotation @ left_ankle).tolist()), h0
+        # the support sole flat at its place under the given angles fixes the torso position
+        side = 1 if spec.support == "right" else 0
+        ankle = body_poses(self.model, q)[("LAnkleRoll", "RAnkleRoll")[side]][1]
+        return tuple((np.array(spec.ankles[side]) - stance.rotation @ ankle).tolist()), h0
 
     # ------------------------------------------------------------------ results
 
     def _result(self, run: Run, stance: Stance, rpy: tuple[float, float, float],
-                d: float, target: Vector) -> ComIkResult:
+                spec: StanceSpec, target: Vector) -> ComIkResult:
         best = run.best
         left, right = best.legs
         hyp = self.hip_yaw_pitch
@@ -335,13 +374,17 @@ class PaperMode:
                 binding_joint=bindings[0] if bindings else None,
                 error_history=[math.hypot(tx - c[0], ty - c[1], tz - c[2]) for c in run.history])
 
-        return ComIkResult(
+        fields = dict(
             status=status, joint_positions=joint_positions, com_error=error, com=np.array(com),
             iterations=run.passes, torso_position=np.array(best.p), target=np.array(target),
-            torso_rpy=rpy, ankle_distance=d, model=self.model.version, _explain=explain,
+            torso_rpy=rpy, ankle_distance=spec.ankle_distance, model=self.model.version, _explain=explain,
             # a warm start inherits H only from a free descent: secants taken along a clamped
             # boundary describe the boundary, not the COM's response to the torso
             inverse_jacobian=run.h if run.free else self.initial_inverse_jacobian)
+        if spec.is_paper:
+            return ComIkResult(**fields)
+        return StanceResult(**fields, feet="free", support=spec.support, other_ankle=spec.other_ankle,
+                            ankles=spec.ankles, bearing=spec.bearing)
 
     def _reason(self, run: Run, status: SolveStatus, error: float, bindings: list[str]) -> str:
         """The human-readable outcome of a solve ending in ``status``."""

@@ -60,17 +60,17 @@ import numpy as np
 from ...exceptions import InfeasibleStanceError, InvalidInputError
 from ...kinematics.forward_kinematics import body_poses
 from ...kinematics.rotations import rpy_entries
-from ...model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES
+from ...model import LEG_JOINT_NAMES
 from ..iteration.stance_search import OutOfTime, StanceRun, descend
 from ..iteration.stance_steps import Linearisation, restore_step
 from ..iteration.torso_update import placement_for_stance
 from ..results.result_types import ComIkResult, Explanation, SolveStatus
 from ..results.stance_results import StanceResult
 from ..stances.planted_surface import PostureSurface
-from ..stances.sole_overlap import known_yaws, overlap_error, sole_overlap
+from ..stances.sole_overlap import placement_refusal
 from ..stances.stance_postures import StanceEvaluation, StanceModel, StancePostures
 from ..stances.stance_spec import StanceSpec
-from ..stances.validation import finite_vector, leg_joint_angles, positive
+from ..stances.validation import finite_vector, leg_joint_angles, positive, upper_body_angles
 from ..verdicts.stance_mode_feasibility import StanceGeometry
 from ..verdicts.stance_verdict import StanceVerdicts, project_from
 
@@ -107,8 +107,7 @@ class StanceModes:
         rpy, yaw_given = self._rpy(torso_rpy, planted)
         budget = solver.max_iterations if max_iterations is None else _budget(max_iterations)
         deadline = math.inf if time_budget is None else started + positive("time_budget", time_budget)
-        if upper_body:
-            _check_upper_body(upper_body)
+        upper_body_angles(upper_body)
         norm = math.hypot(*target)
         goal = target if norm <= _FAR else tuple(v / norm * _FAR for v in target)
         yaw_targets = spec.foot_yaw_targets
@@ -117,7 +116,7 @@ class StanceModes:
         ps = StancePostures(self.sm, rpy[0], rpy[1], spec.ankles, planted, rpy[2] if not planted else psi0,
                             hyp0 if not planted else 0.0, yaw_targets, self.sm.fixed_moment(upper_body), goal)
         surface = PostureSurface(ps)
-        refusal = self.refusal_from_geometry(spec, rpy[2])
+        refusal = placement_refusal(spec, rpy[2], solver.max_ankle_distance, solver.model.version)
         if refusal is not None:
             raise refusal
         key = (planted, rpy[0], rpy[1], spec.ankles, yaw_targets)
@@ -141,25 +140,6 @@ class StanceModes:
         result = self._result(run, ps, spec, rpy, target)
         result.solve_time = time.perf_counter() - started
         return result
-
-    def refusal_from_geometry(self, spec: StanceSpec, torso_yaw: float) -> Optional[InfeasibleStanceError]:
-        """The refusal of a stance decided from the feet's placement alone, or None: ankles
-        farther apart than the legs can span, or soles that overlap (``sole_overlap``, at the
-        yaws known before solving; where only the other foot's turn makes them overlap, its
-        yaw is to blame)."""
-        legs = self.solver.model.legs
-        span = 2.0 * (abs(legs.hip_offset_y) + legs.thigh_length + legs.tibia_length)
-        if math.dist(*spec.ankles) > span:  # no torso reaches both
-            return InfeasibleStanceError(
-                spec.ankle_field, f"the ankles are {math.dist(*spec.ankles):.4f} m apart, more than the legs can ever "
-                f"span ({span:.4f} m: both straight out sideways)")
-        version, yaws = self.solver.model.version, known_yaws(spec, torso_yaw)
-        depth = sole_overlap(spec.ankles, yaws, version)
-        if depth is None:
-            return None
-        turned = (spec.feet == "planted" and spec.other_foot_yaw != 0.0
-                  and sole_overlap(spec.ankles, (0.0, 0.0), version) is None)
-        return overlap_error("other_foot_yaw" if turned else spec.ankle_field, depth, spec.ankles, yaws, version)
 
     # ------------------------------------------------------------------ set-up
 
@@ -369,20 +349,6 @@ def _non_increasing(history: list[float]) -> list[float]:
         low = min(low, v)
         out.append(low)
     return out
-
-
-def _check_upper_body(upper_body: Mapping[str, float]) -> None:
-    if not isinstance(upper_body, Mapping):
-        raise InvalidInputError("upper_body", "expected a mapping of joint names to angles (rad)")
-    unknown = set(upper_body) - set(UPPER_BODY_JOINT_NAMES) - set(LEG_JOINT_NAMES)
-    if unknown:
-        raise InvalidInputError("upper_body", f"unknown joint names {sorted(unknown)}")
-    try:
-        finite = all(math.isfinite(float(v)) for v in upper_body.values())
-    except (TypeError, ValueError):
-        finite = False
-    if not finite:
-        raise InvalidInputError("upper_body", "joint angles must be finite numbers")
 
 
 def _budget(value: Any) -> int:

@@ -1,7 +1,8 @@
 """The solver's unknown, the torso position p in W, and the set of p the legs allow.
 
-For a fixed torso orientation and ankle distance (a :class:`Stance`), every p gives one
-double-support posture by the closed-form legs (``leg_kinematics``, eq. 9–14): soles flat
+For a fixed torso orientation and two ankles anywhere in W (a :class:`Stance`: the paper's
+(0, 0, 0) and (0, −d, 0), a step stance, a swing foot lifted), every p gives one posture
+by the closed-form legs (``leg_kinematics``, eq. 9–14): soles flat
 and ankles in place by construction. The posture is *feasible* when each leg reaches its
 ankle and its ten joint angles are inside their limits; these are the 22 constraints
 g(p) ≤ 0, in this order:
@@ -100,12 +101,13 @@ class TorsoSpace:
 
     # ------------------------------------------------------------------ one posture
 
-    def stance(self, target: Sequence[float], r: tuple[float, ...], d: float,
+    def stance(self, target: Sequence[float], r: tuple[float, ...], ankles: tuple[Vector, Vector],
                fixed_moment: Sequence[float]) -> Stance:
-        """The constants of one solve: torso rotation ``r`` (T→W, 9 entries), right ankle at
-        (0, −d, 0), ``fixed_moment`` Σ m·r of the bodies moving with the torso (kg·m, T)."""
-        frames = (leg_frame(r, (0.0, 0.0, 0.0), self._hyp_transposed[0], self._hips_in_pelvis[0]),
-                  leg_frame(r, (0.0, -d, 0.0), self._hyp_transposed[1], self._hips_in_pelvis[1]))
+        """The constants of one solve: torso rotation ``r`` (T→W, 9 entries), the (left,
+        right) ``ankles`` in W (m), ``fixed_moment`` Σ m·r of the bodies moving with the torso
+        (kg·m, T)."""
+        frames = (leg_frame(r, ankles[0], self._hyp_transposed[0], self._hips_in_pelvis[0]),
+                  leg_frame(r, ankles[1], self._hyp_transposed[1], self._hips_in_pelvis[1]))
         k = self.inverse_mass
         fx, fy, fz = (float(v) * k for v in fixed_moment)
         offset = (r[0] * fx + r[1] * fy + r[2] * fz, r[3] * fx + r[4] * fy + r[5] * fz,

@@ -68,6 +68,26 @@ def known_yaws(spec: StanceSpec, torso_yaw: float) -> tuple[float, float]:
     return spec.foot_yaw_targets if spec.feet == "planted" else (torso_yaw, torso_yaw)
 
 
+def placement_refusal(spec: StanceSpec, torso_yaw: float, span: float,
+                      version: str = "v50") -> Optional[InfeasibleStanceError]:
+    """The refusal of a stance decided from the feet's placement alone, or None: ankles
+    farther apart than the legs can ever ``span`` (m), or soles that overlap at the yaws
+    known before solving (where only the other foot's turn makes them overlap, its yaw is
+    to blame)."""
+    apart = math.dist(*spec.ankles)
+    if apart > span:  # no torso reaches both
+        return InfeasibleStanceError(
+            spec.ankle_field, f"the ankles are {apart:.4f} m apart, more than the legs can ever "
+            f"span ({span:.4f} m: both straight out sideways)")
+    yaws = known_yaws(spec, torso_yaw)
+    depth = sole_overlap(spec.ankles, yaws, version)
+    if depth is None:
+        return None
+    turned = (spec.feet == "planted" and spec.other_foot_yaw != 0.0
+              and sole_overlap(spec.ankles, (0.0, 0.0), version) is None)
+    return overlap_error("other_foot_yaw" if turned else spec.ankle_field, depth, spec.ankles, yaws, version)
+
+
 def stance_overlap(spec: StanceSpec, torso_yaw: float, version: str = "v50") -> Optional[float]:
     """:func:`sole_overlap` of a stance at its :func:`known_yaws`."""
     return sole_overlap(spec.ankles, known_yaws(spec, torso_yaw), version)

@@ -86,3 +86,25 @@ def leg_joint_angles(value: Any) -> dict[str, float]:
             raise InvalidInputError("initial", f"{name} must be finite")
         angles[name] = float(angle)
     return angles
+
+
+def upper_body_angles(value: Any) -> tuple[float, ...]:
+    """``upper_body=``: a mapping of head and arm angles (rad; leg names are allowed and
+    ignored), as one angle per ``UPPER_BODY_JOINT_NAMES`` entry (0 where missing)."""
+    from ...model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES
+
+    if not value:
+        return (0.0,) * len(UPPER_BODY_JOINT_NAMES)
+    if not isinstance(value, Mapping):
+        raise InvalidInputError("upper_body", "expected a mapping of joint names to angles (rad)")
+    unknown = set(value) - set(UPPER_BODY_JOINT_NAMES) - set(LEG_JOINT_NAMES)
+    if unknown:
+        raise InvalidInputError("upper_body", f"unknown joint names {sorted(unknown)}")
+    try:
+        angles = tuple(float(value.get(name, 0.0)) for name in UPPER_BODY_JOINT_NAMES)
+        finite = all(math.isfinite(float(v)) for v in value.values())
+    except (TypeError, ValueError):
+        finite = False
+    if not finite:
+        raise InvalidInputError("upper_body", "joint angles must be finite numbers")
+    return angles

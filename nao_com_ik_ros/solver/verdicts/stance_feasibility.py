@@ -1,4 +1,4 @@
-"""Does any double-support posture exist for a torso orientation and ankle distance?
+"""Does any posture exist for a torso orientation and two ankles (free feet, h fixed)?
 
 That depends on the stance alone, not on the COM target: it asks whether the two legs'
 feasible sets of torso positions intersect. Each leg's set is described by its joint
@@ -99,7 +99,7 @@ def sample_postures(space: TorsoSpace, stance: Stance) -> Samples:
     """The samples of the module doc: each leg's joint-space grid turned into torso
     positions, kept where the other leg fits too. They depend on the stance's geometry
     alone (not the target, not the arms), so the last few stances' are kept."""
-    key = (stance.r, stance.frames[1].q)
+    key = (stance.r, stance.frames[0].q, stance.frames[1].q)
     cache = space.sample_cache
     samples = cache.get(key)
     if samples is None:
