@@ -1,7 +1,7 @@
-"""Impossible stance-mode stances: the geometric proofs of
-``stance_mode_feasibility`` never refuse a stance that has a posture, refuse with the field the
-projections would have named, and a refused request raises InfeasibleStanceError, a
-ValueError naming the field."""
+"""Impossible stances: the geometric proofs of ``stance_mode_feasibility`` never refuse a
+planted stance that has a posture, a free-feet stance with a posture is solved, refusals
+name the field the projections would have named, and a refused request raises
+InfeasibleStanceError, a ValueError naming the field."""
 from __future__ import annotations
 
 import math
@@ -9,12 +9,14 @@ import math
 import numpy as np
 import pytest
 
-from nao_com_ik_ros import ComIkSolver, InfeasibleStanceError
+from nao_com_ik_ros import ComIkSolver, InfeasibleStanceError, InvalidInputError
 from nao_com_ik_ros.kinematics.rotations import rpy_entries
 from nao_com_ik_ros.solver.legs.leg_kinematics import leg_frame
 from nao_com_ik_ros.solver.verdicts.stance_mode_feasibility import StanceGeometry
 from nao_com_ik_ros.solver.stances.stance_postures import StancePostures
 from nao_com_ik_ros.solver.stances.stance_spec import stance_spec
+
+from helpers_solver import soles_overlap_in
 
 SOLVER = ComIkSolver(model="v40")
 MODES = SOLVER.stance_modes
@@ -26,15 +28,16 @@ def _random_postures(rng: np.random.Generator, count: int):
     """Stances built around postures that exist, by the closed form run backwards: a random
     torso orientation and HipYawPitch, each leg's hip roll, knee and hip pitch (often at a
     limit), the flat sole's ankle roll and pitch from those (kept when inside their limits),
-    the ankles where that puts them; planted, the feet's yaws there are the stance's."""
+    the ankles where that puts them; planted, the feet's yaws there are the stance's (free
+    feet: HipYawPitch the solver's, 0)."""
     found = 0
     legs = SM.legs
     while found < count:
         planted = bool(rng.random() < 0.6)
         roll, pitch = (rng.uniform(-math.pi, math.pi, 2) if rng.random() < 0.5 else rng.normal(0.0, 0.4, 2)).tolist()
         psi = float(rng.uniform(-math.pi, math.pi))
-        h = float(rng.uniform(SM.hyp_lower, SM.hyp_upper)) if planted or rng.random() < 0.5 else 0.0
-        probe = StancePostures(SM, roll, pitch, ((0.0, 0.0, 0.0), (0.0, -0.1, 0.0)), planted, psi, h, (0.0, 0.0),
+        h = float(rng.uniform(SM.hyp_lower, SM.hyp_upper)) if planted else SOLVER.hip_yaw_pitch
+        probe = StancePostures(SM, roll, pitch, ((0.0, 0.0, 0.0), (0.0, -0.1, 0.0)), (0.0, 0.0),
                                SM.fixed_moment(None), (0.0, 0.0, 0.0))
         rotation = rpy_entries(roll, pitch, psi)
         per_leg, _ = probe._pelvis(h)
@@ -63,19 +66,49 @@ def _random_postures(rng: np.random.Generator, count: int):
         else:
             p = -places[0]
             ankles = ((0.0, 0.0, 0.0), tuple((p + places[1]).tolist()))
-            ps = StancePostures(SM, roll, pitch, ankles, planted, psi, h, (0.0, 0.0), SM.fixed_moment(None),
-                                (0.0, 0.0, 0.0))
-            ev = ps.evaluate(tuple(p.tolist()) + ((psi, h) if planted else ()))
+            ps = StancePostures(SM, roll, pitch, ankles, (0.0, 0.0), SM.fixed_moment(None), (0.0, 0.0, 0.0))
+            ev = ps.evaluate(tuple(p.tolist()) + (psi, h))
             if ev.feasible:
                 found += 1
                 yield roll, pitch, ankles, planted, psi, h, ev.yaw
 
 
-def test_geometry_never_refuses_a_stance_with_a_posture() -> None:
+def free_stance_request(roll: float, pitch: float, ankles, psi: float) -> tuple:
+    """A free-feet stance of ``_random_postures`` as a request's (torso_rpy, stance keywords):
+    W's origin at the left ankle, or at the right one where the left is the higher."""
+    left, right = np.array(ankles[0]), np.array(ankles[1])
+    if right[2] == left[2]:
+        kw = dict(support="double", other_ankle=tuple((right - left).tolist()))
+    elif right[2] > left[2]:
+        kw = dict(support="left", other_ankle=tuple((right - left).tolist()))
+    else:
+        kw = dict(support="right", other_ankle=tuple((left - right).tolist()))
+    return (roll, pitch, psi), dict(feet="free", **kw)
+
+
+def test_no_stance_with_a_posture_is_refused() -> None:
+    """Planted: the geometry's proofs never refuse the stance; free feet: a solve for the
+    posture's own COM does not refuse it either (unless its soles overlap)."""
     geometry = StanceGeometry(SM)
-    refused = [args for args in _random_postures(np.random.default_rng(4), 3000)
-               if geometry.impossible(*args) is not None]
+    refused, free = [], 0
+    for roll, pitch, ankles, planted, psi, h, yaws in _random_postures(np.random.default_rng(4), 3000):
+        if planted:
+            if geometry.impossible(roll, pitch, ankles, yaws) is not None:
+                refused.append((roll, pitch, ankles, yaws))
+            continue
+        rpy, kw = free_stance_request(roll, pitch, ankles, psi)
+        try:
+            if soles_overlap_in(rpy, kw):
+                continue
+        except InvalidInputError:  # the ankles on top of each other: not a stance at all
+            continue
+        free += 1
+        try:
+            SOLVER.solve((0.0, 0.0, 0.2), rpy, **kw)
+        except InfeasibleStanceError as error:
+            refused.append((rpy, kw, str(error)))
     assert refused == []
+    assert free > 500
 
 
 def _requests(rng: np.random.Generator, count: int):
@@ -137,10 +170,8 @@ def test_proved_impossible_stances_raise_naming_the_field() -> None:
     ]
     for (com, rpy, kw), field in cases:
         spec = stance_spec(kw["feet"], kw.get("support", "double"), kw.get("ankle_distance"), kw.get("other_ankle"))
-        proved = MODES.geometry.impossible(rpy[0], rpy[1], spec.ankles, spec.feet == "planted",
-                                           rpy[2] if len(rpy) == 3 else 0.0, SOLVER.hip_yaw_pitch,
-                                           spec.foot_yaw_targets)
-        assert proved is not None, (kw, rpy)
+        if spec.feet == "planted":  # free feet: the paper's mode's sampled check refuses them
+            assert MODES.geometry.impossible(rpy[0], rpy[1], spec.ankles, spec.foot_yaw_targets) is not None, (kw, rpy)
         with pytest.raises(InfeasibleStanceError) as info:
             SOLVER.solve(com, rpy, **kw)
         assert isinstance(info.value, ValueError)

@@ -49,8 +49,8 @@ def test_planted_needs_hip_yaw_pitch_when_pitched():
     r = SOLVER.solve(target, rpy, ankle_distance=d, feet="planted")
     assert str(r.status) == "converged" and abs(r.joint_positions["LHipYawPitch"]) > 5e-3
     sm = StanceModel(SOLVER.model)
-    ps = StancePostures(sm, rpy[0], rpy[1], ((0, 0, 0), (0, -d, 0)), True, 0.0, 0.0, (0.0, 0.0),
-                        sm.fixed_moment(None), target)
+    ps = StancePostures(sm, rpy[0], rpy[1], ((0, 0, 0), (0, -d, 0)), (0.0, 0.0), sm.fixed_moment(None), target,
+                        0.0)
 
     def residual(v):  # torso position and yaw; HipYawPitch held at 0
         ev = ps.evaluate((v[0], v[1], v[2], v[3], 0.0))
@@ -138,8 +138,8 @@ def test_yaw_conditions_match_the_feet_yaws_and_their_derivatives():
     for _ in range(20):
         targets = (rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3))
         ps = StancePostures(sm, rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3),
-                            ((0.0, 0.0, 0.0), (rng.uniform(-0.05, 0.05), -0.1, rng.uniform(0.0, 0.03))), True,
-                            0.0, 0.0, targets, sm.fixed_moment(None), (0.0, 0.0, 0.2))
+                            ((0.0, 0.0, 0.0), (rng.uniform(-0.05, 0.05), -0.1, rng.uniform(0.0, 0.03))),
+                            targets, sm.fixed_moment(None), (0.0, 0.0, 0.2), 0.0)
         surface = PostureSurface(ps)
         u = [rng.uniform(-0.03, 0.03), rng.uniform(-0.08, -0.02), rng.uniform(0.2, 0.25),
              rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3)]
@@ -175,8 +175,8 @@ def test_linearisation_on_the_planted_surface_matches_central_differences(kind):
     for t in random_stance_targets("v50", kind, 12, seed=4):
         r = SOLVER.solve(t.com, t.torso_rpy, feet="planted", support=t.spec.support, other_ankle=t.spec.other_ankle,
                          other_foot_yaw=t.spec.other_foot_yaw)
-        ps = StancePostures(modes.sm, t.torso_rpy[0], t.torso_rpy[1], t.spec.ankles, True, 0.0, 0.0,
-                            t.spec.foot_yaw_targets, modes.sm.fixed_moment(None), t.com)
+        ps = StancePostures(modes.sm, t.torso_rpy[0], t.torso_rpy[1], t.spec.ankles, t.spec.foot_yaw_targets,
+                            modes.sm.fixed_moment(None), t.com, 0.0)
         surface = PostureSurface(ps)
         ev = surface.at(tuple(r.torso_position), guess=(r.torso_rpy[2], r.joint_positions["LHipYawPitch"]))
         lin = Linearisation(surface, ev)

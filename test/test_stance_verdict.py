@@ -9,14 +9,16 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from nao_com_ik_ros import ComIkSolver, InfeasibleStanceError
+from nao_com_ik_ros import ComIkSolver, InfeasibleStanceError, InvalidInputError
+from nao_com_ik_ros.kinematics.rotations import rpy_entries
 from nao_com_ik_ros.solver.stances.planted_surface import YAW_TOLERANCE, PostureSurface
 from nao_com_ik_ros.solver.stances.stance_postures import StancePostures
 from nao_com_ik_ros.solver.stances.stance_spec import stance_spec
+from nao_com_ik_ros.solver.verdicts.stance_feasibility import sample_postures
 from nao_com_ik_ros.bench.stance_refusal_check import random_request
 
 from helpers_solver import soles_overlap_in
-from test_stance_impossible import _random_postures
+from test_stance_impossible import _random_postures, free_stance_request
 
 SOLVER = ComIkSolver(model="v40")
 MODES = SOLVER.stance_modes
@@ -24,15 +26,20 @@ SM = MODES.sm
 VERDICTS = MODES.verdicts
 
 
-def _postures(com, rpy, kw) -> StancePostures:
-    spec = stance_spec(kw["feet"], kw.get("support", "double"), kw.get("ankle_distance"), kw.get("other_ankle"),
+def _spec(kw):
+    return stance_spec(kw["feet"], kw.get("support", "double"), kw.get("ankle_distance"), kw.get("other_ankle"),
                        kw.get("other_foot_yaw"))
-    return StancePostures(SM, rpy[0], rpy[1], spec.ankles, spec.feet == "planted", rpy[2] if len(rpy) == 3 else 0.0,
-                          SOLVER.hip_yaw_pitch, spec.foot_yaw_targets, SM.fixed_moment(None), com)
+
+
+def _postures(com, rpy, kw) -> StancePostures:
+    """The postures of a request's stance (planted; free feet: evaluated at the torso's yaw
+    and the solver's HipYawPitch)."""
+    spec = _spec(kw)
+    return StancePostures(SM, rpy[0], rpy[1], spec.ankles, spec.foot_yaw_targets, SM.fixed_moment(None), com)
 
 
 def _is_posture(ps: StancePostures, ev) -> bool:
-    """Inside every limit, and planted: both feet's yaws held."""
+    """Inside every limit, and both feet's yaws held."""
     if ev is None or not ev.feasible:
         return False
     joints = ps.joint_positions(ev)
@@ -40,30 +47,35 @@ def _is_posture(ps: StancePostures, ev) -> bool:
         joint = SOLVER.model.joints[name]
         if not (joint.lower <= value <= joint.upper and math.isfinite(value)):
             return False
-    return not ps.planted or max(abs(e) for e in ps.yaw_error(ev)) <= YAW_TOLERANCE
+    return max(abs(e) for e in ps.yaw_error(ev)) <= YAW_TOLERANCE
 
 
-def _reference_search(ps: StancePostures, rng: np.random.Generator, samples: int = 1500) -> bool:
-    """Whether a posture exists, by brute force independent of the samplers under test:
-    random joint angles of one leg inside its limits (the flat sole's ankle angles from them,
-    as in ``test_stance_impossible._random_postures``; planted: at a random ψ and h) give a
-    torso position; planted, ψ and h are completed there from the chord Jacobian; then
-    projection steps from the twelve least violating positions."""
+def _reference_search(com, rpy, kw, rng: np.random.Generator, samples: int = 1500) -> bool:
+    """Whether a posture of the request's stance exists, by brute force independent of the
+    samplers under test: random joint angles of one leg inside its limits (the flat sole's
+    ankle angles from them, as in ``test_stance_impossible._random_postures``; planted: at a
+    random ψ and h) give a torso position; planted, ψ and h are completed there; then
+    projection steps from the twelve least violating positions (free feet: the paper
+    mode's ``TorsoSpace`` evaluates and projects)."""
+    ps = _postures(com, rpy, kw)
+    planted = kw["feet"] == "planted"
     surface = PostureSurface(ps)
+    if not planted:
+        space = SOLVER.paper.space
+        stance = space.stance((0.0, 0.0, 0.0), rpy_entries(*rpy), _spec(kw).ankles, SOLVER.paper.zero_pose_moment)
     tried = []
     p0 = (0.0, 0.0, 0.25)
     for i in range(samples):
         side = i % 2
         leg = SM.legs[side]
         lo, hi = leg.lower, leg.upper
-        if ps.planted:
+        if planted:
             psi = 0.5 * sum(ps.yaw_targets) + (float(rng.normal(0.0, 0.5)) if rng.random() < 0.7 else
                                                float(rng.uniform(-math.pi, math.pi)))
             h = float(rng.normal(0.0, 0.1)) if rng.random() < 0.6 else float(rng.uniform(SM.hyp_lower, SM.hyp_upper))
-            frame = ps.evaluate((*p0, psi, h)).frames[side]
         else:
-            psi, h = ps.fixed_yaw, ps.fixed_hyp
-            frame = ps.evaluate(p0).frames[side]
+            psi, h = rpy[2], SOLVER.hip_yaw_pitch
+        frame = ps.evaluate((*p0, psi, h)).frames[side]
         r, k = float(rng.uniform(lo[0], hi[0])), float(rng.uniform(max(lo[2], 0.0), hi[2]))
         n0, n1, n2 = frame.n
         if not lo[4] <= -math.asin(max(-1.0, min(1.0, math.cos(r) * n1 + math.sin(r) * n2))) <= hi[4]:
@@ -79,12 +91,14 @@ def _reference_search(ps: StancePostures, rng: np.random.Generator, samples: int
         rho = s_ * math.cos(alpha)
         v = np.array([-s_ * math.sin(alpha), rho * math.sin(r), -rho * math.cos(r)])
         p = tuple((np.array(frame.m).reshape(3, 3).T @ (np.array(frame.q) - v)).tolist())
-        ev = surface.at(p, guess=(psi, h)) if ps.planted else surface.at(p)
+        ev = surface.at(p, guess=(psi, h)) if planted else space.evaluate(stance, p)
         if ev.feasible:
             return True
         if ev.violation != math.inf:
             tried.append((ev.violation, ev))
     tried.sort(key=lambda item: item[0])
+    if not planted:
+        return any(space.project(stance, ev.p, 30) is not None for _, ev in tried[:12])
     return any(MODES.project(surface, ev, 30) is not None for _, ev in tried[:12])
 
 
@@ -93,14 +107,16 @@ def test_refusals_are_cross_checked_by_a_reference_search() -> None:
     sampled check) has no posture the reference search can find."""
     rng = np.random.default_rng(21)
     refused = 0
-    for i in range(90):
+    for i in range(150):
         com, rpy, kw = random_request(rng, i % 2 == 1)
-        ps = _postures(com, rpy, kw)
-        verdict = VERDICTS.decide(ps)
+        if kw["feet"] == "free":  # the paper's mode's: test_solve_refusals_are_cross_checked_by_a_reference_search
+            continue
+        verdict = VERDICTS.decide(_postures(com, rpy, kw))
         if verdict.impossible is None:
             continue
         refused += 1
-        assert not _reference_search(ps, rng, 400 if verdict.proved else 1500), (i, rpy, kw, verdict.impossible)
+        assert not _reference_search(com, rpy, kw, rng, 400 if verdict.proved else 1500), (i, rpy, kw,
+                                                                                              verdict.impossible)
     assert refused >= 25  # the refusals were exercised
 
 
@@ -109,6 +125,8 @@ def test_witnesses_are_postures_of_the_stance() -> None:
     found = 0
     for i in range(120):
         com, rpy, kw = random_request(rng, i % 3 == 0)
+        if kw["feet"] == "free":  # the paper's mode's stances: no planted witness
+            continue
         ps = _postures(com, rpy, kw)
         ev = VERDICTS.witness(ps)
         if ev is not None:
@@ -124,8 +142,16 @@ def test_a_stance_built_around_a_posture_is_never_refused(seed: int) -> None:
     """A stance made from a posture that exists (the closed form run backwards, joints often
     at a limit): neither the proofs nor the sampled check refuse it."""
     for roll, pitch, ankles, planted, psi, h, yaws in _random_postures(np.random.default_rng(seed), 4):
-        ps = StancePostures(SM, roll, pitch, ankles, planted, psi, h, yaws if planted else (0.0, 0.0),
-                            SM.fixed_moment(None), (0.0, 0.0, 0.2))
+        if not planted:  # a solve for it does not refuse it
+            rpy, kw = free_stance_request(roll, pitch, ankles, psi)
+            try:
+                if soles_overlap_in(rpy, kw):
+                    continue
+            except InvalidInputError:  # the ankles on top of each other: not a stance at all
+                continue
+            SOLVER.solve((0.0, 0.0, 0.2), rpy, **kw)
+            continue
+        ps = StancePostures(SM, roll, pitch, ankles, yaws, SM.fixed_moment(None), (0.0, 0.0, 0.2))
         verdict = VERDICTS.decide(ps)
         assert verdict.impossible is None, (roll, pitch, ankles, planted, psi, h, yaws, verdict.impossible)
         if verdict.posture is not None:
@@ -140,8 +166,13 @@ def test_a_witnessed_stance_is_solved_not_refused() -> None:
     solved = 0
     for i in range(400):  # many witnessed random stances have soles overlapping
         com, rpy, kw = random_request(rng, True)
-        ps = _postures(com, rpy, kw)
-        if VERDICTS.witness(ps) is None or soles_overlap_in(rpy, kw):  # overlapping soles are refused
+        if kw["feet"] == "free":  # the paper's mode's witnesses: its joint-space samples that fit both legs
+            space = SOLVER.paper.space
+            stance = space.stance(com, rpy_entries(*rpy), _spec(kw).ankles, SOLVER.paper.zero_pose_moment)
+            witnessed = len(sample_postures(space, stance).p) > 0
+        else:
+            witnessed = VERDICTS.witness(_postures(com, rpy, kw)) is not None
+        if not witnessed or soles_overlap_in(rpy, kw):  # overlapping soles are refused
             continue
         try:
             result = SOLVER.solve(com, rpy, **kw)
@@ -169,5 +200,5 @@ def test_solve_refusals_are_cross_checked_by_a_reference_search() -> None:
                 assert "soles overlap" in str(error) and error.field in {"other_ankle", "ankle_distance", "other_foot_yaw"}
                 continue
         refused += 1
-        assert not _reference_search(_postures(com, rpy, kw), rng, 800), (i, rpy, kw)
+        assert not _reference_search(com, rpy, kw, rng, 800), (i, rpy, kw)
     assert refused >= 15

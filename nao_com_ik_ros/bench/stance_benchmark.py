@@ -90,8 +90,7 @@ def random_stance_targets(model_name: str, kind: str, count: int, seed: int = 0)
         planted = spec.feet == "planted"
         roll, pitch = float(rng.uniform(-0.2, 0.2)), float(rng.uniform(-0.2, 0.25))
         yaw = 0.0 if planted else float(rng.uniform(-0.3, 0.3))
-        ps = StancePostures(sm, roll, pitch, spec.ankles, planted, yaw, 0.0, spec.foot_yaw_targets,
-                            sm.fixed_moment(None), (0.0, 0.0, 0.0))
+        ps = StancePostures(sm, roll, pitch, spec.ankles, spec.foot_yaw_targets, sm.fixed_moment(None), (0.0, 0.0, 0.0))
         r = ps.rotation(yaw)
         mid = 0.5 * (np.array(spec.ankles[0]) + np.array(spec.ankles[1]))
         if spec.support != "double":  # over the support foot, mostly
@@ -104,8 +103,8 @@ def random_stance_targets(model_name: str, kind: str, count: int, seed: int = 0)
                 continue
             yaw, h = solved
             ev = ps.evaluate((*p, yaw, h))
-        else:
-            ev = ps.evaluate(tuple(p))
+        else:  # free feet: the posture at the torso's yaw and HipYawPitch 0
+            ev = ps.evaluate((*p, yaw, 0.0))
         yaws = spec.foot_yaw_targets if planted else (yaw, yaw)
         if not ev.feasible or sole_overlap(spec.ankles, yaws, model_name) is not None:
             continue  # a stance whose soles overlap is not one a robot can take (refused)

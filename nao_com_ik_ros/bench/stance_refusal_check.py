@@ -1,4 +1,4 @@
-"""Refusals of the stance modes against a search far more thorough than a solve's.
+"""Refusals of impossible stances against a search far more thorough than a solve's.
 
 ``refusal_check`` solves random requests (half of them absurd), and every stance that
 ``solve()`` refuses with ``InfeasibleStanceError`` is searched again by
@@ -20,10 +20,11 @@ import numpy as np
 from ..solver.stances.stance_postures import StancePostures
 
 def thorough_search(modes, ps, sampler, starts: int = 16, steps: int = 40):
-    """A posture of ``ps``'s stance by a search far more thorough than a solve's: a dense
-    sampler (``stance_witness.PostureSampler`` with fine grids), then ``steps`` projection
-    steps (``StanceModes.project``) from each of its ``starts`` least violating samples and
-    from the nominal torso position at five heights. Returns a feasible posture or None."""
+    """A posture of a planted stance ``ps`` by a search far more thorough than a solve's: a
+    dense sampler (``stance_witness.PostureSampler`` with fine grids), then ``steps``
+    projection steps (``StanceModes.project``) from each of its ``starts`` least violating
+    samples and from the nominal torso position at five heights. Returns a feasible
+    posture or None."""
     from ..solver.stances.planted_surface import PostureSurface
     from ..solver.verdicts.stance_verdict import StanceVerdicts
     from ..solver.verdicts.stance_witness import Candidate
@@ -35,25 +36,45 @@ def thorough_search(modes, ps, sampler, starts: int = 16, steps: int = 40):
     if found is not None:
         return found
     candidates = list(sampler.nearest)
-    if ps.planted and ps.pitch == 0.0 and ps.yaw_targets[0] == ps.yaw_targets[1]:
+    if ps.pitch == 0.0 and ps.yaw_targets[0] == ps.yaw_targets[1]:
         sampler.free(ps.roll, 0.0, ps.yaw_targets[0], 0.0, ps.ankles)  # the free-feet samples of verdicts.witness
         candidates += sampler.nearest
-    yaw = 0.5 * (ps.yaw_targets[0] + ps.yaw_targets[1]) if ps.planted else ps.fixed_yaw
+    yaw = 0.5 * (ps.yaw_targets[0] + ps.yaw_targets[1])
     nominal = modes.nominal_position(ps, yaw)
     for dz in (0.0, -0.02, -0.04, -0.06, 0.015):
         candidates.append(Candidate((nominal[0], nominal[1], nominal[2] + dz), yaw, 0.0, 0.0))
+    surface = PostureSurface(ps)
     for c in candidates:
-        surface = PostureSurface(ps)
-        if ps.planted:
-            ev = surface.at(c.p, guess=(c.psi, c.hyp))
-        else:
-            ev = surface.at(c.p)
+        ev = surface.at(c.p, guess=(c.psi, c.hyp))
         if ev.feasible:
             return ev
         if ev.violation != math.inf:
             found = modes.project(surface, ev, steps)
             if found is not None:
                 return found
+    return None
+
+
+def thorough_free_search(paper, spec, rpy, sampler, starts: int = 16, steps: int = 40):
+    """:func:`thorough_search` for a free-feet stance (``spec``, torso ``rpy``) of the
+    paper's mode ``paper``: the dense sampler's free-feet samples (zoomed in on), then
+    ``steps`` projection steps (``TorsoSpace.project``) from its ``starts`` least violating
+    samples and from the nominal torso position at five heights."""
+    from ..kinematics.rotations import rpy_entries
+    from ..solver.verdicts.stance_witness import REFINE_LEVELS
+
+    space = paper.space
+    stance = space.stance((0.0, 0.0, 0.0), rpy_entries(*rpy), spec.ankles, paper.zero_pose_moment)
+    sampler.keep_nearest = starts
+    found = sampler.free(rpy[0], rpy[1], rpy[2], paper.hip_yaw_pitch, spec.ankles)
+    candidates = [found] if found is not None else sampler.refine(REFINE_LEVELS) + list(sampler.nearest)
+    starts_p = [c.p for c in candidates]
+    nominal = paper.nominal_torso_position(stance.r, spec.ankles)
+    starts_p += [(nominal[0], nominal[1], nominal[2] + dz) for dz in (0.0, -0.02, -0.04, -0.06, 0.015)]
+    for p in starts_p:
+        found = space.project(stance, p, steps)
+        if found is not None:
+            return found
     return None
 
 
@@ -128,10 +149,12 @@ def refusal_check(count: int = 2000, seed: int = 3, model: str = "v40") -> dict:
             kinds.setdefault(kind, [0, 0])[0] += 1
             continue
         spec = stance_spec(kw["feet"], kw["support"], None, kw["other_ankle"], kw.get("other_foot_yaw"))
-        ps = StancePostures(modes.sm, rpy[0], rpy[1], spec.ankles, spec.feet == "planted",
-                            rpy[2] if len(rpy) == 3 else 0.0, solver.hip_yaw_pitch, spec.foot_yaw_targets,
-                            modes.sm.fixed_moment(None), com)
-        found = thorough_search(modes, ps, dense) is not None
+        if spec.feet == "free":
+            found = thorough_free_search(solver.paper, spec, rpy, dense) is not None
+        else:
+            ps = StancePostures(modes.sm, rpy[0], rpy[1], spec.ankles, spec.foot_yaw_targets,
+                                modes.sm.fixed_moment(None), com)
+            found = thorough_search(modes, ps, dense) is not None
         k = kinds.setdefault(kind, [0, 0])
         k[0] += 1
         k[1] += found

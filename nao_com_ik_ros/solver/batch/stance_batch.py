@@ -4,11 +4,11 @@ One ``feet`` mode for the whole batch; ``support`` one for all rows or one per r
 strings: a gait's left and right single supports in one batch); ``other_ankle`` one
 position for all rows or one per row ((N, 3)), ``ankle_distances`` and ``other_foot_yaw``
 likewise ((N,)).
-The paper's own stance goes to the paper's vectorised batch solver. Any other stance: from
-``_VECTORISED_FROM`` rows on, the free descents of all rows run on arrays
-(``stance_descent``); the rows that do not converge there, and all rows of a smaller
-batch, are solved one by one by :class:`StanceModes` (each what a single solve gives). The
-batch never fails as a whole for a row's sake: a row whose stance admits no posture gets
+Free-feet stances, the paper's own and any other, go to the paper's vectorised batch
+solver (``paper_batch``). Planted stances: from ``_VECTORISED_FROM`` rows on, the free
+descents of all rows run on arrays (``stance_descent``); the rows that do not converge
+there, and all rows of a smaller batch, are solved one by one by :class:`StanceModes`
+(each what a single solve gives). The batch never fails as a whole for a row's sake: a row whose stance admits no posture gets
 the status ``infeasible_stance`` (its reason in ``stance_reasons``), the nominal leg
 posture and NaN for its COM.
 """
@@ -93,18 +93,17 @@ class StanceBatchResult(BatchResult):
 _VECTORISED_FROM = 16
 
 
-def _descend_on_arrays(modes: "StanceModes", spec0: StanceSpec, supports: np.ndarray, other: np.ndarray,
+def _descend_on_arrays(modes: "StanceModes", supports: np.ndarray, other: np.ndarray,
                        other_yaw: np.ndarray, target: np.ndarray, rpy: np.ndarray) -> Descent:
     """The free descents of the rows whose stance passes the checks of geometry alone on
     arrays (ankles within the legs' span, soles proved apart); ``supports`` (N,) each row's."""
-    planted = spec0.feet == "planted"
     n = len(other)
     on_right = (supports == "right")[:, None]
     left, right = _ankles(supports, other)
     turned = np.broadcast_to(other_yaw, (n,))[:, None]
     t = np.where(on_right, np.concatenate([turned, np.zeros((n, 1))], 1), np.concatenate([np.zeros((n, 1)), turned], 1))
     psi = rpy[:, 2] if rpy.shape[1] == 3 else 0.5 * (t[:, 0] + t[:, 1])
-    yaws = (t[:, 0], t[:, 1]) if planted else (psi, psi)
+    yaws = (t[:, 0], t[:, 1])
     legs = modes.solver.model.legs
     span = 2.0 * (abs(legs.hip_offset_y) + legs.thigh_length + legs.tibia_length)
     fit = ((np.linalg.norm(other, axis=1) <= span) & (np.linalg.norm(target, axis=1) <= 1e3)
@@ -112,9 +111,8 @@ def _descend_on_arrays(modes: "StanceModes", spec0: StanceSpec, supports: np.nda
     rows = np.flatnonzero(fit)  # the others: StanceModes.solve decides (most are refused)
     psi, t = psi[rows], t[rows]
     ankles = (left[rows], right[rows])
-    d = descend(modes.sm, target[rows], rpy[rows, 0], rpy[rows, 1], psi, ankles, planted,
-                0.0 if planted else modes.solver.hip_yaw_pitch, t, modes.nominal_h, modes.solver.tolerance,
-                modes.solver.max_iterations)
+    d = descend(modes.sm, target[rows], rpy[rows, 0], rpy[rows, 1], psi, ankles, t, modes.nominal_h,
+                modes.solver.tolerance, modes.solver.max_iterations)
     return d._replace(rows=rows[d.rows])
 
 
@@ -211,7 +209,7 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
     status = np.empty(n, dtype=object)
     reasons: dict[int, str] = {}
     rows: dict[int, "StanceResult"] = {}  # their foot yaws and margins are worked out when read
-    vector = _descend_on_arrays(modes, spec0, supports, other, turned, target, rpy) if n >= _VECTORISED_FROM else None
+    vector = _descend_on_arrays(modes, supports, other, turned, target, rpy) if n >= _VECTORISED_FROM else None
     if vector is not None:
         d = vector
         joints[d.rows] = np.stack([d.h, *d.postures.legs[0][:5], d.h, *d.postures.legs[1][:5]], -1)

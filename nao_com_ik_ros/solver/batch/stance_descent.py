@@ -1,6 +1,6 @@
-"""The free descent of a stance solve on arrays of rows: eq. 8 with Broyden's correction,
-each posture completed (planted feet) by the torso yaw ψ and ``HipYawPitch`` h that hold
-both feet's yaws, for all rows at once.
+"""The free descent of a planted stance's solve on arrays of rows: eq. 8 with Broyden's
+correction, each posture completed by the torso yaw ψ and ``HipYawPitch`` h that hold both
+feet's yaws, for all rows at once.
 
 Per row as ``StanceModes.solve``: the torso placed by eq. 8 from the nominal bent-knee
 posture, then p ← p + H·(X_tc − X_c) with H from the model's nominal inverse Jacobian,
@@ -47,15 +47,15 @@ class _Stance(NamedTuple):
     pitch: np.ndarray
     ankles: tuple[np.ndarray, np.ndarray]
     fixed: tuple[float, float, float]
-    planted: bool
-    targets: np.ndarray  #: (N, 2) the (left, right) foot yaws a planted row holds
+    targets: np.ndarray  #: (N, 2) the (left, right) foot yaws a row holds
+    terms: tuple  #: R₀ = Ry(θ)·Rx(φ) per row and the legs' ``foot_terms``
 
-    terms: tuple = ()  #: R₀ = Ry(θ)·Rx(φ) per row and the legs' ``foot_terms`` (planted)
-
-    def planted_terms(self) -> "_Stance":
-        r0 = rotations(self.roll, self.pitch, np.zeros_like(self.roll))
-        ankles = tuple(tuple(a.T) for a in self.ankles)
-        return self._replace(terms=(r0, foot_terms(self.sm, r0, ankles, self.targets.T, ARRAY)))
+    @classmethod
+    def of(cls, sm: StanceModel, roll: np.ndarray, pitch: np.ndarray, ankles: tuple[np.ndarray, np.ndarray],
+           targets: np.ndarray) -> "_Stance":
+        r0 = rotations(roll, pitch, np.zeros_like(roll))
+        terms = (r0, foot_terms(sm, r0, tuple(tuple(a.T) for a in ankles), targets.T, ARRAY))
+        return cls(sm, roll, pitch, ankles, sm.fixed_moment(None), targets, terms)
 
     def take(self, keep: np.ndarray) -> "_Stance":
         return self._replace(roll=self.roll[keep], pitch=self.pitch[keep],
@@ -63,8 +63,7 @@ class _Stance(NamedTuple):
                              terms=_rows_of(self.terms, keep))
 
     def at(self, p: np.ndarray, psi: np.ndarray, h: np.ndarray) -> RowPostures:
-        return evaluate_rows(self.sm, self.roll, self.pitch, self.ankles, self.fixed, p, psi, h, self.planted,
-                             self.terms[0] if self.terms else None)
+        return evaluate_rows(self.sm, self.roll, self.pitch, self.ankles, self.fixed, p, psi, h, self.terms[0])
 
     def yaw_errors(self, yaw: np.ndarray) -> np.ndarray:
         return wrap_rows(yaw - self.targets)
@@ -105,25 +104,16 @@ def _complete(stance: _Stance, p: np.ndarray, psi: np.ndarray,
 
 
 def descend(sm: StanceModel, target: np.ndarray, roll: np.ndarray, pitch: np.ndarray, psi: np.ndarray,
-            ankles: tuple[np.ndarray, np.ndarray], planted: bool, h0: float, yaw_targets: np.ndarray,
-            nominal_h: tuple[float, ...], tolerance: float, budget: int) -> Descent:
-    """The free descent of N rows of one stance kind (module doc); ``psi`` the torso yaws
-    to start from (free feet: kept), ``h0`` the HipYawPitch (free feet: kept), ``yaw_targets``
-    (N, 2) the feet's yaws (planted)."""
+            ankles: tuple[np.ndarray, np.ndarray], yaw_targets: np.ndarray, nominal_h: tuple[float, ...],
+            tolerance: float, budget: int) -> Descent:
+    """The free descent of N planted rows (module doc); ``psi`` the torso yaws to start
+    from, ``yaw_targets`` (N, 2) the feet's yaws."""
     n = len(target)
-    stance = _Stance(sm, roll, pitch, ankles, sm.fixed_moment(None), planted, yaw_targets)
-    if planted:
-        stance = stance.planted_terms()
+    stance = _Stance.of(sm, roll, pitch, ankles, yaw_targets)
     # eq. 8 from the nominal posture, with the legs' response to where the ankles are
     p = np.stack(placement_for_stance(rotations(roll, pitch, psi), sm.nominal_com_in_torso, sm.nominal_ankles,
                                       nominal_h, tuple(tuple(a.T) for a in ankles), tuple(target.T)), -1)
-    h = np.full(n, h0)
-    sens = None
-    if planted:
-        psi, h, posture, ok, sens = _complete(stance, p, psi, h)
-    else:
-        posture = stance.at(p, psi, h)
-        ok = np.ones(n, dtype=bool)
+    psi, h, posture, ok, sens = _complete(stance, p, psi, np.zeros(n))
     rows = np.arange(n)
     live = ok & posture.feasible
     out_rows, out_p, out_psi, out_h, out_posture, out_error, out_passes = [], [], [], [], [], [], []
@@ -139,8 +129,7 @@ def descend(sm: StanceModel, target: np.ndarray, roll: np.ndarray, pitch: np.nda
         rows, stance, target, p, psi, h = rows[mask], stance.take(mask), target[mask], p[mask], psi[mask], h[mask]
         posture = _take(posture, mask)
         error, com, passes, hm = error[mask], com[mask], passes[mask], tuple(v[mask] for v in hm)
-        if planted:
-            sens = tuple(v[mask] for v in sens)
+        sens = tuple(v[mask] for v in sens)
 
     keep(live)
     while len(rows):
@@ -154,20 +143,15 @@ def descend(sm: StanceModel, target: np.ndarray, roll: np.ndarray, pitch: np.nda
             break
         dp = np.stack(torso_shift(hm, tuple((target - com).T)), -1)
         trial = p + dp
-        if planted:
-            dx, dy, dz = dp.T
-            t_psi, t_h, t_posture, held, t_sens = _complete(
-                stance, trial, psi + sens[0] * dx + sens[1] * dy + sens[2] * dz,
-                h + sens[3] * dx + sens[4] * dy + sens[5] * dz)
-        else:
-            t_psi, t_h, t_posture, held = psi, h, stance.at(trial, psi, h), np.ones(len(rows), dtype=bool)
+        dx, dy, dz = dp.T
+        t_psi, t_h, t_posture, held, t_sens = _complete(
+            stance, trial, psi + sens[0] * dx + sens[1] * dy + sens[2] * dz,
+            h + sens[3] * dx + sens[4] * dy + sens[5] * dz)
         fine = held & t_posture.feasible
         t_error = np.linalg.norm(target - t_posture.com, axis=1)
         hm = broyden_update(hm, tuple(dp.T), tuple((t_posture.com - com).T), ARRAY)
         better = fine & (t_error < error)
-        p, psi, h, posture, com = trial, t_psi, t_h, t_posture, t_posture.com
-        if planted:
-            sens = t_sens
+        p, psi, h, posture, com, sens = trial, t_psi, t_h, t_posture, t_posture.com, t_sens
         error, passes = t_error, passes + 1
         keep(better)  # the others: the single solve (a limit in the way, or the error no longer falling)
     if not out_rows:

@@ -77,7 +77,7 @@ def foot_yaws(frame: LegFrame, sol: LegSolution) -> np.ndarray:
 
 def evaluate_rows(sm: StanceModel, roll: np.ndarray, pitch: np.ndarray, ankles: tuple[np.ndarray, np.ndarray],
                   fixed_moment: tuple[float, float, float], p: np.ndarray, psi: np.ndarray, h: np.ndarray,
-                  planted: bool, r0: Optional[tuple] = None) -> RowPostures:
+                  r0: Optional[tuple] = None) -> RowPostures:
     """The postures at torso positions ``p`` (N, 3), torso yaws ``psi`` and HipYawPitch ``h``
     (``r0``: Ry(θ)·Rx(φ) per row, if worked out already)."""
     r = rotations(roll, pitch, psi) if r0 is None else yaw_turned(r0, np.cos(psi), np.sin(psi))
@@ -93,9 +93,8 @@ def evaluate_rows(sm: StanceModel, roll: np.ndarray, pitch: np.ndarray, ankles: 
     yaw = np.stack([foot_yaws(frames[0], legs[0]), foot_yaws(frames[1], legs[1])], -1)
     angles = np.stack([a for sol in legs for a in sol[:5]], -1)
     feasible = ((legs[0].reach_excess <= 0.0) & (legs[1].reach_excess <= 0.0)
-                & np.all((angles >= sm.lower_array) & (angles <= sm.upper_array), axis=1))
-    if planted:
-        feasible &= (h >= sm.hyp_lower) & (h <= sm.hyp_upper)
+                & np.all((angles >= sm.lower_array) & (angles <= sm.upper_array), axis=1)
+                & (h >= sm.hyp_lower) & (h <= sm.hyp_upper))
     return RowPostures(legs, tuple(frames), com, yaw, feasible)
 
 

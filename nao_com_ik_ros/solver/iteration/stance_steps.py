@@ -1,10 +1,10 @@
-"""The stance modes' first-order model and the two steps taken on it (section 2).
+"""The planted stances' first-order model and the two steps taken on it (section 2).
 
-At a posture of a stance (``planted_surface``: a function of the torso position p alone)
-:class:`Linearisation` takes the COM X_c(p) and the constraints g(p) ≤ 0 (joint limits in
-the smooth form of ``leg_linearisation``, reach and, planted, h's limits) with their
-Jacobians in closed form: the legs' (``leg_linearisation``) with the frames held, and, in
-planted mode, the completion's (ψ, h) by implicit differentiation, ∂(ψ, h)/∂p = −J_q⁻¹·J_p
+At a posture of a planted stance (``planted_surface``: a function of the torso position p
+alone) :class:`Linearisation` takes the COM X_c(p) and the constraints g(p) ≤ 0 (joint
+limits in the smooth form of ``leg_linearisation``, reach and h's limits) with their
+Jacobians in closed form: the legs' (``leg_linearisation``) with the frames held, and the
+completion's (ψ, h) by implicit differentiation, ∂(ψ, h)/∂p = −J_q⁻¹·J_p
 of the yaw conditions, through ∂/∂ψ in closed form (the torso turning about W's z is, to a
 leg, a torso shift of e_z × (A − p), and turns the COM about p) and ∂/∂h by one difference.
 On it:
@@ -34,11 +34,8 @@ PROBE = 1e-6  #: rad: the difference in h
 
 
 def limits(ps: StancePostures, ev: StanceEvaluation) -> list[float]:
-    """g at ``ev``: the legs' limits in the smooth form (22) and, planted, h's (2)."""
-    g = smooth_limits(ps.sm.legs, ev.legs)
-    if ps.planted:
-        g += [ev.hyp - ps.sm.hyp_upper, ps.sm.hyp_lower - ev.hyp]
-    return g
+    """g at ``ev``: the legs' limits in the smooth form (22) and h's (2)."""
+    return smooth_limits(ps.sm.legs, ev.legs) + [ev.hyp - ps.sm.hyp_upper, ps.sm.hyp_lower - ev.hyp]
 
 
 class Linearisation:
@@ -51,8 +48,7 @@ class Linearisation:
         jc, jg, _, shares = linearise_legs(sm.leg_gradients, ev.frames, p, ev.legs, 1.0 / sm.mass,
                                            sm.nominal_jacobian)
         g0 = limits(ps, ev)
-        if ps.planted:
-            jc, jg = _through_completion(surface, ev, jc, jg, shares, g0)
+        jc, jg = _through_completion(surface, ev, jc, jg, shares, g0)
         self.ev, self.com, self.g = ev, np.array(ev.com), np.array(g0)
         self.jc, self.jg = np.array(jc), np.array(jg)
         self.rows = jg  #: the constraint gradients by rows, as floats

@@ -43,7 +43,9 @@ from ..stances.feasible_set import Stance, TorsoSpace, Vector
 from ..stances.sole_overlap import check_soles_apart, paper_stance_ankles, paper_stance_apart, placement_refusal
 from ..stances.stance_spec import StanceSpec
 from ..stances.validation import finite_vector, leg_joint_angles, pass_budget, positive, upper_body_angles
-from ..verdicts.stance_feasibility import feasible_start
+from ..stances.stance_postures import StanceModel
+from ..verdicts.stance_feasibility import NEAR_STARTS, feasible_start
+from ..verdicts.stance_witness import REFINE_LEVELS, PostureSampler
 from ..verdicts.stance_feasibility import max_ankle_distance as widest_span
 
 __all__ = ["FAR_OUTSIDE", "NOMINAL_ANKLE_PITCH", "NOMINAL_HIP_PITCH", "NOMINAL_KNEE", "PaperMode"]
@@ -95,6 +97,7 @@ class PaperMode:
         self.lower, self.upper = self.space.lower, self.space.upper
         self._fixed_moment_cache: dict[tuple[float, ...], np.ndarray] = {}
         self._upright_range: Optional[tuple[float, float]] = None  # see _upright_ankle_distances
+        self._sampler: Optional[PostureSampler] = None  # see _closer_look
         self.zero_pose_moment: Optional[np.ndarray] = None
         self.zero_pose_moment = self._fixed_moment(None)
         self.nominal_com_t, self.nominal_ankles = self._nominal_com_in_torso()
@@ -185,7 +188,8 @@ class PaperMode:
                   checkpoint)
         ev = self.space.evaluate(stance, p0)
         if not ev.feasible:
-            check = feasible_start(self.space, stance, self.nominal_torso_position(stance.r, spec.ankles))
+            check = feasible_start(self.space, stance, self.nominal_torso_position(stance.r, spec.ankles),
+                                   lambda: self._closer_look(rpy, spec))
             if check.start is None:
                 raise self.infeasible_stance(rpy, spec, check.binding)
             ev = check.start
@@ -217,6 +221,18 @@ class PaperMode:
             return
         outcome = constrained_descent(run, seed)
         run.stalled = outcome is not Outcome.CONVERGED
+
+    def _closer_look(self, rpy: tuple[float, float, float], spec: StanceSpec) -> list[Vector]:
+        """Torso positions to check and project from when the stance's samples just miss:
+        ``stance_witness``'s free-feet samples, zoomed in on the nearest (``refine``), and
+        the nearest of those."""
+        if self._sampler is None:
+            self._sampler = PostureSampler(StanceModel(self.model))
+            self._sampler.keep_nearest = NEAR_STARTS
+        sampler = self._sampler
+        found = sampler.free(rpy[0], rpy[1], rpy[2], self.hip_yaw_pitch, spec.ankles)
+        candidates = [found] if found is not None else sampler.refine(REFINE_LEVELS) + sampler.nearest
+        return [c.p for c in candidates]
 
     def infeasible_stance(self, rpy: tuple[float, float, float], spec: StanceSpec,
                           binding: str) -> InfeasibleStanceError:

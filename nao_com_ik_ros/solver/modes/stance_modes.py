@@ -1,11 +1,11 @@
-"""Solving the stance modes: planted feet, step stances, single support.
+"""Solving the planted stances: double support side by side, step stances, single support.
 
-A posture of a stance (``stance_spec``) is a function of u (``stance_postures``): the
-torso position p and, in planted mode, also the torso yaw ψ and the shared
-``HipYawPitch`` h. For every u both legs come from the paper's closed form (eq. 9–14), so
-soles are parallel to the ground and ankles in place by construction. The conditions are
-the COM on target (3) and, planted, each foot's yaw on its own (2): 5 equations for 5
-unknowns, or 3 for 3 with free feet.
+Free-feet stances are the paper's mode's (``paper_mode``). A posture of a planted stance
+(``stance_spec``) is a function of u (``stance_postures``): the torso position p, the torso
+yaw ψ and the shared ``HipYawPitch`` h. For every u both legs come from the paper's closed
+form (eq. 9–14), so soles are parallel to the ground and ankles in place by construction.
+The conditions are the COM on target (3) and each foot's yaw on its own (2): 5 equations
+for 5 unknowns.
 
 Why planted feet need h: with h = 0 a leg below the torso is Rx(hip roll)·Ry(·)·Rx(ankle
 roll), and a flat sole under a torso Rz(ψ)·Ry(θ)·Rx(φ) has the yaw ψ + atan(−tan(φ + hip
@@ -17,8 +17,8 @@ h free the system is square and has exact solutions (|h| median 0.007 rad, ≤ 0
 θ = 0 the foot yaw equals ψ for any hip roll, so parallel planted feet are the paper's
 posture with ψ = 0 and h = 0.
 
-A solve iterates on the torso position p only, as the paper's does; in planted mode each
-posture looked at is completed by the (ψ, h) that hold the feet's yaws
+A solve iterates on the torso position p only, as the paper's does; each posture looked
+at is completed by the (ψ, h) that hold the feet's yaws
 (``planted_surface``), so the planted postures are a 3-D surface over p like the paper's:
 
 1. a feasible start: the torso placed by eq. 8 from the nominal bent-knee posture, with
@@ -46,8 +46,8 @@ posture looked at is completed by the (ψ, h) that hold the feet's yaws
    It ends at the tolerance (converged) or at a constrained optimum (unreachable: the
    closest feasible posture, with the binding joints named).
 
-Every returned posture comes out of the closed form at a u inside every limit, with (in
-planted mode) both foot yaws within ``YAW_TOLERANCE`` of theirs.
+Every returned posture comes out of the closed form at a u inside every limit, with both
+foot yaws within ``YAW_TOLERANCE`` of theirs.
 """
 from __future__ import annotations
 
@@ -90,7 +90,7 @@ class StanceModes:
         self.sm = StanceModel(solver.model)
         self.geometry = StanceGeometry(self.sm)  #: proofs that a stance has no posture
         self.verdicts = StanceVerdicts(self.sm, self.geometry)  #: decides a stance before any projection
-        self.nominal_h = self._nominal_inverse_jacobian()
+        self.nominal_h = solver.initial_inverse_jacobian
         self.sm.nominal_jacobian = np.linalg.inv(np.reshape(self.nominal_h, (3, 3))).tolist()
 
     # ------------------------------------------------------------------ public
@@ -103,23 +103,21 @@ class StanceModes:
         started = time.perf_counter() if started is None else started
         solver = self.solver
         target = finite_vector("com", com, 3)
-        planted = spec.feet == "planted"
-        rpy, yaw_given = self._rpy(torso_rpy, planted)
+        rpy, yaw_given = self._rpy(torso_rpy)
         budget = solver.max_iterations if max_iterations is None else _budget(max_iterations)
         deadline = math.inf if time_budget is None else started + positive("time_budget", time_budget)
         upper_body_angles(upper_body)
         norm = math.hypot(*target)
         goal = target if norm <= _FAR else tuple(v / norm * _FAR for v in target)
         yaw_targets = spec.foot_yaw_targets
-        psi0 = rpy[2] if (not planted or yaw_given) else 0.5 * (yaw_targets[0] + yaw_targets[1])
-        hyp0 = solver.hip_yaw_pitch
-        ps = StancePostures(self.sm, rpy[0], rpy[1], spec.ankles, planted, rpy[2] if not planted else psi0,
-                            hyp0 if not planted else 0.0, yaw_targets, self.sm.fixed_moment(upper_body), goal)
+        psi0 = rpy[2] if yaw_given else 0.5 * (yaw_targets[0] + yaw_targets[1])
+        ps = StancePostures(self.sm, rpy[0], rpy[1], spec.ankles, yaw_targets, self.sm.fixed_moment(upper_body), goal,
+                            psi0)
         surface = PostureSurface(ps)
         refusal = placement_refusal(spec, rpy[2], solver.max_ankle_distance, solver.model.version)
         if refusal is not None:
             raise refusal
-        key = (planted, rpy[0], rpy[1], spec.ankles, yaw_targets)
+        key = (rpy[0], rpy[1], spec.ankles, yaw_targets)
         p0, guess, h0 = self._start(ps, goal, psi0, initial)
         if h0 is not None:  # a warm start of the same stance: its H and ∂(ψ, h)/∂p carry over
             if h0[0] == key:
@@ -144,30 +142,17 @@ class StanceModes:
     # ------------------------------------------------------------------ set-up
 
     @staticmethod
-    def _rpy(torso_rpy: Any, planted: bool) -> tuple[tuple[float, float, float], bool]:
-        """(roll, pitch, yaw) and whether a yaw was given: planted mode takes (roll, pitch),
-        or three values whose yaw is only the starting guess."""
-        if planted:
-            try:
-                size = len(torso_rpy)
-            except TypeError:
-                size = 0
-            if size == 2:
-                roll, pitch = finite_vector("torso_rpy", list(torso_rpy) + [0.0], 3)[:2]
-                return (roll, pitch, 0.0), False
+    def _rpy(torso_rpy: Any) -> tuple[tuple[float, float, float], bool]:
+        """(roll, pitch, yaw) and whether a yaw was given: (roll, pitch), or three values
+        whose yaw is only the starting guess."""
+        try:
+            size = len(torso_rpy)
+        except TypeError:
+            size = 0
+        if size == 2:
+            roll, pitch = finite_vector("torso_rpy", list(torso_rpy) + [0.0], 3)[:2]
+            return (roll, pitch, 0.0), False
         return finite_vector("torso_rpy", torso_rpy, 3), True
-
-    def _nominal_inverse_jacobian(self) -> tuple[float, ...]:
-        """(∂X_c/∂p)⁻¹ by central differences at the nominal upright stance."""
-        ps = StancePostures(self.sm, 0.0, 0.0, ((0.0, 0.0, 0.0), (0.0, -0.1, 0.0)), False, 0.0,
-                            self.solver.hip_yaw_pitch, (0.0, 0.0), self.sm.fixed_moment(None), (0.0, -0.05, 0.2))
-        p = np.array(self.nominal_position(ps, 0.0))
-        jac = np.empty((3, 3))
-        for k in range(3):
-            dp = np.zeros(3)
-            dp[k] = 1e-5
-            jac[:, k] = (np.array(ps.evaluate(tuple(p + dp)).com) - np.array(ps.evaluate(tuple(p - dp)).com)) / 2e-5
-        return tuple(np.linalg.inv(jac).ravel().tolist())
 
     def nominal_position(self, ps: StancePostures, psi: float) -> tuple[float, float, float]:
         """The torso with the hips' midpoint above the ankles' at the nominal height."""
@@ -179,20 +164,19 @@ class StanceModes:
     def _start(self, ps: StancePostures, goal: Sequence[float], psi0: float,
                initial: Any) -> tuple[tuple[float, float, float], tuple[float, float], Optional[tuple]]:
         """Starting torso position, (ψ, h) guess and H (None: the nominal one)."""
-        hyp0 = ps.fixed_hyp if not ps.planted else 0.0
         if initial is None:
             # eq. 8 from the nominal posture, with the legs' response to where the ankles are
             r = rpy_entries(ps.roll, ps.pitch, psi0)
             return placement_for_stance(r, self.sm.nominal_com_in_torso, self.sm.nominal_ankles, self.nominal_h,
-                                        ps.ankles, goal), (psi0, hyp0), None
+                                        ps.ankles, goal), (psi0, 0.0), None
         if isinstance(initial, ComIkResult):
-            psi = float(initial.torso_rpy[2]) if ps.planted else ps.fixed_yaw
-            hyp = float(initial.joint_positions["LHipYawPitch"]) if ps.planted else ps.fixed_hyp
+            psi = float(initial.torso_rpy[2])
+            hyp = float(initial.joint_positions["LHipYawPitch"])
             state = getattr(initial, "stance_state", None)
             h = state if isinstance(state, tuple) and len(state) == 3 else None
             return tuple(float(v) for v in initial.torso_position), (psi, hyp), h
         q = leg_joint_angles(initial)
-        hyp = q.get("LHipYawPitch", hyp0) if ps.planted else ps.fixed_hyp
+        hyp = q.get("LHipYawPitch", 0.0)
         q["LHipYawPitch"] = q["RHipYawPitch"] = hyp
         # the support ankle at its place under the given angles fixes the torso position
         side = "R" if ps.ankles[1] == (0.0, 0.0, 0.0) and ps.ankles[0] != (0.0, 0.0, 0.0) else "L"
@@ -244,18 +228,16 @@ class StanceModes:
         """The error for a stance without posture, naming the field :meth:`_blame` picks."""
         return InfeasibleStanceError(
             self._blame(ps, spec, rpy),
-            f"no {spec.feet}-feet {spec.support}-support posture exists with the torso at roll/pitch "
-            f"{[round(v, 4) for v in rpy[:2]]} rad and the other ankle at {list(spec.other_ankle)}"
-            + (f", the other foot's yaw {spec.other_foot_yaw} rad" if spec.feet == "planted" else "")
-            + f" ({why})")
+            f"no planted-feet {spec.support}-support posture exists with the torso at roll/pitch "
+            f"{[round(v, 4) for v in rpy[:2]]} rad and the other ankle at {list(spec.other_ankle)}, the other "
+            f"foot's yaw {spec.other_foot_yaw} rad ({why})")
 
     def _blame(self, ps: StancePostures, spec: StanceSpec, rpy: tuple[float, float, float]) -> str:
         """Which input makes the stance impossible: the other ankle's place (or the ankle
         distance) if it is impossible even with the torso upright, else the other foot's
         yaw if a planted stance with parallel feet exists, else the torso orientation."""
         def possible(roll: float, pitch: float, yaws: tuple[float, float]) -> bool:
-            trial = StancePostures(self.sm, roll, pitch, spec.ankles, ps.planted, 0.0, ps.fixed_hyp, yaws,
-                                   ps.fixed_moment, ps.target)
+            trial = StancePostures(self.sm, roll, pitch, spec.ankles, yaws, ps.fixed_moment, ps.target)
             surface = PostureSurface(trial)
             nominal = self.nominal_position(trial, 0.5 * (yaws[0] + yaws[1]))
             guess = (0.5 * (yaws[0] + yaws[1]), 0.0)
@@ -270,9 +252,9 @@ class StanceModes:
                 return verdict.posture is not None
             return any(start.violation != math.inf and self.project(surface, start) is not None for start in starts)
 
-        if not possible(0.0, 0.0, (0.0, 0.0) if ps.planted else ps.yaw_targets):
+        if not possible(0.0, 0.0, (0.0, 0.0)):
             return spec.ankle_field
-        if ps.planted and spec.other_foot_yaw != 0.0 and possible(rpy[0], rpy[1], (0.0, 0.0)):
+        if spec.other_foot_yaw != 0.0 and possible(rpy[0], rpy[1], (0.0, 0.0)):
             return "other_foot_yaw"
         return "torso_rpy"
 
@@ -324,7 +306,7 @@ class StanceModes:
             torso_rpy=solved_rpy, ankle_distance=spec.ankle_distance, model=solver.model.version,
             _explain=explain, inverse_jacobian=self.nominal_h,
             feet=spec.feet, support=spec.support, other_ankle=spec.other_ankle,
-            other_foot_yaw=spec.other_foot_yaw if spec.feet == "planted" else None,
+            other_foot_yaw=spec.other_foot_yaw,
             ankles=spec.ankles, bearing=spec.bearing, stance_state=getattr(run, "state", None))
 
     @staticmethod

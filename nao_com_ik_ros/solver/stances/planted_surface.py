@@ -34,9 +34,7 @@ class PostureSurface:
 
     def __init__(self, ps: StancePostures) -> None:
         self.ps = ps
-        self.planted = ps.planted
-        if self.planted:
-            self._legs = foot_terms(ps.sm, ps.r0, ps.ankles, ps.yaw_targets, SCALAR)
+        self._legs = foot_terms(ps.sm, ps.r0, ps.ankles, ps.yaw_targets, SCALAR)
         #: ∂(ψ, h)/∂p at the last completed posture, row-major (2 × 3)
         self._s = (0.0,) * 6
         #: called before each posture is looked at (a deadline-free solve's checkpoint, see
@@ -99,15 +97,13 @@ class PostureSurface:
 
     def at(self, p: Sequence[float], near: Optional[StanceEvaluation] = None,
            guess: Optional[tuple[float, float]] = None) -> StanceEvaluation:
-        """The posture at torso position p (planted: completed from the posture ``near``, or
-        from the ``guess`` (ψ, h)). A completion that fails is an infeasible posture
-        (violation +∞, binding "feet yaw")."""
+        """The posture at torso position p, completed from the posture ``near``, or from the
+        ``guess`` (ψ, h). A completion that fails is an infeasible posture (violation +∞,
+        binding "feet yaw")."""
         if self.checkpoint is not None:
             self.checkpoint()
         ps = self.ps
-        if not self.planted:
-            return ps.evaluate((p[0], p[1], p[2]))
-        start = (near.psi, near.hyp) if near is not None else (guess or (ps.fixed_yaw, ps.fixed_hyp))
+        start = (near.psi, near.hyp) if near is not None else (guess or (ps.yaw_guess, 0.0))
         tl, tr = ps.yaw_targets
         for trust in (True, False):  # an unchecked last step, then (rarely) checked ones
             solved = self.complete(p, *start, near.u if near is not None else None, trust)

@@ -1,22 +1,20 @@
-"""Postures of a general stance as functions of the torso pose and ``HipYawPitch``.
+"""Postures of a planted stance as functions of the torso pose and ``HipYawPitch``.
 
-The paper's solver (``feasible_set``) fixes the torso orientation, ``HipYawPitch`` and
-the right ankle at (0, −d, 0). The stance modes (``stance_spec``) need more freedom:
+With free feet (``feasible_set``) the torso orientation and ``HipYawPitch`` are given and
+the torso position p is the only unknown. Planted feet (``stance_spec``: each foot's yaw
+fixed) make the torso yaw ψ and ``HipYawPitch`` h unknowns beside p, so that each foot's
+yaw can be held; the ankles are anywhere in W (step stances; a swing foot above the
+ground), each sole parallel to the ground.
 
-- any two ankle positions in W (step stances; a swing foot above the ground), each sole
-  parallel to the ground;
-- in planted mode the torso yaw ψ and ``HipYawPitch`` h as unknowns beside the torso
-  position p, so that each foot's yaw can be held.
-
-The unknown is u = (p_x, p_y, p_z) or, planted, u = (p_x, p_y, p_z, ψ, h). For every u the
-two legs come from the same closed form as the paper's (``leg_kinematics.solve_leg``,
-eq. 9–14): soles parallel to W's ground and ankles in place by construction, whatever u.
-:meth:`StancePostures.evaluate` returns that posture, its whole-body COM, each foot's yaw
-and its constraint values g(u) (joint limits, leg reach and, planted, h's limits):
+The unknown is u = (p_x, p_y, p_z, ψ, h). For every u the two legs come from the same
+closed form as the paper's (``leg_kinematics.solve_leg``, eq. 9–14): soles parallel to
+W's ground and ankles in place by construction, whatever u. :meth:`StancePostures.evaluate`
+returns that posture, its whole-body COM, each foot's yaw and its constraint values g(u)
+(joint limits, leg reach, h's limits):
 
     g[0:10]  = angle − upper,  g[10:20] = lower − angle   (rad)
     g[20:22] = reach excess (m)
-    g[22:24] = h − upper, lower − h   (rad; planted only)
+    g[22:24] = h − upper, lower − h   (rad)
 """
 from __future__ import annotations
 
@@ -152,27 +150,24 @@ class StanceModel:
 
 
 class StancePostures:
-    """Postures, COM, foot yaws and constraints of one stance, as functions of u."""
+    """Postures, COM, foot yaws and constraints of one planted stance, as functions of u.
+    ``yaw_guess``: the torso yaw a completion starts from when given no other (default:
+    the mean of the feet's yaws)."""
 
     def __init__(self, sm: StanceModel, roll: float, pitch: float, ankles: tuple[Sequence[float], Sequence[float]],
-                 planted: bool, yaw: float, hyp: float, yaw_targets: tuple[float, float],
-                 fixed_moment: tuple[float, float, float], target: Sequence[float]) -> None:
+                 yaw_targets: tuple[float, float], fixed_moment: tuple[float, float, float],
+                 target: Sequence[float], yaw_guess: Optional[float] = None) -> None:
         self.sm = sm
         self.roll, self.pitch = roll, pitch
         self.ankles = ankles if all(type(v) is float for a in ankles for v in a) else tuple(
             tuple(float(v) for v in a) for a in ankles)
-        self.planted = planted
-        self.fixed_yaw, self.fixed_hyp = yaw, hyp
         self.yaw_targets = yaw_targets
+        self.yaw_guess = 0.5 * (yaw_targets[0] + yaw_targets[1]) if yaw_guess is None else yaw_guess
         self.fixed_moment = fixed_moment
         self.target = target if type(target) is tuple and all(type(v) is float for v in target) else tuple(
             float(v) for v in target)
-        self.size = 5 if planted else 3
-        self.constraint_count = 24 if planted else 22
-        #: R = Rz(ψ)·R₀, R₀'s entries: the torso's whole rotation with free feet, its roll and
-        #: pitch when planted (ψ solved)
-        self.r0 = rpy_entries(roll, pitch, 0.0 if planted else yaw)
-        self._fixed = None if planted else self._frames(self.r0, hyp)  # free feet: frames once
+        #: R = Rz(ψ)·R₀: R₀'s entries, the torso's roll and pitch
+        self.r0 = rpy_entries(roll, pitch, 0.0)
 
     def _pelvis(self, h: float) -> tuple:
         """Per leg (HipYawPitch T→P as 9 floats or None, hip in P), and the pelvis bodies'
@@ -193,10 +188,6 @@ class StancePostures:
         moment = (e[0] + c * a[0] + s * b[0], e[1] + c * a[1] + s * b[1], e[2] + c * a[2] + s * b[2])
         return per_leg, moment
 
-    def unknowns(self, p: Sequence[float], psi: float, hyp: float) -> tuple[float, ...]:
-        return (float(p[0]), float(p[1]), float(p[2]), float(psi), float(hyp)) if self.planted else \
-            (float(p[0]), float(p[1]), float(p[2]))
-
     def _frames(self, r: tuple[float, ...], h: float) -> tuple[tuple[LegFrame, LegFrame], tuple[float, float, float]]:
         """Both legs' frames at torso rotation ``r`` and HipYawPitch h, and the pelvis bodies' moment."""
         per_leg, moment = self._pelvis(h)
@@ -204,15 +195,9 @@ class StancePostures:
                 leg_frame(r, self.ankles[1], per_leg[1][0], per_leg[1][1])), moment
 
     def evaluate(self, u: Sequence[float]) -> StanceEvaluation:
-        px, py, pz = u[0], u[1], u[2]
-        if self.planted:
-            psi, h = u[3], u[4]
-            r = yaw_turned(self.r0, math.cos(psi), math.sin(psi))
-            frames, (qx, qy, qz) = self._frames(r, h)
-        else:
-            psi, h = self.fixed_yaw, self.fixed_hyp
-            r = self.r0
-            frames, (qx, qy, qz) = self._fixed
+        px, py, pz, psi, h = u
+        r = yaw_turned(self.r0, math.cos(psi), math.sin(psi))
+        frames, (qx, qy, qz) = self._frames(r, h)
         solve_left, solve_right = self.sm.leg_solvers
         left, right = solve_left(frames[0], px, py, pz), solve_right(frames[1], px, py, pz)
         fx, fy, fz = self.fixed_moment
@@ -234,7 +219,7 @@ class StancePostures:
                 and lo[4] <= left[4] <= hi[4] and lo[5] <= right[0] <= hi[5]
                 and lo[6] <= right[1] <= hi[6] and lo[7] <= right[2] <= hi[7]
                 and lo[8] <= right[3] <= hi[8] and lo[9] <= right[4] <= hi[9]
-                and (not self.planted or self.sm.hyp_lower <= h <= self.sm.hyp_upper)):
+                and self.sm.hyp_lower <= h <= self.sm.hyp_upper):
             return -1.0, ""  # the common case, checked flat
         worst, binding = -math.inf, ""
         for side, sol in (("L", left), ("R", right)):
@@ -247,10 +232,9 @@ class StancePostures:
             v = a - hi[j] if a - hi[j] > lo[j] - a else lo[j] - a
             if v > worst:
                 worst, binding = v, names[j]
-        if self.planted:
-            v = max(h - self.sm.hyp_upper, self.sm.hyp_lower - h)
-            if v > worst:
-                worst, binding = v, "LHipYawPitch"
+        v = max(h - self.sm.hyp_upper, self.sm.hyp_lower - h)
+        if v > worst:
+            worst, binding = v, "LHipYawPitch"
         return worst, binding
 
     def values(self, ev: StanceEvaluation) -> list[float]:
@@ -258,26 +242,20 @@ class StancePostures:
         left, right = ev.legs
         angles = left[:5] + right[:5]
         g = ([a - u for a, u in zip(angles, self.sm.upper)] + [lo - a for a, lo in zip(angles, self.sm.lower)]
-             + [left.reach_excess, right.reach_excess])
-        if self.planted:
-            g += [ev.hyp - self.sm.hyp_upper, self.sm.hyp_lower - ev.hyp]
+             + [left.reach_excess, right.reach_excess, ev.hyp - self.sm.hyp_upper, self.sm.hyp_lower - ev.hyp])
         return g
 
     def constraint_names(self) -> list[str]:
-        names = list(self.sm.names) * 2 + ["LLeg", "RLeg"]
-        return names + ["LHipYawPitch", "LHipYawPitch"] if self.planted else names
+        return list(self.sm.names) * 2 + ["LLeg", "RLeg", "LHipYawPitch", "LHipYawPitch"]
 
     def yaw_error(self, ev: StanceEvaluation) -> tuple[float, float]:
         """Each foot's yaw less the one the planted stance holds (rad)."""
         return (wrap(ev.yaw[0] - self.yaw_targets[0]), wrap(ev.yaw[1] - self.yaw_targets[1]))
 
     def residual(self, ev: StanceEvaluation) -> list[float]:
-        """F(u): COM − target (m) and, planted, the foot-yaw errors (rad)."""
+        """F(u): COM − target (m) and the foot-yaw errors (rad)."""
         t = self.target
-        r = [ev.com[0] - t[0], ev.com[1] - t[1], ev.com[2] - t[2]]
-        if self.planted:
-            r += list(self.yaw_error(ev))
-        return r
+        return [ev.com[0] - t[0], ev.com[1] - t[1], ev.com[2] - t[2], *self.yaw_error(ev)]
 
     def com_error(self, ev: StanceEvaluation) -> float:
         t = self.target

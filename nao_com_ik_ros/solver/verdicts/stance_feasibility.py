@@ -18,14 +18,15 @@ samples at once with the closed-form legs on arrays. A sample feasible for both 
 a posture: the stance is possible. When no roll is admissible for a leg, or the ankles
 are farther apart than the legs can span, it is impossible outright. Only the narrow
 remaining band — each leg fine alone, no sample fitting both — is settled by a few
-projection steps from the sample closest to fitting (within 0.12 rad of it: over 8,000
-random requests a thorough search still finds a posture for 0.3 % of the refusals, 3 %
-when only misses within 0.03 rad were looked at). :func:`stance_bindings` runs the same
+projection steps from each of the four samples closest to fitting, when the closest is
+within 0.12 rad, and within 0.6 rad by the caller's closer look (finer samples zoomed in
+on the nearest, ``stance_witness``), projected from likewise (``stance_refusal_check``
+measures how often a thorough search still finds a posture for a refused stance). :func:`stance_bindings` runs the same
 check on many stances at once, for a batch's rows without a posture.
 """
 from __future__ import annotations
 
-from typing import NamedTuple, Optional
+from typing import Callable, NamedTuple, Optional
 
 import numpy as np
 
@@ -37,8 +38,10 @@ _CACHED_STANCES = 32  #: stances whose samples are kept (a node or a workspace m
 SAMPLE_INSET = 1e-6  #: rad kept inside each bound by the samples
 _BENT = 0.05  #: rad: the straightest knee sampled inside (beside the straight leg itself)
 _EDGE = 0.05  #: fraction of each hip-pitch interval between its ends and the inner samples
-_NEAR_MISS = 0.12  #: rad: a nearest miss closer than this is looked at more closely (at 0.03, 3 % of refusals were wrong)
-_FALLBACK_STEPS = 8  #: projection steps tried from the sample closest to fitting both legs
+_NEAR_MISS = 0.12  #: rad: a nearest miss closer than this is projected from (at 0.03, 3 % of refusals were wrong)
+FAR_MISS = 0.6  #: rad: a nearest miss closer than this gets the caller's closer look
+_FALLBACK_STEPS = 8  #: projection steps tried from each of the samples closest to fitting both legs
+NEAR_STARTS = 4  #: those samples (the closest one alone missed 2 of 1,073 postures in a refusal check)
 _ROWS_PER_CHUNK = 128  #: stances checked per set of array operations (bounds the arrays to a few MB)
 
 
@@ -90,8 +93,9 @@ class Samples(NamedTuple):
     #: (K,) all but those with a straight leg at a pitch limit: the tip of a thin horn of
     #: the set, a corner no search started there can leave (good seeds, these others)
     interior: np.ndarray
-    nearest_miss: Optional[np.ndarray]  #: (3,) the sample closest to fitting, when none fits
-    miss: float  #: that sample's largest violation (rad, or 1 + m out of reach)
+    #: (K, 3) the samples closest to fitting, closest first, when none fits (else None)
+    nearest_miss: Optional[np.ndarray]
+    miss: float  #: the closest one's largest violation (rad, or 1 + m out of reach)
     binding: str  #: when no leg sample exists at all, the joint that rules the leg out
 
 
@@ -284,8 +288,9 @@ def _sample(space: TorsoSpace, stance: Stance) -> Samples:
     if fit.any():
         return Samples(np.concatenate([p[0][:, fit[0]], p[1][:, fit[1]]], axis=1).T,
                        np.concatenate([interior[fit[0]], interior[fit[1]]]), None, 0.0, "")
-    leg, sample = divmod(int(np.argmin(over)), over.shape[1])
-    return Samples(*_NO_SAMPLES[:2], p[leg][:, sample], float(over[leg, sample]), "")
+    nearest = np.argsort(over, axis=None)[:NEAR_STARTS]
+    leg, sample = np.divmod(nearest, over.shape[1])
+    return Samples(*_NO_SAMPLES[:2], p[leg, :, sample], float(over.flat[nearest[0]]), "")
 
 
 def stance_bindings(space: TorsoSpace, frames: tuple[LegFrame, LegFrame]) -> list[Optional[str]]:
@@ -318,9 +323,12 @@ def stance_bindings(space: TorsoSpace, frames: tuple[LegFrame, LegFrame]) -> lis
     return names
 
 
-def feasible_start(space: TorsoSpace, stance: Stance, nominal: tuple[float, float, float]) -> StanceCheck:
+def feasible_start(space: TorsoSpace, stance: Stance, nominal: tuple[float, float, float],
+                   closer: Optional[Callable[[], list]] = None) -> StanceCheck:
     """A feasible posture for the stance (the nominal torso position if it is one), or
-    the verdict that none exists and the constraint that says so."""
+    the verdict that none exists and the constraint that says so. ``closer``, if given, is
+    the closer look of a stance whose samples miss by less than :data:`FAR_MISS`: it
+    returns torso positions (finer samples) to check and project from before refusing."""
     ev = space.evaluate(stance, nominal)
     if ev.feasible:
         return StanceCheck(ev, "")
@@ -331,12 +339,18 @@ def feasible_start(space: TorsoSpace, stance: Stance, nominal: tuple[float, floa
         return StanceCheck(space.evaluate(stance, tuple(best.tolist())), "")
     if samples.nearest_miss is None:
         return StanceCheck(None, samples.binding)
-    start = tuple(samples.nearest_miss.tolist())
+    starts = [tuple(p.tolist()) for p in samples.nearest_miss]
     if samples.miss < _NEAR_MISS:  # maybe a sliver between the samples: look closer
-        ev = space.project(stance, start, steps=_FALLBACK_STEPS)
-        if ev is not None:
-            return StanceCheck(ev, "")
-    return StanceCheck(None, space.binding_name(space.evaluate(stance, start).binding))
+        for start in starts:
+            ev = space.project(stance, start, steps=_FALLBACK_STEPS)
+            if ev is not None:
+                return StanceCheck(ev, "")
+    if closer is not None and samples.miss < FAR_MISS:
+        for start in closer():
+            ev = space.project(stance, start, steps=_FALLBACK_STEPS)
+            if ev is not None:
+                return StanceCheck(ev, "")
+    return StanceCheck(None, space.binding_name(space.evaluate(stance, starts[0]).binding))
 
 
 def max_ankle_distance(space: TorsoSpace, hip_offset_y: float) -> float:

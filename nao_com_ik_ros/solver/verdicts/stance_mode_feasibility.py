@@ -1,7 +1,7 @@
-"""Impossible stances of the stance modes, proved from the geometry without iterating.
+"""Impossible planted stances, proved from the geometry without iterating.
 
-A stance (``stance_spec``: the torso's roll φ and pitch θ, both ankles in W, planted or
-free feet) has no posture when a *necessary* condition on every posture fails. Each one
+A planted stance (``stance_spec``: the torso's roll φ and pitch θ, both ankles in W, each
+foot's yaw) has no posture when a *necessary* condition on every posture fails. Each one
 below follows from the closed-form leg (``leg_kinematics``, eq. 9–14) and bounds that hold
 between grid points (Lipschitz widths), so a stance refused here has no posture at all
 and the projections of ``stance_modes`` are skipped; a stance that passes them all is left
@@ -22,8 +22,7 @@ ankle-pitch axis, tilted by a from the vertical. Given Φ, each knee leaves
 ω ∈ [γ + a_p,lo, γ + a_p,hi] ∩ [Φ − β − b_hi, Φ − β − b_lo] (β = k − γ, b the hip pitch):
 a table over Φ (``leg_bounds.pitch_table``) holds whether any knee fits and the ranges of f and t.
 
-**Cells.** h (planted feet: any value in its range, common to both legs; free feet: the fixed
-one) and each leg's hip roll are cut into cells. Over a cell, n moves by at most |Δh| (a
+**Cells.** h (any value in its range, common to both legs) and each leg's hip roll are cut into cells. Over a cell, n moves by at most |Δh| (a
 rotation about the joint's unit axis) and n_y·cos r + n_z·sin r by at most |Δh| + |Δr|; with
 |a| ≤ a_max there, Φ moves by at most tan a_max·|Δr| + |Δh|/cos a_max and a foot's yaw by
 at most (1 + tan a_max)·|Δr| + (1 + 1/cos a_max)·|Δh| (the yaw is that of the foot's x axis
@@ -31,7 +30,7 @@ Mᵀ·Rx(r)·Ry(Φ)·e_x, a horizontal unit vector). Each bound below is widened
 widths at the cell's centre. A cell of a leg is kept when its ankle roll and its Φ can fit;
 a pair of cells (one per leg, the same h cell) when
 
-- planted: the feet's yaws at ψ = 0 differ by the wanted yaw_L* − yaw_R* (ψ turns both alike);
+- the feet's yaws at ψ = 0 differ by the wanted yaw_L* − yaw_R* (ψ turns both alike);
   ψ is then yaw_L* less the left foot's yaw at ψ = 0;
 - the hips, D = Rz(ψ)·R₀·(o_R − o_L) apart (o the hips in the torso frame), sit over the
   ankles: ankle_R − ankle_L − D = off_L − off_R, off each leg's (f, t·sin a, t·cos a) turned
@@ -53,11 +52,11 @@ from typing import NamedTuple, Optional, Sequence
 import numpy as np
 
 from ..stances.stance_postures import StanceModel
+from ..stances.support_polygon import convex_hull, signed_distance
 from .leg_bounds import PHI_STEP, SLACK, LegBounds, products
 
-_H_CELLS = 24  #: cells over the HipYawPitch range (planted feet)
-_ROLL_CELLS = 12  #: cells over each hip roll range (planted feet)
-_FREE_ROLL_CELLS = 32  #: cells over each hip roll range (free feet: h fixed)
+_H_CELLS = 24  #: cells over the HipYawPitch range
+_ROLL_CELLS = 12  #: cells over each hip roll range
 _CHUNK = 256  #: cell pairs tested for the hips' places at once
 
 
@@ -69,9 +68,9 @@ _PLACES = "no posture of the legs inside their limits puts both hips, a hip sepa
 
 
 class _Grid(NamedTuple):
-    """The cells of one mode (planted: h × r per leg; free: r per leg at the fixed h)."""
+    """The cells: h × r per leg."""
 
-    h: Optional[np.ndarray]  #: (H,) h cell centres, None with free feet
+    h: np.ndarray  #: (H,) h cell centres
     dh: float  #: h cell width (rad)
     cos_r: np.ndarray  #: (2, 1, R) cos of each leg's hip-roll cell centres
     sin_r: np.ndarray
@@ -86,45 +85,6 @@ def _corners(box: tuple[float, float, float, float], yaw: float) -> list[tuple[f
     c, s = math.cos(yaw), math.sin(yaw)
     x0, x1, y0, y1 = box
     return [(c * x - s * y, s * x + c * y) for x, y in ((x0, y0), (x1, y0), (x1, y1), (x0, y1))]
-
-
-def _hull(points: list[tuple[float, float]]) -> list[tuple[float, float]]:
-    """Convex hull, counter-clockwise (Andrew's monotone chain)."""
-    pts = sorted(set(points))
-    if len(pts) <= 2:
-        return pts
-
-    def cross(o, a, b) -> float:
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower: list = []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0.0:
-            lower.pop()
-        lower.append(p)
-    upper: list = []
-    for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0.0:
-            upper.pop()
-        upper.append(p)
-    return lower[:-1] + upper[:-1]
-
-
-def _distance_to_polygon(q: tuple[float, float], poly: list[tuple[float, float]]) -> float:
-    """Distance from q to a convex polygon (counter-clockwise), 0 inside."""
-    inside = True
-    best = math.inf
-    n = len(poly)
-    for i in range(n):
-        (ax, ay), (bx, by) = poly[i], poly[(i + 1) % n]
-        ex, ey = bx - ax, by - ay
-        wx, wy = q[0] - ax, q[1] - ay
-        if ex * wy - ey * wx < 0.0:
-            inside = False
-        length2 = ex * ex + ey * ey
-        u = 0.0 if length2 == 0.0 else min(1.0, max(0.0, (wx * ex + wy * ey) / length2))
-        best = min(best, math.hypot(wx - u * ex, wy - u * ey))
-    return 0.0 if inside else best
 
 
 class StanceGeometry:
@@ -150,11 +110,10 @@ class StanceGeometry:
         self._phi_count = int(round(2.0 * math.pi / PHI_STEP))
         self._leg = np.arange(2)[:, None, None]
         lo, hi = sm.hyp_lower, sm.hyp_upper
-        self._planted = self._grid(lo + (hi - lo) / _H_CELLS * (np.arange(_H_CELLS) + 0.5), (hi - lo) / _H_CELLS,
-                                   _ROLL_CELLS)
-        self._free = self._grid(None, 0.0, _FREE_ROLL_CELLS)
+        self._cell_grid = self._grid(lo + (hi - lo) / _H_CELLS * (np.arange(_H_CELLS) + 0.5), (hi - lo) / _H_CELLS,
+                                     _ROLL_CELLS)
 
-    def _grid(self, h: Optional[np.ndarray], dh: float, count: int) -> _Grid:
+    def _grid(self, h: np.ndarray, dh: float, count: int) -> _Grid:
         """The cells and their Lipschitz widths (module doc)."""
         centres = np.stack([leg.roll[0] + (leg.roll[1] - leg.roll[0]) / count * (np.arange(count) + 0.5)
                             for leg in self.legs])
@@ -171,18 +130,16 @@ class StanceGeometry:
     # ------------------------------------------------------------------ the verdict
 
     def impossible(self, roll: float, pitch: float, ankles: tuple[Sequence[float], Sequence[float]],
-                   planted: bool, yaw: float, hyp: float, yaw_targets: tuple[float, float]) -> Optional[str]:
+                   yaw_targets: tuple[float, float]) -> Optional[str]:
         """Why the stance has no posture (a sentence), or None when these conditions allow one.
 
-        ``ankles``: (left, right) in W (m); ``yaw``: the torso yaw ψ and ``hyp`` h with free
-        feet (ignored when planted: both are then free); ``yaw_targets``: the planted feet's
-        yaws (rad)."""
-        why = self._hips(roll, pitch, ankles, planted, yaw, yaw_targets)
+        ``ankles``: (left, right) in W (m); ``yaw_targets``: the feet's yaws (rad)."""
+        why = self._hips(roll, pitch, ankles, yaw_targets)
         if why is not None:
             return why
-        if planted and roll == 0.0 and pitch == 0.0 and yaw_targets[0] == yaw_targets[1]:
+        if roll == 0.0 and pitch == 0.0 and yaw_targets[0] == yaw_targets[1]:
             return None  # upright, parallel feet: the paper's posture (ψ at their yaw, h = 0) if any
-        return self._cells(roll, pitch, ankles, planted, yaw, hyp, yaw_targets)
+        return self._cells(roll, pitch, ankles, yaw_targets)
 
     def _frames(self, roll: float, pitch: float, h: np.ndarray) -> np.ndarray:
         """M = Rhyp(h)ᵀ·R₀ᵀ per leg (W→P at ψ = 0, R₀ = Ry(θ)·Rx(φ)): (2, 3, 3, H). Rhyp(h)ᵀ =
@@ -210,19 +167,19 @@ class StanceGeometry:
 
     # ------------------------------------------------------------------ cells of (h, r_L, r_R)
 
-    def _cells(self, roll: float, pitch: float, ankles: tuple[Sequence[float], Sequence[float]], planted: bool,
-               psi: float, hyp: float, yaw_targets: tuple[float, float]) -> Optional[str]:
-        """The cell test of the module doc: for every cell of h (planted; free feet: h itself)
-        and pair of hip-roll cells of the two legs, whether the rolls, the pitches, the feet's
-        yaws (planted) and the hips' places can all hold at once."""
-        grid = self._planted if planted else self._free
-        m = self._frames(roll, pitch, grid.h if planted else np.array([hyp]))  # (2, 3, 3, H)
-        if planted:  # coarse first, exactly in r: the h cells where each leg's rolls fit at all
-            fits = self._roll_fit(m[:, 1, 2], m[:, 2, 2], 0.5 * grid.dh + SLACK)
-            both = fits[0] & fits[1]
-            if not both.any():
-                return _ROLLS
-            m = m[:, :, :, both]
+    def _cells(self, roll: float, pitch: float, ankles: tuple[Sequence[float], Sequence[float]],
+               yaw_targets: tuple[float, float]) -> Optional[str]:
+        """The cell test of the module doc: for every cell of h and pair of hip-roll cells of
+        the two legs, whether the rolls, the pitches, the feet's yaws and the hips' places
+        can all hold at once."""
+        grid = self._cell_grid
+        m = self._frames(roll, pitch, grid.h)  # (2, 3, 3, H)
+        # coarse first, exactly in r: the h cells where each leg's rolls fit at all
+        fits = self._roll_fit(m[:, 1, 2], m[:, 2, 2], 0.5 * grid.dh + SLACK)
+        both = fits[0] & fits[1]
+        if not both.any():
+            return _ROLLS
+        m = m[:, :, :, both]
         m = m[..., None]  # (2, 3, 3, Hk, 1)
         cos_r, sin_r = grid.cos_r, grid.sin_r
         n0, n1, n2 = m[:, 0, 2], m[:, 1, 2], m[:, 2, 2]
@@ -261,48 +218,37 @@ class StanceGeometry:
         pair &= (qz >= up[0][0][:, :, None] - up[1][1][:, None, :] - SLACK)
         pair &= (qz <= up[1][0][:, :, None] - up[0][1][:, None, :] + SLACK)
         w_yaw = grid.w_yaw
-        if planted:
-            wanted = yaw_targets[0] - yaw_targets[1]
-            cw, sw = math.cos(wanted), math.sin(wanted)
-            # cos(yaw₀_L − wanted − yaw₀_R) ≥ cos(2·w_yaw): the feet's yaws can differ as wanted
-            agree = ((cw * x0[0] + sw * x1[0])[:, :, None] * x0[1][:, None, :]
-                     + (cw * x1[0] - sw * x0[0])[:, :, None] * x1[1][:, None, :])
-            pair &= agree >= math.cos(min(2.0 * w_yaw, 0.5 * math.pi))
-            if not pair.any():
-                return _YAWS
-        elif not pair.any():
-            return _PLACES
+        wanted = yaw_targets[0] - yaw_targets[1]
+        cw, sw = math.cos(wanted), math.sin(wanted)
+        # cos(yaw₀_L − wanted − yaw₀_R) ≥ cos(2·w_yaw): the feet's yaws can differ as wanted
+        agree = ((cw * x0[0] + sw * x1[0])[:, :, None] * x0[1][:, None, :]
+                 + (cw * x1[0] - sw * x0[0])[:, :, None] * x1[1][:, None, :])
+        pair &= agree >= math.cos(min(2.0 * w_yaw, 0.5 * math.pi))
+        if not pair.any():
+            return _YAWS
         hk, rl, rr = np.nonzero(pair)
         for start in range(0, len(hk), _CHUNK):  # a stance with a posture usually shows it in the first
             chunk = slice(start, start + _CHUNK)
-            if self._places(hk[chunk], rl[chunk], rr[chunk], x0, x1, f_lo, f_hi, lat, d0, ankles, planted, psi,
-                            yaw_targets, w_yaw):
+            if self._places(hk[chunk], rl[chunk], rr[chunk], x0, x1, f_lo, f_hi, lat, d0, ankles, yaw_targets,
+                            w_yaw):
                 return None
         return _PLACES
 
     def _places(self, hk: np.ndarray, rl: np.ndarray, rr: np.ndarray, x0: np.ndarray, x1: np.ndarray,
                 f_lo: np.ndarray, f_hi: np.ndarray, lat: tuple[np.ndarray, np.ndarray], d0: tuple[float, float, float],
-                ankles: tuple[Sequence[float], Sequence[float]], planted: bool, psi: float,
-                yaw_targets: tuple[float, float], w_yaw: float) -> bool:
+                ankles: tuple[Sequence[float], Sequence[float]], yaw_targets: tuple[float, float],
+                w_yaw: float) -> bool:
         """Whether, for some of the cell pairs (h cell ``hk``, roll cells ``rl``, ``rr``), the
         ankles' horizontal offset less the hips' lies in the difference of the two legs' boxes
         of (f, t·sin a) turned by the feet's yaws (a separating-axis test on their 4 normals)."""
         (lx, ly, _), (rx, ry, _) = ankles
         c0, s0 = x0[0][hk, rl], x1[0][hk, rl]
-        if planted:
-            # ψ = yaw_L* − yaw₀_L (to w_yaw); the feet exactly at their yaws
-            yl, yr = yaw_targets
-            cpsi, spsi = math.cos(yl) * c0 + math.sin(yl) * s0, math.sin(yl) * c0 - math.cos(yl) * s0
-            ex = np.array([math.cos(yl), math.cos(yr)])[:, None]
-            ey = np.array([math.sin(yl), math.sin(yr)])[:, None]
-            slack = math.hypot(d0[0], d0[1]) * w_yaw + SLACK  # D_h turns with ψ
-        else:
-            cpsi, spsi = math.cos(psi), math.sin(psi)
-            c1, s1 = x0[1][hk, rr], x1[1][hk, rr]
-            ex = np.stack([cpsi * c0 - spsi * s0, cpsi * c1 - spsi * s1])  # each foot's yaw ψ + yaw₀
-            ey = np.stack([spsi * c0 + cpsi * s0, spsi * c1 + cpsi * s1])
-            # the boxes turn with the feet's yaws (known to w_yaw): their points are within √2·s_max
-            slack = 1.5 * (self.legs[0].reach + self.legs[1].reach) * w_yaw + SLACK
+        # ψ = yaw_L* − yaw₀_L (to w_yaw); the feet exactly at their yaws
+        yl, yr = yaw_targets
+        cpsi, spsi = math.cos(yl) * c0 + math.sin(yl) * s0, math.sin(yl) * c0 - math.cos(yl) * s0
+        ex = np.array([math.cos(yl), math.cos(yr)])[:, None]
+        ey = np.array([math.sin(yl), math.sin(yr)])[:, None]
+        slack = math.hypot(d0[0], d0[1]) * w_yaw + SLACK  # D_h turns with ψ
         qx = (rx - lx) - (cpsi * d0[0] - spsi * d0[1])  # = off_L − off_R across the ground
         qy = (ry - ly) - (spsi * d0[0] + cpsi * d0[1])
         # separating axes: the edges' normals of the two boxes (those of their Minkowski difference)
@@ -324,10 +270,10 @@ class StanceGeometry:
 
     # ------------------------------------------------------------------ where the hips can be
 
-    def _hips(self, roll: float, pitch: float, ankles: tuple[Sequence[float], Sequence[float]], planted: bool,
-              yaw: float, yaw_targets: tuple[float, float]) -> Optional[str]:
-        """The hips over their ankles with the whole ranges of a and t (module doc, last paragraph but
-        one): planted feet at their yaws with ψ free, free feet with D known and their yaws free."""
+    def _hips(self, roll: float, pitch: float, ankles: tuple[Sequence[float], Sequence[float]],
+              yaw_targets: tuple[float, float]) -> Optional[str]:
+        """The hips over their ankles with the whole ranges of a and t (module doc, last
+        paragraph but one): the feet at their yaws, ψ free."""
         left, right = self.legs
         (lx, ly, lz), (rx, ry, rz) = ankles
         o = self.separation
@@ -338,27 +284,12 @@ class StanceGeometry:
             return (f"the ankles' heights differ by {rz - lz:.4f} m, more than flat soles let the hips, "
                     f"{abs(d_z):.4f} m apart in height under this torso roll and pitch, make up")
         qx, qy = rx - lx, ry - ly
-        if planted:
-            poly = _hull([(a[0] - b[0], a[1] - b[1])
-                          for a in _corners((-left.along, left.along, *left.across), yaw_targets[0])
-                          for b in _corners((-right.along, right.along, *right.across), yaw_targets[1])])
-            ring = math.sqrt(max(0.0, sum(v * v for v in o) - d_z * d_z))
-            gap = _distance_to_polygon((qx, qy), poly) - ring
-            if gap > SLACK:
-                return (f"the ankles are {math.hypot(qx, qy):.4f} m apart across the ground, {gap:.4f} m more "
-                        f"than flat soles at these yaws let the legs lean (ankle roll limits)")
-            return None
-        # free feet: D known; the largest horizontal reach for the vertical split up_L − up_R = e
-        cy, sy = math.cos(yaw), math.sin(yaw)
-        d_x0 = cp * o[0] + sp * sr * o[1] + sp * cr * o[2]
-        d_y0 = cr * o[1] - sr * o[2]
-        d_x, d_y = cy * d_x0 - sy * d_y0, sy * d_x0 + cy * d_y0
-        low, high = max(left.up[0], right.up[0] + e), min(left.up[1], right.up[1] + e)
-        v = min(high, max(low, 0.5 * e))  # the concave sum below is largest at v_L = e/2, clipped
-        sl, sr_ = left.reach, right.reach
-        horizontal = math.sqrt(max(0.0, sl * sl - v * v)) + math.sqrt(max(0.0, sr_ * sr_ - (v - e) ** 2))
-        apart = math.hypot(qx - d_x, qy - d_y)
-        if apart > horizontal + SLACK:
-            return (f"the hips would be {apart:.4f} m apart across the ground from their ankles' places, "
-                    f"more than the legs reach ({horizontal:.4f} m)")
+        poly = convex_hull([(a[0] - b[0], a[1] - b[1])
+                            for a in _corners((-left.along, left.along, *left.across), yaw_targets[0])
+                            for b in _corners((-right.along, right.along, *right.across), yaw_targets[1])])
+        ring = math.sqrt(max(0.0, sum(v * v for v in o) - d_z * d_z))
+        gap = max(0.0, -signed_distance((qx, qy), poly)) - ring
+        if gap > SLACK:
+            return (f"the ankles are {math.hypot(qx, qy):.4f} m apart across the ground, {gap:.4f} m more "
+                    f"than flat soles at these yaws let the legs lean (ankle roll limits)")
         return None

@@ -1,4 +1,4 @@
-"""Whether a stance-mode stance has a posture, decided without iterating where it can be.
+"""Whether a planted stance has a posture, decided without iterating where it can be.
 
 The answers, cheapest first (``StanceModes._feasible_start`` asks when neither the start
 nor the nominal torso position is a posture; ``_blame`` asks for its variants):
@@ -6,13 +6,13 @@ nor the nominal torso position is a posture; ``_blame`` asks for its variants):
 1. **impossible, proved**: ``stance_mode_feasibility.StanceGeometry``'s necessary conditions
    fail (the hips' reach first, a few µs; then its cells, 0.05–0.5 ms);
 2. **possible, witnessed**: ``stance_witness.PostureSampler`` finds a sample of the legs'
-   joint spaces inside every limit, and the exact evaluation there (``StancePostures``;
-   planted: ``PostureSurface.at``, which holds both feet's yaws to 1e-7 rad) confirms it.
+   joint spaces inside every limit, and the exact evaluation there
+   (``PostureSurface.at``, which holds both feet's yaws to 1e-7 rad) confirms it.
    That posture is returned: a proof that one exists, and the start the projections use
    when theirs fail;
 3. **impossible, sampled**: no proof either way, and the sampler's nearest miss m (the other
-   leg's worst limit violation, rad, a leg's reach over a 0.1 m lever; planted, at least the
-   other foot's yaw error) is m ≥ :data:`FAR_MISS`; or, after zooming in on the nearest
+   leg's worst limit violation, rad, a leg's reach over a 0.1 m lever; at least the other
+   foot's yaw error) is m ≥ :data:`FAR_MISS`; or, after zooming in on the nearest
    samples (``PostureSampler.refine``, :data:`REFINE_LEVELS` levels, each 3× finer), still
    m ≥ :data:`FAR_REFINED`. A posture could still hide in a sliver between the samples, so
    this is a measured check, like the paper mode's (``stance_feasibility``):
@@ -39,13 +39,12 @@ from typing import Callable, NamedTuple, Optional, Sequence
 from ..stances.planted_surface import YAW_TOLERANCE, PostureSurface
 from .stance_mode_feasibility import StanceGeometry
 from ..stances.stance_postures import StanceEvaluation, StanceModel, StancePostures
-from .stance_witness import Candidate, PostureSampler
+from .stance_witness import REFINE_LEVELS, Candidate, PostureSampler
 
 #: rad: a sampler's nearest miss this far from fitting refuses the stance (measured: module doc)
 FAR_MISS = 0.6
 CLOSER_FREE, CLOSER_PLANTED = (17, 13, 9), (13, 10, 6, 30)  #: the closer look's grids
 FAR_REFINED = 0.2  #: rad: the same after zooming in on the nearest samples (measured likewise)
-REFINE_LEVELS = 3  #: levels of ``PostureSampler.refine``
 CLOSER_STARTS = 10  #: the closer look's least violating grid samples handed back as starts
 NEAR_STEPS = 8  #: projection steps from each of those starts
 NEAR_STARTS = 4  #: an undecided stance's least violating samples handed back as starts for projections
@@ -79,8 +78,8 @@ class StanceVerdicts:
         """The verdict on ``ps``'s stance (its target and upper body only shape the witness).
         ``likely``: a posture is expected: the sampler first, else the proofs first (the cells
         cost about as much as the samples). ``quick`` (a refused stance's variants, which only
-        pick the field the error names): the free-feet samples alone (planted stances only
-        with no pitch and parallel feet, taken as free feet at h = 0), then the cells."""
+        pick the field the error names): the free-feet samples alone (stances with no pitch
+        and parallel feet only, taken as free feet at h = 0), then the cells."""
         verdict = self._quick(ps) if quick else self._decide(ps, likely)
         kind = ("witness" if verdict.posture is not None else "undecided" if verdict.impossible is None else
                 "proved" if verdict.proved else "zoomed" if self.sampler.refined else "sampled")
@@ -89,18 +88,18 @@ class StanceVerdicts:
 
     def _quick(self, ps: StancePostures) -> Verdict:
         """:meth:`decide` with ``quick``: the hips' proof, a free-feet witness (zoomed in on;
-        planted only where the pitch is 0 and the feet parallel: stance_modes' doc), the
-        cells, and for those stances the sampled check."""
+        only where the pitch is 0 and the feet parallel: stance_modes' doc), the cells, and
+        for those stances the sampled check."""
         g = self.geometry
-        args = (ps.roll, ps.pitch, ps.ankles, ps.planted)
+        args = (ps.roll, ps.pitch, ps.ankles, ps.yaw_targets)
         self.sampler.refined = False
         if self.proofs:
-            why = g._hips(*args, ps.fixed_yaw, ps.yaw_targets)
+            why = g._hips(*args)
             if why is not None:
                 return Verdict(None, why, True)
-        # free feet, or planted with no pitch and parallel feet: the free-feet samples (at h = 0,
-        # ψ at the feet's yaw) are the whole check, as StanceGeometry.impossible takes them
-        as_free = not ps.planted or (ps.pitch == 0.0 and ps.yaw_targets[0] == ps.yaw_targets[1])
+        # no pitch and parallel feet: the free-feet samples (at h = 0, ψ at the feet's yaw)
+        # are the whole check, as StanceGeometry.impossible takes them
+        as_free = ps.pitch == 0.0 and ps.yaw_targets[0] == ps.yaw_targets[1]
         if as_free:
             found = self._sampled(ps, self.sampler, planted_grid=False)
             if found is None and self.sampler.miss < self.far_miss:
@@ -110,7 +109,7 @@ class StanceVerdicts:
                 return Verdict(found, None)
         if not self.proofs:
             return Verdict(None, None)
-        why = g._cells(*args, ps.fixed_yaw, ps.fixed_hyp, ps.yaw_targets)
+        why = g._cells(*args)
         if why is not None:
             return Verdict(None, why, True)
         miss, zoomed = self.sampler.miss, self.sampler.refined
@@ -121,13 +120,13 @@ class StanceVerdicts:
 
     def _decide(self, ps: StancePostures, likely: bool) -> Verdict:
         g = self.geometry
-        args = (ps.roll, ps.pitch, ps.ankles, ps.planted)
+        args = (ps.roll, ps.pitch, ps.ankles, ps.yaw_targets)
         if self.proofs:
-            why = g._hips(*args, ps.fixed_yaw, ps.yaw_targets)
+            why = g._hips(*args)
             if why is not None:
                 return Verdict(None, why, True)
             if not likely:
-                why = g._cells(*args, ps.fixed_yaw, ps.fixed_hyp, ps.yaw_targets)
+                why = g._cells(*args)
                 if why is not None:
                     return Verdict(None, why, True)
         found = self.witness(ps, refine_below=self.far_miss)
@@ -136,7 +135,7 @@ class StanceVerdicts:
         if not self.proofs:
             return Verdict(None, None, near=tuple(self.sampler.nearest))
         if likely:
-            why = g._cells(*args, ps.fixed_yaw, ps.fixed_hyp, ps.yaw_targets)
+            why = g._cells(*args)
             if why is not None:
                 return Verdict(None, why, True)
         miss, zoomed = self.sampler.miss, self.sampler.refined
@@ -171,23 +170,17 @@ class StanceVerdicts:
 
     def _checked(self, ps: StancePostures, candidates: list[Candidate]) -> Optional[StanceEvaluation]:
         """The first of ``candidates`` the exact evaluation confirms as a posture, or None."""
-        surface = PostureSurface(ps) if ps.planted else None
+        surface = PostureSurface(ps)
         for c in candidates:
-            if surface is None:
-                ev = ps.evaluate(c.p)
-            else:  # (ψ, h) completed from the candidate's to hold both yaws
-                ev = surface.at(c.p, guess=(c.psi, c.hyp))
+            ev = surface.at(c.p, guess=(c.psi, c.hyp))  # (ψ, h) completed from the candidate's
             if ev.feasible:
                 return ev
         return None
 
     def _sampled(self, ps: StancePostures, sampler: PostureSampler,
                  planted_grid: bool = True) -> Optional[StanceEvaluation]:
-        """:meth:`witness` from the sampler's grids alone (``planted_grid`` False: planted
-        stances only by the free-feet shortcut)."""
-        if not ps.planted:
-            c = sampler.free(ps.roll, ps.pitch, ps.fixed_yaw, ps.fixed_hyp, ps.ankles)
-            return None if c is None else self._checked(ps, [c])
+        """:meth:`witness` from the sampler's grids alone (``planted_grid`` False: only by the
+        free-feet shortcut)."""
         yl, yr = ps.yaw_targets
         if ps.pitch == 0.0 and yl == yr:
             # no pitch: each foot's yaw is the torso's for any hip roll at h = 0 (stance_modes'
@@ -205,10 +198,9 @@ class StanceVerdicts:
 def project_from(project: Callable[[PostureSurface, StanceEvaluation, int], Optional[StanceEvaluation]],
                  surface: PostureSurface, near: Sequence[Candidate]) -> Optional[StanceEvaluation]:
     """``project`` (``StanceModes.project``, :data:`NEAR_STEPS` steps) from each sampled
-    start of ``near``, planted ones completed from their (ψ, h); the first posture found."""
-    ps = surface.ps
+    start of ``near``, completed from their (ψ, h); the first posture found."""
     for c in near:
-        start = surface.at(c.p, guess=(c.psi, c.hyp) if ps.planted else None)
+        start = surface.at(c.p, guess=(c.psi, c.hyp))
         found = project(surface, start, NEAR_STEPS)
         if found is not None:
             return found

@@ -62,6 +62,7 @@ _YAW_KEEP = 1e-5  #: rad: a planted sample's yaw error after its secant steps, f
 _CANDIDATES = 3  #: planted crossings handed to the exact check, least violated first
 _REFINED = 3  #: samples :meth:`PostureSampler.refine` zooms in on
 _SHRINK = 3.0  #: how much finer each level of :meth:`PostureSampler.refine` samples
+REFINE_LEVELS = 3  #: levels of :meth:`PostureSampler.refine` a verdict zooms in by
 
 
 class Candidate(NamedTuple):
