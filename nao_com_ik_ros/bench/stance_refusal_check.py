@@ -79,7 +79,7 @@ def thorough_free_search(paper, spec, rpy, sampler, starts: int = 16, steps: int
 
 
 def refusal_kind(message: str) -> str:
-    """How a stance was refused, from its error message: "proved" (the geometry's necessary
+    """How a planted stance was refused, from its error message: "proved" (the geometry's necessary
     conditions, or the ankles beyond the legs' span), "sampled" (the sampler's nearest miss),
     "zoomed" (the same after zooming in), "projections" (undecided: the projections failed),
     "soles overlap" (the feet's placement alone)."""
@@ -149,7 +149,8 @@ def refusal_check(count: int = 2000, seed: int = 3, model: str = "v40") -> dict:
             kinds.setdefault(kind, [0, 0])[0] += 1
             continue
         spec = stance_spec(kw["feet"], kw["support"], None, kw["other_ankle"], kw.get("other_foot_yaw"))
-        if spec.feet == "free":
+        if spec.feet == "free":  # the paper's mode's sampled check, whichever way it refused
+            kind = "free feet"
             found = thorough_free_search(solver.paper, spec, rpy, dense) is not None
         else:
             ps = StancePostures(modes.sm, rpy[0], rpy[1], spec.ankles, spec.foot_yaw_targets,

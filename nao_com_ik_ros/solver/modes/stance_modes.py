@@ -106,7 +106,8 @@ class StanceModes:
         rpy, yaw_given = self._rpy(torso_rpy)
         budget = solver.max_iterations if max_iterations is None else _budget(max_iterations)
         deadline = math.inf if time_budget is None else started + positive("time_budget", time_budget)
-        upper_body_angles(upper_body)
+        if upper_body:
+            upper_body_angles(upper_body)  # checked here: the COM takes them in ``fixed_moment``
         norm = math.hypot(*target)
         goal = target if norm <= _FAR else tuple(v / norm * _FAR for v in target)
         yaw_targets = spec.foot_yaw_targets

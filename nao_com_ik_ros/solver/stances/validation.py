@@ -11,6 +11,9 @@ from typing import Any, Mapping
 import numpy as np
 
 from ...exceptions import InvalidInputError
+from ...model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES
+
+_NO_UPPER_BODY = (0.0,) * len(UPPER_BODY_JOINT_NAMES)
 
 
 def finite_vector(field_name: str, value: Any, size: int) -> tuple[float, ...]:
@@ -74,8 +77,6 @@ def finite_array(field_name: str, value: Any, shape: tuple[int, ...]) -> np.ndar
 
 def leg_joint_angles(value: Any) -> dict[str, float]:
     """``initial=`` given as a mapping of leg joint angles (rad): known names, finite values."""
-    from ...model import LEG_JOINT_NAMES
-
     if not isinstance(value, Mapping):
         raise InvalidInputError("initial", "expected None, a ComIkResult or a mapping of joint angles")
     angles = {}
@@ -91,10 +92,8 @@ def leg_joint_angles(value: Any) -> dict[str, float]:
 def upper_body_angles(value: Any) -> tuple[float, ...]:
     """``upper_body=``: a mapping of head and arm angles (rad; leg names are allowed and
     ignored), as one angle per ``UPPER_BODY_JOINT_NAMES`` entry (0 where missing)."""
-    from ...model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES
-
     if not value:
-        return (0.0,) * len(UPPER_BODY_JOINT_NAMES)
+        return _NO_UPPER_BODY
     if not isinstance(value, Mapping):
         raise InvalidInputError("upper_body", "expected a mapping of joint names to angles (rad)")
     unknown = set(value) - set(UPPER_BODY_JOINT_NAMES) - set(LEG_JOINT_NAMES)
