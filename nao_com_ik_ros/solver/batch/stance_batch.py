@@ -121,17 +121,19 @@ def _supports(support: Any, n: int) -> np.ndarray:
     if isinstance(support, str):
         return np.full(n, one_of("support", support, SUPPORT_MODES))
     try:
-        rows = [str(v) if isinstance(v, (str, np.str_)) else v for v in support]
-    except TypeError:
+        rows = np.asarray(support, dtype=object)
+    except (TypeError, ValueError):
         rows = None
-    if rows is None or len(rows) != n:
-        got = f"{len(rows)} values" if rows is not None else repr(support)
+    if rows is None or rows.shape != (n,):
+        got = f"{len(rows)} values" if rows is not None and rows.ndim == 1 else repr(support)
         raise InvalidInputError("support", f"expected one of {', '.join(SUPPORT_MODES)} or {n} of them (one per row), "
                                            f"got {got}")
-    for i, v in enumerate(rows):
-        if v not in SUPPORT_MODES:
-            raise InvalidInputError("support", f"row {i}: expected one of {', '.join(SUPPORT_MODES)}, got {v!r}")
-    return np.array(rows)
+    bad = ~np.isin(rows, SUPPORT_MODES)  # numpy strings compare equal to theirs
+    if bad.any():
+        i = int(np.argmax(bad))
+        value = str(rows[i]) if isinstance(rows[i], np.str_) else rows[i]
+        raise InvalidInputError("support", f"row {i}: expected one of {', '.join(SUPPORT_MODES)}, got {value!r}")
+    return rows.astype(str)
 
 
 def _other_ankles(feet: str, supports: np.ndarray, ankle_distances: Any, other_ankle: Any,
@@ -216,9 +218,7 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
         com[d.rows], error[d.rows], torso[d.rows], passes[d.rows] = d.postures.com, d.error, d.p, d.passes
         status[d.rows] = SolveStatus.CONVERGED.value
         solved_rpy[d.rows, 2] = d.psi
-    for i in range(n):
-        if status[i] is not None:
-            continue
+    for i in np.flatnonzero(status == None).tolist():  # noqa: E711 (elementwise)
         try:
             r = modes.solve(target[i].tolist(), rpy[i].tolist(), spec_of(i))
         except InfeasibleStanceError as e:

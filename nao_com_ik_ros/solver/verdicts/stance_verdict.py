@@ -19,9 +19,9 @@ nor the nominal torso position is a posture; ``_blame`` asks for its variants):
    ``stance_refusal_check.refusal_check`` solves 4,000 random requests, half of them absurd,
    and searches every refused stance again (a sampler far denser than any here, then 40
    projection steps from each of its 16 nearest samples and 5 nominal torso heights). With
-   the thresholds here (seed 79): of 1,071 refusals not for overlapping soles it found a
-   posture for 1 (0.09 %): none of 765 proved, none of 18 sampled, none of 107 zoomed in,
-   1 of 181 refused by the projections after an undecided verdict. Lower thresholds refused
+   the thresholds here (seed 79): of 648 planted refusals not for overlapping soles it
+   found a posture for 1 (0.15 %): none of 449 proved, none of 12 sampled, none of 71
+   zoomed in, 1 of 116 refused by the projections after an undecided verdict. Lower thresholds refused
    postures: 2 of 216 at FAR_MISS = 0.25; at FAR_REFINED = 0.12, 3 of 20,000 stances built
    around a posture (``test_stance_verdict``'s), zoomed misses of 0.13–0.15 rad.
 
