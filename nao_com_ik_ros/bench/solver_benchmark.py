@@ -26,6 +26,7 @@ from ..kinematics.rotations import rpy_entries
 from ..model import LEG_JOINT_NAMES
 from ..solver import ComIkSolver
 from ..solver.stances.sole_overlap import paper_stance_ankles, paper_stance_overlap
+from ..solver.stances.stance_spec import stance_spec
 
 
 class Targets(NamedTuple):
@@ -129,7 +130,7 @@ def _pass_time(solver: ComIkSolver, targets: Targets, repeats: int) -> np.ndarra
                               solver.paper.zero_pose_moment)
         run = Run(space, stance, solver.tolerance, 10 ** 9, float("inf"), solver.paper.initial_inverse_jacobian,
                   solver.paper.initial_inverse_jacobian)
-        p, _ = solver.paper.initial_position(stance, float(d), None)
+        p, _ = solver.paper.initial_position(stance, stance_spec(ankle_distance=float(d)), None)
         points = (p, (p[0] + 1e-4, p[1], p[2] - 1e-4))
         start = time.perf_counter()
         for i in range(repeats):
