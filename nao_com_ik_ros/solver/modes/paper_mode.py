@@ -44,7 +44,7 @@ from ..stances.sole_overlap import check_soles_apart, paper_stance_ankles, paper
 from ..stances.stance_spec import StanceSpec
 from ..stances.validation import finite_vector, leg_joint_angles, pass_budget, positive, upper_body_angles
 from ..stances.stance_postures import StanceModel
-from ..verdicts.stance_feasibility import NEAR_STARTS, feasible_start
+from ..verdicts.stance_feasibility import FAR_REFINED, NEAR_STARTS, feasible_start
 from ..verdicts.stance_witness import REFINE_LEVELS, PostureSampler
 from ..verdicts.stance_feasibility import max_ankle_distance as widest_span
 
@@ -188,8 +188,9 @@ class PaperMode:
                   checkpoint)
         ev = self.space.evaluate(stance, p0)
         if not ev.feasible:
-            check = feasible_start(self.space, stance, self.nominal_torso_position(stance.r, spec.ankles),
-                                   lambda: self._closer_look(rpy, spec))
+            # the closer look where the paper stance's measured sampled check does not carry over
+            closer = None if spec.is_paper else (lambda: self._closer_look(rpy, spec))
+            check = feasible_start(self.space, stance, self.nominal_torso_position(stance.r, spec.ankles), closer)
             if check.start is None:
                 raise self.infeasible_stance(rpy, spec, check.binding)
             ev = check.start
@@ -225,14 +226,18 @@ class PaperMode:
     def _closer_look(self, rpy: tuple[float, float, float], spec: StanceSpec) -> list[Vector]:
         """Torso positions to check and project from when the stance's samples just miss:
         ``stance_witness``'s free-feet samples, zoomed in on the nearest (``refine``), and
-        the nearest of those."""
+        the nearest of those; none when even the zoomed samples miss by ``FAR_REFINED``."""
         if self._sampler is None:
             self._sampler = PostureSampler(StanceModel(self.model))
             self._sampler.keep_nearest = NEAR_STARTS
         sampler = self._sampler
         found = sampler.free(rpy[0], rpy[1], rpy[2], self.hip_yaw_pitch, spec.ankles)
-        candidates = [found] if found is not None else sampler.refine(REFINE_LEVELS) + sampler.nearest
-        return [c.p for c in candidates]
+        if found is not None:
+            return [found.p]
+        candidates = sampler.refine(REFINE_LEVELS)
+        if not candidates and sampler.miss >= FAR_REFINED:
+            return []
+        return [c.p for c in candidates + sampler.nearest]
 
     def infeasible_stance(self, rpy: tuple[float, float, float], spec: StanceSpec,
                           binding: str) -> InfeasibleStanceError:

@@ -19,8 +19,10 @@ a posture: the stance is possible. When no roll is admissible for a leg, or the 
 are farther apart than the legs can span, it is impossible outright. Only the narrow
 remaining band — each leg fine alone, no sample fitting both — is settled by a few
 projection steps from each of the four samples closest to fitting, when the closest is
-within 0.12 rad, and within 0.6 rad by the caller's closer look (finer samples zoomed in
-on the nearest, ``stance_witness``), projected from likewise. ``stance_refusal_check``
+within 0.12 rad, and (the paper mode's stances other than the paper's own, where these
+thresholds were measured) within 0.6 rad by the caller's closer look: finer samples zoomed
+in on the nearest (``stance_witness``), projected from likewise unless they still miss by
+0.2 rad. ``stance_refusal_check``
 searches every refused stance again far more thoroughly: of 423 free-feet refusals not for
 overlapping soles among 4,000 random requests (seed 79) it found a posture for none. :func:`stance_bindings` runs the same
 check on many stances at once, for a batch's rows without a posture.
@@ -41,6 +43,7 @@ _BENT = 0.05  #: rad: the straightest knee sampled inside (beside the straight l
 _EDGE = 0.05  #: fraction of each hip-pitch interval between its ends and the inner samples
 _NEAR_MISS = 0.12  #: rad: a nearest miss closer than this is projected from (at 0.03, 3 % of refusals were wrong)
 FAR_MISS = 0.6  #: rad: a nearest miss closer than this gets the caller's closer look
+FAR_REFINED = 0.2  #: rad: the closer look's zoomed samples missing by this much refuse the stance
 _FALLBACK_STEPS = 8  #: projection steps tried from each of the samples closest to fitting both legs
 NEAR_STARTS = 4  #: those samples (the closest one alone missed 2 of 1,073 postures in a refusal check)
 _ROWS_PER_CHUNK = 128  #: stances checked per set of array operations (bounds the arrays to a few MB)
