@@ -77,7 +77,6 @@ from ..verdicts.stance_verdict import StanceVerdicts, project_from
 if TYPE_CHECKING:
     from .paper_mode import PaperMode
 
-BINDING_TOLERANCE = 1e-4  #: rad (or 0.1 mm of reach) within which a constraint binds
 _FAR = 1e3
 
 
@@ -310,20 +309,10 @@ class StanceModes:
             other_foot_yaw=spec.other_foot_yaw,
             ankles=spec.ankles, bearing=spec.bearing, stance_state=getattr(run, "state", None))
 
-    @staticmethod
-    def _bindings(ps: StancePostures, ev: StanceEvaluation, at_least_one: bool) -> list[str]:
-        g = ps.values(ev)
-        names = ps.constraint_names()
-        slack = []
-        for i, (v, name) in enumerate(zip(g, names)):
-            room = -v / 0.1 if 20 <= i < 22 else -v  # reach slack (m) over a 0.1 m lever
-            slack.append((room, name))
-        slack.sort()
-        binding = []
-        for room, name in slack:
-            if room < BINDING_TOLERANCE and name not in binding:
-                binding.append(name)
-        return binding or ([slack[0][1]] if at_least_one else [])
+    def _bindings(self, ps: StancePostures, ev: StanceEvaluation, at_least_one: bool) -> list[str]:
+        sm = self.sm
+        room = min(sm.hyp_upper - ev.hyp, ev.hyp - sm.hyp_lower)
+        return sm.space.bindings(ev, at_least_one, ((room, "LHipYawPitch"),))
 
 
 def _non_increasing(history: list[float]) -> list[float]:

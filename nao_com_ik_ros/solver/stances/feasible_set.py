@@ -85,8 +85,9 @@ class TorsoSpace:
     def __init__(self, legs: tuple[LegBodies, LegBodies], hyp_transposed: tuple, hips_in_pelvis: tuple,
                  total_mass: float) -> None:
         self.legs = legs
-        self._solve_left, self._solve_right = scalar_leg_solver(legs[0]), scalar_leg_solver(legs[1])
-        self._leg_gradients = (scalar_leg_gradients(legs[0]), scalar_leg_gradients(legs[1]))
+        #: ``solve_leg`` on floats per leg, its constants bound once (the same result to the bit)
+        self.leg_solvers = (scalar_leg_solver(legs[0]), scalar_leg_solver(legs[1]))
+        self.leg_gradients = (scalar_leg_gradients(legs[0]), scalar_leg_gradients(legs[1]))
         self._hyp_transposed = hyp_transposed
         self._hips_in_pelvis = hips_in_pelvis
         self.inverse_mass = 1.0 / total_mass
@@ -116,8 +117,8 @@ class TorsoSpace:
 
     def legs_at(self, stance: Stance, p: Vector) -> tuple[LegSolution, LegSolution]:
         px, py, pz = p
-        frames = stance.frames
-        return self._solve_left(frames[0], px, py, pz), self._solve_right(frames[1], px, py, pz)
+        frames, (left, right) = stance.frames, self.leg_solvers
+        return left(frames[0], px, py, pz), right(frames[1], px, py, pz)
 
     def com(self, stance: Stance, ev: Evaluation) -> Vector:
         """Whole-body COM in W: X_c = p + R·(fixed moment)/M + Σ leg moments/M."""
@@ -126,8 +127,14 @@ class TorsoSpace:
         return (px + ox + (lx + rx) * k, py + oy + (ly + ry) * k, pz + oz + (lz + rz) * k)
 
     def evaluate(self, stance: Stance, p: Vector) -> Evaluation:
-        legs = self.legs_at(stance, p)
-        left, right = legs
+        return self.evaluate_at(stance.frames, p)
+
+    def evaluate_at(self, frames: tuple[LegFrame, LegFrame], p: Vector) -> Evaluation:
+        """Both legs in closed form for the torso at p and the legs' ``frames`` (any two
+        ankles, any torso rotation and ``HipYawPitch``), and the largest violation."""
+        px, py, pz = p
+        solve_left, solve_right = self.leg_solvers
+        legs = left, right = solve_left(frames[0], px, py, pz), solve_right(frames[1], px, py, pz)
         lo, hi = self.lower, self.upper
         if (left.reach_excess <= 0.0 and right.reach_excess <= 0.0
                 and lo[0] <= left[0] <= hi[0] and lo[1] <= left[1] <= hi[1]
@@ -163,7 +170,7 @@ class TorsoSpace:
         """COM, constraints and their gradients at a feasible p, in closed form
         (``leg_linearisation``; at full stretch the COM's response along the reach sphere's
         normal is ``nominal_jacobian``'s)."""
-        jac, rows, stretched, _ = linearise_legs(self._leg_gradients, stance.frames, ev.p, ev.legs,
+        jac, rows, stretched, _ = linearise_legs(self.leg_gradients, stance.frames, ev.p, ev.legs,
                                                  self.inverse_mass, nominal_jacobian)
         return Linearisation(self.com(stance, ev), jac, list(self.values(ev)), rows, stretched)
 
@@ -239,7 +246,7 @@ class TorsoSpace:
         legs not in ``legs`` left empty."""
         out: list[list[float]] = [[]] * CONSTRAINT_COUNT
         for leg in legs:
-            up, lo, normal, _, _ = self._leg_gradients[leg](stance.frames[leg], ev.p, ev.legs[leg], False)
+            up, lo, normal, _, _ = self.leg_gradients[leg](stance.frames[leg], ev.p, ev.legs[leg], False)
             out[5 * leg:5 * leg + 5], out[10 + 5 * leg:15 + 5 * leg], out[20 + leg] = up, lo, normal
         return out
 
@@ -267,19 +274,22 @@ class TorsoSpace:
         leg, joint, _ = binding
         return self.legs[leg].side + "Leg" if joint < 0 else self.legs[leg].names[joint]
 
-    def bindings(self, ev: Evaluation, at_least_one: bool = False) -> list[str]:
+    def bindings(self, ev: Evaluation, at_least_one: bool = False,
+                 more: Sequence[tuple[float, str]] = ()) -> list[str]:
         """Names of the constraints binding at a feasible point (slack below tolerance),
         tightest first: joints, or "LLeg"/"RLeg" for a leg at full stretch (reach slack in m
-        counts as rad over a 0.1 m lever). ``at_least_one``: the tightest even if slack."""
+        counts as rad over a 0.1 m lever). ``at_least_one``: the tightest even if slack.
+        ``more``: (slack, name) of further constraints (a planted stance's ``HipYawPitch``)."""
         left, right = ev.legs
         angles = left[:5] + right[:5]
         reach = (-left.reach_excess / 0.1, -right.reach_excess / 0.1)
         lo, hi = self._lower_slack, self._upper_slack
         if (not at_least_one and reach[0] >= BINDING_TOLERANCE and reach[1] >= BINDING_TOLERANCE
-                and all(lo[j] <= angles[j] <= hi[j] for j in range(10))):
+                and all(lo[j] <= angles[j] <= hi[j] for j in range(10))
+                and all(room >= BINDING_TOLERANCE for room, _ in more)):
             return []  # the common case: nothing near a limit
         lo, hi = self.lower, self.upper
         rooms = [min(hi[j] - a, a - lo[j]) for j, a in enumerate(angles)]
-        slack = sorted(list(zip(rooms, self.names)) + [(reach[0], "LLeg"), (reach[1], "RLeg")])
+        slack = sorted(list(zip(rooms, self.names)) + [(reach[0], "LLeg"), (reach[1], "RLeg")] + list(more))
         binding = [name for room, name in slack if room < BINDING_TOLERANCE]
         return binding or ([slack[0][1]] if at_least_one else [])

@@ -27,8 +27,8 @@ import numpy as np
 from ...kinematics.forward_kinematics import body_poses, com_in_torso, mass_moment
 from ...kinematics.rotations import rpy_entries, yaw_turned
 from ...model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES, NaoModel
-from ..legs.leg_derivatives import scalar_leg_gradients
-from ..legs.leg_kinematics import LegBodies, LegFrame, LegSolution, leg_frame, scalar_leg_solver
+from ..legs.leg_kinematics import LegBodies, LegFrame, LegSolution, leg_frame
+from .feasible_set import TorsoSpace
 
 #: The nominal bent-knee stance (rad), as the paper's solver's.
 NOMINAL_HIP_PITCH, NOMINAL_KNEE, NOMINAL_ANKLE_PITCH = -0.45, 0.9, -0.45
@@ -79,18 +79,17 @@ class StanceModel:
     def __init__(self, model: NaoModel) -> None:
         self.model = model
         self.legs = (LegBodies.from_model(model, "L"), LegBodies.from_model(model, "R"))
-        #: ``solve_leg`` on floats, each leg's constants bound once (the same result to the bit)
-        self.leg_solvers = (scalar_leg_solver(self.legs[0]), scalar_leg_solver(self.legs[1]))
-        self.leg_gradients = (scalar_leg_gradients(self.legs[0]), scalar_leg_gradients(self.legs[1]))
+        #: the closed-form legs for any two frames (``TorsoSpace.evaluate_at``), their derivatives
+        self.space = TorsoSpace(self.legs, (None, None), tuple(tuple(leg.hip_origin) for leg in self.legs),
+                                model.total_mass)
+        self.leg_gradients = self.space.leg_gradients
         #: ∂X_c/∂p at the nominal stance (by rows; set by the solver that works it out): the
         #: COM's response along a stretched leg (``leg_linearisation``)
         self.nominal_jacobian: Optional[list[list[float]]] = None
         self.mass = model.total_mass
         hyp = model.joints["LHipYawPitch"]
         self.hyp_lower, self.hyp_upper = hyp.lower, hyp.upper
-        self.names = self.legs[0].names + self.legs[1].names
-        self.lower = self.legs[0].lower + self.legs[1].lower
-        self.upper = self.legs[0].upper + self.legs[1].upper
+        self.names, self.lower, self.upper = self.space.names, self.space.lower, self.space.upper
         self.lower_array, self.upper_array = np.array(self.lower), np.array(self.upper)
         self._moments: dict[tuple[float, ...], tuple[float, float, float]] = {}
         self._zero_moment: Optional[tuple[float, float, float]] = None
@@ -198,44 +197,26 @@ class StancePostures:
         px, py, pz, psi, h = u
         r = yaw_turned(self.r0, math.cos(psi), math.sin(psi))
         frames, (qx, qy, qz) = self._frames(r, h)
-        solve_left, solve_right = self.sm.leg_solvers
-        left, right = solve_left(frames[0], px, py, pz), solve_right(frames[1], px, py, pz)
+        sm = self.sm
+        legs = sm.space.evaluate_at(frames, (px, py, pz))
+        left, right = legs.legs
         fx, fy, fz = self.fixed_moment
         fx, fy, fz = fx + qx, fy + qy, fz + qz
-        k = 1.0 / self.sm.mass
+        k = 1.0 / sm.mass
         (lx, ly, lz), (rx, ry, rz) = left.moment, right.moment
         com = (px + (r[0] * fx + r[1] * fy + r[2] * fz + lx + rx) * k,
                py + (r[3] * fx + r[4] * fy + r[5] * fz + ly + ry) * k,
                pz + (r[6] * fx + r[7] * fy + r[8] * fz + lz + rz) * k)
         yaw = (foot_yaw(frames[0], left), foot_yaw(frames[1], right))
-        violation, binding = self._violation(left, right, h)
-        return StanceEvaluation(tuple(u), psi, h, (left, right), frames, com, yaw, violation, binding)
-
-    def _violation(self, left: LegSolution, right: LegSolution, h: float) -> tuple[float, str]:
-        lo, hi = self.sm.lower, self.sm.upper
-        if (left.reach_excess <= 0.0 and right.reach_excess <= 0.0
-                and lo[0] <= left[0] <= hi[0] and lo[1] <= left[1] <= hi[1]
-                and lo[2] <= left[2] <= hi[2] and lo[3] <= left[3] <= hi[3]
-                and lo[4] <= left[4] <= hi[4] and lo[5] <= right[0] <= hi[5]
-                and lo[6] <= right[1] <= hi[6] and lo[7] <= right[2] <= hi[7]
-                and lo[8] <= right[3] <= hi[8] and lo[9] <= right[4] <= hi[9]
-                and self.sm.hyp_lower <= h <= self.sm.hyp_upper):
-            return -1.0, ""  # the common case, checked flat
-        worst, binding = -math.inf, ""
-        for side, sol in (("L", left), ("R", right)):
-            if sol.reach_excess > 0.0:
-                return sol.reach_excess, side + "Leg"
-        names = self.sm.names
-        angles = left[:5] + right[:5]
-        for j in range(10):
-            a = angles[j]
-            v = a - hi[j] if a - hi[j] > lo[j] - a else lo[j] - a
-            if v > worst:
-                worst, binding = v, names[j]
-        v = max(h - self.sm.hyp_upper, self.sm.hyp_lower - h)
-        if v > worst:
-            worst, binding = v, "LHipYawPitch"
-        return worst, binding
+        violation, binding = legs.violation, ""
+        # HipYawPitch's own limits, unless a leg is out of reach (its angles mean nothing then)
+        if legs.binding[1] >= 0 and not sm.hyp_lower <= h <= sm.hyp_upper:
+            over = max(h - sm.hyp_upper, sm.hyp_lower - h)
+            if over > violation:
+                violation, binding = over, "LHipYawPitch"
+        if violation > 0.0 and not binding:
+            binding = sm.space.binding_name(legs.binding)
+        return StanceEvaluation(tuple(u), psi, h, legs.legs, frames, com, yaw, violation, binding)
 
     def values(self, ev: StanceEvaluation) -> list[float]:
         """g(u) of the module doc."""
