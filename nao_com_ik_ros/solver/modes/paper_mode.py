@@ -37,7 +37,7 @@ from ..iteration.outer_iteration import Outcome, Run
 from ..iteration.restarts import SECOND_START_MARGIN, restart_point, starts
 from ..iteration.torso_update import placement_for_stance
 from ..legs.leg_kinematics import LegBodies, LegFrame, LegSolution
-from ..results.result_types import ComIkResult, Explanation, InitialGuess, SolveStatus
+from ..results.result_types import ComIkResult, Explanation, InitialGuess, SolveStatus, outcome_reason
 from ..results.stance_results import StanceResult
 from ..stances.feasible_set import Stance, TorsoSpace, Vector
 from ..stances.sole_overlap import check_soles_apart, paper_stance_ankles, paper_stance_apart, placement_refusal
@@ -409,18 +409,11 @@ class PaperMode:
 
     def _reason(self, run: Run, status: SolveStatus, error: float, bindings: list[str]) -> str:
         """The human-readable outcome of a solve ending in ``status``."""
-        if status is SolveStatus.CONVERGED:
-            return f"COM within {error * 1e3:.3f} mm after {run.passes} passes"
         angles = {}
         for leg, sol in zip(self.legs, run.best.legs):
             angles.update(zip(leg.names, sol[:5]))
-        binding = "; ".join(self.describe_binding(b, angles) for b in bindings)
-        if status is SolveStatus.UNREACHABLE:
-            return (f"target COM unreachable: {binding or 'the feasible set ends here'}; the closest "
-                    f"feasible COM is {error * 1e3:.2f} mm from the target")
-        why = f" ({binding})" if binding else ""
-        return (f"pass or time budget used up after {run.passes} passes with the COM "
-                f"{error * 1e3:.2f} mm from the target{why}")
+        described = "; ".join(self.describe_binding(b, angles) for b in bindings)
+        return outcome_reason(status, error, run.passes, described)
 
 
 def _foot_yaw(frame: LegFrame, sol: LegSolution) -> float:

@@ -57,20 +57,19 @@ from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, Sequence
 
 import numpy as np
 
-from ...exceptions import InfeasibleStanceError, InvalidInputError
+from ...exceptions import InfeasibleStanceError
 from ...kinematics.forward_kinematics import body_poses
 from ...kinematics.rotations import rpy_entries
-from ...model import LEG_JOINT_NAMES
 from ..iteration.stance_search import OutOfTime, StanceRun, descend
 from ..iteration.stance_steps import Linearisation, restore_step
 from ..iteration.torso_update import placement_for_stance
-from ..results.result_types import ComIkResult, Explanation, SolveStatus
+from ..results.result_types import ComIkResult, Explanation, SolveStatus, outcome_reason
 from ..results.stance_results import StanceResult
 from ..stances.planted_surface import PostureSurface
 from ..stances.sole_overlap import placement_refusal
 from ..stances.stance_postures import StanceEvaluation, StanceModel, StancePostures
 from ..stances.stance_spec import StanceSpec
-from ..stances.validation import finite_vector, leg_joint_angles, positive, upper_body_angles
+from ..stances.validation import finite_vector, leg_joint_angles, pass_budget, positive, upper_body_angles
 from ..verdicts.stance_mode_feasibility import StanceGeometry
 from ..verdicts.stance_verdict import StanceVerdicts, project_from
 
@@ -103,7 +102,7 @@ class StanceModes:
         solver = self.solver
         target = finite_vector("com", com, 3)
         rpy, yaw_given = self._rpy(torso_rpy)
-        budget = solver.max_iterations if max_iterations is None else _budget(max_iterations)
+        budget = solver.max_iterations if max_iterations is None else pass_budget("max_iterations", max_iterations)
         deadline = math.inf if time_budget is None else started + positive("time_budget", time_budget)
         if upper_body:
             upper_body_angles(upper_body)  # checked here: the COM takes them in ``fixed_moment``
@@ -155,11 +154,8 @@ class StanceModes:
         return finite_vector("torso_rpy", torso_rpy, 3), True
 
     def nominal_position(self, ps: StancePostures, psi: float) -> tuple[float, float, float]:
-        """The torso with the hips' midpoint above the ankles' at the nominal height."""
-        r = ps.rotation(psi)
-        hip_mid = r @ np.array([0.0, 0.0, self.solver.model.legs.hip_offset_z])
-        mid = 0.5 * (np.array(ps.ankles[0]) + np.array(ps.ankles[1]))
-        return tuple((mid + np.array([0.0, 0.0, self.sm.nominal_hip_height]) - hip_mid).tolist())
+        """The torso with the hips' midpoint above the ankles' at the nominal height, its yaw ψ."""
+        return self.solver.nominal_torso_position(rpy_entries(ps.roll, ps.pitch, psi), ps.ankles)
 
     def _start(self, ps: StancePostures, goal: Sequence[float], psi0: float,
                initial: Any) -> tuple[tuple[float, float, float], tuple[float, float], Optional[tuple]]:
@@ -286,18 +282,8 @@ class StanceModes:
 
         def explain() -> Explanation:
             bindings = self._bindings(ps, best, status is SolveStatus.UNREACHABLE)
-            if status is SolveStatus.CONVERGED:
-                reason = f"COM within {error * 1e3:.3f} mm after {run.passes} passes"
-            else:
-                described = "; ".join(solver.describe_binding(b, joints) for b in bindings)
-                if status is SolveStatus.UNREACHABLE:
-                    reason = (f"target COM unreachable: {described or 'the feasible set ends here'}; the "
-                              f"closest feasible COM is {error * 1e3:.2f} mm from the target")
-                else:
-                    why = f" ({described})" if described else ""
-                    reason = (f"pass or time budget used up after {run.passes} passes with the COM "
-                              f"{error * 1e3:.2f} mm from the target{why}")
-            return Explanation(reason=reason, foot_yaw=best.yaw, binding_joint=bindings[0] if bindings else None,
+            described = "; ".join(solver.describe_binding(b, joints) for b in bindings)
+            return Explanation(reason=outcome_reason(status, error, run.passes, described), foot_yaw=best.yaw, binding_joint=bindings[0] if bindings else None,
                                error_history=_non_increasing(history))
 
         return StanceResult(
@@ -323,7 +309,3 @@ def _non_increasing(history: list[float]) -> list[float]:
     return out
 
 
-def _budget(value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-        raise InvalidInputError("max_iterations", f"must be an integer ≥ 1, got {value!r}")
-    return int(value)

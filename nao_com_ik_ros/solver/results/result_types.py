@@ -27,6 +27,18 @@ class SolveStatus(str, enum.Enum):
         return self.value
 
 
+def outcome_reason(status: SolveStatus, error: float, passes: int, binding: str) -> str:
+    """The human-readable outcome of a solve ending in ``status`` with COM error ``error`` (m)
+    after ``passes``; ``binding`` describes what binds ("" where nothing does)."""
+    if status is SolveStatus.CONVERGED:
+        return f"COM within {error * 1e3:.3f} mm after {passes} passes"
+    if status is SolveStatus.UNREACHABLE:
+        return (f"target COM unreachable: {binding or 'the feasible set ends here'}; the closest "
+                f"feasible COM is {error * 1e3:.2f} mm from the target")
+    why = f" ({binding})" if binding else ""
+    return f"pass or time budget used up after {passes} passes with the COM {error * 1e3:.2f} mm from the target{why}"
+
+
 class Explanation(NamedTuple):
     """The parts of a result worked out only when read."""
 
