@@ -284,7 +284,7 @@ class StanceModes:
             bindings = self._bindings(ps, best, status is SolveStatus.UNREACHABLE)
             described = "; ".join(solver.describe_binding(b, joints) for b in bindings)
             return Explanation(reason=outcome_reason(status, error, run.passes, described), foot_yaw=best.yaw, binding_joint=bindings[0] if bindings else None,
-                               error_history=_non_increasing(history))
+                               error_history=history)  # the best error after each pass
 
         return StanceResult(
             status=status, joint_positions=joints, com_error=error, com=np.array(best.com),
@@ -299,13 +299,3 @@ class StanceModes:
         sm = self.sm
         room = min(sm.hyp_upper - ev.hyp, ev.hyp - sm.hyp_lower)
         return sm.space.bindings(ev, at_least_one, ((room, "LHipYawPitch"),))
-
-
-def _non_increasing(history: list[float]) -> list[float]:
-    out, low = [], math.inf
-    for v in history:
-        low = min(low, v)
-        out.append(low)
-    return out
-
-
