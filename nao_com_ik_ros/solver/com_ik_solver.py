@@ -1,9 +1,10 @@
 """The solver: Wang & Ou's iterative centre-of-mass inverse kinematics for NAO, any stance.
 
 :class:`ComIkSolver` is the one entry point. It validates a request's stance
-(``stances.stance_spec``) and hands it to the mode that solves it: the paper's own stance
-(free feet, double support, the right ankle at (0, −d, 0)) to :class:`PaperMode`
-(``modes.paper_mode``), any other stance to :class:`StanceModes` (``modes.stance_modes``);
+(``stances.stance_spec``) and hands it to the mode that solves it: free feet, the paper's
+own stance (double support, the right ankle at (0, −d, 0)) and any other, to
+:class:`PaperMode` (``modes.paper_mode``), planted feet to :class:`StanceModes`
+(``modes.stance_modes``);
 many targets at once to the batch solvers (``batch``). Every result carries its stance
 and its support polygon (``results.stance_results``).
 """
@@ -63,12 +64,12 @@ class ComIkSolver:
 
     @property
     def space(self) -> TorsoSpace:
-        """The paper's stance's postures as functions of the torso position (``stances.feasible_set``)."""
+        """Free-feet postures as functions of the torso position (``stances.feasible_set``)."""
         return self.paper.space
 
     @property
     def stance_modes(self) -> StanceModes:
-        """The solver of every stance but the paper's: built on first use (its pitch tables
+        """The solver of planted stances: built on first use (its pitch tables
         take some 30 ms), then kept. It keeps sampler state between calls: one thread at a
         time."""
         if self._stance_modes is None:

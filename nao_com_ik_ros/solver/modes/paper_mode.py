@@ -245,8 +245,8 @@ class PaperMode:
         impossible even with the torso upright, else the orientation."""
         if not spec.is_paper:
             upright = self.space.stance((0.0, 0.0, 0.0), rpy_entries(0.0, 0.0, 0.0), spec.ankles, self.zero_pose_moment)
-            possible = feasible_start(self.space, upright,
-                                      self.nominal_torso_position(upright.r, spec.ankles)).start is not None
+            possible = feasible_start(self.space, upright, self.nominal_torso_position(upright.r, spec.ankles),
+                                      lambda: self._closer_look((0.0, 0.0, 0.0), spec)).start is not None
             return InfeasibleStanceError(
                 "torso_rpy" if possible else spec.ankle_field,
                 f"no free-feet {spec.support}-support posture exists with the torso at roll/pitch/yaw "

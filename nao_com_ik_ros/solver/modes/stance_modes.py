@@ -80,7 +80,7 @@ _FAR = 1e3
 
 
 class StanceModes:
-    """The stance-mode solves for one solver's settings: ``solver`` the :class:`PaperMode`
+    """The planted stances' solves for one solver's settings: ``solver`` the :class:`PaperMode`
     whose model, tolerance, pass budget and fixed HipYawPitch they share."""
 
     def __init__(self, solver: "PaperMode") -> None:

@@ -10,7 +10,7 @@ stance fields every result carries:
 - ``support_margin``: the signed distance (m) from the COM's ground projection to that
   polygon's boundary, positive inside (statically stable), negative outside.
 
-:class:`StanceResult` is what a stance-mode solve returns (a dataclass with these as
+:class:`StanceResult` is what a solve of any stance but the paper's own returns (a dataclass with these as
 fields; ``torso_rpy`` holds the solved torso yaw in planted mode). :class:`PaperResult`
 adds nothing to the paper's result's memory: :func:`as_paper_result` re-labels a
 :class:`ComIkResult` of the paper's stance in place (same slots, so the class can be
@@ -82,7 +82,7 @@ def as_paper_result(result: ComIkResult) -> PaperResult:
 
 @dataclass(slots=True)
 class StanceResult(_Support, ComIkResult):
-    """A stance-mode solve (``stance_modes``). ``torso_rpy`` is the torso orientation of
+    """A solve of any stance but the paper's own. ``torso_rpy`` is the torso orientation of
     the returned posture — in planted mode with the solved yaw; ``joint_positions`` holds
     the solved ``HipYawPitch`` (both names)."""
 

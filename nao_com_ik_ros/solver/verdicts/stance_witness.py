@@ -1,10 +1,11 @@
-"""A posture of a stance-mode stance found by sampling the legs' joint spaces: a fast proof
-that the stance is possible.
+"""A posture of a stance found by sampling the legs' joint spaces: a fast proof that the
+stance is possible.
 
-``stance_mode_feasibility`` proves stances impossible; this module proves them possible,
-the way the paper's mode does (``stance_feasibility.sample_postures``), for any two
-ankles in W (step stances, single support with the swing foot lifted) and for planted
-feet, where the torso yaw ψ and ``HipYawPitch`` h are unknowns too.
+``stance_mode_feasibility`` proves planted stances impossible; this module proves them
+possible, for any two ankles in W (step stances, single support with the swing foot
+lifted): free feet (``free``, the paper's mode's closer look beside its own samples,
+``stance_feasibility``) and planted feet, where the torso yaw ψ and ``HipYawPitch`` h are
+unknowns too (``planted``).
 
 **One leg's samples.** With the sole flat, W's vertical n seen in the pelvis frame P fixes,
 for each hip roll r, the ankle roll a = −asin(n_y·cos r + n_z·sin r) and the sole's total
