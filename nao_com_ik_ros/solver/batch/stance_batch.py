@@ -4,13 +4,14 @@ One ``feet`` mode for the whole batch; ``support`` one for all rows or one per r
 strings: a gait's left and right single supports in one batch); ``other_ankle`` one
 position for all rows or one per row ((N, 3)), ``ankle_distances`` and ``other_foot_yaw``
 likewise ((N,)).
+
 Free-feet stances, the paper's own and any other, go to the paper's vectorised batch
 solver (``paper_batch``). Planted stances: from ``_VECTORISED_FROM`` rows on, the free
 descents of all rows run on arrays (``stance_descent``); the rows that do not converge
 there, and all rows of a smaller batch, are solved one by one by :class:`StanceModes`
-(each what a single solve gives). The batch never fails as a whole for a row's sake: a row whose stance admits no posture gets
-the status ``infeasible_stance`` (its reason in ``stance_reasons``), the nominal leg
-posture and NaN for its COM.
+(each what a single solve gives). The batch never fails as a whole for a row's sake: a
+row whose stance admits no posture gets the status ``infeasible_stance`` (its reason in
+``stance_reasons``), the nominal leg posture and NaN for its COM.
 """
 from __future__ import annotations
 

@@ -250,7 +250,8 @@ class PaperMode:
             return InfeasibleStanceError(
                 "torso_rpy" if possible else spec.ankle_field,
                 f"no free-feet {spec.support}-support posture exists with the torso at roll/pitch/yaw "
-                f"{[round(v, 4) for v in rpy]} rad and the other ankle at {list(spec.other_ankle)} (binding: {binding})")
+                f"{[round(v, 4) for v in rpy]} rad and the other ankle at {list(spec.other_ankle)} "
+                f"(binding: {binding})")
         d = -spec.other_ankle[1]
         lowest, highest = self._upright_ankle_distances()
         if not lowest <= d <= highest:

@@ -283,7 +283,8 @@ class StanceModes:
         def explain() -> Explanation:
             bindings = self._bindings(ps, best, status is SolveStatus.UNREACHABLE)
             described = "; ".join(solver.describe_binding(b, joints) for b in bindings)
-            return Explanation(reason=outcome_reason(status, error, run.passes, described), foot_yaw=best.yaw, binding_joint=bindings[0] if bindings else None,
+            return Explanation(reason=outcome_reason(status, error, run.passes, described), foot_yaw=best.yaw,
+                               binding_joint=bindings[0] if bindings else None,
                                error_history=history)  # the best error after each pass
 
         return StanceResult(

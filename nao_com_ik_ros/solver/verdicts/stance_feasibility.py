@@ -22,9 +22,9 @@ projection steps from each of the four samples closest to fitting, when the clos
 within 0.12 rad, and (the paper mode's stances other than the paper's own, where these
 thresholds were measured) within 0.6 rad by the caller's closer look: finer samples zoomed
 in on the nearest (``stance_witness``), projected from likewise unless they still miss by
-0.2 rad. ``stance_refusal_check``
-searches every refused stance again far more thoroughly: of 423 free-feet refusals not for
-overlapping soles among 4,000 random requests (seed 79) it found a posture for none. :func:`stance_bindings` runs the same
+0.2 rad. ``stance_refusal_check`` searches every refused stance again far more
+thoroughly: of 423 free-feet refusals not for overlapping soles among 4,000 random
+requests (seed 79) it found a posture for none. :func:`stance_bindings` runs the same
 check on many stances at once, for a batch's rows without a posture.
 """
 from __future__ import annotations

@@ -22,8 +22,9 @@ ankle-pitch axis, tilted by a from the vertical. Given Φ, each knee leaves
 ω ∈ [γ + a_p,lo, γ + a_p,hi] ∩ [Φ − β − b_hi, Φ − β − b_lo] (β = k − γ, b the hip pitch):
 a table over Φ (``leg_bounds.pitch_table``) holds whether any knee fits and the ranges of f and t.
 
-**Cells.** h (any value in its range, common to both legs) and each leg's hip roll are cut into cells. Over a cell, n moves by at most |Δh| (a
-rotation about the joint's unit axis) and n_y·cos r + n_z·sin r by at most |Δh| + |Δr|; with
+**Cells.** h (any value in its range, common to both legs) and each leg's hip roll are
+cut into cells. Over a cell, n moves by at most |Δh| (a rotation about the joint's unit
+axis) and n_y·cos r + n_z·sin r by at most |Δh| + |Δr|; with
 |a| ≤ a_max there, Φ moves by at most tan a_max·|Δr| + |Δh|/cos a_max and a foot's yaw by
 at most (1 + tan a_max)·|Δr| + (1 + 1/cos a_max)·|Δh| (the yaw is that of the foot's x axis
 Mᵀ·Rx(r)·Ry(Φ)·e_x, a horizontal unit vector). Each bound below is widened by these half
