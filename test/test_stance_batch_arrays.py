@@ -7,8 +7,9 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from nao_com_ik_ros import ComIkSolver, InvalidInputError
+from nao_com_ik_ros import ComIkSolver, InfeasibleStanceError, InvalidInputError
 from nao_com_ik_ros.bench.stance_benchmark import random_stance_targets
+from nao_com_ik_ros.bench.stance_refusal_check import random_request
 from nao_com_ik_ros.solver.stances.support_polygon import support_polygon
 from test_stance_helpers import assert_stance_result
 
@@ -95,3 +96,42 @@ def test_the_support_may_differ_per_row():
         with pytest.raises(InvalidInputError) as e:
             SOLVER.solve_batch(coms, rpys, feet="planted", support=bad, other_ankle=others, other_foot_yaw=yaws)
         assert e.value.field == "support"
+
+
+@pytest.mark.parametrize("support", ["left", "double"])
+def test_a_free_feet_batch_gives_each_row_its_single_solves_verdict(support: str) -> None:
+    """Random free-feet requests, half absurd, one batch: each row's status is its single
+    solve's, refusals (``infeasible_stance``) included, and a refused row holds no NaN angle."""
+    rng = np.random.default_rng(11)
+    requests = []
+    while len(requests) < 60:
+        com, rpy, kw = random_request(rng, len(requests) % 2 == 1)
+        if kw["feet"] == "free" and kw["support"] == support:
+            requests.append((com, rpy, kw))
+    b = SOLVER.solve_batch(np.array([r[0] for r in requests]), np.array([r[1] for r in requests]), feet="free",
+                           support=support, other_ankle=np.array([r[2]["other_ankle"] for r in requests]))
+    single = []
+    for com, rpy, kw in requests:
+        try:
+            single.append(str(SOLVER.solve(com, rpy, **kw).status))
+        except InfeasibleStanceError:
+            single.append("infeasible_stance")
+    assert list(b.status) == single
+    assert {"infeasible_stance", "unreachable"} <= set(single)  # both verdicts exercised
+    assert np.isfinite(b.joint_positions).all()
+
+
+def test_a_free_feet_batch_row_is_not_refused_where_the_single_solve_looks_closer() -> None:
+    """Two free stances with postures in thin slivers (from test_stance_impossible's
+    posture-built ones): the paper's samples miss them by 0.13 and 0.19 rad, the single
+    solve finds a posture by its closer look, and so must their batch rows."""
+    stances = [((-0.006895831136423551, 0.5017391753442766, -2.65830113532211),
+                (0.32749638059349745, 0.057093720982798725, 0.034830485127003374)),
+               ((0.23992368175114415, -0.0907166673059116, 3.1224073084086266),
+                (0.26951950514972234, -0.10260398788138045, 0.04360317553635454))]
+    rows = stances * 3  # enough rows without a start for the batch's own stance check
+    single = [str(SOLVER.solve((0.0, 0.0, 0.2), rpy, feet="free", support="right", other_ankle=other).status)
+              for rpy, other in stances]
+    b = SOLVER.solve_batch(np.tile([0.0, 0.0, 0.2], (len(rows), 1)), np.array([r[0] for r in rows]), feet="free",
+                           support="right", other_ankle=np.array([r[1] for r in rows]))
+    assert list(b.status) == single * 3

@@ -289,8 +289,10 @@ def solve_rows(solver: "PaperMode", target: np.ndarray, rpy: np.ndarray, ankles:
     for i in hand:  # no feasible posture found yet: the single solver decides the stance
         spec = spec_of(int(i))
         try:
-            binding = bindings.get(int(i))
-            if binding is not None:  # the single solver's verdict, from the same samples
+            # the single solver's verdict, from the same samples (the paper's stance: others
+            # may take a closer look before they are refused)
+            binding = bindings.get(int(i)) if spec.is_paper else None
+            if binding is not None:
                 raise solver.infeasible_stance(tuple(rpy[i].tolist()), spec, binding)
             if spec.is_paper:
                 r = solver.solve(target[i].tolist(), rpy[i].tolist(), -spec.other_ankle[1])
