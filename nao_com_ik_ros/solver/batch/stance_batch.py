@@ -26,7 +26,7 @@ from ...kinematics.rotations import rpy_to_matrix
 from ...model import LEG_JOINT_NAMES, NaoModel
 from ..results.result_types import BatchResult, SolveStatus
 from ..stances.stance_postures import NOMINAL_ANKLE_PITCH, NOMINAL_HIP_PITCH, NOMINAL_KNEE
-from ..stances.stance_spec import SUPPORT_MODES, StanceSpec, one_of, stance_spec
+from ..stances.stance_spec import BEARING, SUPPORT_MODES, StanceSpec, one_of, stance_spec
 from ..stances.sole_overlap import apart_rows, placement_refusal
 from ..stances.support_polygon import stability_margin, support_polygon
 from ..stances.validation import finite_array
@@ -105,10 +105,7 @@ def _descend_on_arrays(modes: "StanceModes", supports: np.ndarray, other: np.nda
     t = np.where(on_right, np.concatenate([turned, np.zeros((n, 1))], 1), np.concatenate([np.zeros((n, 1)), turned], 1))
     psi = rpy[:, 2] if rpy.shape[1] == 3 else 0.5 * (t[:, 0] + t[:, 1])
     yaws = (t[:, 0], t[:, 1])
-    legs = modes.solver.model.legs
-    span = 2.0 * (abs(legs.hip_offset_y) + legs.thigh_length + legs.tibia_length)
-    fit = ((np.linalg.norm(other, axis=1) <= span) & (np.linalg.norm(target, axis=1) <= 1e3)
-           & apart_rows(left, yaws[0], right, yaws[1], modes.solver.model.version))
+    fit = _placement_clear(modes.solver, other, (left, right), yaws) & (np.linalg.norm(target, axis=1) <= 1e3)
     rows = np.flatnonzero(fit)  # the others: StanceModes.solve decides (most are refused)
     psi, t = psi[rows], t[rows]
     ankles = (left[rows], right[rows])
@@ -245,17 +242,24 @@ def _ankles(supports: np.ndarray, other: np.ndarray) -> tuple[np.ndarray, np.nda
     return np.where(on_right, other, 0.0), np.where(on_right, 0.0, other)
 
 
+def _placement_clear(solver: "PaperMode", other: np.ndarray, ankles: tuple[np.ndarray, np.ndarray],
+                     yaws: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+    """Per row, whether the checks of ``placement_refusal`` pass on arrays (the ankles within
+    the legs' span, the soles at ``yaws`` proved apart); a row they do not clear may still
+    pass ``placement_refusal`` itself."""
+    return ((np.linalg.norm(other, axis=1) <= solver.max_ankle_distance)
+            & apart_rows(ankles[0], yaws[0], ankles[1], yaws[1], solver.model.version))
+
+
 def _free_rows(solver: "PaperMode", target: np.ndarray, rpy: np.ndarray, supports: np.ndarray, other: np.ndarray,
                spec_of: Callable[[int], StanceSpec]) -> BatchResult:
     """Free-feet rows by the paper's batch, the rows refused by their placement alone
     (``placement_refusal``) set aside first: those the checks on arrays do not clear."""
     ankles = _ankles(supports, other)
-    version = solver.model.version
-    clear = ((np.linalg.norm(other, axis=1) <= solver.max_ankle_distance)
-             & apart_rows(ankles[0], rpy[:, 2], ankles[1], rpy[:, 2], version))
+    clear = _placement_clear(solver, other, ankles, (rpy[:, 2], rpy[:, 2]))
     refused = {}
     for i in np.flatnonzero(~clear).tolist():
-        refusal = placement_refusal(spec_of(i), float(rpy[i, 2]), solver.max_ankle_distance, version)
+        refusal = placement_refusal(spec_of(i), float(rpy[i, 2]), solver.max_ankle_distance, solver.model.version)
         if refusal is not None:
             refused[i] = str(refusal)
     return solve_rows(solver, target, rpy, ankles, spec_of, refused)
@@ -267,7 +271,6 @@ def _paper_margins(out: StanceBatchResult, other: np.ndarray, model: NaoModel) -
     n = len(out.status)
     supports = np.full(n, out.support) if isinstance(out.support, str) else np.asarray(out.support)
     left, right = _ankles(supports, other)
-    bearing = {"double": "LR", "left": "L", "right": "R"}
     for i in range(n):
         if out.status[i] == SolveStatus.INFEASIBLE_STANCE.value:
             continue
@@ -279,5 +282,5 @@ def _paper_margins(out: StanceBatchResult, other: np.ndarray, model: NaoModel) -
             yaws.append(float(np.arctan2(x[1], x[0])))
         out._foot_yaw[i] = yaws
         feet = {"L": ("L", left[i][:2], yaws[0]), "R": ("R", right[i][:2], yaws[1])}
-        polygon = support_polygon([feet[side] for side in bearing[str(supports[i])]], model.version)
+        polygon = support_polygon([feet[side] for side in BEARING[str(supports[i])]], model.version)
         out._support_margin[i] = stability_margin(out.com[i], polygon)

@@ -97,6 +97,7 @@ class PaperMode:
         self.lower, self.upper = self.space.lower, self.space.upper
         self._fixed_moment_cache: dict[tuple[float, ...], np.ndarray] = {}
         self._upright_range: Optional[tuple[float, float]] = None  # see _upright_ankle_distances
+        self._stance_model: Optional[StanceModel] = None  # see stance_model
         self._sampler: Optional[PostureSampler] = None  # see _closer_look
         self.zero_pose_moment: Optional[np.ndarray] = None
         self.zero_pose_moment = self._fixed_moment(None)
@@ -223,12 +224,20 @@ class PaperMode:
         outcome = constrained_descent(run, seed)
         run.stalled = outcome is not Outcome.CONVERGED
 
+    @property
+    def stance_model(self) -> StanceModel:
+        """The model's data for stances where HipYawPitch turns (planted feet) and for the
+        joint-space samplers: built on first use, one per solver."""
+        if self._stance_model is None:
+            self._stance_model = StanceModel(self.model)
+        return self._stance_model
+
     def _closer_look(self, rpy: tuple[float, float, float], spec: StanceSpec) -> list[Vector]:
         """Torso positions to check and project from when the stance's samples just miss:
         ``stance_witness``'s free-feet samples, zoomed in on the nearest (``refine``), and
         the nearest of those; none when even the zoomed samples miss by ``FAR_REFINED``."""
         if self._sampler is None:
-            self._sampler = PostureSampler(StanceModel(self.model))
+            self._sampler = PostureSampler(self.stance_model)
             self._sampler.keep_nearest = NEAR_STARTS
         sampler = self._sampler
         found = sampler.free(rpy[0], rpy[1], rpy[2], self.hip_yaw_pitch, spec.ankles)
@@ -368,10 +377,14 @@ class PaperMode:
                                         spec.ankles, stance.target), h0
         q = leg_joint_angles(initial)
         q["LHipYawPitch"] = q["RHipYawPitch"] = self.hip_yaw_pitch
-        # the support sole flat at its place under the given angles fixes the torso position
+        return self.torso_on_support(q, spec, stance.rotation), h0
+
+    def torso_on_support(self, q: dict[str, float], spec: StanceSpec, rotation: np.ndarray) -> Vector:
+        """The torso position (torso rotation ``rotation``, 3×3) that puts the support sole
+        flat at its place under the leg joint angles ``q``: a warm start from angles."""
         side = 1 if spec.support == "right" else 0
         ankle = body_poses(self.model, q)[("LAnkleRoll", "RAnkleRoll")[side]][1]
-        return tuple((np.array(spec.ankles[side]) - stance.rotation @ ankle).tolist()), h0
+        return tuple((np.array(spec.ankles[side]) - rotation @ ankle).tolist())
 
     # ------------------------------------------------------------------ results
 

@@ -58,7 +58,6 @@ from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, Sequence
 import numpy as np
 
 from ...exceptions import InfeasibleStanceError
-from ...kinematics.forward_kinematics import body_poses
 from ...kinematics.rotations import rpy_entries
 from ..iteration.stance_search import OutOfTime, StanceRun, descend
 from ..iteration.stance_steps import Linearisation, restore_step
@@ -67,9 +66,9 @@ from ..results.result_types import ComIkResult, Explanation, SolveStatus, outcom
 from ..results.stance_results import StanceResult
 from ..stances.planted_surface import PostureSurface
 from ..stances.sole_overlap import placement_refusal
-from ..stances.stance_postures import StanceEvaluation, StanceModel, StancePostures
+from ..stances.stance_postures import StanceEvaluation, StancePostures
 from ..stances.stance_spec import StanceSpec
-from ..stances.validation import finite_vector, leg_joint_angles, pass_budget, positive, upper_body_angles
+from ..stances.validation import finite_vector, leg_joint_angles, pass_budget, positive
 from ..verdicts.stance_mode_feasibility import StanceGeometry
 from ..verdicts.stance_verdict import StanceVerdicts, project_from
 
@@ -85,7 +84,7 @@ class StanceModes:
 
     def __init__(self, solver: "PaperMode") -> None:
         self.solver = solver
-        self.sm = StanceModel(solver.model)
+        self.sm = solver.stance_model
         self.geometry = StanceGeometry(self.sm)  #: proofs that a stance has no posture
         self.verdicts = StanceVerdicts(self.sm, self.geometry)  #: decides a stance before any projection
         self.nominal_h = solver.initial_inverse_jacobian
@@ -104,8 +103,6 @@ class StanceModes:
         rpy, yaw_given = self._rpy(torso_rpy)
         budget = solver.max_iterations if max_iterations is None else pass_budget("max_iterations", max_iterations)
         deadline = math.inf if time_budget is None else started + positive("time_budget", time_budget)
-        if upper_body:
-            upper_body_angles(upper_body)  # checked here: the COM takes them in ``fixed_moment``
         norm = math.hypot(*target)
         goal = target if norm <= _FAR else tuple(v / norm * _FAR for v in target)
         yaw_targets = spec.foot_yaw_targets
@@ -117,7 +114,7 @@ class StanceModes:
         if refusal is not None:
             raise refusal
         key = (rpy[0], rpy[1], spec.ankles, yaw_targets)
-        p0, guess, h0 = self._start(ps, goal, psi0, initial)
+        p0, guess, h0 = self._start(ps, spec, goal, psi0, initial)
         if h0 is not None:  # a warm start of the same stance: its H and ∂(ψ, h)/∂p carry over
             if h0[0] == key:
                 h0, surface.sensitivity = h0[1], h0[2]
@@ -157,7 +154,7 @@ class StanceModes:
         """The torso with the hips' midpoint above the ankles' at the nominal height, its yaw ψ."""
         return self.solver.nominal_torso_position(rpy_entries(ps.roll, ps.pitch, psi), ps.ankles)
 
-    def _start(self, ps: StancePostures, goal: Sequence[float], psi0: float,
+    def _start(self, ps: StancePostures, spec: StanceSpec, goal: Sequence[float], psi0: float,
                initial: Any) -> tuple[tuple[float, float, float], tuple[float, float], Optional[tuple]]:
         """Starting torso position, (ψ, h) guess and H (None: the nominal one)."""
         if initial is None:
@@ -174,11 +171,7 @@ class StanceModes:
         q = leg_joint_angles(initial)
         hyp = q.get("LHipYawPitch", 0.0)
         q["LHipYawPitch"] = q["RHipYawPitch"] = hyp
-        # the support ankle at its place under the given angles fixes the torso position
-        side = "R" if ps.ankles[1] == (0.0, 0.0, 0.0) and ps.ankles[0] != (0.0, 0.0, 0.0) else "L"
-        ankle = body_poses(self.solver.model, q)[side + "AnkleRoll"][1]
-        support = np.array(ps.ankles[0 if side == "L" else 1])
-        return tuple((support - ps.rotation(psi0) @ ankle).tolist()), (psi0, hyp), None
+        return self.solver.torso_on_support(q, spec, ps.rotation(psi0)), (psi0, hyp), None
 
     def _feasible_start(self, surface: PostureSurface, p0: tuple[float, float, float], guess: tuple[float, float],
                         spec: StanceSpec, rpy: tuple[float, float, float]) -> StanceEvaluation:

@@ -35,20 +35,12 @@ class PostureSurface:
     def __init__(self, ps: StancePostures) -> None:
         self.ps = ps
         self._legs = foot_terms(ps.sm, ps.r0, ps.ankles, ps.yaw_targets, SCALAR)
-        #: ∂(ψ, h)/∂p at the last completed posture, row-major (2 × 3)
-        self._s = (0.0,) * 6
+        #: ∂(ψ, h)/∂p at the last completed posture, row-major (2 × 3; a warm-started solve
+        #: of the same stance takes it over)
+        self.sensitivity: tuple = (0.0,) * 6
         #: called before each posture is looked at (a deadline-free solve's checkpoint, see
         #: ComIkSolver.solve); None: not at all
         self.checkpoint: Optional[Callable[[], None]] = None
-
-    @property
-    def sensitivity(self) -> tuple:
-        """∂(ψ, h)/∂p at the last completed posture (carried to a warm-started solve)."""
-        return self._s
-
-    @sensitivity.setter
-    def sensitivity(self, value: tuple) -> None:
-        self._s = value
 
     def conditions(self, p: Sequence[float], psi: float, h: float) -> tuple:
         """(f_L, f_R) (m) and their derivatives in (p, ψ, h) (``yaw_conditions``)."""
@@ -74,7 +66,7 @@ class PostureSurface:
             i00, i01, i10, i11 = d / det, -b / det, -c / det, a / det
             done = size <= _CONDITION_TOLERANCE
             if done or (trust and size <= LAST_STEP):
-                self._s = sensitivity((i00, i01, i10, i11), gl, gr)
+                self.sensitivity = sensitivity((i00, i01, i10, i11), gl, gr)
                 if done:
                     return psi, h
                 return psi - (i00 * fl + i01 * fr), h - (i10 * fl + i11 * fr)
@@ -89,7 +81,7 @@ class PostureSurface:
         (first-order prediction) or at p itself; None if Newton's method fails. ``trust``:
         see :meth:`_solve`."""
         if near is not None:
-            s = self._s
+            s = self.sensitivity
             dx, dy, dz = p[0] - near[0], p[1] - near[1], p[2] - near[2]
             psi += s[0] * dx + s[1] * dy + s[2] * dz
             h += s[3] * dx + s[4] * dy + s[5] * dz

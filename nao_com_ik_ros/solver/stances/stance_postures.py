@@ -9,12 +9,9 @@ ground), each sole parallel to the ground.
 The unknown is u = (p_x, p_y, p_z, ψ, h). For every u the two legs come from the same
 closed form as the paper's (``leg_kinematics.solve_leg``, eq. 9–14): soles parallel to
 W's ground and ankles in place by construction, whatever u. :meth:`StancePostures.evaluate`
-returns that posture, its whole-body COM, each foot's yaw and its constraint values g(u)
-(joint limits, leg reach, h's limits):
-
-    g[0:10]  = angle − upper,  g[10:20] = lower − angle   (rad)
-    g[20:22] = reach excess (m)
-    g[22:24] = h − upper, lower − h   (rad)
+returns that posture, its whole-body COM, each foot's yaw and its largest violation of
+the joint limits, the legs' reach and h's limits (the constraints themselves, in the form
+the search linearises: ``stance_steps.limits``).
 """
 from __future__ import annotations
 
@@ -29,6 +26,7 @@ from ...kinematics.rotations import rpy_entries, yaw_turned
 from ...model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES, NaoModel
 from ..legs.leg_kinematics import LegBodies, LegFrame, LegSolution, leg_frame
 from .feasible_set import TorsoSpace
+from .validation import upper_body_angles
 
 #: The nominal bent-knee stance (rad), as the paper's solver's.
 NOMINAL_HIP_PITCH, NOMINAL_KNEE, NOMINAL_ANKLE_PITCH = -0.45, 0.9, -0.45
@@ -133,7 +131,7 @@ class StanceModel:
         legs' moving mass at the hips — everything but the pelvis bodies, which turn with h."""
         if not upper_body and self._zero_moment is not None:
             return self._zero_moment
-        angles = tuple(float((upper_body or {}).get(n, 0.0)) for n in UPPER_BODY_JOINT_NAMES)
+        angles = upper_body_angles(upper_body)
         cached = self._moments.get(angles)
         if cached is not None:
             return cached
@@ -217,17 +215,6 @@ class StancePostures:
         if violation > 0.0 and not binding:
             binding = sm.space.binding_name(legs.binding)
         return StanceEvaluation(tuple(u), psi, h, legs.legs, frames, com, yaw, violation, binding)
-
-    def values(self, ev: StanceEvaluation) -> list[float]:
-        """g(u) of the module doc."""
-        left, right = ev.legs
-        angles = left[:5] + right[:5]
-        g = ([a - u for a, u in zip(angles, self.sm.upper)] + [lo - a for a, lo in zip(angles, self.sm.lower)]
-             + [left.reach_excess, right.reach_excess, ev.hyp - self.sm.hyp_upper, self.sm.hyp_lower - ev.hyp])
-        return g
-
-    def constraint_names(self) -> list[str]:
-        return list(self.sm.names) * 2 + ["LLeg", "RLeg", "LHipYawPitch", "LHipYawPitch"]
 
     def yaw_error(self, ev: StanceEvaluation) -> tuple[float, float]:
         """Each foot's yaw less the one the planted stance holds (rad)."""

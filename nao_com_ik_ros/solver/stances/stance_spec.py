@@ -23,6 +23,7 @@ from .validation import finite_vector, positive
 
 FEET_MODES = ("free", "planted")
 SUPPORT_MODES = ("double", "left", "right")
+BEARING = {"double": ("L", "R"), "left": ("L",), "right": ("R",)}  #: the sides whose soles bear weight
 
 
 @dataclass(frozen=True)
@@ -54,7 +55,7 @@ class StanceSpec:
     @property
     def bearing(self) -> tuple[str, ...]:
         """The sides whose soles bear weight."""
-        return {"double": ("L", "R"), "left": ("L",), "right": ("R",)}[self.support]
+        return BEARING[self.support]
 
     @property
     def ankle_field(self) -> str:

@@ -42,8 +42,9 @@ SAMPLE_INSET = 1e-6  #: rad kept inside each bound by the samples
 _BENT = 0.05  #: rad: the straightest knee sampled inside (beside the straight leg itself)
 _EDGE = 0.05  #: fraction of each hip-pitch interval between its ends and the inner samples
 _NEAR_MISS = 0.12  #: rad: a nearest miss closer than this is projected from (at 0.03, 3 % of refusals were wrong)
-FAR_MISS = 0.6  #: rad: a nearest miss closer than this gets the caller's closer look
-FAR_REFINED = 0.2  #: rad: the closer look's zoomed samples missing by this much refuse the stance
+#: rad: a nearest miss closer than this gets the caller's closer look, whose zoomed samples
+#: missing by FAR_REFINED refuse the stance (both measured on planted stances, ``stance_verdict``)
+FAR_MISS, FAR_REFINED = 0.6, 0.2
 _FALLBACK_STEPS = 8  #: projection steps tried from each of the samples closest to fitting both legs
 NEAR_STARTS = 4  #: those samples (the closest one alone missed 2 of 1,073 postures in a refusal check)
 _ROWS_PER_CHUNK = 128  #: stances checked per set of array operations (bounds the arrays to a few MB)

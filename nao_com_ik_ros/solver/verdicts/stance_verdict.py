@@ -21,9 +21,10 @@ nor the nominal torso position is a posture; ``_blame`` asks for its variants):
    projection steps from each of its 16 nearest samples and 5 nominal torso heights). With
    the thresholds here (seed 79): of 648 planted refusals not for overlapping soles it
    found a posture for 1 (0.15 %): none of 449 proved, none of 12 sampled, none of 71
-   zoomed in, 1 of 116 refused by the projections after an undecided verdict. Lower thresholds refused
-   postures: 2 of 216 at FAR_MISS = 0.25; at FAR_REFINED = 0.12, 3 of 20,000 stances built
-   around a posture (``test_stance_verdict``'s), zoomed misses of 0.13–0.15 rad.
+   zoomed in, 1 of 116 refused by the projections after an undecided verdict. Lower
+   thresholds refused postures: 2 of 216 at FAR_MISS = 0.25; at FAR_REFINED = 0.12, 3 of
+   20,000 stances built around a posture (``test_stance_verdict``'s), zoomed misses of
+   0.13–0.15 rad.
 
 Anything else is undecided (``Verdict(None, None, near=…)``): the caller projects from
 its tries, then from the nearest samples, then takes a closer look (:meth:`closer_look`:
@@ -39,15 +40,16 @@ from typing import Callable, NamedTuple, Optional, Sequence
 from ..stances.planted_surface import YAW_TOLERANCE, PostureSurface
 from .stance_mode_feasibility import StanceGeometry
 from ..stances.stance_postures import StanceEvaluation, StanceModel, StancePostures
+from .stance_feasibility import FAR_MISS, FAR_REFINED, NEAR_STARTS
 from .stance_witness import REFINE_LEVELS, Candidate, PostureSampler
 
-#: rad: a sampler's nearest miss this far from fitting refuses the stance (measured: module doc)
-FAR_MISS = 0.6
+# FAR_MISS (rad): a sampler's nearest miss this far from fitting refuses the stance, and
+# FAR_REFINED the same after zooming in (measured: module doc); NEAR_STARTS: an undecided
+# stance's least violating samples handed back as starts for projections. The free-feet
+# check (``stance_feasibility``) looks closer by the same thresholds.
 CLOSER_FREE, CLOSER_PLANTED = (17, 13, 9), (13, 10, 6, 30)  #: the closer look's grids
-FAR_REFINED = 0.2  #: rad: the same after zooming in on the nearest samples (measured likewise)
 CLOSER_STARTS = 10  #: the closer look's least violating grid samples handed back as starts
 NEAR_STEPS = 8  #: projection steps from each of those starts
-NEAR_STARTS = 4  #: an undecided stance's least violating samples handed back as starts for projections
 
 
 class Verdict(NamedTuple):
