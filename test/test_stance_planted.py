@@ -80,6 +80,61 @@ def test_planted_unreachable_is_closest_feasible_and_names_the_binding():
         assert r.error_history == sorted(r.error_history, reverse=True)
 
 
+def _closest_by_scan(t, com) -> float:
+    """The reference for an unreachable planted target: a 1 cm grid of torso positions
+    within 12 cm of the target's posture, each completed to the posture holding both feet's
+    yaws (the definition of a planted posture), and the closest five feasible ones polished
+    by a compass search down to 20 µm. It knows nothing of the solver's search."""
+    from nao_com_ik_ros.solver.stances.planted_surface import PostureSurface
+
+    sm = SOLVER.stance_modes.sm
+    ps = StancePostures(sm, t.torso_rpy[0], t.torso_rpy[1], t.spec.ankles, t.spec.foot_yaw_targets,
+                        sm.fixed_moment(None), com, 0.0)
+    surface = PostureSurface(ps)
+    c, grid = np.array(t.torso_position), np.arange(-0.12, 0.121, 0.01)
+    found = []
+    for dx in grid:
+        for dy in grid:
+            for dz in np.arange(-0.12, 0.05, 0.01):
+                ev = surface.at((c[0] + dx, c[1] + dy, c[2] + dz), guess=(t.torso_yaw, 0.0))
+                if ev.feasible:
+                    found.append((ps.com_error(ev), ev))
+    closest = math.inf
+    for error, ev in sorted(found, key=lambda f: f[0])[:5]:
+        step = 0.005
+        while step > 2e-5:
+            moved = False
+            for k, sign in ((0, 1), (0, -1), (1, 1), (1, -1), (2, 1), (2, -1)):
+                p = list(ev.p)
+                p[k] += sign * step
+                trial = surface.at(p, near=ev)
+                if trial.feasible and ps.com_error(trial) < error:
+                    ev, error, moved = trial, ps.com_error(trial), True
+            if not moved:
+                step *= 0.5
+        closest = min(closest, error)
+    return closest
+
+
+@pytest.mark.parametrize("kind", ["planted", "single"])
+def test_planted_unreachable_answers_are_the_closest_feasible_posture(kind):
+    """Targets 4 cm–1 m beyond reachable planted ones: the answer within 3 mm of the
+    reference scan's closest COM, and at most 0.1 mm farther at the median (the scan's grid
+    can miss a thin part of the set, so it may be farther than the answer)."""
+    rng = np.random.default_rng(5)
+    gaps = []
+    for t in random_stance_targets("v50", kind, 8, seed=3):
+        direction = rng.normal(size=3)
+        com = tuple((np.array(t.com) + direction / np.linalg.norm(direction) * rng.uniform(0.04, 1.0)).tolist())
+        r = SOLVER.solve(com, t.torso_rpy, feet="planted", support=t.spec.support, other_ankle=t.spec.other_ankle,
+                         other_foot_yaw=t.spec.other_foot_yaw)
+        assert_stance_result(SOLVER, r, "planted", t.spec.support, t.spec.other_ankle, t.spec.other_foot_yaw)
+        gaps.append(r.com_error - _closest_by_scan(t, com))
+    gaps = np.array(gaps)
+    print(f"\ngap to the reference: median {np.median(gaps) * 1e3:.3f} mm, max {gaps.max() * 1e3:.3f} mm")
+    assert gaps.max() <= 3e-3 and np.median(gaps) <= 1e-4, gaps
+
+
 def test_planted_torso_rpy_forms_and_warm_start():
     a = SOLVER.solve((0.01, -0.05, 0.2), (0.05, 0.1), feet="planted")
     # the yaw in three values is a guess only: to a tolerance where the COM pins the posture
@@ -168,7 +223,7 @@ def test_linearisation_on_the_planted_surface_matches_central_differences(kind):
     """The constrained search's first-order model in closed form (the legs' derivatives, the
     completion's by implicit differentiation) against central differences of completed
     postures along the surface."""
-    from nao_com_ik_ros.solver.iteration.stance_steps import Linearisation, limits
+    from nao_com_ik_ros.solver.stances.planted_space import PlantedSpace, limits
     from nao_com_ik_ros.solver.stances.planted_surface import PostureSurface
 
     modes = SOLVER.stance_modes
@@ -179,7 +234,8 @@ def test_linearisation_on_the_planted_surface_matches_central_differences(kind):
                             modes.sm.fixed_moment(None), t.com, 0.0)
         surface = PostureSurface(ps)
         ev = surface.at(tuple(r.torso_position), guess=(r.torso_rpy[2], r.joint_positions["LHipYawPitch"]))
-        lin = Linearisation(surface, ev)
+        lin = PlantedSpace(surface).linearise(ps, ev)
+        jc, jg = np.array(lin.jacobian), np.array(lin.gradients)
         for k in range(3):
             plus, minus = list(ev.p), list(ev.p)
             plus[k] += 1e-6
@@ -187,5 +243,5 @@ def test_linearisation_on_the_planted_surface_matches_central_differences(kind):
             a, b = surface.at(plus, near=ev), surface.at(minus, near=ev)
             dc = (np.array(a.com) - np.array(b.com)) / 2e-6
             dg = (np.array(limits(ps, a)) - np.array(limits(ps, b))) / 2e-6
-            assert np.abs(dc - lin.jc[:, k]).max() < 1e-5
-            assert np.abs(dg - lin.jg[:, k]).max() < 1e-5 * (1.0 + np.abs(dg).max())
+            assert np.abs(dc - jc[:, k]).max() < 1e-5
+            assert np.abs(dg - jg[:, k]).max() < 1e-5 * (1.0 + np.abs(dg).max())

@@ -15,7 +15,7 @@ import time
 import numpy as np
 import pytest
 
-from nao_com_ik_ros.solver.iteration import stance_search
+from nao_com_ik_ros.solver.iteration import outer_iteration
 from nao_com_ik_ros.solver.com_ik_solver import ComIkSolver
 
 from test_stance_helpers import assert_stance_result
@@ -43,12 +43,12 @@ def interruptions(monkeypatch):
     """How often a solve ended within a pass (the module's private exception, counted)."""
     seen = []
 
-    class Counted(stance_search.OutOfTime):
+    class Counted(outer_iteration.OutOfTime):
         def __init__(self, *args):
             super().__init__(*args)
             seen.append(1)
 
-    monkeypatch.setattr(stance_search, "OutOfTime", Counted)
+    monkeypatch.setattr(outer_iteration, "OutOfTime", Counted)
     return seen
 
 
@@ -59,7 +59,8 @@ def test_a_deadline_within_a_pass_returns_the_best_posture_so_far(stance, target
     assert str(closest.status) == "unreachable"
     ample = SOLVER.solve(target, rpy, time_budget=1e3, **stance)  # the clock read as under a budget
     assert str(ample.status) == "unreachable" and ample.com_error == closest.com_error
-    readings = ample.solve_time / TICK  # the clock readings a budgeted solve takes to the end
+    # the clock readings a budgeted solve's search takes (the last reading is the solve time's own)
+    readings = ample.solve_time / TICK - 1
     statuses = set()
     for fraction in np.linspace(0.02, 0.95, 24):
         result = SOLVER.solve(target, rpy, time_budget=fraction * readings * TICK, **stance)

@@ -1,7 +1,8 @@
 """The closest feasible COM when limits bind: a trust-region active-set search on the torso.
 
 Unknown: the torso position p (three numbers); objective: ‖X_c(p) − X_tc‖; constraints:
-the 22 of ``feasible_set`` (joint limits and leg reach). X_c is nearly affine in p and the
+the space's: the 22 of ``feasible_set`` (joint limits and leg reach), and for planted feet
+h's two limits (``planted_space``). X_c is nearly affine in p and the
 constraints are smooth (their pitch ones written to stay so at full stretch), so each
 pass linearises both at the current feasible point (in closed form, ``leg_derivatives``) and takes
 the step of ``active_set`` — section 2's LM step with the limits linearised instead of
@@ -25,7 +26,7 @@ from typing import Optional
 import numpy as np
 
 from .active_set import constrained_step
-from ..stances.feasible_set import CONSTRAINT_COUNT, LIMIT_MARGIN, REACH_MARGIN, Evaluation, Linearisation, Vector
+from ..stances.feasible_set import Evaluation, Linearisation, Vector
 from .outer_iteration import Outcome, Run
 from .torso_update import torso_shift
 
@@ -37,8 +38,6 @@ CRAWL_GAIN = 2e-4  #: m: kept steps gaining less than this over _CRAWL_PASSES of
 _CRAWL_PASSES = 4
 _NEAR = 0.02  #: m: closer than this, a stalled search also tries eq. 8's own step
 MIN_TRUST_RADIUS = 1e-4  #: m: a step that must be shorter than this to help ends the search
-_MARGINS = [LIMIT_MARGIN * 2.0] * 20 + [REACH_MARGIN * 2.0] * 2
-assert len(_MARGINS) == CONSTRAINT_COUNT
 _inverses: dict[tuple[float, ...], np.ndarray] = {}  #: (∂X_c/∂p) of each nominal H seen
 
 
@@ -108,7 +107,8 @@ def _step(run: Run, ev: Evaluation, lin: Linearisation, target: Vector,
     space, stance = run.space, run.stance
     (c0, c1, c2), (t0, t1, t2) = lin.com, target
     r0, r1, r2 = c0 - t0, c1 - t1, c2 - t2
-    delta = constrained_step(lin.jacobian, (r0, r1, r2), lin.values, lin.gradients, radius, _MARGINS)
+    delta = constrained_step(lin.jacobian, (r0, r1, r2), lin.values, lin.gradients, radius,
+                              space.search_margins)
     length = math.sqrt(delta[0] * delta[0] + delta[1] * delta[1] + delta[2] * delta[2])
     if not length >= STEP_TOLERANCE:  # also NaN: a KKT point, nothing left to gain
         return None, 0.0, 0.0

@@ -25,6 +25,11 @@ from .torso_update import broyden_update, torso_shift
 _MAX_INVERSE_JACOBIAN = 5.0  # largest entry of H believed (the model's is ≈ 1.3·I)
 
 
+class OutOfTime(Exception):
+    """A run's deadline passed in the middle of a pass (:meth:`Run.check_deadline`): the
+    best posture so far stands (``max_iterations``), as when it passes between two."""
+
+
 class Outcome(enum.Enum):
     """Why an iteration stopped."""
 
@@ -106,6 +111,12 @@ class Run:
         if self.checkpoint is not None:
             self.checkpoint()
         return False
+
+    def check_deadline(self) -> None:
+        """Raise :class:`OutOfTime` once the deadline has passed and a posture is held: for a
+        space whose postures take long to look at (planted feet), called at each one."""
+        if self.best is not None and time.perf_counter() > self.deadline:
+            raise OutOfTime
 
     def free_descent(self, ev: Evaluation) -> Outcome:
         """Eq. 8 with the Broyden correction from the feasible ``ev``, while every step stays

@@ -44,24 +44,27 @@ class Starts(NamedTuple):
     free_error: float  #: its COM error (m)
 
 
-def restart_point(space: TorsoSpace, stance: Stance, error: float) -> Optional[Evaluation]:
+def restart_point(space: TorsoSpace, stance: Stance, error: float, at: Evaluation) -> Optional[Evaluation]:
     """The feasible sampled torso position whose COM is closest to the target, if closer
-    than ``error`` (m), evaluated; else None."""
-    return starts(space, stance, error).best
+    than ``error`` (m), evaluated; else None. ``at``: the posture the search holds."""
+    return starts(space, stance, error, at).best
 
 
-def starts(space: TorsoSpace, stance: Stance, error: float) -> Starts:
+def starts(space: TorsoSpace, stance: Stance, error: float, at: Evaluation) -> Starts:
     """The closest sample (if closer than ``error``, m) and, where it sits on a limit, the
     closest one on none. The COM is nearly p + R·(fixed moment)/M plus the legs' share:
-    the samples are ranked by that, and the few best evaluated exactly."""
-    samples = sample_postures(space, stance)
+    the samples are ranked by that, and the few best evaluated exactly. The samples are
+    those of the free-feet stance of the posture ``at`` holds (``space.sampling_stance``:
+    for planted feet its torso yaw and h), each then evaluated in ``space``."""
+    sampled_space, sampled = space.sampling_stance(stance, at)
+    samples = sample_postures(sampled_space, sampled)
     p = samples.p[samples.interior]
     if not len(p):
         return Starts(None, None, math.inf)
-    rough = p + np.array(stance.com_offset) - np.array(stance.target)
+    rough = p + np.array(sampled.com_offset) - np.array(sampled.target)
     found = []
     for i in np.argsort(np.einsum("ij,ij->i", rough, rough))[:_EXACT].tolist():
-        ev = space.evaluate(stance, tuple(p[i].tolist()))
+        ev = space.evaluate(stance, tuple(p[i].tolist()), near=at)
         e = math.dist(space.com(stance, ev), stance.target)
         if ev.feasible and e < error:
             found.append((e, i, ev))

@@ -32,9 +32,8 @@ from ...exceptions import InfeasibleStanceError, InvalidInputError
 from ...kinematics.forward_kinematics import body_poses, com_in_torso, mass_moment
 from ...kinematics.rotations import axis_angle_matrix, rpy_entries
 from ...model import LEG_JOINT_NAMES, MODEL_VERSIONS, UPPER_BODY_JOINT_NAMES, NaoModel, load_model
-from ..iteration.constrained_search import constrained_descent
-from ..iteration.outer_iteration import Outcome, Run
-from ..iteration.restarts import SECOND_START_MARGIN, restart_point, starts
+from ..iteration.outer_iteration import Run
+from ..iteration.search import search
 from ..iteration.torso_update import placement_for_stance
 from ..legs.leg_kinematics import LegBodies, LegFrame, LegSolution
 from ..results.result_types import ComIkResult, Explanation, InitialGuess, SolveStatus, outcome_reason
@@ -48,16 +47,13 @@ from ..verdicts.stance_feasibility import FAR_REFINED, NEAR_STARTS, feasible_sta
 from ..verdicts.stance_witness import REFINE_LEVELS, PostureSampler
 from ..verdicts.stance_feasibility import max_ankle_distance as widest_span
 
-__all__ = ["FAR_OUTSIDE", "NOMINAL_ANKLE_PITCH", "NOMINAL_HIP_PITCH", "NOMINAL_KNEE", "PaperMode"]
+__all__ = ["NOMINAL_ANKLE_PITCH", "NOMINAL_HIP_PITCH", "NOMINAL_KNEE", "PaperMode"]
 
 #: The nominal bent-knee stance solves start from (rad).
 NOMINAL_HIP_PITCH, NOMINAL_KNEE, NOMINAL_ANKLE_PITCH = -0.45, 0.9, -0.45
 _UPRIGHT_RANGES: dict[tuple[str, float], tuple[float, float]] = {}  # per model and HipYawPitch
 _DEFAULT_DISTANCE = object()  # ankle_distance not given: 0.1 m in the paper's stance
 _FAR = 1e3  # m: targets beyond are iterated on at this distance, in their direction
-_IMPROVEMENT = 1e-6  # m: a restart must beat the first optimum by this much to count
-#: m: a COM error this large where eq. 8 meets the boundary means a target far outside
-FAR_OUTSIDE = 0.05
 
 
 class PaperMode:
@@ -195,34 +191,8 @@ class PaperMode:
             if check.start is None:
                 raise self.infeasible_stance(rpy, spec, check.binding)
             ev = check.start
-        outcome = run.free_descent(ev)
-        if outcome is Outcome.BOUNDARY and run.best_error <= FAR_OUTSIDE and run.blocked is not None:
-            # the paper's clamp: eq. 8's step cut back onto the feasible set, and on from there
-            clamped = self.space.retract(stance, run.best, run.blocked, tolerance=1e-7)
-            if clamped is not run.best:
-                outcome = run.free_descent(clamped)
-        if outcome is not Outcome.BOUNDARY:
-            return run
-        if run.best_error > FAR_OUTSIDE:
-            # far outside the feasible set several corners may each be a local optimum: start
-            # from the closest of the sampled postures (see ``restarts``), not the first met
-            seeds = starts(self.space, stance, run.best_error)
-            constrained_descent(run, run.best if seeds.best is None else seeds.best)
-            if seeds.free is not None and seeds.free_error < run.best_error + SECOND_START_MARGIN \
-                    and run.best_error > run.tolerance and not run.out_of_budget():
-                constrained_descent(run, seeds.free)  # the first start's limit may be a corner
-        elif constrained_descent(run, run.best) is Outcome.STALLED:
-            self._restart(run)
+        search(run, ev)
         return run
-
-    def _restart(self, run: Run) -> None:
-        """Where the optimum found may be a local one (see ``restarts``), search again from
-        the closest sampled posture, and keep the closer answer."""
-        seed = restart_point(self.space, run.stance, run.best_error - _IMPROVEMENT)
-        if seed is None or run.out_of_budget():
-            return
-        outcome = constrained_descent(run, seed)
-        run.stalled = outcome is not Outcome.CONVERGED
 
     @property
     def stance_model(self) -> StanceModel:

@@ -35,16 +35,13 @@ at is completed by the (ψ, h) that hold the feet's yaws
    projections; a sampled posture is the start should the projections fail; an
    undecided stance is refused only after projections from its nearest samples and a
    closer look with finer ones;
-2. the free descent: p ← p + H·(X_tc − X_c) (eq. 8), H ≈ (∂X_c/∂p)⁻¹ from the model at a
-   nominal stance, refined by Broyden's update after every pass;
-3. where a step would leave the feasible set or stops lowering the error, the constrained
-   search (``stance_search``; its model and steps in ``stance_steps``): linearise the COM
-   and the constraints g(p) ≤ 0 in closed form, take section 2's damped least-squares
-   step within the linearised limits (a small
-   active-set QP), pull the result back onto the limits along the linearised constraints
-   (the paper's clamp, generalised), and keep it only if the error falls (else halve it).
-   It ends at the tolerance (converged) or at a constrained optimum (unreachable: the
-   closest feasible posture, with the binding joints named).
+2. the search of every stance (``search``), the paper's mode's own, on the planted
+   postures (``planted_space``: the same methods as the free feet's TorsoSpace, h's limits
+   among the constraints): eq. 8 with Broyden's correction while free, the paper's clamp,
+   the constrained search where a limit binds, and restarts from the joint-space samples
+   of the free-feet stance with the posture's torso yaw and h. It ends at the tolerance
+   (converged) or at a constrained optimum (unreachable: the closest feasible posture,
+   with the binding joints named).
 
 Every returned posture comes out of the closed form at a u inside every limit, with both
 foot yaws within ``YAW_TOLERANCE`` of theirs.
@@ -59,11 +56,12 @@ import numpy as np
 
 from ...exceptions import InfeasibleStanceError
 from ...kinematics.rotations import rpy_entries
-from ..iteration.stance_search import OutOfTime, StanceRun, descend
-from ..iteration.stance_steps import Linearisation, restore_step
+from ..iteration.outer_iteration import OutOfTime, Run
+from ..iteration.search import search
 from ..iteration.torso_update import placement_for_stance
 from ..results.result_types import ComIkResult, Explanation, SolveStatus, outcome_reason
 from ..results.stance_results import StanceResult
+from ..stances.planted_space import PlantedSpace
 from ..stances.planted_surface import PostureSurface
 from ..stances.sole_overlap import placement_refusal
 from ..stances.stance_postures import StanceEvaluation, StancePostures
@@ -120,13 +118,19 @@ class StanceModes:
                 h0, surface.sensitivity = h0[1], h0[2]
             else:
                 h0 = None
-        run = StanceRun(surface, solver.tolerance, budget, deadline, checkpoint)
+        space = PlantedSpace(surface)
+        run = Run(space, ps, solver.tolerance, budget, deadline, self.nominal_h if h0 is None else h0,
+                  self.nominal_h, checkpoint)
+        # a constrained step looks at many postures (up to a millisecond): a deadline is
+        # looked at before each, a deadline-free solve's checkpoint likewise
+        surface.checkpoint = checkpoint if deadline == math.inf else run.check_deadline
         ev = self._feasible_start(surface, p0, guess, spec, rpy)
+        space.last = ev
         try:
-            descend(run, ev, self.nominal_h if h0 is None else h0)
+            search(run, ev)
         except OutOfTime:
             pass  # the best posture so far, not final (run.stalled stays False)
-        run.state = (key, run.h, surface.sensitivity) if run.h is not None else None
+        run.state = (key, run.h, surface.sensitivity) if run.free else None
         if initial is not None and run.stalled:
             # as the paper's solver: an unreachable verdict and its posture are the request's
             # alone, the cold solve's with the same pass budget (and no deadline)
@@ -247,22 +251,15 @@ class StanceModes:
             return "other_foot_yaw"
         return "torso_rpy"
 
-    def project(self, surface: PostureSurface, ev: StanceEvaluation, steps: int = 8) -> Optional[StanceEvaluation]:
+    @staticmethod
+    def project(surface: PostureSurface, ev: StanceEvaluation, steps: int = 8) -> Optional[StanceEvaluation]:
         """Newton steps (least norm) onto g ≤ −margin for the violated constraints, the
-        gradients taken afresh at every step; None if that fails."""
-        for _ in range(steps):
-            if ev.feasible:
-                return ev
-            if ev.violation == math.inf or not all(math.isfinite(v) for v in ev.u):
-                return None
-            ev = restore_step(surface, ev, Linearisation(surface, ev))
-            if ev is None:
-                return None
-        return ev if ev.feasible else None
+        gradients taken afresh at every step (``PlantedSpace.project``); None if that fails."""
+        return PlantedSpace(surface).project(ev, steps)
 
     # ------------------------------------------------------------------ results
 
-    def _result(self, run: StanceRun, ps: StancePostures, spec: StanceSpec, rpy: tuple[float, float, float],
+    def _result(self, run: Run, ps: StancePostures, spec: StanceSpec, rpy: tuple[float, float, float],
                 target: tuple[float, ...]) -> StanceResult:
         best = run.best
         error = math.dist(best.com, target)
@@ -270,11 +267,11 @@ class StanceModes:
                   SolveStatus.UNREACHABLE if run.stalled else SolveStatus.MAX_ITERATIONS)
         joints = ps.joint_positions(best)
         solved_rpy = (rpy[0], rpy[1], best.psi)
-        history = list(run.history)
+        history = [math.dist(c, target) for c in run.history]
         solver = self.solver
 
         def explain() -> Explanation:
-            bindings = self._bindings(ps, best, status is SolveStatus.UNREACHABLE)
+            bindings = PlantedSpace(PostureSurface(ps)).bindings(best, status is SolveStatus.UNREACHABLE)
             described = "; ".join(solver.describe_binding(b, joints) for b in bindings)
             return Explanation(reason=outcome_reason(status, error, run.passes, described), foot_yaw=best.yaw,
                                binding_joint=bindings[0] if bindings else None,
@@ -289,7 +286,3 @@ class StanceModes:
             other_foot_yaw=spec.other_foot_yaw,
             ankles=spec.ankles, bearing=spec.bearing, stance_state=getattr(run, "state", None))
 
-    def _bindings(self, ps: StancePostures, ev: StanceEvaluation, at_least_one: bool) -> list[str]:
-        sm = self.sm
-        room = min(sm.hyp_upper - ev.hyp, ev.hyp - sm.hyp_lower)
-        return sm.space.bindings(ev, at_least_one, ((room, "LHipYawPitch"),))

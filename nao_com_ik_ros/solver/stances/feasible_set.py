@@ -98,6 +98,8 @@ class TorsoSpace:
         self._upper_slack = tuple(v - BINDING_TOLERANCE for v in self.upper)
         self.sample_cache: dict = {}  #: per stance, ``stance_feasibility``'s joint-space samples
         self._margin_list = [LIMIT_MARGIN] * 20 + [REACH_MARGIN] * 2
+        #: kept inside each bound by a constrained step (``active_set``)
+        self.search_margins = [2.0 * m for m in self._margin_list]
         self._margins = np.array(self._margin_list)
 
     # ------------------------------------------------------------------ one posture
@@ -126,7 +128,8 @@ class TorsoSpace:
         (px, py, pz), (ox, oy, oz), k = ev.p, stance.com_offset, self.inverse_mass
         return (px + ox + (lx + rx) * k, py + oy + (ly + ry) * k, pz + oz + (lz + rz) * k)
 
-    def evaluate(self, stance: Stance, p: Vector) -> Evaluation:
+    def evaluate(self, stance: Stance, p: Vector, near: Optional[Evaluation] = None) -> Evaluation:
+        """The posture at p (``near``, a posture nearby, is of no use here: the legs are closed form)."""
         return self.evaluate_at(stance.frames, p)
 
     def evaluate_at(self, frames: tuple[LegFrame, LegFrame], p: Vector) -> Evaluation:
@@ -253,20 +256,11 @@ class TorsoSpace:
     def retract(self, stance: Stance, anchor: Evaluation, p: Vector, tolerance: float = 1e-9) -> Evaluation:
         """p if feasible, else the last feasible point on the segment from the feasible
         ``anchor`` to p (bisection to ``tolerance``, m)."""
-        ev = self.evaluate(stance, p)
-        if ev.feasible:
-            return ev
-        a, step = anchor.p, (p[0] - anchor.p[0], p[1] - anchor.p[1], p[2] - anchor.p[2])
-        length = math.sqrt(step[0] ** 2 + step[1] ** 2 + step[2] ** 2)
-        inside, outside, best = 0.0, 1.0, anchor
-        while (outside - inside) * length > tolerance:
-            mid = 0.5 * (inside + outside)
-            ev = self.evaluate(stance, (a[0] + mid * step[0], a[1] + mid * step[1], a[2] + mid * step[2]))
-            if ev.feasible:
-                inside, best = mid, ev
-            else:
-                outside = mid
-        return best
+        return retract(self, stance, anchor, p, tolerance)
+
+    def sampling_stance(self, stance: Stance, ev: Evaluation) -> tuple["TorsoSpace", Stance]:
+        """The free-feet stance whose joint-space samples seed a restart: this one."""
+        return self, stance
 
     # ------------------------------------------------------------------ naming
 
@@ -293,3 +287,23 @@ class TorsoSpace:
         slack = sorted(list(zip(rooms, self.names)) + [(reach[0], "LLeg"), (reach[1], "RLeg")] + list(more))
         binding = [name for room, name in slack if room < BINDING_TOLERANCE]
         return binding or ([slack[0][1]] if at_least_one else [])
+
+
+def retract(space, stance, anchor, p: Sequence[float], tolerance: float = 1e-9):
+    """p if feasible in ``space`` (TorsoSpace, or the planted postures' PlantedSpace), else
+    the last feasible point on the segment from the feasible ``anchor`` to p (bisection to
+    ``tolerance``, m)."""
+    ev = space.evaluate(stance, p, near=anchor)
+    if ev.feasible:
+        return ev
+    a, step = anchor.p, (p[0] - anchor.p[0], p[1] - anchor.p[1], p[2] - anchor.p[2])
+    length = math.sqrt(step[0] ** 2 + step[1] ** 2 + step[2] ** 2)
+    inside, outside, best = 0.0, 1.0, anchor
+    while (outside - inside) * length > tolerance:
+        mid = 0.5 * (inside + outside)
+        ev = space.evaluate(stance, (a[0] + mid * step[0], a[1] + mid * step[1], a[2] + mid * step[2]), near=best)
+        if ev.feasible:
+            inside, best = mid, ev
+        else:
+            outside = mid
+    return best

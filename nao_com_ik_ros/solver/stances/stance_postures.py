@@ -11,7 +11,7 @@ closed form as the paper's (``leg_kinematics.solve_leg``, eq. 9–14): soles par
 W's ground and ankles in place by construction, whatever u. :meth:`StancePostures.evaluate`
 returns that posture, its whole-body COM, each foot's yaw and its largest violation of
 the joint limits, the legs' reach and h's limits (the constraints themselves, in the form
-the search linearises: ``stance_steps.limits``).
+the search linearises: ``planted_space.limits``).
 """
 from __future__ import annotations
 

@@ -1,0 +1,175 @@
+"""The planted postures as the search sees them: the same face as ``feasible_set``'s TorsoSpace.
+
+A planted stance's postures are a 3-D surface over the torso position p
+(``planted_surface``: each p completed by the (ψ, h) that hold the feet's yaws), so the
+one search of every stance (``iteration``: eq. 8, the constrained search, restarts) runs on
+them through :class:`PlantedSpace`: postures, COMs and constraints at a p, their first-order
+model, and the steps back into the feasible set. The constraints g(p) ≤ 0 are the legs' 22
+(in ``leg_linearisation``'s smooth form) and h's two limits:
+
+    g[0:22] as ``feasible_set``'s,  g[22] = h − upper,  g[23] = lower − h
+
+Their Jacobians are in closed form: the legs' (``leg_linearisation``) with the frames held,
+plus the completion's share through ∂(ψ, h)/∂p = −J_q⁻¹·J_p, by implicit differentiation of
+the yaw conditions: ∂/∂ψ in closed form (the torso turning about W's z is, to a leg, a torso
+shift of e_z × (A − p), and turns the COM about p) and ∂/∂h by one difference.
+"""
+from __future__ import annotations
+
+import math
+from typing import Optional, Sequence
+
+import numpy as np
+
+from ...kinematics.rotations import yaw_turned
+from ..legs.leg_linearisation import linearise_legs, smooth_limits
+from ..numerics.small_systems import solve_small
+from .feasible_set import LIMIT_MARGIN, REACH_MARGIN, Linearisation, Stance, retract
+from .planted_surface import PostureSurface
+from .stance_postures import StanceEvaluation, StancePostures
+
+PROBE = 1e-6  #: rad: the difference in h
+_NEAR = 0.02  #: m: a posture completed from one farther than this starts from its (ψ, h) alone
+
+
+def limits(ps: StancePostures, ev: StanceEvaluation) -> list[float]:
+    """g at ``ev``: the legs' limits in the smooth form (22) and h's (2)."""
+    return smooth_limits(ps.sm.legs, ev.legs) + [ev.hyp - ps.sm.hyp_upper, ps.sm.hyp_lower - ev.hyp]
+
+
+class PlantedSpace:
+    """The search's view of one planted stance (``surface``): every method takes the
+    stance's :class:`StancePostures` where TorsoSpace takes its Stance."""
+
+    #: kept inside each bound by a constrained step (``active_set``): the legs' as TorsoSpace's
+    search_margins = [LIMIT_MARGIN * 2.0] * 20 + [REACH_MARGIN * 2.0] * 2 + [LIMIT_MARGIN * 2.0] * 2
+
+    def __init__(self, surface: PostureSurface) -> None:
+        self.surface, self.ps = surface, surface.ps
+        self.last: Optional[StanceEvaluation] = None  #: the latest feasible posture: completions start there
+
+    def evaluate(self, ps: StancePostures, p: Sequence[float],
+                 near: Optional[StanceEvaluation] = None) -> StanceEvaluation:
+        """The posture at p, completed from ``near`` (default: the latest feasible one)."""
+        near = near or self.last
+        if near is not None and math.dist(p, near.p) > _NEAR:
+            ev = self.surface.at(p, guess=(near.psi, near.hyp))  # too far for the first-order prediction
+        else:
+            ev = self.surface.at(p, near=near)
+        if ev.feasible:
+            self.last = ev
+        return ev
+
+    @staticmethod
+    def com(ps: StancePostures, ev: StanceEvaluation) -> tuple[float, float, float]:
+        return ev.com
+
+    def bindings(self, ev: StanceEvaluation, at_least_one: bool = False) -> list[str]:
+        """The binding constraints' names, ``HipYawPitch`` among them (TorsoSpace.bindings)."""
+        sm = self.ps.sm
+        room = min(sm.hyp_upper - ev.hyp, ev.hyp - sm.hyp_lower)
+        return sm.space.bindings(ev, at_least_one, ((room, "LHipYawPitch"),))
+
+    def sampling_stance(self, ps: StancePostures, ev: StanceEvaluation) -> tuple:
+        """The free-feet stance of ``ev``'s torso yaw and h, whose joint-space samples
+        (``stance_feasibility``) seed restarts: (its TorsoSpace, its Stance)."""
+        r = yaw_turned(ps.r0, math.cos(ev.psi), math.sin(ev.psi))
+        frames, (qx, qy, qz) = ps._frames(r, ev.hyp)
+        fx, fy, fz = ps.fixed_moment
+        fx, fy, fz = fx + qx, fy + qy, fz + qz
+        k = 1.0 / ps.sm.mass
+        offset = ((r[0] * fx + r[1] * fy + r[2] * fz) * k, (r[3] * fx + r[4] * fy + r[5] * fz) * k,
+                  (r[6] * fx + r[7] * fy + r[8] * fz) * k)
+        return ps.sm.space, Stance(r, frames, offset, ps.target)
+
+    # ------------------------------------------------------------------ first-order model
+
+    def linearise(self, ps: StancePostures, ev: StanceEvaluation,
+                  nominal_jacobian: Optional[np.ndarray] = None) -> Linearisation:
+        """COM, constraints and their gradients in p at a posture (module doc; a stretched
+        leg's COM response is the model's nominal one, set on the StanceModel)."""
+        sm, p = ps.sm, ev.p
+        jc, jg, stretched, shares = linearise_legs(sm.leg_gradients, ev.frames, p, ev.legs, 1.0 / sm.mass,
+                                                   sm.nominal_jacobian)
+        g0 = limits(ps, ev)
+        s = self.surface.sensitivity_at(ev)
+        s_psi, s_h = s[:3], s[3:]
+        # ∂/∂ψ: leg i sees a torso shift t_i = e_z × (A_i − p); the COM turns about p
+        c = ev.com
+        dc_psi = [-(c[1] - p[1]), c[0] - p[0], 0.0]
+        dg_psi = [0.0] * len(g0)
+        for i, ankle in enumerate(ps.ankles):
+            t = (-(ankle[1] - p[1]), ankle[0] - p[0], 0.0)
+            for r in (5 * i, 5 * i + 1, 5 * i + 2, 5 * i + 3, 5 * i + 4,
+                      10 + 5 * i, 11 + 5 * i, 12 + 5 * i, 13 + 5 * i, 14 + 5 * i, 20 + i):
+                row = jg[r]
+                dg_psi[r] = row[0] * t[0] + row[1] * t[1]
+            for k, row in enumerate(shares[i]):
+                dc_psi[k] += row[0] * t[0] + row[1] * t[1]
+        # ∂/∂h: one posture with h moved, its frames with it (h's own limits: ±1)
+        probe = ps.evaluate((p[0], p[1], p[2], ev.psi, ev.hyp + PROBE))
+        dg_h = [(a - b) / PROBE for a, b in zip(limits(ps, probe), g0)]
+        dc_h = [(probe.com[k] - c[k]) / PROBE for k in range(3)]
+        jg = jg + [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+        jacobian = [[row[k] + a * s_psi[k] + b * s_h[k] for k in range(3)] for row, a, b in zip(jc, dc_psi, dc_h)]
+        gradients = [[row[k] + a * s_psi[k] + b * s_h[k] for k in range(3)] for row, a, b in zip(jg, dg_psi, dg_h)]
+        return Linearisation(c, jacobian, g0, gradients, stretched)
+
+    # ------------------------------------------------------------------ back into the feasible set
+
+    def restore(self, ev: StanceEvaluation, gradients: list[list[float]]) -> Optional[StanceEvaluation]:
+        """One least-norm step from ``ev`` onto the violated constraints along ``gradients``
+        (the paper's clamp, on the torso position): a leg out of reach first."""
+        g = limits(self.ps, ev)
+        violated = [i for i in (20, 21) if g[i] > 0.0] or [i for i, v in enumerate(g) if v > 0.0]
+        if not violated:
+            return ev
+        c = [g[i] + LIMIT_MARGIN for i in violated]
+        mu = None
+        if len(violated) <= 3:  # on floats: z = Aᵀ(AAᵀ)⁻¹c, A the violated rows
+            a = [gradients[i] for i in violated]
+            gram = [[u[0] * v[0] + u[1] * v[1] + u[2] * v[2] + (1e-18 if u is v else 0.0) for v in a] for u in a]
+            mu = solve_small(gram, c)
+        if mu is not None:
+            step = [sum(m * gradients[i][k] for m, i in zip(mu, violated)) for k in range(3)]
+        else:
+            a, cc = np.array([gradients[i] for i in violated]), np.array(c)
+            try:
+                step = (a.T @ np.linalg.solve(a @ a.T + 1e-18 * np.eye(len(cc)), cc)).tolist()
+            except np.linalg.LinAlgError:
+                step = np.linalg.lstsq(a, cc, rcond=None)[0].tolist()
+        if not all(math.isfinite(v) for v in step):
+            return None
+        p = ev.p
+        ev = self.surface.at((p[0] - step[0], p[1] - step[1], p[2] - step[2]), near=ev)
+        if ev.feasible:
+            self.last = ev
+        return ev
+
+    def correct(self, ps: StancePostures, ev: StanceEvaluation, gradients: list[list[float]],
+                steps: int = 5) -> Optional[StanceEvaluation]:
+        """A posture just outside the feasible set brought back in: up to ``steps`` + 1
+        :meth:`restore` steps along the ``gradients`` of a nearby posture; None if that fails."""
+        for _ in range(steps + 1):
+            if ev is None or ev.feasible or ev.violation == math.inf:
+                break
+            ev = self.restore(ev, gradients)
+        return ev if ev is not None and ev.feasible else None
+
+    def project(self, ev: StanceEvaluation, steps: int = 8) -> Optional[StanceEvaluation]:
+        """:meth:`restore` steps with the gradients taken afresh at every step; None if that fails."""
+        for _ in range(steps):
+            if ev.feasible:
+                return ev
+            if ev.violation == math.inf or not all(math.isfinite(v) for v in ev.u):
+                return None
+            ev = self.restore(ev, self.linearise(self.ps, ev).gradients)
+            if ev is None:
+                return None
+        return ev if ev.feasible else None
+
+    def retract(self, ps: StancePostures, anchor: StanceEvaluation, p: Sequence[float],
+                tolerance: float = 1e-9) -> StanceEvaluation:
+        """p if feasible, else the last feasible point on the segment from the feasible
+        ``anchor`` to p (bisection to ``tolerance``, m)."""
+        return retract(self, ps, anchor, p, tolerance)
