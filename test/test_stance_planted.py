@@ -245,3 +245,36 @@ def test_linearisation_on_the_planted_surface_matches_central_differences(kind):
             dg = (np.array(limits(ps, a)) - np.array(limits(ps, b))) / 2e-6
             assert np.abs(dc - jc[:, k]).max() < 1e-5
             assert np.abs(dg - jg[:, k]).max() < 1e-5 * (1.0 + np.abs(dg).max())
+
+
+@pytest.mark.parametrize("kind", ["planted", "step", "single"])
+def test_hip_yaw_pitch_derivatives_in_closed_form_match_central_differences(kind):
+    """∂g/∂h and the COM's ∂X_c/∂h at fixed torso pose (the legs' frames turning with h, the
+    pelvis bodies with them), against central differences, h across its range."""
+    from nao_com_ik_ros.kinematics.rotations import yaw_turned
+    from nao_com_ik_ros.solver.legs.leg_linearisation import linearise_legs
+    from nao_com_ik_ros.solver.stances.planted_space import limits
+
+    sm = SOLVER.stance_modes.sm
+    rng = np.random.default_rng(6)
+    checked = 0
+    for t in random_stance_targets("v50", kind, 8, seed=2):
+        ps = StancePostures(sm, t.torso_rpy[0], t.torso_rpy[1], t.spec.ankles, t.spec.foot_yaw_targets,
+                            sm.fixed_moment(None), t.com, 0.0)
+        for h in rng.uniform(-0.5, 0.3, 3):
+            u = (*t.torso_position, t.torso_yaw + rng.uniform(-0.2, 0.2), h)
+            ev = ps.evaluate(u)
+            if ev.legs[0].reach_excess > 0.0 or ev.legs[1].reach_excess > 0.0:
+                continue
+            _, _, _, _, (dg, dm) = linearise_legs(sm.leg_gradients, ev.frames, ev.p, ev.legs, 1.0 / sm.mass,
+                                                  sm.nominal_jacobian, sm.axes)
+            plus, minus = ps.evaluate((*u[:4], h + 1e-6)), ps.evaluate((*u[:4], h - 1e-6))
+            numeric = (np.array(limits(ps, plus)) - np.array(limits(ps, minus)))[:22] / 2e-6
+            assert np.abs(numeric - np.array(dg)).max() < 1e-6 * (1.0 + np.abs(numeric).max())
+            _, pa, pb = sm.pelvis_terms
+            pelvis = [-math.sin(h) * pa[k] + math.cos(h) * pb[k] for k in range(3)]
+            r = yaw_turned(ps.r0, math.cos(u[3]), math.sin(u[3]))
+            dc = [(sum(r[3 * k + j] * pelvis[j] for j in range(3)) + dm[k]) / sm.mass for k in range(3)]
+            assert np.abs((np.array(plus.com) - np.array(minus.com)) / 2e-6 - dc).max() < 1e-7
+            checked += 1
+    assert checked >= 12

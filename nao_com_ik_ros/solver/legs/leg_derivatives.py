@@ -22,7 +22,7 @@ of roll alone. The leg's mass moment (``leg_kinematics``) is differentiated term
 from __future__ import annotations
 
 import math
-from typing import Callable
+from typing import Callable, Optional
 
 from .leg_kinematics import LegBodies, LegFrame, LegSolution
 
@@ -45,7 +45,8 @@ def scalar_leg_gradients(b: LegBodies) -> Callable[..., LegGradients]:
     l1_tibia, ankle_mass, af0 = l1 * b.tibia_mass, b.ankle_mass, a0 + f0
     sqrt, atan2, sin, cos = math.sqrt, math.atan2, math.sin, math.cos
 
-    def gradients(f: LegFrame, p: tuple[float, float, float], sol: LegSolution, moment: bool = True) -> LegGradients:
+    def gradients(f: LegFrame, p: tuple[float, float, float], sol: LegSolution, moment: bool = True,
+                  axis: Optional[tuple[float, float, float]] = None) -> LegGradients:
         m0, m1, m2, m3, m4, m5, m6, m7, m8 = f.m
         px, py, pz = p
         x = f.q[0] - (m0 * px + m1 * py + m2 * pz)
@@ -130,6 +131,32 @@ def scalar_leg_gradients(b: LegBodies) -> Callable[..., LegGradients]:
                            ct * gt[1] + cq * gr[1] - cx * m1 + cw * gq[1],
                            ct * gt[2] + cq * gr[2] - cx * m2 + cw * gq[2]])
             along_s.append(u0 * a_s[0] + u1 * a_s[1] + u2 * a_s[2])
-        return upper, lower, list(gs), rows, along_s
+        if axis is None:
+            return upper, lower, list(gs), rows, along_s
+        # ∂/∂h, HipYawPitch turning P about ``axis`` (a, in P) with the torso and the ankle
+        # held: v turns by −a × v and W's vertical by −a × n (s, the knee, the reach stay)
+        e0, e1, e2 = axis
+        dx, dy, dz = e2 * y - e1 * z, e0 * z - e2 * x, e1 * x - e0 * y
+        dn0, dn1, dn2 = e2 * n1 - e1 * n2, e0 * n2 - e2 * n0, e1 * n0 - e0 * n1
+        droll = (y * dz - z * dy) / w2
+        drho = (y * dy + z * dz) / rho
+        dtheta = (x * drho - rho * dx) / s2
+        dny = nz * droll + ca * dn1 + sa * dn2
+        dphi_h = (nz * dn0 - n0 * (ca * dn2 - sa * dn1 - ny * droll)) / (n0 * n0 + nz * nz)
+        dankle = dphi_h - dtheta
+        h_upper = [droll, e_hi * dtheta, 0.0, c_hi * dankle, -dny / cr]
+        h_lower = [-droll, -e_lo * dtheta, 0.0, -c_lo * dankle, dny / cr]
+        # the moment in P: θ's share, the turn with the roll, φ's and the foot roll's (n_y),
+        # the ankle mass's; in W, Mᵀ·(that + a × h_P) (M turns with h too)
+        fz_ny, fy_ny = -f1 - ny * f2 / cr, f2 - ny * f1 / cr
+        x_e = (-sp * af0 + cp * (a2 + fz)) * dphi_h + sp * fz_ny * dny
+        z_e = (-cp * af0 - sp * (a2 + fz)) * dphi_h + cp * fz_ny * dny
+        y_e = fy_ny * dny
+        hp0 = m0 * mx + m1 * my + m2 * mz
+        u_x = a_t[0] * dtheta + x_e + ankle_mass * dx + e1 * hp2 - e2 * hp1
+        u_y = a_t[1] * dtheta + ca * y_e - sa * z_e - hp2 * droll + a_q[1] * drho + e2 * hp0 - e0 * hp2
+        u_z = a_t[2] * dtheta + sa * y_e + ca * z_e + hp1 * droll + a_q[2] * drho + e0 * hp1 - e1 * hp0
+        turned = (m0 * u_x + m3 * u_y + m6 * u_z, m1 * u_x + m4 * u_y + m7 * u_z, m2 * u_x + m5 * u_y + m8 * u_z)
+        return upper, lower, list(gs), rows, along_s, (h_upper, h_lower, turned)
 
     return gradients

@@ -43,9 +43,12 @@ def smooth_limits(legs: Sequence[LegBodies], solutions: Sequence[LegSolution]) -
 
 def linearise_legs(leg_gradients: Sequence[Callable], frames: Sequence[LegFrame], p: Sequence[float],
                    solutions: Sequence[LegSolution], inverse_mass: float,
-                   nominal_jacobian: Optional[Sequence[Sequence[float]]] = None) -> tuple:
+                   nominal_jacobian: Optional[Sequence[Sequence[float]]] = None,
+                   axes: Optional[Sequence[Sequence[float]]] = None) -> tuple:
     """∂X_c/∂p (3×3, by rows), ∂g/∂p (22×3, by rows, g of :func:`smooth_limits`), whether a
-    leg is at full stretch, and each leg's share of ∂X_c/∂p (3×3 each, by rows).
+    leg is at full stretch, each leg's share of ∂X_c/∂p (3×3 each, by rows), and with the
+    legs' HipYawPitch ``axes`` (in their pelvis frames) ∂g/∂h (22,) and the legs' ∂(mass
+    moment)/∂h (3,, kg·m, W), their frames turning with h (None without ``axes``).
 
     With a leg at full stretch the COM moves like √(distance) inwards from the reach sphere,
     but smoothly along it: its response along the sphere's normal n is then
@@ -56,9 +59,16 @@ def linearise_legs(leg_gradients: Sequence[Callable], frames: Sequence[LegFrame]
     stretched = slack[straight] < STRETCHED and nominal_jacobian is not None
     jac = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
     upper, lower, reach, shares = [], [], [], []
+    h_upper, h_lower, h_moment = [], [], [0.0, 0.0, 0.0]
     k = inverse_mass
     for i, (gradients, frame, sol) in enumerate(zip(leg_gradients, frames, solutions)):
-        up, lo, normal, moment, along_s = gradients(frame, p, sol)
+        if axes is None:
+            up, lo, normal, moment, along_s = gradients(frame, p, sol)
+        else:
+            up, lo, normal, moment, along_s, (hu, hl, hm) = gradients(frame, p, sol, True, axes[i])
+            h_upper += hu
+            h_lower += hl
+            h_moment = [h_moment[0] + hm[0], h_moment[1] + hm[1], h_moment[2] + hm[2]]
         upper += up
         lower += lo
         reach.append(normal)
@@ -80,4 +90,5 @@ def linearise_legs(leg_gradients: Sequence[Callable], frames: Sequence[LegFrame]
             row[0] += (a - dot) * n[0]
             row[1] += (a - dot) * n[1]
             row[2] += (a - dot) * n[2]
-    return jac, upper + lower + reach, stretched, shares
+    by_h = None if axes is None else (h_upper + h_lower + [0.0, 0.0], h_moment)
+    return jac, upper + lower + reach, stretched, shares, by_h

@@ -173,7 +173,7 @@ class TorsoSpace:
         """COM, constraints and their gradients at a feasible p, in closed form
         (``leg_linearisation``; at full stretch the COM's response along the reach sphere's
         normal is ``nominal_jacobian``'s)."""
-        jac, rows, stretched, _ = linearise_legs(self.leg_gradients, stance.frames, ev.p, ev.legs,
+        jac, rows, stretched, _, _ = linearise_legs(self.leg_gradients, stance.frames, ev.p, ev.legs,
                                                  self.inverse_mass, nominal_jacobian)
         return Linearisation(self.com(stance, ev), jac, list(self.values(ev)), rows, stretched)
 

@@ -12,7 +12,8 @@ model, and the steps back into the feasible set. The constraints g(p) ≤ 0 are 
 Their Jacobians are in closed form: the legs' (``leg_linearisation``) with the frames held,
 plus the completion's share through ∂(ψ, h)/∂p = −J_q⁻¹·J_p, by implicit differentiation of
 the yaw conditions: ∂/∂ψ in closed form (the torso turning about W's z is, to a leg, a torso
-shift of e_z × (A − p), and turns the COM about p) and ∂/∂h by one difference.
+shift of e_z × (A − p), and turns the COM about p) and ∂/∂h in closed form (``leg_derivatives``:
+to a leg, h turns the ankle seen from the hip and W's vertical about the HipYawPitch axis).
 """
 from __future__ import annotations
 
@@ -28,7 +29,6 @@ from .feasible_set import LIMIT_MARGIN, REACH_MARGIN, Linearisation, Stance, ret
 from .planted_surface import PostureSurface
 from .stance_postures import StanceEvaluation, StancePostures
 
-PROBE = 1e-6  #: rad: the difference in h
 _NEAR = 0.02  #: m: a posture completed from one farther than this starts from its (ψ, h) alone
 
 
@@ -89,8 +89,8 @@ class PlantedSpace:
         """COM, constraints and their gradients in p at a posture (module doc; a stretched
         leg's COM response is the model's nominal one, set on the StanceModel)."""
         sm, p = ps.sm, ev.p
-        jc, jg, stretched, shares = linearise_legs(sm.leg_gradients, ev.frames, p, ev.legs, 1.0 / sm.mass,
-                                                   sm.nominal_jacobian)
+        jc, jg, stretched, shares, (dg_h, dm_h) = linearise_legs(sm.leg_gradients, ev.frames, p, ev.legs,
+                                                                 1.0 / sm.mass, sm.nominal_jacobian, sm.axes)
         g0 = limits(ps, ev)
         s = self.surface.sensitivity_at(ev)
         s_psi, s_h = s[:3], s[3:]
@@ -106,10 +106,14 @@ class PlantedSpace:
                 dg_psi[r] = row[0] * t[0] + row[1] * t[1]
             for k, row in enumerate(shares[i]):
                 dc_psi[k] += row[0] * t[0] + row[1] * t[1]
-        # ∂/∂h: one posture with h moved, its frames with it (h's own limits: ±1)
-        probe = ps.evaluate((p[0], p[1], p[2], ev.psi, ev.hyp + PROBE))
-        dg_h = [(a - b) / PROBE for a, b in zip(limits(ps, probe), g0)]
-        dc_h = [(probe.com[k] - c[k]) / PROBE for k in range(3)]
+        # ∂/∂h: the legs' in closed form (their frames turning with h), the pelvis bodies'
+        # moment e + a·cos h + b·sin h turned into W, and h's own limits
+        _, pa, pb = sm.pelvis_terms
+        ch, sh = math.cos(ev.hyp), math.sin(ev.hyp)
+        d0, d1, d2 = (-sh * pa[k] + ch * pb[k] for k in range(3))
+        r = yaw_turned(ps.r0, math.cos(ev.psi), math.sin(ev.psi))
+        dc_h = [(r[3 * k] * d0 + r[3 * k + 1] * d1 + r[3 * k + 2] * d2 + dm_h[k]) / sm.mass for k in range(3)]
+        dg_h = dg_h + [1.0, -1.0]
         jg = jg + [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
         jacobian = [[row[k] + a * s_psi[k] + b * s_h[k] for k in range(3)] for row, a, b in zip(jc, dc_psi, dc_h)]
         gradients = [[row[k] + a * s_psi[k] + b * s_h[k] for k in range(3)] for row, a, b in zip(jg, dg_psi, dg_h)]
