@@ -9,7 +9,8 @@ X_c, then the shift of eq. 8 corrected by Broyden's estimate H ≈ (∂X_c/∂p)
 :class:`Run` holds one solve's iteration state — passes, the best posture so far, the
 COM after each pass, the budget — and :meth:`Run.free_descent` iterates eq. 8 while every
 step stays in the feasible set and the error keeps falling. Where a step would leave the
-set the constrained search (``constrained_search``) takes over.
+set the constrained search (``constrained_search``) takes over; ``search`` strings them
+together for every stance.
 """
 from __future__ import annotations
 
@@ -40,7 +41,8 @@ class Outcome(enum.Enum):
 
 
 class Run:
-    """The iteration state of one solve: ``space`` and ``stance`` say what is solved,
+    """The iteration state of one solve: ``space`` and ``stance`` say what is solved (free
+    feet: a TorsoSpace and its Stance; planted: a PlantedSpace and its StancePostures),
     ``budget`` passes and ``deadline`` (``time.perf_counter`` s) bound it, ``h0`` starts H.
     ``checkpoint``, if given and there is no deadline, is called between passes (see
     :meth:`ComIkSolver.solve`)."""

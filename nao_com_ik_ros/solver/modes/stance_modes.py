@@ -130,12 +130,13 @@ class StanceModes:
             search(run, ev)
         except OutOfTime:
             pass  # the best posture so far, not final (run.stalled stays False)
-        run.state = (key, run.h, surface.sensitivity) if run.free else None
+        # a warm start of this stance takes on H and ∂(ψ, h)/∂p, unless the path met a limit
+        state = (key, run.h, surface.sensitivity) if run.free else None
         if initial is not None and run.stalled:
             # as the paper's solver: an unreachable verdict and its posture are the request's
             # alone, the cold solve's with the same pass budget (and no deadline)
             return self.solve(com, torso_rpy, spec, None, upper_body, max_iterations, None, started, checkpoint)
-        result = self._result(run, ps, spec, rpy, target)
+        result = self._result(run, ps, spec, rpy, target, state)
         result.solve_time = time.perf_counter() - started
         return result
 
@@ -260,7 +261,7 @@ class StanceModes:
     # ------------------------------------------------------------------ results
 
     def _result(self, run: Run, ps: StancePostures, spec: StanceSpec, rpy: tuple[float, float, float],
-                target: tuple[float, ...]) -> StanceResult:
+                target: tuple[float, ...], state: Optional[tuple]) -> StanceResult:
         best = run.best
         error = math.dist(best.com, target)
         status = (SolveStatus.CONVERGED if error <= run.tolerance else
@@ -271,7 +272,7 @@ class StanceModes:
         solver = self.solver
 
         def explain() -> Explanation:
-            bindings = PlantedSpace(PostureSurface(ps)).bindings(best, status is SolveStatus.UNREACHABLE)
+            bindings = run.space.bindings(best, status is SolveStatus.UNREACHABLE)
             described = "; ".join(solver.describe_binding(b, joints) for b in bindings)
             return Explanation(reason=outcome_reason(status, error, run.passes, described), foot_yaw=best.yaw,
                                binding_joint=bindings[0] if bindings else None,
@@ -284,5 +285,5 @@ class StanceModes:
             _explain=explain, inverse_jacobian=self.nominal_h,
             feet=spec.feet, support=spec.support, other_ankle=spec.other_ankle,
             other_foot_yaw=spec.other_foot_yaw,
-            ankles=spec.ankles, bearing=spec.bearing, stance_state=getattr(run, "state", None))
+            ankles=spec.ankles, bearing=spec.bearing, stance_state=state)
 

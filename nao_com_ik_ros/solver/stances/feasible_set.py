@@ -179,45 +179,23 @@ class TorsoSpace:
 
     def correct(self, stance: Stance, ev: Evaluation, gradients: list[list[float]],
                 steps: int = 5) -> Optional[Evaluation]:
-        """Bring a point just outside the feasible set back in: ``steps`` :meth:`_newton_step`s
-        along the given constraint ``gradients`` (those of a nearby point: a chord method),
-        then one along gradients taken where it has got to (the chord converges only
-        linearly; the fresh step saves the searches' bisection one time in five); None if
-        that fails."""
-        for k in range(steps + 1):
-            if ev.feasible:
-                return ev
-            ev = self._newton_step(stance, ev, gradients if k < steps else None)
-            if ev is None:
-                return None
-        return ev if ev.feasible else None
+        """A point just outside the feasible set brought back in (:func:`correct_point`)."""
+        return correct_point(self, stance, ev, gradients, steps)
 
-    def _newton_step(self, stance: Stance, ev: Evaluation, gradients: Optional[list[list[float]]]) -> Optional[Evaluation]:
+    def newton_step(self, stance: Stance, ev: Evaluation,
+                    gradients: Optional[list[list[float]]] = None) -> Optional[Evaluation]:
         """One least-norm Newton step from an infeasible ``ev`` onto g = −margin for every
         violated or binding constraint (at most the three most violated; a leg far out of
         reach alone), along ``gradients`` (22, 3; None: taken afresh here) and the reach
         spheres' exact normals; None where the step is undefined."""
         margins = self._margin_list
         g = self.values(ev)
-        if g[20] > _FAR_OUT or g[21] > _FAR_OUT:  # far out of reach the angles mean nothing
-            picked = [i for i in (20, 21) if g[i] > 0.0]
-        else:
-            near = [(-g[i], i) for i in range(CONSTRAINT_COUNT) if g[i] > -2.0 * margins[i]]
-            picked = [i for _, i in sorted(near)[:3]]  # at most three planes meet in a point
+        picked = constraints_to_restore(g, margins)
         if gradients is None:  # fresh, for the legs of the picked constraints only
             gradients = self._gradients(stance, ev, {(i % 10) // 5 for i in picked if i < 20})
-        a = [self._reach_normal(stance, ev.p, i - 20) if i >= 20 else gradients[i] for i in picked]
-        gram = [[r[0] * q[0] + r[1] * q[1] + r[2] * q[2] for q in a] for r in a]
-        mu = _solve_small(gram, [g[i] + margins[i] for i in picked])
-        if mu is None:
-            # nearly parallel normals (a pitch limit meeting the reach sphere at full
-            # stretch): the most violated one alone
-            picked, a = picked[:1], a[:1]
-            mu = _solve_small([[a[0][0] ** 2 + a[0][1] ** 2 + a[0][2] ** 2]], [g[picked[0]] + margins[picked[0]]])
-            if mu is None:
-                return None
-        step = [sum(m * r[k] for m, r in zip(mu, a)) for k in range(3)]
-        if not all(math.isfinite(v) for v in step):
+        step = least_norm_step(g, margins, picked, [self._reach_normal(stance, ev.p, i - 20) if i >= 20
+                                                    else gradients[i] for i in picked])
+        if step is None:
             return None
         p = ev.p
         return self.evaluate(stance, (p[0] - step[0], p[1] - step[1], p[2] - step[2]))
@@ -232,17 +210,10 @@ class TorsoSpace:
         return [u[0] / length, u[1] / length, u[2] / length]
 
     def project(self, stance: Stance, p: Vector, steps: int = 12) -> Optional[Evaluation]:
-        """Clamp any torso position onto the feasible set: :meth:`_newton_step`s along the
+        """Clamp any torso position onto the feasible set: :meth:`newton_step`s along the
         constraints' gradients taken afresh at every step; None if that fails. A leg far
         out of reach is brought back first."""
-        ev = self.evaluate(stance, p)
-        for _ in range(steps):
-            if ev.feasible:
-                return ev
-            ev = self._newton_step(stance, ev, None)
-            if ev is None:
-                return None
-        return ev if ev.feasible else None
+        return project_point(self, stance, self.evaluate(stance, p), steps)
 
     def _gradients(self, stance: Stance, ev: Evaluation, legs: Collection[int] = (0, 1)) -> list[list[float]]:
         """∂g/∂p at any p in closed form (``leg_derivatives``): (22, 3), by rows; those of
@@ -307,3 +278,61 @@ def retract(space, stance, anchor, p: Sequence[float], tolerance: float = 1e-9):
         else:
             outside = mid
     return best
+
+
+def constraints_to_restore(g: Sequence[float], margins: Sequence[float]) -> list[int]:
+    """The constraints a step back into the feasible set aims at: every violated or binding
+    one (g > −2·margin), at most the three most violated (three planes meet in a point); a
+    leg far out of reach alone (the angles mean nothing there). g[20:22] are the reaches."""
+    if g[20] > _FAR_OUT or g[21] > _FAR_OUT:
+        return [i for i in (20, 21) if g[i] > 0.0]
+    near = [(-g[i], i) for i in range(len(g)) if g[i] > -2.0 * margins[i]]
+    return [i for _, i in sorted(near)[:3]]
+
+
+def least_norm_step(g: Sequence[float], margins: Sequence[float], picked: list[int],
+                    rows: list[Sequence[float]]) -> Optional[list[float]]:
+    """The least-norm step δ with rowsᵀ·δ = g + margin for the ``picked`` constraints (their
+    gradient ``rows``): the torso moves by −δ. Where their normals are nearly parallel (a
+    pitch limit meeting the reach sphere at full stretch), the most violated one alone;
+    None where the step is undefined."""
+    gram = [[r[0] * q[0] + r[1] * q[1] + r[2] * q[2] for q in rows] for r in rows]
+    mu = _solve_small(gram, [g[i] + margins[i] for i in picked])
+    if mu is None:
+        picked, rows = picked[:1], rows[:1]
+        mu = _solve_small([[rows[0][0] ** 2 + rows[0][1] ** 2 + rows[0][2] ** 2]], [g[picked[0]] + margins[picked[0]]])
+        if mu is None:
+            return None
+    step = [sum(m * r[k] for m, r in zip(mu, rows)) for k in range(3)]
+    return step if all(math.isfinite(v) for v in step) else None
+
+
+def correct_point(space, stance, ev, gradients: list[list[float]], steps: int):
+    """``space``'s (TorsoSpace or PlantedSpace) point ``ev`` just outside the feasible set
+    brought back in: ``steps`` Newton steps along the ``gradients`` of a nearby point (a
+    chord method), then one along gradients taken where it has got to (the chord converges
+    only linearly; the fresh step saves the searches' bisection one time in five); None if
+    that fails."""
+    for k in range(steps + 1):
+        if ev.feasible:
+            return ev
+        if ev.violation == math.inf:
+            return None
+        ev = space.newton_step(stance, ev, gradients if k < steps else None)
+        if ev is None:
+            return None
+    return ev if ev.feasible else None
+
+
+def project_point(space, stance, ev, steps: int):
+    """``space``'s point ``ev`` clamped onto the feasible set: Newton steps along gradients
+    taken afresh at every step; None if that fails."""
+    for _ in range(steps):
+        if ev.feasible:
+            return ev
+        if ev.violation == math.inf or not all(math.isfinite(v) for v in ev.p):
+            return None
+        ev = space.newton_step(stance, ev)
+        if ev is None:
+            return None
+    return ev if ev.feasible else None

@@ -24,11 +24,12 @@ import numpy as np
 
 from ...kinematics.rotations import yaw_turned
 from ..legs.leg_linearisation import linearise_legs, smooth_limits
-from ..numerics.small_systems import solve_small
-from .feasible_set import LIMIT_MARGIN, REACH_MARGIN, Linearisation, Stance, retract
+from .feasible_set import (LIMIT_MARGIN, REACH_MARGIN, Linearisation, Stance, constraints_to_restore,
+                           correct_point, least_norm_step, project_point, retract)
 from .planted_surface import PostureSurface
 from .stance_postures import StanceEvaluation, StancePostures
 
+_MARGINS = [LIMIT_MARGIN] * 20 + [REACH_MARGIN] * 2 + [LIMIT_MARGIN] * 2  #: kept inside each bound by a correction
 _NEAR = 0.02  #: m: a posture completed from one farther than this starts from its (ψ, h) alone
 
 
@@ -42,7 +43,7 @@ class PlantedSpace:
     stance's :class:`StancePostures` where TorsoSpace takes its Stance."""
 
     #: kept inside each bound by a constrained step (``active_set``): the legs' as TorsoSpace's
-    search_margins = [LIMIT_MARGIN * 2.0] * 20 + [REACH_MARGIN * 2.0] * 2 + [LIMIT_MARGIN * 2.0] * 2
+    search_margins = [2.0 * m for m in _MARGINS]
 
     def __init__(self, surface: PostureSurface) -> None:
         self.surface, self.ps = surface, surface.ps
@@ -121,56 +122,27 @@ class PlantedSpace:
 
     # ------------------------------------------------------------------ back into the feasible set
 
-    def restore(self, ev: StanceEvaluation, gradients: list[list[float]]) -> Optional[StanceEvaluation]:
-        """One least-norm step from ``ev`` onto the violated constraints along ``gradients``
-        (the paper's clamp, on the torso position): a leg out of reach first."""
-        g = limits(self.ps, ev)
-        violated = [i for i in (20, 21) if g[i] > 0.0] or [i for i, v in enumerate(g) if v > 0.0]
-        if not violated:
-            return ev
-        c = [g[i] + LIMIT_MARGIN for i in violated]
-        mu = None
-        if len(violated) <= 3:  # on floats: z = Aᵀ(AAᵀ)⁻¹c, A the violated rows
-            a = [gradients[i] for i in violated]
-            gram = [[u[0] * v[0] + u[1] * v[1] + u[2] * v[2] + (1e-18 if u is v else 0.0) for v in a] for u in a]
-            mu = solve_small(gram, c)
-        if mu is not None:
-            step = [sum(m * gradients[i][k] for m, i in zip(mu, violated)) for k in range(3)]
-        else:
-            a, cc = np.array([gradients[i] for i in violated]), np.array(c)
-            try:
-                step = (a.T @ np.linalg.solve(a @ a.T + 1e-18 * np.eye(len(cc)), cc)).tolist()
-            except np.linalg.LinAlgError:
-                step = np.linalg.lstsq(a, cc, rcond=None)[0].tolist()
-        if not all(math.isfinite(v) for v in step):
+    def newton_step(self, ps: StancePostures, ev: StanceEvaluation,
+                    gradients: Optional[list[list[float]]] = None) -> Optional[StanceEvaluation]:
+        """One least-norm step from ``ev`` onto g = −margin for its violated or binding
+        constraints along ``gradients`` (None: taken here), TorsoSpace's step; None where undefined."""
+        g = limits(ps, ev)
+        picked = constraints_to_restore(g, _MARGINS)
+        rows = self.linearise(ps, ev).gradients if gradients is None else gradients
+        step = least_norm_step(g, _MARGINS, picked, [rows[i] for i in picked])
+        if step is None:
             return None
         p = ev.p
-        ev = self.surface.at((p[0] - step[0], p[1] - step[1], p[2] - step[2]), near=ev)
-        if ev.feasible:
-            self.last = ev
-        return ev
+        return self.evaluate(ps, (p[0] - step[0], p[1] - step[1], p[2] - step[2]), near=ev)
 
     def correct(self, ps: StancePostures, ev: StanceEvaluation, gradients: list[list[float]],
                 steps: int = 5) -> Optional[StanceEvaluation]:
-        """A posture just outside the feasible set brought back in: up to ``steps`` + 1
-        :meth:`restore` steps along the ``gradients`` of a nearby posture; None if that fails."""
-        for _ in range(steps + 1):
-            if ev is None or ev.feasible or ev.violation == math.inf:
-                break
-            ev = self.restore(ev, gradients)
-        return ev if ev is not None and ev.feasible else None
+        """A posture just outside the feasible set brought back in (``feasible_set.correct_point``)."""
+        return correct_point(self, ps, ev, gradients, steps)
 
     def project(self, ev: StanceEvaluation, steps: int = 8) -> Optional[StanceEvaluation]:
-        """:meth:`restore` steps with the gradients taken afresh at every step; None if that fails."""
-        for _ in range(steps):
-            if ev.feasible:
-                return ev
-            if ev.violation == math.inf or not all(math.isfinite(v) for v in ev.u):
-                return None
-            ev = self.restore(ev, self.linearise(self.ps, ev).gradients)
-            if ev is None:
-                return None
-        return ev if ev.feasible else None
+        """Newton steps with the gradients taken afresh at every step; None if that fails."""
+        return project_point(self, self.ps, ev, steps)
 
     def retract(self, ps: StancePostures, anchor: StanceEvaluation, p: Sequence[float],
                 tolerance: float = 1e-9) -> StanceEvaluation:
