@@ -10,7 +10,8 @@ it on along its velocities for up to ``command_extrapolation`` s. Subscribes ``s
 transient local: com_ik's ``~/stance``; the launch file remaps it to ``com_ik/stance``):
 the stance com_ik accepted, whose support frame W the measured COM is expressed in.
 Each tick advances the simulation by a fixed 1/``rate`` s of simulation time; ticks run at
-``real_time_factor`` × real time (0: as fast as possible). Publishes each tick:
+``real_time_factor`` × real time (0: as fast as possible). On the wall clock a late tick
+takes the steps it missed (up to ``CATCH_UP_STEPS``), so simulated time keeps pace. Publishes each tick:
 ``joint_states`` (all 26 joints, position + velocity), ``~/com`` (geometry_msgs/PointStamped,
 frame ``support``: the measured whole-body COM), with physics ``~/cop`` (the centre of
 pressure of the sole contact forces, on the floor), with ``publish_clock`` ``/clock``
@@ -67,6 +68,9 @@ STANCE_WAIT = 2.0  #: s of joint_commands without a stance before the log says s
 #: s: a command stamped further than this from the simulator's clock was stamped on another
 #: clock (or not at all): it is due when it arrives
 FOREIGN_STAMP = 1.0
+#: simulation steps one tick may take on the wall clock to catch up with real time (a busy
+#: executor delays ticks; beyond this the lag is dropped rather than chased)
+CATCH_UP_STEPS = 5
 
 
 class NaoSimDriver(Node):
@@ -143,6 +147,7 @@ class NaoSimDriver(Node):
         if self._timer is not None:
             self.destroy_timer(self._timer)
         period = self._dt / real_time_factor if real_time_factor > 0 else 1e-6
+        self._paced = (time.monotonic(), 0)  # (when ticking started, steps taken since)
         self._timer = self.create_timer(period, lambda: self._guarded("tick", self._on_tick),
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
 
@@ -208,9 +213,27 @@ class NaoSimDriver(Node):
     def _now(self) -> float:
         return self._time().nanoseconds * 1e-9
 
+    def _step_times(self) -> list[float]:
+        """When (node clock, s) each simulation step due at this tick is: one; on the wall
+        clock at ``real_time_factor`` > 0, as many as keep simulated time at pace with real
+        time (up to :data:`CATCH_UP_STEPS`), so that commands timed on the wall clock do not
+        play faster in simulated time when ticks come late."""
+        now = self._now()
+        rtf = self.sim.settings.real_time_factor
+        if rtf <= 0.0 or self._clock_pub is not None:  # on simulated time commands follow /clock
+            return [now]
+        started, taken = self._paced
+        behind = int((time.monotonic() - started) * rtf / self._dt) - taken
+        steps = min(max(behind, 1), CATCH_UP_STEPS)
+        if behind > CATCH_UP_STEPS:  # far behind: drop the rest of the lag
+            started += (behind - CATCH_UP_STEPS) * self._dt / rtf
+        self._paced = (started, taken + steps)
+        return [now - (steps - 1 - k) * self._dt / rtf for k in range(steps)]
+
     def _on_tick(self) -> None:
-        self.sim.step(self._dt, self._now())
-        self.sim_time += self._dt
+        for now in self._step_times():
+            self.sim.step(self._dt, now)
+            self.sim_time += self._dt
         stamp = self._time().to_msg()
         if self._clock_pub is not None:
             self._clock_pub.publish(ClockMessage(clock=stamp))

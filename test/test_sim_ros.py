@@ -93,3 +93,23 @@ def test_malformed_commands_rejected(sim, names, positions, velocities, field):
     after = latest(sim)
     assert after == before  # nothing moved
     assert all(math.isfinite(v) for v in after.values())
+
+
+def test_simulated_time_keeps_pace_with_the_wall_clock_when_ticks_come_late(sim):
+    """On the wall clock, a tick delayed by a busy executor takes the steps it missed: a
+    callback in the same executor blocking 20 ms of every 30 leaves the 100 Hz timer about
+    33 ticks a second, and simulated time still advances at real time (without catching up
+    it would advance at about a third of it)."""
+    import time
+
+    node = sim.node
+    busy = node.create_timer(0.03, lambda: time.sleep(0.02))
+    try:
+        driver = next(n for n in sim.executor.get_nodes() if isinstance(n, NaoSimDriver))
+        sim.spin(0.3)
+        wall, simulated = time.monotonic(), driver.sim_time
+        sim.spin(1.5)
+        ratio = (driver.sim_time - simulated) / (time.monotonic() - wall)
+    finally:
+        node.destroy_timer(busy)
+    assert 0.9 < ratio < 1.05, ratio
