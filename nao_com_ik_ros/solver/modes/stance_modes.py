@@ -254,8 +254,9 @@ class StanceModes:
 
     @staticmethod
     def project(surface: PostureSurface, ev: StanceEvaluation, steps: int = 8) -> Optional[StanceEvaluation]:
-        """Newton steps (least norm) onto g ≤ −margin for the violated constraints, the
-        gradients taken afresh at every step (``PlantedSpace.project``); None if that fails."""
+        """Newton steps (least norm) onto g = −margin for the violated or binding
+        constraints, the gradients taken afresh at every step (``PlantedSpace.project``);
+        None if that fails."""
         return PlantedSpace(surface).project(ev, steps)
 
     # ------------------------------------------------------------------ results

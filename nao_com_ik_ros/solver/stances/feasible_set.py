@@ -111,11 +111,14 @@ class TorsoSpace:
         (kg·m, T)."""
         frames = (leg_frame(r, ankles[0], self._hyp_transposed[0], self._hips_in_pelvis[0]),
                   leg_frame(r, ankles[1], self._hyp_transposed[1], self._hips_in_pelvis[1]))
+        return Stance(r, frames, self.com_offset(r, fixed_moment), tuple(target))
+
+    def com_offset(self, r: tuple[float, ...], fixed_moment: Sequence[float]) -> Vector:
+        """R·(fixed moment)/M: the COM's part that moves with the torso (m, W)."""
         k = self.inverse_mass
         fx, fy, fz = (float(v) * k for v in fixed_moment)
-        offset = (r[0] * fx + r[1] * fy + r[2] * fz, r[3] * fx + r[4] * fy + r[5] * fz,
-                  r[6] * fx + r[7] * fy + r[8] * fz)
-        return Stance(r, frames, offset, tuple(target))
+        return (r[0] * fx + r[1] * fy + r[2] * fz, r[3] * fx + r[4] * fy + r[5] * fz,
+                r[6] * fx + r[7] * fy + r[8] * fz)
 
     def legs_at(self, stance: Stance, p: Vector) -> tuple[LegSolution, LegSolution]:
         px, py, pz = p

@@ -24,7 +24,7 @@ import numpy as np
 
 from ...kinematics.rotations import yaw_turned
 from ..legs.leg_linearisation import linearise_legs, smooth_limits
-from .feasible_set import (LIMIT_MARGIN, REACH_MARGIN, Linearisation, Stance, constraints_to_restore,
+from .feasible_set import (LIMIT_MARGIN, REACH_MARGIN, Linearisation, constraints_to_restore,
                            correct_point, least_norm_step, project_point, retract)
 from .planted_surface import PostureSurface
 from .stance_postures import StanceEvaluation, StancePostures
@@ -74,14 +74,7 @@ class PlantedSpace:
     def sampling_stance(self, ps: StancePostures, ev: StanceEvaluation) -> tuple:
         """The free-feet stance of ``ev``'s torso yaw and h, whose joint-space samples
         (``stance_feasibility``) seed restarts: (its TorsoSpace, its Stance)."""
-        r = yaw_turned(ps.r0, math.cos(ev.psi), math.sin(ev.psi))
-        frames, (qx, qy, qz) = ps._frames(r, ev.hyp)
-        fx, fy, fz = ps.fixed_moment
-        fx, fy, fz = fx + qx, fy + qy, fz + qz
-        k = 1.0 / ps.sm.mass
-        offset = ((r[0] * fx + r[1] * fy + r[2] * fz) * k, (r[3] * fx + r[4] * fy + r[5] * fz) * k,
-                  (r[6] * fx + r[7] * fy + r[8] * fz) * k)
-        return ps.sm.space, Stance(r, frames, offset, ps.target)
+        return ps.sm.space, ps.free_stance(ev.psi, ev.hyp)
 
     # ------------------------------------------------------------------ first-order model
 

@@ -25,7 +25,7 @@ from ...kinematics.forward_kinematics import body_poses, com_in_torso, mass_mome
 from ...kinematics.rotations import rpy_entries, yaw_turned
 from ...model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES, NaoModel
 from ..legs.leg_kinematics import LegBodies, LegFrame, LegSolution, leg_frame
-from .feasible_set import TorsoSpace
+from .feasible_set import Stance, TorsoSpace
 from .validation import upper_body_angles
 
 #: The nominal bent-knee stance (rad), as the paper's solver's.
@@ -190,6 +190,14 @@ class StancePostures:
         per_leg, moment = self._pelvis(h)
         return (leg_frame(r, self.ankles[0], per_leg[0][0], per_leg[0][1]),
                 leg_frame(r, self.ankles[1], per_leg[1][0], per_leg[1][1])), moment
+
+    def free_stance(self, psi: float, h: float) -> Stance:
+        """The free-feet stance of the torso yaw ψ and ``HipYawPitch`` h: the legs' frames
+        there and the COM offset of everything but the legs (the pelvis bodies at h)."""
+        r = yaw_turned(self.r0, math.cos(psi), math.sin(psi))
+        frames, pelvis = self._frames(r, h)
+        moment = tuple(f + q for f, q in zip(self.fixed_moment, pelvis))
+        return Stance(r, frames, self.sm.space.com_offset(r, moment), self.target)
 
     def evaluate(self, u: Sequence[float]) -> StanceEvaluation:
         px, py, pz, psi, h = u
