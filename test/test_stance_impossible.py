@@ -11,7 +11,6 @@ import pytest
 
 from nao_com_ik_ros import ComIkSolver, InfeasibleStanceError, InvalidInputError
 from nao_com_ik_ros.kinematics.rotations import rpy_entries
-from nao_com_ik_ros.solver.legs.leg_kinematics import leg_frame
 from nao_com_ik_ros.solver.verdicts.stance_mode_feasibility import StanceGeometry
 from nao_com_ik_ros.solver.stances.stance_postures import StancePostures
 from nao_com_ik_ros.solver.stances.stance_spec import stance_spec
@@ -37,13 +36,12 @@ def _random_postures(rng: np.random.Generator, count: int):
         roll, pitch = (rng.uniform(-math.pi, math.pi, 2) if rng.random() < 0.5 else rng.normal(0.0, 0.4, 2)).tolist()
         psi = float(rng.uniform(-math.pi, math.pi))
         h = float(rng.uniform(SM.hyp_lower, SM.hyp_upper)) if planted else SOLVER.hip_yaw_pitch
-        probe = StancePostures(SM, roll, pitch, ((0.0, 0.0, 0.0), (0.0, -0.1, 0.0)), (0.0, 0.0),
+        probe = StancePostures(SM, roll, pitch, ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0)), (0.0, 0.0),
                                SM.fixed_moment(None), (0.0, 0.0, 0.0))
-        rotation = rpy_entries(roll, pitch, psi)
-        per_leg, _ = probe._pelvis(h)
+        frames, _ = probe._frames(rpy_entries(roll, pitch, psi), h)  # both ankles at W's origin
         places = []
-        for leg, (hyp_t, hip) in zip(legs, per_leg):
-            frame = leg_frame(rotation, (0.0, 0.0, 0.0), hyp_t, hip)
+        for leg, frame in zip(legs, frames):
+            hip = [-v for v in frame.q]  # the hip in P: the ankle at W's origin is at q = −hip
             lo, hi = leg.lower, leg.upper
 
             def pick(j: int) -> float:

@@ -77,8 +77,7 @@ class LegBodies:
         )
 
 
-@dataclass(frozen=True, slots=True)
-class LegFrame:
+class LegFrame(NamedTuple):
     """One leg's constants for one solve (torso orientation, ankle place, HipYawPitch).
 
     ``m`` is W→P (row-major, 9 entries), ``q`` the ankle in P when the torso origin is at

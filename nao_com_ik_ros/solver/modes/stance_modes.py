@@ -55,7 +55,7 @@ from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, Sequence
 import numpy as np
 
 from ...exceptions import InfeasibleStanceError
-from ...kinematics.rotations import rpy_entries
+from ...kinematics.rotations import rpy_entries, yaw_turned
 from ..iteration.outer_iteration import OutOfTime, Run
 from ..iteration.search import search
 from ..iteration.torso_update import placement_for_stance
@@ -151,6 +151,9 @@ class StanceModes:
         except TypeError:
             size = 0
         if size == 2:
+            roll, pitch = torso_rpy
+            if type(roll) is float and type(pitch) is float and math.isfinite(roll + pitch):
+                return (roll, pitch, 0.0), False  # the common case, checked without a list
             roll, pitch = finite_vector("torso_rpy", list(torso_rpy) + [0.0], 3)[:2]
             return (roll, pitch, 0.0), False
         return finite_vector("torso_rpy", torso_rpy, 3), True
@@ -164,7 +167,7 @@ class StanceModes:
         """Starting torso position, (ψ, h) guess and H (None: the nominal one)."""
         if initial is None:
             # eq. 8 from the nominal posture, with the legs' response to where the ankles are
-            r = rpy_entries(ps.roll, ps.pitch, psi0)
+            r = yaw_turned(ps.r0, math.cos(psi0), math.sin(psi0))
             return placement_for_stance(r, self.sm.nominal_com_in_torso, self.sm.nominal_ankles, self.nominal_h,
                                         ps.ankles, goal), (psi0, 0.0), None
         if isinstance(initial, ComIkResult):
@@ -269,7 +272,6 @@ class StanceModes:
                   SolveStatus.UNREACHABLE if run.stalled else SolveStatus.MAX_ITERATIONS)
         joints = ps.joint_positions(best)
         solved_rpy = (rpy[0], rpy[1], best.psi)
-        history = [math.dist(c, target) for c in run.history]
         solver = self.solver
 
         def explain() -> Explanation:
@@ -277,7 +279,7 @@ class StanceModes:
             described = "; ".join(solver.describe_binding(b, joints) for b in bindings)
             return Explanation(reason=outcome_reason(status, error, run.passes, described), foot_yaw=best.yaw,
                                binding_joint=bindings[0] if bindings else None,
-                               error_history=history)  # the best error after each pass
+                               error_history=[math.dist(c, target) for c in run.history])  # after each pass
 
         return StanceResult(
             status=status, joint_positions=joints, com_error=error, com=np.array(best.com),

@@ -111,7 +111,7 @@ class StanceModel:
             pelvis += leg.pelvis_mass * np.array([o_ + e_c, c_ - e_c, np.cross(n, c_)])
         self.pelvis_terms = tuple(tuple(row.tolist()) for row in pelvis)
         zero_moment = tuple((pelvis[0] + pelvis[1]).tolist())
-        self.pelvis_at_zero = ([(None, o) for o in self.hip_origins], zero_moment)
+        self.pelvis_moment_at_zero = zero_moment
         self._zero_moment = self.fixed_moment(None)
         q = {}
         for side in "LR":
@@ -156,40 +156,46 @@ class StancePostures:
                  target: Sequence[float], yaw_guess: Optional[float] = None) -> None:
         self.sm = sm
         self.roll, self.pitch = roll, pitch
-        self.ankles = ankles if all(type(v) is float for a in ankles for v in a) else tuple(
+        (a0, a1, a2), (b0, b1, b2) = ankles
+        self.ankles = ankles if (type(a0) is float and type(a1) is float and type(a2) is float and type(b0) is float
+                                 and type(b1) is float and type(b2) is float) else tuple(
             tuple(float(v) for v in a) for a in ankles)
         self.yaw_targets = yaw_targets
         self.yaw_guess = 0.5 * (yaw_targets[0] + yaw_targets[1]) if yaw_guess is None else yaw_guess
         self.fixed_moment = fixed_moment
-        self.target = target if type(target) is tuple and all(type(v) is float for v in target) else tuple(
-            float(v) for v in target)
+        t0, t1, t2 = target
+        self.target = target if (type(target) is tuple and type(t0) is float and type(t1) is float
+                                 and type(t2) is float) else (float(t0), float(t1), float(t2))
         #: R = Rz(ψ)·R₀: R₀'s entries, the torso's roll and pitch
         self.r0 = rpy_entries(roll, pitch, 0.0)
 
-    def _pelvis(self, h: float) -> tuple:
-        """Per leg (HipYawPitch T→P as 9 floats or None, hip in P), and the pelvis bodies'
-        moment (torso frame) at h."""
+    def _frames(self, r: tuple[float, ...], h: float) -> tuple[tuple[LegFrame, LegFrame], tuple[float, float, float]]:
+        """Both legs' frames at torso rotation ``r`` (T→W) and HipYawPitch h, and the pelvis
+        bodies' moment (torso frame): ``leg_frame`` with each leg's T→P rotation R(−h) and
+        hip in P written out, one pass for both legs (every posture looked at needs them)."""
+        r0, r1, r2, r3, r4, r5, r6, r7, r8 = r
+        sm = self.sm
         if h == 0.0:
-            return self.sm.pelvis_at_zero
+            return (leg_frame(r, self.ankles[0], None, sm.hip_origins[0]),
+                    leg_frame(r, self.ankles[1], None, sm.hip_origins[1])), sm.pelvis_moment_at_zero
         c, s = math.cos(h), math.sin(h)
         v = 1.0 - c
-        per_leg = []
-        for (nn, cross), (e_o, a_o, b_o) in zip(self.sm.axis_terms, self.sm.hip_terms):
-            # Rᵀ = R(−h) = c·I − s·[n]× + (1 − c)·n·nᵀ, row-major
-            rt = (c + v * nn[0], s * cross[0] + v * nn[1], s * cross[1] + v * nn[2],
-                  s * cross[2] + v * nn[3], c + v * nn[4], s * cross[3] + v * nn[5],
-                  s * cross[4] + v * nn[6], s * cross[5] + v * nn[7], c + v * nn[8])
-            per_leg.append((rt, (e_o[0] + c * a_o[0] - s * b_o[0], e_o[1] + c * a_o[1] - s * b_o[1],
-                                 e_o[2] + c * a_o[2] - s * b_o[2])))
-        e, a, b = self.sm.pelvis_terms
-        moment = (e[0] + c * a[0] + s * b[0], e[1] + c * a[1] + s * b[1], e[2] + c * a[2] + s * b[2])
-        return per_leg, moment
-
-    def _frames(self, r: tuple[float, ...], h: float) -> tuple[tuple[LegFrame, LegFrame], tuple[float, float, float]]:
-        """Both legs' frames at torso rotation ``r`` and HipYawPitch h, and the pelvis bodies' moment."""
-        per_leg, moment = self._pelvis(h)
-        return (leg_frame(r, self.ankles[0], per_leg[0][0], per_leg[0][1]),
-                leg_frame(r, self.ankles[1], per_leg[1][0], per_leg[1][1])), moment
+        frames = []
+        for (nn, cross), (e_o, a_o, b_o), (ax, ay, az) in zip(sm.axis_terms, sm.hip_terms, self.ankles):
+            # Rᵀ(h) = c·I − s·[n]× + (1 − c)·n·nᵀ (T→P, row-major), then M = Rᵀ(h)·Rᵀ (W→P)
+            h0, h1, h2 = c + v * nn[0], s * cross[0] + v * nn[1], s * cross[1] + v * nn[2]
+            h3, h4, h5 = s * cross[2] + v * nn[3], c + v * nn[4], s * cross[3] + v * nn[5]
+            h6, h7, h8 = s * cross[4] + v * nn[6], s * cross[5] + v * nn[7], c + v * nn[8]
+            m = (h0 * r0 + h1 * r1 + h2 * r2, h0 * r3 + h1 * r4 + h2 * r5, h0 * r6 + h1 * r7 + h2 * r8,
+                 h3 * r0 + h4 * r1 + h5 * r2, h3 * r3 + h4 * r4 + h5 * r5, h3 * r6 + h4 * r7 + h5 * r8,
+                 h6 * r0 + h7 * r1 + h8 * r2, h6 * r3 + h7 * r4 + h8 * r5, h6 * r6 + h7 * r7 + h8 * r8)
+            q = (m[0] * ax + m[1] * ay + m[2] * az - (e_o[0] + c * a_o[0] - s * b_o[0]),
+                 m[3] * ax + m[4] * ay + m[5] * az - (e_o[1] + c * a_o[1] - s * b_o[1]),
+                 m[6] * ax + m[7] * ay + m[8] * az - (e_o[2] + c * a_o[2] - s * b_o[2]))
+            frames.append(LegFrame(m, q, (m[2], m[5], m[8])))
+        e, a, b = sm.pelvis_terms
+        return (frames[0], frames[1]), (e[0] + c * a[0] + s * b[0], e[1] + c * a[1] + s * b[1],
+                                        e[2] + c * a[2] + s * b[2])
 
     def free_stance(self, psi: float, h: float) -> Stance:
         """The free-feet stance of the torso yaw ψ and ``HipYawPitch`` h: the legs' frames
