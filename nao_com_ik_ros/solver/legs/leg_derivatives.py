@@ -37,7 +37,8 @@ _MIN_SIN_KNEE = 1e-3  #: sin(knee) floor: the knee-limit gradients stay finite a
 def scalar_leg_gradients(b: LegBodies) -> Callable[..., LegGradients]:
     """The derivatives of one leg's constraints and mass moment at a torso position, on
     Python floats, the leg's constants bound once (like ``scalar_leg_solver``); with
-    ``moment=False`` the constraints' alone (the moment's two parts left empty)."""
+    ``moment=False`` the constraints' alone (the moment's two parts left empty; with an
+    ``axis``, the constraints' ∂/∂h too)."""
     l1, l2 = b.thigh, b.tibia
     l1l2 = l1 * l2
     lo, hi = b.lower, b.upper
@@ -95,7 +96,11 @@ def scalar_leg_gradients(b: LegBodies) -> Callable[..., LegGradients]:
                  [dg2 * gs[0] - c_lo * gpt[0], dg2 * gs[1] - c_lo * gpt[1], dg2 * gs[2] - c_lo * gpt[2]],
                  [-dar * gr[0], -dar * gr[1], -dar * gr[2]]]
         if not moment:
-            return upper, lower, list(gs), [], []
+            if axis is None:
+                return upper, lower, list(gs), [], []
+            h_upper, h_lower, _ = by_h(axis, x, y, z, w2, rho, s2, n0, n1, n2, ny, nz, ca, sa, cr,
+                                       (e_hi, e_lo, c_hi, c_lo))
+            return upper, lower, list(gs), [], [], (h_upper, h_lower, None)
 
         # the mass moment h (hip-roll frame, ``leg_kinematics``) term by term: with
         # pitch = θ − β(s) and pitch + knee = θ + γ(s), each component of h in P is
@@ -133,19 +138,9 @@ def scalar_leg_gradients(b: LegBodies) -> Callable[..., LegGradients]:
             along_s.append(u0 * a_s[0] + u1 * a_s[1] + u2 * a_s[2])
         if axis is None:
             return upper, lower, list(gs), rows, along_s
-        # ∂/∂h, HipYawPitch turning P about ``axis`` (a, in P) with the torso and the ankle
-        # held: v turns by −a × v and W's vertical by −a × n (s, the knee, the reach stay)
+        h_upper, h_lower, (dx, dy, dz, droll, drho, dtheta, dny, dphi_h) = by_h(
+            axis, x, y, z, w2, rho, s2, n0, n1, n2, ny, nz, ca, sa, cr, (e_hi, e_lo, c_hi, c_lo))
         e0, e1, e2 = axis
-        dx, dy, dz = e2 * y - e1 * z, e0 * z - e2 * x, e1 * x - e0 * y
-        dn0, dn1, dn2 = e2 * n1 - e1 * n2, e0 * n2 - e2 * n0, e1 * n0 - e0 * n1
-        droll = (y * dz - z * dy) / w2
-        drho = (y * dy + z * dz) / rho
-        dtheta = (x * drho - rho * dx) / s2
-        dny = nz * droll + ca * dn1 + sa * dn2
-        dphi_h = (nz * dn0 - n0 * (ca * dn2 - sa * dn1 - ny * droll)) / (n0 * n0 + nz * nz)
-        dankle = dphi_h - dtheta
-        h_upper = [droll, e_hi * dtheta, 0.0, c_hi * dankle, -dny / cr]
-        h_lower = [-droll, -e_lo * dtheta, 0.0, -c_lo * dankle, dny / cr]
         # the moment in P: θ's share, the turn with the roll, φ's and the foot roll's (n_y),
         # the ankle mass's; in W, Mᵀ·(that + a × h_P) (M turns with h too)
         fz_ny, fy_ny = -f1 - ny * f2 / cr, f2 - ny * f1 / cr
@@ -158,5 +153,25 @@ def scalar_leg_gradients(b: LegBodies) -> Callable[..., LegGradients]:
         u_z = a_t[2] * dtheta + sa * y_e + ca * z_e + hp1 * droll + a_q[2] * drho + e0 * hp1 - e1 * hp0
         turned = (m0 * u_x + m3 * u_y + m6 * u_z, m1 * u_x + m4 * u_y + m7 * u_z, m2 * u_x + m5 * u_y + m8 * u_z)
         return upper, lower, list(gs), rows, along_s, (h_upper, h_lower, turned)
+
+    def by_h(axis: tuple[float, float, float], x: float, y: float, z: float, w2: float, rho: float, s2: float,
+             n0: float, n1: float, n2: float, ny: float, nz: float, ca: float, sa: float, cr: float,
+             pitch_factors: tuple[float, float, float, float]) -> tuple:
+        """∂/∂h of the constraints (5 upper, 5 lower), HipYawPitch turning P about ``axis``
+        (a, in P) with the torso and the ankle held: v turns by −a × v and W's vertical by
+        −a × n (s, the knee, the reach stay); and the intermediate derivatives the moment's needs."""
+        e0, e1, e2 = axis
+        e_hi, e_lo, c_hi, c_lo = pitch_factors
+        dx, dy, dz = e2 * y - e1 * z, e0 * z - e2 * x, e1 * x - e0 * y
+        dn0, dn1, dn2 = e2 * n1 - e1 * n2, e0 * n2 - e2 * n0, e1 * n0 - e0 * n1
+        droll = (y * dz - z * dy) / w2
+        drho = (y * dy + z * dz) / rho
+        dtheta = (x * drho - rho * dx) / s2
+        dny = nz * droll + ca * dn1 + sa * dn2
+        dphi_h = (nz * dn0 - n0 * (ca * dn2 - sa * dn1 - ny * droll)) / (n0 * n0 + nz * nz)
+        dankle = dphi_h - dtheta
+        return ([droll, e_hi * dtheta, 0.0, c_hi * dankle, -dny / cr],
+                [-droll, -e_lo * dtheta, 0.0, -c_lo * dankle, dny / cr],
+                (dx, dy, dz, droll, drho, dtheta, dny, dphi_h))
 
     return gradients

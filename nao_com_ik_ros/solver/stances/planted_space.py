@@ -121,12 +121,36 @@ class PlantedSpace:
         constraints along ``gradients`` (None: taken here), TorsoSpace's step; None where undefined."""
         g = limits(ps, ev)
         picked = constraints_to_restore(g, _MARGINS)
-        rows = self.linearise(ps, ev).gradients if gradients is None else gradients
-        step = least_norm_step(g, _MARGINS, picked, [rows[i] for i in picked])
+        rows = self._rows(ps, ev, picked) if gradients is None else [gradients[i] for i in picked]
+        step = least_norm_step(g, _MARGINS, picked, rows)
         if step is None:
             return None
         p = ev.p
         return self.evaluate(ps, (p[0] - step[0], p[1] - step[1], p[2] - step[2]), near=ev)
+
+    def _rows(self, ps: StancePostures, ev: StanceEvaluation, picked: list[int]) -> list[list[float]]:
+        """The gradients in p of the ``picked`` constraints alone (:meth:`linearise`'s rows,
+        without the COM's and the other leg's): a step back into the feasible set needs no more."""
+        sm, p = ps.sm, ev.p
+        s = self.surface.sensitivity_at(ev)
+        legs = {}
+        for leg in {(i % 10) // 5 if i < 20 else i - 20 for i in picked if i < 22}:
+            up, lo, normal, _, _, (h_up, h_lo, _) = sm.leg_gradients[leg](ev.frames[leg], p, ev.legs[leg], False,
+                                                                         sm.axes[leg])
+            legs[leg] = (up + lo, h_up + h_lo, normal)
+        rows = []
+        for i in picked:
+            if i >= 22:  # h's own limits
+                base, by_psi, by_h = (0.0, 0.0, 0.0), 0.0, 1.0 if i == 22 else -1.0
+            else:
+                leg = (i % 10) // 5 if i < 20 else i - 20
+                limit_rows, h_rows, normal = legs[leg]
+                k = 5 * (i // 10) + i % 5  # the leg's upper limits, then its lower ones
+                base, by_h = (normal, 0.0) if i >= 20 else (limit_rows[k], h_rows[k])
+                ankle = ps.ankles[leg]  # the torso turning about W's z: a shift e_z × (A − p)
+                by_psi = -base[0] * (ankle[1] - p[1]) + base[1] * (ankle[0] - p[0])
+            rows.append([base[k] + by_psi * s[k] + by_h * s[3 + k] for k in range(3)])
+        return rows
 
     def correct(self, ps: StancePostures, ev: StanceEvaluation, gradients: list[list[float]],
                 steps: int = 5) -> Optional[StanceEvaluation]:

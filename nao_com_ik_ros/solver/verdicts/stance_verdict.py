@@ -29,7 +29,10 @@ nor the nominal torso position is a posture; ``_blame`` asks for its variants):
 Anything else is undecided (``Verdict(None, None, near=…)``): the caller projects from
 its tries, then from the nearest samples, then takes a closer look (:meth:`closer_look`:
 finer grids, zoomed in, and projections from its nearest samples); only
-when all of that fails is the stance refused.
+when all of that fails is the stance refused. Over 12,000 random requests (seeds 79–81,
+``stance_refusal_check.random_request``) the closer look's planted grid
+(:data:`CLOSER_PLANTED`) rescues as many undecided stances (7) as one more than three times
+as dense, in a third of the time (7 ms against 20).
 """
 from __future__ import annotations
 
@@ -47,7 +50,7 @@ from .stance_witness import REFINE_LEVELS, Candidate, PostureSampler
 # FAR_REFINED the same after zooming in (measured: module doc); NEAR_STARTS: an undecided
 # stance's least violating samples handed back as starts for projections. The free-feet
 # check (``stance_feasibility``) looks closer by the same thresholds.
-CLOSER_FREE, CLOSER_PLANTED = (17, 13, 9), (13, 10, 6, 30)  #: the closer look's grids
+CLOSER_FREE, CLOSER_PLANTED = (17, 13, 9), (9, 7, 5, 20)  #: the closer look's grids (measured: module doc)
 CLOSER_STARTS = 10  #: the closer look's least violating grid samples handed back as starts
 NEAR_STEPS = 8  #: projection steps from each of those starts
 
