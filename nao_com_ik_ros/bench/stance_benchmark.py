@@ -210,8 +210,8 @@ def run_stance_benchmark(model: str = "v40", targets: int = 200, seed: int = 1, 
 def _batch_figures(solver, rows: dict, size: int = 2000) -> dict:
     """Each kind's targets tiled to ``size`` rows and solved by one ``solve_batch`` (other
     ankle, other foot's yaw and, single support, the support per row), best of
-    :data:`_BATCH_REPEATS`."""
-    rates = {}
+    :data:`_BATCH_REPEATS`, the kinds taking turns (the machine's speed drifts alike for all)."""
+    requests = {}
     for kind in KINDS:
         ts = [rows[kind][i % len(rows[kind])] for i in range(size)]
         args = (np.array([t.com for t in ts]), np.array([t.torso_rpy for t in ts]))
@@ -222,12 +222,14 @@ def _batch_figures(solver, rows: dict, size: int = 2000) -> dict:
             kw = dict(feet="planted", support=[t.spec.support for t in ts],
                       other_foot_yaw=np.array([t.spec.other_foot_yaw for t in ts]),
                       other_ankle=np.array([t.spec.other_ankle for t in ts]))
-        best = math.inf
-        for _ in range(_BATCH_REPEATS):
+        requests[kind] = (args, kw)
+    best = dict.fromkeys(KINDS, math.inf)
+    for _ in range(_BATCH_REPEATS):
+        for kind, (args, kw) in requests.items():
             start = time.perf_counter()
             solver.solve_batch(*args, **kw)
-            best = min(best, time.perf_counter() - start)
-        rates[kind] = {"solves_per_s": size / best}
+            best[kind] = min(best[kind], time.perf_counter() - start)
+    rates = {kind: {"solves_per_s": size / best[kind]} for kind in KINDS}
     base = rates["paper"]["solves_per_s"]
     shares = "; ".join(f"{kind} {r['solves_per_s']:,.0f}/s ({r['solves_per_s'] / base * 100:.1f} % of the paper "
                        f"mode's)" for kind, r in rates.items())
