@@ -170,10 +170,9 @@ class StancePostures:
         self.r0 = rpy_entries(roll, pitch, 0.0)
 
     def _frames(self, r: tuple[float, ...], h: float) -> tuple[tuple[LegFrame, LegFrame], tuple[float, float, float]]:
-        """Both legs' frames at torso rotation ``r`` (T→W) and HipYawPitch h, and the pelvis
-        bodies' moment (torso frame): ``leg_frame`` with each leg's T→P rotation R(−h) and
-        hip in P written out, one pass for both legs (every posture looked at needs them)."""
-        r0, r1, r2, r3, r4, r5, r6, r7, r8 = r
+        """Both legs' frames at torso rotation ``r`` (T→W) and HipYawPitch h (``leg_frame``,
+        each leg's T→P rotation R(−h) and hip in P written out), and the pelvis bodies'
+        moment (torso frame)."""
         sm = self.sm
         if h == 0.0:
             return (leg_frame(r, self.ankles[0], None, sm.hip_origins[0]),
@@ -181,18 +180,13 @@ class StancePostures:
         c, s = math.cos(h), math.sin(h)
         v = 1.0 - c
         frames = []
-        for (nn, cross), (e_o, a_o, b_o), (ax, ay, az) in zip(sm.axis_terms, sm.hip_terms, self.ankles):
-            # Rᵀ(h) = c·I − s·[n]× + (1 − c)·n·nᵀ (T→P, row-major), then M = Rᵀ(h)·Rᵀ (W→P)
-            h0, h1, h2 = c + v * nn[0], s * cross[0] + v * nn[1], s * cross[1] + v * nn[2]
-            h3, h4, h5 = s * cross[2] + v * nn[3], c + v * nn[4], s * cross[3] + v * nn[5]
-            h6, h7, h8 = s * cross[4] + v * nn[6], s * cross[5] + v * nn[7], c + v * nn[8]
-            m = (h0 * r0 + h1 * r1 + h2 * r2, h0 * r3 + h1 * r4 + h2 * r5, h0 * r6 + h1 * r7 + h2 * r8,
-                 h3 * r0 + h4 * r1 + h5 * r2, h3 * r3 + h4 * r4 + h5 * r5, h3 * r6 + h4 * r7 + h5 * r8,
-                 h6 * r0 + h7 * r1 + h8 * r2, h6 * r3 + h7 * r4 + h8 * r5, h6 * r6 + h7 * r7 + h8 * r8)
-            q = (m[0] * ax + m[1] * ay + m[2] * az - (e_o[0] + c * a_o[0] - s * b_o[0]),
-                 m[3] * ax + m[4] * ay + m[5] * az - (e_o[1] + c * a_o[1] - s * b_o[1]),
-                 m[6] * ax + m[7] * ay + m[8] * az - (e_o[2] + c * a_o[2] - s * b_o[2]))
-            frames.append(LegFrame(m, q, (m[2], m[5], m[8])))
+        for (nn, cross), (e_o, a_o, b_o), ankle in zip(sm.axis_terms, sm.hip_terms, self.ankles):
+            # R(−h) = c·I − s·[n]× + (1 − c)·n·nᵀ, row-major (Rodrigues, eq. 3)
+            rt = (c + v * nn[0], s * cross[0] + v * nn[1], s * cross[1] + v * nn[2],
+                  s * cross[2] + v * nn[3], c + v * nn[4], s * cross[3] + v * nn[5],
+                  s * cross[4] + v * nn[6], s * cross[5] + v * nn[7], c + v * nn[8])
+            hip = (e_o[0] + c * a_o[0] - s * b_o[0], e_o[1] + c * a_o[1] - s * b_o[1], e_o[2] + c * a_o[2] - s * b_o[2])
+            frames.append(leg_frame(r, ankle, rt, hip))
         e, a, b = sm.pelvis_terms
         return (frames[0], frames[1]), (e[0] + c * a[0] + s * b[0], e[1] + c * a[1] + s * b[1],
                                         e[2] + c * a[2] + s * b[2])

@@ -59,7 +59,6 @@ _P_ROLLS, _P_KNEES, _P_FRACTIONS, _P_HYPS = 7, 5, 4, 10  #: planted: the same, a
 _INSET = 1e-6  #: rad kept inside each bound by the samples
 _REACH_LEVER = 0.1  #: m: a leg out of reach by this much misses by 1 rad
 _MARGIN = 1e-4  #: rad (m of reach) a sample keeps inside every limit: the exact check moves it a little
-_YAW_KEEP = 1e-5  #: rad: a planted sample's yaw error after its secant steps, for the exact check
 _CANDIDATES = 3  #: planted crossings handed to the exact check, least violated first
 _REFINED = 3  #: samples :meth:`PostureSampler.refine` zooms in on
 _SHRINK = 3.0  #: how much finer each level of :meth:`PostureSampler.refine` samples
