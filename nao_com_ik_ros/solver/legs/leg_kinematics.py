@@ -184,6 +184,16 @@ def solve_leg(b: LegBodies, f: LegFrame, px: Any, py: Any, pz: Any, ops: Any) ->
     return LegSolution(roll, pitch, knee, ankle_pitch, ankle_roll, reach_excess, moment)
 
 
+def foot_yaw(f: LegFrame, sol: LegSolution, ops: Any) -> Any:
+    """Yaw of the flat sole about W's z (rad): the foot's x axis Mᵀ·Rx(roll)·Ry(φ)·e_x in W,
+    φ = hip pitch + knee + ankle pitch (what the closed form leaves over)."""
+    phi = sol.pitch + sol.knee + sol.ankle_pitch
+    ca, sa, cp, sp = ops.cos(sol.roll), ops.sin(sol.roll), ops.cos(phi), ops.sin(phi)
+    m = f.m
+    v0, v1, v2 = cp, sa * sp, -ca * sp
+    return ops.atan2(m[1] * v0 + m[4] * v1 + m[7] * v2, m[0] * v0 + m[3] * v1 + m[6] * v2)
+
+
 def leg_angles(b: LegBodies, f: LegFrame, px: Any, py: Any, pz: Any, ops: Any) -> tuple[Any, ...]:
     """The five angles and the reach excess of :func:`solve_leg` without the mass moment:
     the same closed form, for feasibility checks on many torso positions at once."""

@@ -35,7 +35,8 @@ from ...model import LEG_JOINT_NAMES, MODEL_VERSIONS, UPPER_BODY_JOINT_NAMES, Na
 from ..iteration.outer_iteration import Run
 from ..iteration.search import search
 from ..iteration.torso_update import placement_for_stance
-from ..legs.leg_kinematics import LegBodies, LegFrame, LegSolution
+from ..legs.leg_kinematics import LegBodies, foot_yaw
+from ..numerics.array_ops import SCALAR
 from ..results.result_types import ComIkResult, Explanation, InitialGuess, SolveStatus, outcome_reason
 from ..results.stance_results import StanceResult
 from ..stances.feasible_set import Stance, TorsoSpace, Vector
@@ -375,7 +376,7 @@ class PaperMode:
             bindings = space.bindings(best, at_least_one=status is SolveStatus.UNREACHABLE)
             return Explanation(
                 reason=self._reason(run, status, error, bindings),
-                foot_yaw=(_foot_yaw(stance.frames[0], left), _foot_yaw(stance.frames[1], right)),
+                foot_yaw=(foot_yaw(stance.frames[0], left, SCALAR), foot_yaw(stance.frames[1], right, SCALAR)),
                 binding_joint=bindings[0] if bindings else None,
                 error_history=[math.hypot(tx - c[0], ty - c[1], tz - c[2]) for c in run.history])
 
@@ -398,15 +399,6 @@ class PaperMode:
             angles.update(zip(leg.names, sol[:5]))
         described = "; ".join(self.describe_binding(b, angles) for b in bindings)
         return outcome_reason(status, error, run.passes, described)
-
-
-def _foot_yaw(frame: LegFrame, sol: LegSolution) -> float:
-    """Yaw of the sole about W's z: the foot's x axis Mᵀ·Rx(roll)·Ry(φ)·e_x in W."""
-    phi = sol.pitch + sol.knee + sol.ankle_pitch
-    ca, sa, cp, sp = math.cos(sol.roll), math.sin(sol.roll), math.cos(phi), math.sin(phi)
-    m = frame.m
-    v = (cp, sa * sp, -ca * sp)
-    return math.atan2(m[1] * v[0] + m[4] * v[1] + m[7] * v[2], m[0] * v[0] + m[3] * v[1] + m[6] * v[2])
 
 
 def _within_reach_of_numbers(target: Vector) -> Vector:

@@ -17,14 +17,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Mapping, Optional, Sequence
+from typing import Any, Mapping, Optional, Sequence
 
 import numpy as np
 
 from ...kinematics.forward_kinematics import body_poses, com_in_torso, mass_moment
 from ...kinematics.rotations import rpy_entries, yaw_turned
 from ...model import LEG_JOINT_NAMES, UPPER_BODY_JOINT_NAMES, NaoModel
-from ..legs.leg_kinematics import LegBodies, LegFrame, LegSolution, leg_frame
+from ..legs.leg_kinematics import LegBodies, LegFrame, LegSolution, foot_yaw, leg_frame
+from ..numerics.array_ops import SCALAR
 from .feasible_set import Stance, TorsoSpace
 from .validation import upper_body_angles
 
@@ -32,13 +33,17 @@ from .validation import upper_body_angles
 NOMINAL_HIP_PITCH, NOMINAL_KNEE, NOMINAL_ANKLE_PITCH = -0.45, 0.9, -0.45
 
 
-def foot_yaw(frame: LegFrame, sol: LegSolution) -> float:
-    """Yaw of the sole about W's z: the foot's x axis Mᵀ·Rx(roll)·Ry(φ)·e_x in W."""
-    phi = sol.pitch + sol.knee + sol.ankle_pitch
-    ca, sa, cp, sp = math.cos(sol.roll), math.sin(sol.roll), math.cos(phi), math.sin(phi)
-    m = frame.m
-    v0, v1, v2 = cp, sa * sp, -ca * sp
-    return math.atan2(m[1] * v0 + m[4] * v1 + m[7] * v2, m[0] * v0 + m[3] * v1 + m[6] * v2)
+def whole_body_com(px: Any, py: Any, pz: Any, r: Sequence, fixed: Sequence, pelvis: Sequence,
+                   legs: Sequence[LegSolution], mass: float) -> tuple:
+    """X_c = p + (R·(fixed + pelvis moment) + Σ leg moments)/M (m, W): the torso at p with
+    rotation ``r`` (9 entries), the moments of the bodies moving with the torso and of the
+    pelvis bodies (torso frame), the legs' (W); floats, or arrays of rows alike."""
+    fx, fy, fz = fixed[0] + pelvis[0], fixed[1] + pelvis[1], fixed[2] + pelvis[2]
+    k = 1.0 / mass
+    (lx, ly, lz), (rx, ry, rz) = legs[0].moment, legs[1].moment
+    return (px + (r[0] * fx + r[1] * fy + r[2] * fz + lx + rx) * k,
+            py + (r[3] * fx + r[4] * fy + r[5] * fz + ly + ry) * k,
+            pz + (r[6] * fx + r[7] * fy + r[8] * fz + lz + rz) * k)
 
 
 def wrap(a: float) -> float:
@@ -126,6 +131,23 @@ class StanceModel:
         self.nominal_hip_height = (legs.thigh_length * math.cos(NOMINAL_HIP_PITCH)
                                    + legs.tibia_length * math.cos(NOMINAL_HIP_PITCH + NOMINAL_KNEE))
 
+    def leg_frames(self, r: Sequence, ankles: Sequence[Sequence], c: Any, s: Any) -> tuple[tuple[LegFrame, LegFrame], tuple]:
+        """Both legs' frames (``leg_frame``) at torso rotation ``r`` (T→W, 9 entries) and
+        HipYawPitch h, c = cos h, s = sin h, the ankles (x, y, z) in W, and the pelvis
+        bodies' moment (torso frame): floats, or arrays of rows alike."""
+        v = 1.0 - c
+        frames = []
+        for (nn, cross), (e_o, a_o, b_o), ankle in zip(self.axis_terms, self.hip_terms, ankles):
+            # R(−h) = c·I − s·[n]× + (1 − c)·n·nᵀ (T→P, row-major; Rodrigues, eq. 3) and the hip in P
+            rt = (c + v * nn[0], s * cross[0] + v * nn[1], s * cross[1] + v * nn[2],
+                  s * cross[2] + v * nn[3], c + v * nn[4], s * cross[3] + v * nn[5],
+                  s * cross[4] + v * nn[6], s * cross[5] + v * nn[7], c + v * nn[8])
+            hip = (e_o[0] + c * a_o[0] - s * b_o[0], e_o[1] + c * a_o[1] - s * b_o[1], e_o[2] + c * a_o[2] - s * b_o[2])
+            frames.append(leg_frame(r, ankle, rt, hip))
+        e, a, b = self.pelvis_terms
+        return (frames[0], frames[1]), (e[0] + c * a[0] + s * b[0], e[1] + c * a[1] + s * b[1],
+                                        e[2] + c * a[2] + s * b[2])
+
     def fixed_moment(self, upper_body: Optional[Mapping[str, float]]) -> tuple[float, float, float]:
         """Σ m·r (torso frame) of the torso, head and arms at ``upper_body`` angles, and of the
         legs' moving mass at the hips — everything but the pelvis bodies, which turn with h."""
@@ -170,26 +192,13 @@ class StancePostures:
         self.r0 = rpy_entries(roll, pitch, 0.0)
 
     def _frames(self, r: tuple[float, ...], h: float) -> tuple[tuple[LegFrame, LegFrame], tuple[float, float, float]]:
-        """Both legs' frames at torso rotation ``r`` (T→W) and HipYawPitch h (``leg_frame``,
-        each leg's T→P rotation R(−h) and hip in P written out), and the pelvis bodies'
-        moment (torso frame)."""
+        """Both legs' frames at torso rotation ``r`` (T→W) and HipYawPitch h, and the pelvis
+        bodies' moment (torso frame): ``StanceModel.leg_frames``."""
         sm = self.sm
         if h == 0.0:
             return (leg_frame(r, self.ankles[0], None, sm.hip_origins[0]),
                     leg_frame(r, self.ankles[1], None, sm.hip_origins[1])), sm.pelvis_moment_at_zero
-        c, s = math.cos(h), math.sin(h)
-        v = 1.0 - c
-        frames = []
-        for (nn, cross), (e_o, a_o, b_o), ankle in zip(sm.axis_terms, sm.hip_terms, self.ankles):
-            # R(−h) = c·I − s·[n]× + (1 − c)·n·nᵀ, row-major (Rodrigues, eq. 3)
-            rt = (c + v * nn[0], s * cross[0] + v * nn[1], s * cross[1] + v * nn[2],
-                  s * cross[2] + v * nn[3], c + v * nn[4], s * cross[3] + v * nn[5],
-                  s * cross[4] + v * nn[6], s * cross[5] + v * nn[7], c + v * nn[8])
-            hip = (e_o[0] + c * a_o[0] - s * b_o[0], e_o[1] + c * a_o[1] - s * b_o[1], e_o[2] + c * a_o[2] - s * b_o[2])
-            frames.append(leg_frame(r, ankle, rt, hip))
-        e, a, b = sm.pelvis_terms
-        return (frames[0], frames[1]), (e[0] + c * a[0] + s * b[0], e[1] + c * a[1] + s * b[1],
-                                        e[2] + c * a[2] + s * b[2])
+        return sm.leg_frames(r, self.ankles, math.cos(h), math.sin(h))
 
     def free_stance(self, psi: float, h: float) -> Stance:
         """The free-feet stance of the torso yaw ψ and ``HipYawPitch`` h: the legs' frames
@@ -202,18 +211,12 @@ class StancePostures:
     def evaluate(self, u: Sequence[float]) -> StanceEvaluation:
         px, py, pz, psi, h = u
         r = yaw_turned(self.r0, math.cos(psi), math.sin(psi))
-        frames, (qx, qy, qz) = self._frames(r, h)
+        frames, pelvis = self._frames(r, h)
         sm = self.sm
         legs = sm.space.evaluate_at(frames, (px, py, pz))
         left, right = legs.legs
-        fx, fy, fz = self.fixed_moment
-        fx, fy, fz = fx + qx, fy + qy, fz + qz
-        k = 1.0 / sm.mass
-        (lx, ly, lz), (rx, ry, rz) = left.moment, right.moment
-        com = (px + (r[0] * fx + r[1] * fy + r[2] * fz + lx + rx) * k,
-               py + (r[3] * fx + r[4] * fy + r[5] * fz + ly + ry) * k,
-               pz + (r[6] * fx + r[7] * fy + r[8] * fz + lz + rz) * k)
-        yaw = (foot_yaw(frames[0], left), foot_yaw(frames[1], right))
+        com = whole_body_com(px, py, pz, r, self.fixed_moment, pelvis, legs.legs, sm.mass)
+        yaw = (foot_yaw(frames[0], left, SCALAR), foot_yaw(frames[1], right, SCALAR))
         violation, binding = legs.violation, ""
         # HipYawPitch's own limits, unless a leg is out of reach (its angles mean nothing then)
         if legs.binding[1] >= 0 and not sm.hyp_lower <= h <= sm.hyp_upper:
