@@ -92,9 +92,10 @@ class StanceVerdicts:
         return verdict
 
     def _quick(self, ps: StancePostures) -> Verdict:
-        """:meth:`decide` with ``quick``: the hips' proof, a free-feet witness (zoomed in on;
-        only where the pitch is 0 and the feet parallel: stance_modes' doc), the cells, and
-        for those stances the sampled check."""
+        """:meth:`decide` with ``quick``: the hips' proof, a free-feet witness (only where the
+        pitch is 0 and the feet parallel: stance_modes' doc), the cells, then for those
+        stances the free-feet samples zoomed in on and the sampled check. A proof and a
+        witness cannot both exist, so the cells come before the zooming in, which costs more."""
         g = self.geometry
         args = (ps.roll, ps.pitch, ps.ankles, ps.yaw_targets)
         self.sampler.refined = False
@@ -107,16 +108,19 @@ class StanceVerdicts:
         as_free = ps.pitch == 0.0 and ps.yaw_targets[0] == ps.yaw_targets[1]
         if as_free:
             found = self._sampled(ps, self.sampler, planted_grid=False)
-            if found is None and self.sampler.miss < self.far_miss:
-                self.sampler.refined = True
-                found = self._checked(ps, self.sampler.refine(REFINE_LEVELS))
+            if found is not None:
+                return Verdict(found, None)
+        if self.proofs:
+            why = g._cells(*args)
+            if why is not None:
+                return Verdict(None, why, True)
+        if as_free and self.sampler.miss < self.far_miss:
+            self.sampler.refined = True
+            found = self._checked(ps, self.sampler.refine(REFINE_LEVELS))
             if found is not None:
                 return Verdict(found, None)
         if not self.proofs:
             return Verdict(None, None)
-        why = g._cells(*args)
-        if why is not None:
-            return Verdict(None, why, True)
         miss, zoomed = self.sampler.miss, self.sampler.refined
         if as_free and miss >= (self.far_refined if zoomed else self.far_miss):
             return Verdict(None, f"no sample of the legs' joint spaces inside their limits comes within "
