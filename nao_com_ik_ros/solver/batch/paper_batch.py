@@ -28,12 +28,12 @@ import numpy as np
 from ...exceptions import InfeasibleStanceError, InvalidInputError
 from ...model import LEG_JOINT_NAMES
 from ..numerics.array_ops import ARRAY
-from .rows import Rows, com_of, legs_at
+from .rows import Rows, angles_at, com_of, feasible, legs_at, merge
 from .unreachable import finish
 from ..stances.feasible_set import LIMIT_MARGIN, PROBE_STEP, REACH_MARGIN
 from ..stances.sole_overlap import paper_stance_overlaps
 from ..stances.stance_spec import StanceSpec
-from ..legs.leg_kinematics import LegFrame, LegSolution, leg_angles, leg_frames, solve_leg
+from ..legs.leg_kinematics import leg_frames
 from ..results.result_types import BatchResult, SolveStatus
 from ..verdicts.stance_feasibility import stance_bindings
 from ..iteration.torso_update import broyden_update, placement_for_stance, torso_shift
@@ -62,47 +62,15 @@ def rpy_matrices(rpy: np.ndarray) -> np.ndarray:
         np.stack([-sp, cp * sr, cp * cr], -1)], -2)
 
 
-def _take(frame: LegFrame, rows: np.ndarray) -> LegFrame:
-    return LegFrame(tuple(v[rows] for v in frame.m), tuple(v[rows] for v in frame.q),
-                    tuple(v[rows] for v in frame.n))
-
-
-def _legs_at(solver: "PaperMode", frames: list[LegFrame], p: np.ndarray) -> list[LegSolution]:
-    return [solve_leg(leg, fr, p[:, 0], p[:, 1], p[:, 2], ARRAY) for leg, fr in zip(solver.legs, frames)]
-
-
-def _feasible(solver: "PaperMode", legs: list[LegSolution]) -> np.ndarray:
-    angles = np.stack([a for sol in legs for a in sol[:5]], -1)
-    return ((legs[0].reach_excess <= 0) & (legs[1].reach_excess <= 0)
-            & np.all((angles >= np.array(solver.lower)) & (angles <= np.array(solver.upper)), axis=1))
-
-
-def _merge(legs: list[LegSolution], sub: list[LegSolution], rows: np.ndarray) -> list[LegSolution]:
-    """``legs`` with the entries at ``rows`` replaced by ``sub``'s."""
-    out = []
-    for sol, new in zip(legs, sub):
-        fields = []
-        for a, b in zip(tuple(sol[:6]) + tuple(sol.moment), tuple(new[:6]) + tuple(new.moment)):
-            a = a.copy()
-            a[rows] = b
-            fields.append(a)
-        out.append(LegSolution(*fields[:6], tuple(fields[6:])))
-    return out
-
-
-def _limit_values(solver: "PaperMode", frames: list[LegFrame], p: np.ndarray) -> np.ndarray:
+def _limit_values(solver: "PaperMode", rows: Rows, p: np.ndarray) -> np.ndarray:
     """The 22 constraint values of ``feasible_set`` at N torso positions, plain (angle −
     bound, reach excess), without the legs' mass moments: (N, 22)."""
-    angles, reach = [], []
-    for leg, fr in zip(solver.legs, frames):
-        a = leg_angles(leg, fr, p[:, 0], p[:, 1], p[:, 2], ARRAY)
-        angles += a[:5]
-        reach.append(a[5])
-    a = np.stack(angles, -1)
-    return np.concatenate([a - np.array(solver.upper), np.array(solver.lower) - a, np.stack(reach, -1)], -1)
+    a = angles_at(solver, rows, p)
+    angles = np.stack(a[:5]).transpose(2, 1, 0).reshape(len(p), 10)  # each leg's five in a row
+    return np.concatenate([angles - np.array(solver.upper), np.array(solver.lower) - angles, a[5].T], -1)
 
 
-def _clamp(solver: "PaperMode", frames: list[LegFrame], p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _clamp(solver: "PaperMode", constants: Rows, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The paper's limit clamping, generalised to the torso position and vectorised: Newton
     steps along the gradient of each row's most violated constraint (reach first) until
     every joint is inside its limits. Returns the clamped positions and which succeeded."""
@@ -110,14 +78,13 @@ def _clamp(solver: "PaperMode", frames: list[LegFrame], p: np.ndarray) -> tuple[
     rows = np.arange(len(p))
     ok = np.zeros(len(p), dtype=bool)
     for _ in range(_CLAMP_STEPS):
-        sub = [_take(fr, rows) for fr in frames]
-        g = _limit_values(solver, sub, p[rows])
+        g = _limit_values(solver, constants.take(rows), p[rows])
         inside = g.max(axis=1) <= 0.0
         ok[rows[inside]] = True
         rows, g = rows[~inside], g[~inside]
         if not len(rows):
             break
-        sub = [_take(fr, rows) for fr in frames]
+        sub = constants.take(rows)
         worst = np.where(g[:, 20:].max(axis=1) > 0.0, 20 + np.argmax(g[:, 20:], axis=1), np.argmax(g, axis=1))
         at = np.arange(len(rows))
         value = g[at, worst]
@@ -141,7 +108,7 @@ def _row_ankles(ankles: tuple[np.ndarray, np.ndarray], i: int) -> tuple:
 
 
 def _impossible_stances(solver: "PaperMode", hand: np.ndarray, rotation: np.ndarray,
-                        ankles: tuple[np.ndarray, np.ndarray], frames: list[LegFrame]) -> dict[int, str]:
+                        ankles: tuple[np.ndarray, np.ndarray], all_rows: Rows) -> dict[int, str]:
     """Of the rows without a posture, those whose stance the single solver would refuse,
     with the constraint it names, from the same checks on arrays: the nominal torso
     position infeasible, then no sample fitting both legs (``stance_bindings``). The rest
@@ -151,9 +118,8 @@ def _impossible_stances(solver: "PaperMode", hand: np.ndarray, rotation: np.ndar
         return {}
     nominal = np.array([solver.nominal_torso_position(tuple(rotation[i].ravel().tolist()), _row_ankles(ankles, i))
                         for i in rows.tolist()])
-    sub = [_take(fr, rows) for fr in frames]
-    rows = rows[~_feasible(solver, _legs_at(solver, sub, nominal))]
-    names = stance_bindings(solver.space, tuple(_take(fr, rows) for fr in frames))
+    rows = rows[~feasible(solver, legs_at(solver, all_rows.take(rows), nominal))]
+    names = stance_bindings(solver.space, all_rows.take(rows).frames)
     return {int(i): name for i, name in zip(rows.tolist(), names) if name is not None}
 
 
@@ -209,9 +175,9 @@ def solve_rows(solver: "PaperMode", target: np.ndarray, rpy: np.ndarray, ankles:
         return _without_rows(solver, target, rpy, ankles, spec_of, refused)
     n = len(target)
     rotation = rpy_matrices(rpy)
-    frames = all_frames = [leg_frames(rotation, ankle, hyp.T, np.array(hip))
-                           for ankle, hyp, hip in zip(ankles, solver.hyp_rotations, solver.hips_in_pelvis)]
-    offset = all_offset = rotation @ solver.zero_pose_moment / solver.mass
+    frames = [leg_frames(rotation, ankle, hyp.T, np.array(hip))
+              for ankle, hyp, hip in zip(ankles, solver.hyp_rotations, solver.hips_in_pelvis)]
+    sub = all_rows = Rows.of(frames, rotation @ solver.zero_pose_moment / solver.mass, target)
     h = tuple(np.full(n, v) for v in solver.initial_inverse_jacobian)
     # eq. 8 from the nominal posture with the legs' response to where the ankles are, as solve()
     p = np.stack(placement_for_stance(tuple(rotation.reshape(n, 9).T), solver.nominal_com_t, solver.nominal_ankles,
@@ -224,31 +190,30 @@ def solve_rows(solver: "PaperMode", target: np.ndarray, rpy: np.ndarray, ankles:
     passes = np.zeros(n, dtype=int)
     status = np.full(n, SolveStatus.MAX_ITERATIONS.value, dtype=object)
     hand_over = np.zeros(n, dtype=bool)
-    mass = solver.mass
 
     # the rows still iterating here, and their state
-    rows, goal = np.arange(n), target
+    rows = np.arange(n)
     previous_norm = np.full(n, np.inf)
     last: tuple[np.ndarray, np.ndarray] | None = None  # (p, COM) of the previous pass
     for k in range(solver.max_iterations):
-        legs = _legs_at(solver, frames, p)
-        feasible = _feasible(solver, legs)
-        if not feasible.all():  # eq. 8 asked for a torso position past a limit: clamp it
-            out = np.flatnonzero(~feasible)
-            clamped, ok = _clamp(solver, [_take(fr, out) for fr in frames], p[out])
+        legs = legs_at(solver, sub, p)
+        fits = feasible(solver, legs)
+        if not fits.all():  # eq. 8 asked for a torso position past a limit: clamp it
+            out = np.flatnonzero(~fits)
+            clamped, ok = _clamp(solver, sub.take(out), p[out])
             back = out[ok]
             if len(back):
                 p = p.copy()
                 p[back] = clamped[ok]
-                legs = _merge(legs, _legs_at(solver, [_take(fr, back) for fr in frames], p[back]), back)
-                feasible[back] = True
-        angles = np.stack([a for sol in legs for a in sol[:5]], -1)
-        com = p + offset + (np.stack(legs[0].moment, -1) + np.stack(legs[1].moment, -1)) / mass
-        err = goal - com
+                legs = merge(legs, legs_at(solver, sub.take(back), p[back]), back)
+                fits[back] = True
+        angles = np.stack(legs[:5]).transpose(2, 1, 0).reshape(len(p), 10)  # each leg's five in a row
+        com = com_of(solver, sub, p, legs)
+        err = sub.target - com
         norm = np.sqrt(np.einsum("ij,ij->i", err, err))
         if last is not None:
             h = broyden_update(h, tuple((p - last[0]).T), tuple((com - last[1]).T), ARRAY)
-        good = feasible & (norm < previous_norm)
+        good = fits & (norm < previous_norm)
         hand_over[rows[~good]] = True  # stopped contracting: the constrained search
         kept = rows[good]
         joints[kept[:, None], _SOLVED_COLUMNS] = angles[good]
@@ -256,11 +221,11 @@ def solve_rows(solver: "PaperMode", target: np.ndarray, rpy: np.ndarray, ankles:
         done = good & (norm <= solver.tolerance)
         status[rows[done]] = SolveStatus.CONVERGED.value
         keep = good & ~done
-        rows, goal, p, com, err = rows[keep], goal[keep], p[keep], com[keep], err[keep]
+        rows, p, com, err = rows[keep], p[keep], com[keep], err[keep]
         if not len(rows):
             break
-        frames = [_take(fr, keep) for fr in frames]
-        offset, h, previous_norm = offset[keep], tuple(v[keep] for v in h), norm[keep]
+        sub = sub.take(keep)
+        h, previous_norm = tuple(v[keep] for v in h), norm[keep]
         last = (p, com)
         p = p + np.stack(torso_shift(h, tuple(err.T)), -1)  # eq. 8, Broyden-corrected
     hand_over[rows] = True  # pass budget used up here: the constrained search finishes the job
@@ -269,7 +234,7 @@ def solve_rows(solver: "PaperMode", target: np.ndarray, rpy: np.ndarray, ankles:
     if len(hand) >= _VECTORISED_FROM:  # the constrained search on arrays (``batch_unreachable``)
         scale = np.linalg.norm(target[hand], axis=1)  # far targets iterated on at _FAR, as solve()
         goal = target[hand] * np.minimum(1.0, _FAR / np.maximum(scale, 1e-300))[:, None]
-        sub = Rows.of([_take(fr, hand) for fr in all_frames], all_offset[hand], goal)
+        sub = Rows(all_rows.packed[:, :, hand], all_rows.offset[hand], goal)
         nominal = np.full((len(hand), 3), np.nan)  # needed only where eq. 8 never had a feasible posture
         for k in np.flatnonzero(~np.isfinite(error_out[hand])):
             nominal[k] = solver.nominal_torso_position(tuple(rotation[hand[k]].ravel().tolist()),
@@ -285,7 +250,7 @@ def solve_rows(solver: "PaperMode", target: np.ndarray, rpy: np.ndarray, ankles:
         hand = hand[done.scalar]
 
     reasons: dict[int, str] = {}
-    bindings = _impossible_stances(solver, hand, rotation, ankles, all_frames)
+    bindings = _impossible_stances(solver, hand, rotation, ankles, all_rows)
     for i in hand:  # no feasible posture found yet: the single solver decides the stance
         spec = spec_of(int(i))
         try:
