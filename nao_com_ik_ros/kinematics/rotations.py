@@ -6,7 +6,7 @@ Roll–pitch–yaw: R = Rz(yaw)·Ry(pitch)·Rx(roll). Quaternions are
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -24,11 +24,12 @@ def axis_angle_matrix(axis: Sequence[float], angle: float) -> np.ndarray:
     ])
 
 
-def rpy_entries(roll: float, pitch: float, yaw: float) -> tuple[float, ...]:
-    """R = Rz(yaw)·Ry(pitch)·Rx(roll) as 9 floats, row-major (no numpy: the solver's hot path)."""
-    cr, sr = math.cos(roll), math.sin(roll)
-    cp, sp = math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(yaw), math.sin(yaw)
+def rpy_entries(roll: Any, pitch: Any, yaw: Any, trig: Any = math) -> tuple:
+    """R = Rz(yaw)·Ry(pitch)·Rx(roll) as 9 entries, row-major: floats with ``trig`` the math
+    module (the solver's hot path: no numpy), or arrays of rows with ``trig`` numpy."""
+    cr, sr = trig.cos(roll), trig.sin(roll)
+    cp, sp = trig.cos(pitch), trig.sin(pitch)
+    cy, sy = trig.cos(yaw), trig.sin(yaw)
     return (cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
             sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
             -sp, cp * sr, cp * cr)

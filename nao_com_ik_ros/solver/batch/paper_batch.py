@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Any, Callable
 import numpy as np
 
 from ...exceptions import InfeasibleStanceError, InvalidInputError
+from ...kinematics.rotations import rpy_entries
 from ...model import LEG_JOINT_NAMES
 from ..numerics.array_ops import ARRAY
 from .rows import Rows, angles_at, com_of, feasible, legs_at, merge
@@ -54,12 +55,7 @@ _SOLVED_COLUMNS = [i for i, name in enumerate(LEG_JOINT_NAMES) if not name.endsw
 
 def rpy_matrices(rpy: np.ndarray) -> np.ndarray:
     """R = Rz(yaw)·Ry(pitch)·Rx(roll) for each row (N×3×3)."""
-    cr, cp, cy = np.cos(rpy).T
-    sr, sp, sy = np.sin(rpy).T
-    return np.stack([
-        np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], -1),
-        np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], -1),
-        np.stack([-sp, cp * sr, cp * cr], -1)], -2)
+    return np.stack(rpy_entries(rpy[:, 0], rpy[:, 1], rpy[:, 2], np), -1).reshape(-1, 3, 3)
 
 
 def _limit_values(solver: "PaperMode", rows: Rows, p: np.ndarray) -> np.ndarray:

@@ -19,12 +19,13 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ...kinematics.rotations import rpy_entries
 from ..iteration.torso_update import broyden_update, placement_for_stance, torso_shift
 from ..numerics.array_ops import ARRAY
 from ..stances.planted_surface import LAST_STEP, YAW_TOLERANCE
 from ..stances.yaw_conditions import foot_terms, sensitivity, yaw_conditions
 from ..stances.stance_postures import StanceModel
-from .stance_rows import RowPostures, evaluate_rows, rotations, wrap_rows
+from .stance_rows import RowPostures, evaluate_rows, wrap_rows
 
 _NEWTON_STEPS = 6  #: Newton steps of a completion
 
@@ -53,7 +54,7 @@ class _Stance(NamedTuple):
     @classmethod
     def of(cls, sm: StanceModel, roll: np.ndarray, pitch: np.ndarray, ankles: tuple[np.ndarray, np.ndarray],
            targets: np.ndarray) -> "_Stance":
-        r0 = rotations(roll, pitch, np.zeros_like(roll))
+        r0 = rpy_entries(roll, pitch, np.zeros_like(roll), np)
         terms = (r0, foot_terms(sm, r0, tuple(tuple(a.T) for a in ankles), targets.T, ARRAY))
         return cls(sm, roll, pitch, ankles, sm.fixed_moment(None), targets, terms)
 
@@ -111,7 +112,7 @@ def descend(sm: StanceModel, target: np.ndarray, roll: np.ndarray, pitch: np.nda
     n = len(target)
     stance = _Stance.of(sm, roll, pitch, ankles, yaw_targets)
     # eq. 8 from the nominal posture, with the legs' response to where the ankles are
-    p = np.stack(placement_for_stance(rotations(roll, pitch, psi), sm.nominal_com_in_torso, sm.nominal_ankles,
+    p = np.stack(placement_for_stance(rpy_entries(roll, pitch, psi, np), sm.nominal_com_in_torso, sm.nominal_ankles,
                                       nominal_h, tuple(tuple(a.T) for a in ankles), tuple(target.T)), -1)
     psi, h, posture, ok, sens = _complete(stance, p, psi, np.zeros(n))
     rows = np.arange(n)

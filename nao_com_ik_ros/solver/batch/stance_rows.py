@@ -12,7 +12,7 @@ from typing import NamedTuple, Optional
 
 import numpy as np
 
-from ...kinematics.rotations import yaw_turned
+from ...kinematics.rotations import rpy_entries, yaw_turned
 from ..legs.leg_kinematics import LegFrame, LegSolution, foot_yaw, solve_leg
 from ..numerics.array_ops import ARRAY
 from ..stances.stance_postures import StanceModel, whole_body_com
@@ -28,20 +28,12 @@ class RowPostures(NamedTuple):
     feasible: np.ndarray  #: (N,) every joint inside its limits, both ankles in reach
 
 
-def rotations(roll: np.ndarray, pitch: np.ndarray, psi: np.ndarray) -> tuple[np.ndarray, ...]:
-    """Rz(ψ)·Ry(θ)·Rx(φ) per row, as its 9 entries (row-major)."""
-    cr, sr, cp, sp, cy, sy = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch), np.cos(psi), np.sin(psi)
-    return (cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,
-            sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,
-            -sp, cp * sr, cp * cr)
-
-
 def evaluate_rows(sm: StanceModel, roll: np.ndarray, pitch: np.ndarray, ankles: tuple[np.ndarray, np.ndarray],
                   fixed_moment: tuple[float, float, float], p: np.ndarray, psi: np.ndarray, h: np.ndarray,
                   r0: Optional[tuple] = None) -> RowPostures:
     """The postures at torso positions ``p`` (N, 3), torso yaws ``psi`` and HipYawPitch ``h``
     (``r0``: Ry(θ)·Rx(φ) per row, if worked out already)."""
-    r = rotations(roll, pitch, psi) if r0 is None else yaw_turned(r0, np.cos(psi), np.sin(psi))
+    r = rpy_entries(roll, pitch, psi, np) if r0 is None else yaw_turned(r0, np.cos(psi), np.sin(psi))
     frames, pelvis = sm.leg_frames(r, [tuple(ankle.T) for ankle in ankles], np.cos(h), np.sin(h))
     px, py, pz = p[:, 0], p[:, 1], p[:, 2]
     legs = tuple(solve_leg(leg, fr, px, py, pz, ARRAY) for leg, fr in zip(sm.legs, frames))

@@ -51,6 +51,7 @@ from typing import NamedTuple, Optional, Sequence
 
 import numpy as np
 
+from ...kinematics.rotations import rpy_to_matrix
 from .stance_feasibility import limit_excess
 from ..stances.stance_postures import StanceModel
 
@@ -122,16 +123,6 @@ def _hyp_transpose(axis: np.ndarray, h: np.ndarray) -> np.ndarray:
     cross = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
     c, s = np.cos(h)[:, None, None], np.sin(h)[:, None, None]
     return e + c * (np.eye(3) - e) - s * cross
-
-
-def _r0t(roll: float, pitch: float, psi: float = 0.0) -> np.ndarray:
-    """(Rz(ψ)·Ry(θ)·Rx(φ))ᵀ: W→torso."""
-    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
-    cy, sy = math.cos(psi), math.sin(psi)
-    rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
-    ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
-    rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
-    return (rz @ ry @ rx).T
 
 
 class _Limits(NamedTuple):
@@ -214,7 +205,7 @@ class PostureSampler:
         """A sampled posture with the torso at (roll, pitch, ψ) and h fixed, or None (then
         :attr:`miss` is the nearest miss): each leg's samples, the other leg checked at the
         torso position they imply."""
-        rt = _r0t(roll, pitch, psi)
+        rt = rpy_to_matrix(roll, pitch, psi).T  # W→torso
         ht = np.stack([_hyp_transpose(a, np.array([hyp]))[0] for a in self.axes])  # (2, 3, 3)
         m = ht @ rt  # W→P per leg
         q = np.einsum("lij,lj->li", m, np.asarray(ankles, dtype=float)) - np.einsum("lij,lj->li", ht, self.origins)
@@ -244,7 +235,7 @@ class PostureSampler:
                 yaw_targets: tuple[float, float]) -> list[Candidate]:
         """Sampled planted postures to check (torso yaw ψ and h solved), or none (module doc; then
         :attr:`miss` is the nearest miss, the larger of a limit violation and a yaw error)."""
-        rt = _r0t(roll, pitch)
+        rt = rpy_to_matrix(roll, pitch, 0.0).T  # W→torso at ψ = 0
         a = np.asarray(ankles, dtype=float)  # (2, 3)
         targets = np.array(yaw_targets, dtype=float)
         g = _Grid(*(column[:, None, :] for column in self._planted))  # (2, 1, N)
