@@ -48,6 +48,7 @@ foot yaws within ``YAW_TOLERANCE`` of theirs.
 """
 from __future__ import annotations
 
+import itertools
 import math
 import time
 from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, Sequence
@@ -203,9 +204,8 @@ class StanceModes:
             if verdict.impossible is not None:
                 raise self._infeasible(ps, spec, rpy, f"{verdict.impossible}; binding at the start: {binding}")
             witness, near = verdict.posture, verdict.near
-        for dz in (-0.02, -0.04, 0.015):
-            tries.append(surface.at((nominal[0], nominal[1], nominal[2] + dz), guess=guess))
-        for start in tries:
+        lower = (surface.at((nominal[0], nominal[1], nominal[2] + dz), guess=guess) for dz in (-0.02, -0.04, 0.015))
+        for start in itertools.chain(tries, lower):  # the other heights only where these fail
             found = self.project(surface, start)
             if found is not None:
                 return found
