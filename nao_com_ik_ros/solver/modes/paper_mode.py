@@ -39,7 +39,7 @@ from ..legs.leg_kinematics import LegBodies, foot_yaw
 from ..numerics.array_ops import SCALAR
 from ..results.result_types import ComIkResult, Explanation, InitialGuess, SolveStatus, outcome_reason
 from ..results.stance_results import StanceResult
-from ..stances.feasible_set import Stance, TorsoSpace, Vector
+from ..stances.feasible_set import Evaluation, Stance, TorsoSpace, Vector
 from ..stances.sole_overlap import check_soles_apart, paper_stance_ankles, paper_stance_apart, placement_refusal
 from ..stances.stance_spec import StanceSpec
 from ..stances.validation import finite_vector, leg_joint_angles, pass_budget, positive, upper_body_angles
@@ -156,7 +156,9 @@ class PaperMode:
         stance = self.space.stance(_within_reach_of_numbers(target), rpy_entries(*rpy), spec.ankles,
                                    self._fixed_moment(upper_body))
         p0, h0 = self.initial_position(stance, spec, initial)
-        run = self._run(stance, p0, h0, rpy, spec, budget, deadline, checkpoint)
+        held = getattr(initial, "warm_posture", None)
+        held = held[2] if held is not None and held[0] is self.space and held[1] == stance.frames else None
+        run = self._run(stance, p0, h0, rpy, spec, budget, deadline, checkpoint, held)
         if initial is not None and run.stalled:
             # the verdict of the request alone: the cold solve's, with the same pass budget
             # (no deadline: a time budget would make it depend on the machine)
@@ -179,12 +181,14 @@ class PaperMode:
     # ------------------------------------------------------------------ the search
 
     def _run(self, stance: Stance, p0: Vector, h0: tuple[float, ...], rpy: tuple[float, float, float],
-             spec: StanceSpec, budget: int, deadline: float, checkpoint: Optional[Callable[[], None]] = None) -> Run:
-        """One search from p0: eq. 8 while free, the constrained search where a limit binds,
-        and restarts where the feasible set has several local optima."""
+             spec: StanceSpec, budget: int, deadline: float, checkpoint: Optional[Callable[[], None]] = None,
+             held: Optional[Evaluation] = None) -> Run:
+        """One search from p0 (``held``: the posture there, a warm start's): eq. 8 while free,
+        the constrained search where a limit binds, and restarts where the feasible set has
+        several local optima."""
         run = Run(self.space, stance, self.tolerance, budget, deadline, h0, self.initial_inverse_jacobian,
                   checkpoint)
-        ev = self.space.evaluate(stance, p0)
+        ev = held or self.space.evaluate(stance, p0)
         if not ev.feasible:
             # the closer look where the paper stance's measured sampled check does not carry over
             closer = None if spec.is_paper else (lambda: self._closer_look(rpy, spec))
@@ -386,7 +390,8 @@ class PaperMode:
             torso_rpy=rpy, ankle_distance=spec.ankle_distance, model=self.model.version, _explain=explain,
             # a warm start inherits H only from a free descent: secants taken along a clamped
             # boundary describe the boundary, not the COM's response to the torso
-            inverse_jacobian=run.h if run.free else self.initial_inverse_jacobian)
+            inverse_jacobian=run.h if run.free else self.initial_inverse_jacobian,
+            warm_posture=(self.space, stance.frames, best))
         if spec.is_paper:
             return ComIkResult(**fields)
         return StanceResult(**fields, feet="free", support=spec.support, other_ankle=spec.other_ankle,

@@ -48,6 +48,7 @@ foot yaws within ``YAW_TOLERANCE`` of theirs.
 """
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 import time
@@ -119,13 +120,15 @@ class StanceModes:
                 h0, surface.sensitivity = h0[1], h0[2]
             else:
                 h0 = None
+        held = getattr(initial, "warm_posture", None)
+        held = self._held_posture(ps, held[2]) if held is not None and held[0] is self.sm and held[1] == key else None
         space = PlantedSpace(surface)
         run = Run(space, ps, solver.tolerance, budget, deadline, self.nominal_h if h0 is None else h0,
                   self.nominal_h, checkpoint)
         # a constrained step looks at many postures (up to a millisecond): a deadline is
         # looked at before each, a deadline-free solve's checkpoint likewise
         surface.checkpoint = checkpoint if deadline == math.inf else run.check_deadline
-        ev = self._feasible_start(surface, p0, guess, spec, rpy)
+        ev = held or self._feasible_start(surface, p0, guess, spec, rpy)
         space.last = ev
         try:
             search(run, ev)
@@ -138,6 +141,7 @@ class StanceModes:
             # alone, the cold solve's with the same pass budget (and no deadline)
             return self.solve(com, torso_rpy, spec, None, upper_body, max_iterations, None, started, checkpoint)
         result = self._result(run, ps, spec, rpy, target, state)
+        result.warm_posture = (self.sm, key, (ps.fixed_moment, run.best))
         result.solve_time = time.perf_counter() - started
         return result
 
@@ -181,6 +185,21 @@ class StanceModes:
         hyp = q.get("LHipYawPitch", 0.0)
         q["LHipYawPitch"] = q["RHipYawPitch"] = hyp
         return self.solver.torso_on_support(q, spec, ps.rotation(psi0)), (psi0, hyp), None
+
+    def _held_posture(self, ps: StancePostures, held: tuple) -> StanceEvaluation:
+        """A warm start's posture, the previous solve's of this stance, for the first pass:
+        the legs depend on the stance and the torso alone, the COM on the upper body too,
+        moved here by R·Δ(fixed moment)/M."""
+        fixed, ev = held
+        if fixed != ps.fixed_moment:
+            r = yaw_turned(ps.r0, math.cos(ev.psi), math.sin(ev.psi))
+            k = 1.0 / self.sm.mass
+            d0, d1, d2 = (a - b for a, b in zip(ps.fixed_moment, fixed))
+            com = ev.com
+            ev = dataclasses.replace(ev, com=(com[0] + (r[0] * d0 + r[1] * d1 + r[2] * d2) * k,
+                                              com[1] + (r[3] * d0 + r[4] * d1 + r[5] * d2) * k,
+                                              com[2] + (r[6] * d0 + r[7] * d1 + r[8] * d2) * k))
+        return ev
 
     def _feasible_start(self, surface: PostureSurface, p0: tuple[float, float, float], guess: tuple[float, float],
                         spec: StanceSpec, rpy: tuple[float, float, float]) -> StanceEvaluation:
