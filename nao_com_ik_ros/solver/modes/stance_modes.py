@@ -223,8 +223,8 @@ class StanceModes:
             if verdict.impossible is not None:
                 raise self._infeasible(ps, spec, rpy, f"{verdict.impossible}; binding at the start: {binding}")
             witness, near = verdict.posture, verdict.near
-        lower = (surface.at((nominal[0], nominal[1], nominal[2] + dz), guess=guess) for dz in (-0.02, -0.04, 0.015))
-        for start in itertools.chain(tries, lower):  # the other heights only where these fail
+        heights = (surface.at((nominal[0], nominal[1], nominal[2] + dz), guess=guess) for dz in (-0.02, -0.04, 0.015))
+        for start in itertools.chain(tries, heights):  # the other heights only where these fail
             found = self.project(surface, start)
             if found is not None:
                 return found
