@@ -109,19 +109,22 @@ class StanceModes:
         psi0 = rpy[2] if yaw_given else 0.5 * (yaw_targets[0] + yaw_targets[1])
         ps = StancePostures(self.sm, rpy[0], rpy[1], spec.ankles, yaw_targets, self.sm.fixed_moment(upper_body), goal,
                             psi0)
-        surface = PostureSurface(ps)
-        refusal = placement_refusal(spec, rpy[2], solver.max_ankle_distance, solver.model.version)
-        if refusal is not None:
-            raise refusal
         key = (rpy[0], rpy[1], spec.ankles, yaw_targets)
+        # a warm start of a stance this solver solved: its posture and the stance's terms carry over
+        warm = getattr(initial, "warm_posture", None)
+        warm = warm[2] if warm is not None and warm[0] is self.sm and warm[1] == key else None
+        surface = PostureSurface(ps, None if warm is None else warm[2])
+        if warm is None:  # (the stance of a warm start passed these checks when it was solved)
+            refusal = placement_refusal(spec, rpy[2], solver.max_ankle_distance, solver.model.version)
+            if refusal is not None:
+                raise refusal
         p0, guess, h0 = self._start(ps, spec, goal, psi0, initial)
         if h0 is not None:  # a warm start of the same stance: its H and ∂(ψ, h)/∂p carry over
             if h0[0] == key:
                 h0, surface.sensitivity = h0[1], h0[2]
             else:
                 h0 = None
-        held = getattr(initial, "warm_posture", None)
-        held = self._held_posture(ps, held[2]) if held is not None and held[0] is self.sm and held[1] == key else None
+        held = None if warm is None else self._held_posture(ps, warm[0], warm[1])
         space = PlantedSpace(surface)
         run = Run(space, ps, solver.tolerance, budget, deadline, self.nominal_h if h0 is None else h0,
                   self.nominal_h, checkpoint)
@@ -141,7 +144,7 @@ class StanceModes:
             # alone, the cold solve's with the same pass budget (and no deadline)
             return self.solve(com, torso_rpy, spec, None, upper_body, max_iterations, None, started, checkpoint)
         result = self._result(run, ps, spec, rpy, target, state)
-        result.warm_posture = (self.sm, key, (ps.fixed_moment, run.best))
+        result.warm_posture = (self.sm, key, (ps.fixed_moment, run.best, surface.terms))
         result.solve_time = time.perf_counter() - started
         return result
 
@@ -186,11 +189,10 @@ class StanceModes:
         q["LHipYawPitch"] = q["RHipYawPitch"] = hyp
         return self.solver.torso_on_support(q, spec, ps.rotation(psi0)), (psi0, hyp), None
 
-    def _held_posture(self, ps: StancePostures, held: tuple) -> StanceEvaluation:
-        """A warm start's posture, the previous solve's of this stance, for the first pass:
-        the legs depend on the stance and the torso alone, the COM on the upper body too,
-        moved here by R·Δ(fixed moment)/M."""
-        fixed, ev = held
+    def _held_posture(self, ps: StancePostures, fixed: tuple, ev: StanceEvaluation) -> StanceEvaluation:
+        """A warm start's posture ``ev``, the previous solve's of this stance with the fixed
+        moment ``fixed``, for the first pass: the legs depend on the stance and the torso
+        alone, the COM on the upper body too, moved here by R·Δ(fixed moment)/M."""
         if fixed != ps.fixed_moment:
             r = yaw_turned(ps.r0, math.cos(ev.psi), math.sin(ev.psi))
             k = 1.0 / self.sm.mass

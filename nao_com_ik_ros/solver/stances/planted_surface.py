@@ -32,9 +32,10 @@ _ITERATIONS = 8
 class PostureSurface:
     """The postures of one stance as a function of the torso position p alone."""
 
-    def __init__(self, ps: StancePostures) -> None:
+    def __init__(self, ps: StancePostures, terms: Optional[tuple] = None) -> None:
         self.ps = ps
-        self._legs = foot_terms(ps.sm, ps.r0, ps.ankles, ps.yaw_targets, SCALAR)
+        #: what the yaw conditions need of the stance (``foot_terms``; ``terms``: worked out before)
+        self.terms = foot_terms(ps.sm, ps.r0, ps.ankles, ps.yaw_targets, SCALAR) if terms is None else terms
         #: ∂(ψ, h)/∂p at the last completed posture, row-major (2 × 3; a warm-started solve
         #: of the same stance takes it over)
         self.sensitivity: tuple = (0.0,) * 6
@@ -44,7 +45,7 @@ class PostureSurface:
 
     def conditions(self, p: Sequence[float], psi: float, h: float) -> tuple:
         """(f_L, f_R) (m) and their derivatives in (p, ψ, h) (``yaw_conditions``)."""
-        return yaw_conditions(SCALAR, self.ps.r0, self._legs, p[0], p[1], p[2], psi, h)
+        return yaw_conditions(SCALAR, self.ps.r0, self.terms, p[0], p[1], p[2], psi, h)
 
     def sensitivity_at(self, ev: StanceEvaluation) -> tuple:
         """∂(ψ, h)/∂p at the completed posture ``ev`` (implicit differentiation of its yaw conditions)."""
