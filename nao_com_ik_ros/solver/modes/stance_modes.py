@@ -110,21 +110,21 @@ class StanceModes:
         ps = StancePostures(self.sm, rpy[0], rpy[1], spec.ankles, yaw_targets, self.sm.fixed_moment(upper_body), goal,
                             psi0)
         key = (rpy[0], rpy[1], spec.ankles, yaw_targets)
-        # a warm start of a stance this solver solved: its posture and the stance's terms carry over
+        # a warm start of a stance this solver solved: (fixed moment, posture, the stance's
+        # terms, and H with ∂(ψ, h)/∂p unless that solve's path met a limit) carry over
         warm = getattr(initial, "warm_posture", None)
         warm = warm[2] if warm is not None and warm[0] is self.sm and warm[1] == key else None
         surface = PostureSurface(ps, None if warm is None else warm[2])
-        if warm is None:  # (the stance of a warm start passed these checks when it was solved)
+        held, h0 = None, None
+        if warm is None:
             refusal = placement_refusal(spec, rpy[2], solver.max_ankle_distance, solver.model.version)
             if refusal is not None:
                 raise refusal
-        p0, guess, h0 = self._start(ps, spec, goal, psi0, initial)
-        if h0 is not None:  # a warm start of the same stance: its H and ∂(ψ, h)/∂p carry over
-            if h0[0] == key:
-                h0, surface.sensitivity = h0[1], h0[2]
-            else:
-                h0 = None
-        held = None if warm is None else self._held_posture(ps, warm[0], warm[1])
+        else:  # (its stance passed the placement checks when it was solved)
+            held = self._held_posture(ps, warm[0], warm[1])
+            if warm[3] is not None:
+                h0, surface.sensitivity = warm[3]
+        p0, guess = self._start(ps, spec, goal, psi0, initial)
         space = PlantedSpace(surface)
         run = Run(space, ps, solver.tolerance, budget, deadline, self.nominal_h if h0 is None else h0,
                   self.nominal_h, checkpoint)
@@ -137,14 +137,14 @@ class StanceModes:
             search(run, ev)
         except OutOfTime:
             pass  # the best posture so far, not final (run.stalled stays False)
-        # a warm start of this stance takes on H and ∂(ψ, h)/∂p, unless the path met a limit
-        state = (key, run.h, surface.sensitivity) if run.free else None
         if initial is not None and run.stalled:
             # as the paper's solver: an unreachable verdict and its posture are the request's
             # alone, the cold solve's with the same pass budget (and no deadline)
             return self.solve(com, torso_rpy, spec, None, upper_body, max_iterations, None, started, checkpoint)
-        result = self._result(run, ps, spec, rpy, target, state)
-        result.warm_posture = (self.sm, key, (ps.fixed_moment, run.best, surface.terms))
+        result = self._result(run, ps, spec, rpy, target)
+        # a warm start of this stance takes H and ∂(ψ, h)/∂p on only from a free descent
+        descent = (run.h, surface.sensitivity) if run.free else None
+        result.warm_posture = (self.sm, key, (ps.fixed_moment, run.best, surface.terms, descent))
         result.solve_time = time.perf_counter() - started
         return result
 
@@ -171,23 +171,21 @@ class StanceModes:
         return self.solver.nominal_torso_position(rpy_entries(ps.roll, ps.pitch, psi), ps.ankles)
 
     def _start(self, ps: StancePostures, spec: StanceSpec, goal: Sequence[float], psi0: float,
-               initial: Any) -> tuple[tuple[float, float, float], tuple[float, float], Optional[tuple]]:
-        """Starting torso position, (ψ, h) guess and H (None: the nominal one)."""
+               initial: Any) -> tuple[tuple[float, float, float], tuple[float, float]]:
+        """Starting torso position and (ψ, h) guess."""
         if initial is None:
             # eq. 8 from the nominal posture, with the legs' response to where the ankles are
             r = yaw_turned(ps.r0, math.cos(psi0), math.sin(psi0))
             return placement_for_stance(r, self.sm.nominal_com_in_torso, self.sm.nominal_ankles, self.nominal_h,
-                                        ps.ankles, goal), (psi0, 0.0), None
+                                        ps.ankles, goal), (psi0, 0.0)
         if isinstance(initial, ComIkResult):
             psi = float(initial.torso_rpy[2])
             hyp = float(initial.joint_positions["LHipYawPitch"])
-            state = getattr(initial, "stance_state", None)
-            h = state if isinstance(state, tuple) and len(state) == 3 else None
-            return tuple(float(v) for v in initial.torso_position), (psi, hyp), h
+            return tuple(float(v) for v in initial.torso_position), (psi, hyp)
         q = leg_joint_angles(initial)
         hyp = q.get("LHipYawPitch", 0.0)
         q["LHipYawPitch"] = q["RHipYawPitch"] = hyp
-        return self.solver.torso_on_support(q, spec, ps.rotation(psi0)), (psi0, hyp), None
+        return self.solver.torso_on_support(q, spec, ps.rotation(psi0)), (psi0, hyp)
 
     def _held_posture(self, ps: StancePostures, fixed: tuple, ev: StanceEvaluation) -> StanceEvaluation:
         """A warm start's posture ``ev``, the previous solve's of this stance with the fixed
@@ -195,12 +193,8 @@ class StanceModes:
         alone, the COM on the upper body too, moved here by R·Δ(fixed moment)/M."""
         if fixed != ps.fixed_moment:
             r = yaw_turned(ps.r0, math.cos(ev.psi), math.sin(ev.psi))
-            k = 1.0 / self.sm.mass
-            d0, d1, d2 = (a - b for a, b in zip(ps.fixed_moment, fixed))
-            com = ev.com
-            ev = dataclasses.replace(ev, com=(com[0] + (r[0] * d0 + r[1] * d1 + r[2] * d2) * k,
-                                              com[1] + (r[3] * d0 + r[4] * d1 + r[5] * d2) * k,
-                                              com[2] + (r[6] * d0 + r[7] * d1 + r[8] * d2) * k))
+            shift = self.sm.space.com_offset(r, [a - b for a, b in zip(ps.fixed_moment, fixed)])
+            ev = dataclasses.replace(ev, com=tuple(c + d for c, d in zip(ev.com, shift)))
         return ev
 
     def _feasible_start(self, surface: PostureSurface, p0: tuple[float, float, float], guess: tuple[float, float],
@@ -286,7 +280,7 @@ class StanceModes:
     # ------------------------------------------------------------------ results
 
     def _result(self, run: Run, ps: StancePostures, spec: StanceSpec, rpy: tuple[float, float, float],
-                target: tuple[float, ...], state: Optional[tuple]) -> StanceResult:
+                target: tuple[float, ...]) -> StanceResult:
         best = run.best
         error = math.dist(best.com, target)
         status = (SolveStatus.CONVERGED if error <= run.tolerance else
@@ -309,5 +303,5 @@ class StanceModes:
             _explain=explain, inverse_jacobian=self.nominal_h,
             feet=spec.feet, support=spec.support, other_ankle=spec.other_ankle,
             other_foot_yaw=spec.other_foot_yaw,
-            ankles=spec.ankles, bearing=spec.bearing, stance_state=state)
+            ankles=spec.ankles, bearing=spec.bearing)
 

@@ -68,8 +68,8 @@ class ComIkResult:
     model: str
     solve_time: float = 0.0  #: wall time of the solve (s)
     inverse_jacobian: tuple[float, ...] = field(default=IDENTITY, repr=False)  #: warm-start state
-    #: warm-start state: (whose, the stance, the returned posture) — a warm start of the same
-    #: stance by the same solver takes the posture as its first pass instead of working it out
+    #: warm-start state: (whose, the stance, what a warm start of that stance by the same
+    #: solver takes over: the returned posture as its first pass, planted feet more)
     warm_posture: Optional[tuple] = field(default=None, repr=False, compare=False)
     _explain: Optional[Callable[[], Explanation]] = field(default=None, repr=False, compare=False)
     _explanation: Optional[Explanation] = field(default=None, repr=False, compare=False)

@@ -92,7 +92,6 @@ class StanceResult(_Support, ComIkResult):
     other_foot_yaw: Optional[float] = None
     ankles: tuple = field(default=((0.0, 0.0, 0.0), (0.0, -0.1, 0.0)), repr=False)
     bearing: tuple = field(default=("L", "R"), repr=False)
-    stance_state: Optional[tuple] = field(default=None, repr=False, compare=False)  #: warm-start state
     _support_cache: Optional[tuple] = field(default=None, repr=False, compare=False)
 
     def _feet_on_ground(self) -> list:
