@@ -38,6 +38,23 @@ def limits(ps: StancePostures, ev: StanceEvaluation) -> list[float]:
     return smooth_limits(ps.sm.legs, ev.legs) + [ev.hyp - ps.sm.hyp_upper, ps.sm.hyp_lower - ev.hyp]
 
 
+def _leg_of(i: int) -> int:
+    """The leg of constraint i < 22 (g's order: upper limits, lower limits, reaches)."""
+    return (i % 10) // 5 if i < 20 else i - 20
+
+
+def _completed_row(ps: StancePostures, p: Sequence[float], s: Sequence[float], i: int, base: Sequence[float],
+                   by_h: float) -> list[float]:
+    """∂g_i/∂p with the completion's share (module doc): ``base`` the row with the frames
+    held, ``by_h`` ∂g_i/∂h, ``s`` ∂(ψ, h)/∂p; the torso's turn ψ is, to a leg, a shift
+    e_z × (A − p) of the torso (none for h's own limits)."""
+    by_psi = 0.0
+    if i < 22:
+        ankle = ps.ankles[_leg_of(i)]
+        by_psi = -base[0] * (ankle[1] - p[1]) + base[1] * (ankle[0] - p[0])
+    return [base[k] + by_psi * s[k] + by_h * s[3 + k] for k in range(3)]
+
+
 class PlantedSpace:
     """The search's view of one planted stance (``surface``): every method takes the
     stance's :class:`StancePostures` where TorsoSpace takes its Stance."""
@@ -91,13 +108,8 @@ class PlantedSpace:
         # ∂/∂ψ: leg i sees a torso shift t_i = e_z × (A_i − p); the COM turns about p
         c = ev.com
         dc_psi = [-(c[1] - p[1]), c[0] - p[0], 0.0]
-        dg_psi = [0.0] * len(g0)
         for i, ankle in enumerate(ps.ankles):
             t = (-(ankle[1] - p[1]), ankle[0] - p[0], 0.0)
-            for r in (5 * i, 5 * i + 1, 5 * i + 2, 5 * i + 3, 5 * i + 4,
-                      10 + 5 * i, 11 + 5 * i, 12 + 5 * i, 13 + 5 * i, 14 + 5 * i, 20 + i):
-                row = jg[r]
-                dg_psi[r] = row[0] * t[0] + row[1] * t[1]
             for k, row in enumerate(shares[i]):
                 dc_psi[k] += row[0] * t[0] + row[1] * t[1]
         # ∂/∂h: the legs' in closed form (their frames turning with h), the pelvis bodies'
@@ -107,10 +119,9 @@ class PlantedSpace:
         d0, d1, d2 = (-sh * pa[k] + ch * pb[k] for k in range(3))
         r = yaw_turned(ps.r0, math.cos(ev.psi), math.sin(ev.psi))
         dc_h = [(r[3 * k] * d0 + r[3 * k + 1] * d1 + r[3 * k + 2] * d2 + dm_h[k]) / sm.mass for k in range(3)]
-        dg_h = dg_h + [1.0, -1.0]
-        jg = jg + [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
         jacobian = [[row[k] + a * s_psi[k] + b * s_h[k] for k in range(3)] for row, a, b in zip(jc, dc_psi, dc_h)]
-        gradients = [[row[k] + a * s_psi[k] + b * s_h[k] for k in range(3)] for row, a, b in zip(jg, dg_psi, dg_h)]
+        gradients = [_completed_row(ps, p, s, i, jg[i], dg_h[i]) for i in range(22)] + [
+            _completed_row(ps, p, s, i, (0.0, 0.0, 0.0), 1.0 if i == 22 else -1.0) for i in (22, 23)]
         return Linearisation(c, jacobian, g0, gradients, stretched)
 
     # ------------------------------------------------------------------ back into the feasible set
@@ -134,22 +145,19 @@ class PlantedSpace:
         sm, p = ps.sm, ev.p
         s = self.surface.sensitivity_at(ev)
         legs = {}
-        for leg in {(i % 10) // 5 if i < 20 else i - 20 for i in picked if i < 22}:
+        for leg in {_leg_of(i) for i in picked if i < 22}:
             up, lo, normal, _, _, (h_up, h_lo, _) = sm.leg_gradients[leg](ev.frames[leg], p, ev.legs[leg], False,
                                                                          sm.axes[leg])
             legs[leg] = (up + lo, h_up + h_lo, normal)
         rows = []
         for i in picked:
             if i >= 22:  # h's own limits
-                base, by_psi, by_h = (0.0, 0.0, 0.0), 0.0, 1.0 if i == 22 else -1.0
+                base, by_h = (0.0, 0.0, 0.0), 1.0 if i == 22 else -1.0
             else:
-                leg = (i % 10) // 5 if i < 20 else i - 20
-                limit_rows, h_rows, normal = legs[leg]
+                limit_rows, h_rows, normal = legs[_leg_of(i)]
                 k = 5 * (i // 10) + i % 5  # the leg's upper limits, then its lower ones
                 base, by_h = (normal, 0.0) if i >= 20 else (limit_rows[k], h_rows[k])
-                ankle = ps.ankles[leg]  # the torso turning about W's z: a shift e_z × (A − p)
-                by_psi = -base[0] * (ankle[1] - p[1]) + base[1] * (ankle[0] - p[0])
-            rows.append([base[k] + by_psi * s[k] + by_h * s[3 + k] for k in range(3)])
+            rows.append(_completed_row(ps, p, s, i, base, by_h))
         return rows
 
     def correct(self, ps: StancePostures, ev: StanceEvaluation, gradients: list[list[float]],
