@@ -29,7 +29,7 @@ from ...exceptions import InfeasibleStanceError, InvalidInputError
 from ...kinematics.rotations import rpy_entries
 from ...model import LEG_JOINT_NAMES
 from ..numerics.array_ops import ARRAY
-from .rows import Rows, angles_at, com_of, feasible, legs_at, merge
+from .rows import Rows, angle_columns, angles_at, com_of, feasible, legs_at, merge
 from .unreachable import finish
 from ..stances.feasible_set import LIMIT_MARGIN, PROBE_STEP, REACH_MARGIN
 from ..stances.sole_overlap import paper_stance_overlaps
@@ -62,7 +62,7 @@ def _limit_values(solver: "PaperMode", rows: Rows, p: np.ndarray) -> np.ndarray:
     """The 22 constraint values of ``feasible_set`` at N torso positions, plain (angle −
     bound, reach excess), without the legs' mass moments: (N, 22)."""
     a = angles_at(solver, rows, p)
-    angles = np.stack(a[:5]).transpose(2, 1, 0).reshape(len(p), 10)  # each leg's five in a row
+    angles = angle_columns(a)
     return np.concatenate([angles - np.array(solver.upper), np.array(solver.lower) - angles, a[5].T], -1)
 
 
@@ -203,7 +203,7 @@ def solve_rows(solver: "PaperMode", target: np.ndarray, rpy: np.ndarray, ankles:
                 p[back] = clamped[ok]
                 legs = merge(legs, legs_at(solver, sub.take(back), p[back]), back)
                 fits[back] = True
-        angles = np.stack(legs[:5]).transpose(2, 1, 0).reshape(len(p), 10)  # each leg's five in a row
+        angles = angle_columns(legs)
         com = com_of(solver, sub, p, legs)
         err = sub.target - com
         norm = np.sqrt(np.einsum("ij,ij->i", err, err))
@@ -238,7 +238,7 @@ def solve_rows(solver: "PaperMode", target: np.ndarray, rpy: np.ndarray, ankles:
         done = finish(solver, sub, torso_out[hand], error_out[hand], passes[hand], nominal)
         ok, solved = hand[~done.scalar], ~done.scalar
         legs = legs_at(solver, sub.take(solved), done.p[solved])
-        joints[ok[:, None], _SOLVED_COLUMNS] = np.stack(legs[:5]).transpose(2, 1, 0).reshape(len(ok), 10)
+        joints[ok[:, None], _SOLVED_COLUMNS] = angle_columns(legs)
         com_out[ok] = com_of(solver, sub.take(solved), done.p[solved], legs)
         torso_out[ok], passes[ok], status[ok] = done.p[solved], done.passes[solved], done.status[solved]
         e = target[ok] - com_out[ok]

@@ -87,6 +87,12 @@ def angles_at(solver: "PaperMode", rows: Rows, p: np.ndarray) -> tuple:
     return leg_angles(_pair(solver).bodies, rows.pair, p[:, 0], p[:, 1], p[:, 2], ARRAY)
 
 
+def angle_columns(legs) -> np.ndarray:
+    """Both legs' five angles ((2, M) each, ``legs_at`` or ``angles_at``) as (M, 10): the
+    left leg's five, then the right's, as the leg joints' columns without HipYawPitch."""
+    return np.stack(legs[:5]).transpose(2, 1, 0).reshape(-1, 10)
+
+
 def com_of(solver: "PaperMode", rows: Rows, p: np.ndarray, legs: LegSolution) -> np.ndarray:
     """X_c = p + R·(fixed moment)/M + Σ leg moments/M (M, 3)."""
     return p + rows.offset + np.stack(legs.moment, -1).sum(axis=0) / solver.mass
