@@ -64,6 +64,39 @@ def test_planted_needs_hip_yaw_pitch_when_pitched():
     assert flat.com == pytest.approx(paper.com, abs=1e-3)
 
 
+def test_planted_with_no_pitch_and_parallel_feet_is_the_free_feet_solve():
+    """No torso pitch and parallel feet: at HipYawPitch 0 each foot's yaw is the torso's for
+    any hip roll, so the planted stance is the free-feet one with the torso at the feet's yaw
+    (0) and is solved as that: the same posture to the bit, reachable or not, warm-started
+    alike, reported as a planted result. A stance without posture is refused by the planted
+    verdict, with its error."""
+    rng = np.random.default_rng(41)
+    statuses = set()
+    for i in range(24):
+        support = ("double", "left", "right")[i % 3]
+        sign = 1.0 if support == "right" else -1.0
+        other = (float(rng.uniform(-0.03, 0.03)), sign * float(rng.uniform(0.09, 0.13)),
+                 0.0 if support == "double" else float(rng.uniform(0.0, 0.03)))
+        com = (float(rng.normal(0.0, 0.02)), sign * 0.05, float(rng.uniform(0.18, 0.33)))
+        roll = float(rng.normal(0.0, 0.1))
+        kw = {"support": support, "other_ankle": other}
+        planted = SOLVER.solve(com, (roll, 0.0), feet="planted", **kw)
+        free = SOLVER.solve(com, (roll, 0.0, 0.0), feet="free", **kw)
+        assert_stance_result(SOLVER, planted, "planted", support, other)
+        assert planted.other_foot_yaw == 0.0 and planted.torso_rpy == (roll, 0.0, 0.0)
+        assert planted.status == free.status and planted.joint_positions == free.joint_positions
+        np.testing.assert_array_equal(planted.torso_position, free.torso_position)
+        statuses.add(str(planted.status))
+        moved = (com[0] + 0.004, com[1], com[2] - 0.003)
+        warm = SOLVER.solve(moved, (roll, 0.0), initial=planted, feet="planted", **kw)
+        assert warm.joint_positions == SOLVER.solve(moved, (roll, 0.0, 0.0), initial=free, feet="free",
+                                                    **kw).joint_positions
+    assert statuses == {"converged", "unreachable"}
+    with pytest.raises(InfeasibleStanceError, match="no planted-feet double-support posture") as refused:
+        SOLVER.solve((0.0, -0.2, 0.2), (0.0, 0.0), feet="planted", ankle_distance=0.4)
+    assert refused.value.field == "ankle_distance"
+
+
 def test_planted_other_foot_yaw_and_step():
     r = SOLVER.solve((0.03, -0.05, 0.2), (0.0, 0.15), feet="planted", other_ankle=(0.05, -0.11, 0.0),
                      other_foot_yaw=0.12)

@@ -1,7 +1,8 @@
 """Solve times of the stance modes beside the paper's mode (``python -m nao_com_ik_ros bench``).
 
 Targets are random reachable postures of each stance made by forward kinematics: a random
-torso roll and pitch (and yaw, free feet), a random stance, a random torso position near
+torso roll and pitch (no pitch in ``upright``, planted double support as the node starts;
+yaw too, free feet), a random stance, a random torso position near
 the nominal one; in planted mode the torso yaw and ``HipYawPitch`` that hold both feet's
 yaws are found by Newton's method; the posture is kept when every joint is inside its
 limits, and the target COM is computed from the joint angles by the independent
@@ -28,7 +29,7 @@ from ..solver.stances.sole_overlap import sole_overlap
 from ..solver.stances.stance_spec import StanceSpec, stance_spec
 from .stance_refusal_check import refusal_kind
 
-KINDS = ("paper", "planted", "step", "single")
+KINDS = ("paper", "planted", "upright", "step", "single")
 _BATCH_REPEATS = 7  #: batches timed per kind (the best counts: the machine's load only slows one down)
 
 
@@ -46,7 +47,7 @@ class StanceTarget(NamedTuple):
 def _random_spec(kind: str, rng: np.random.Generator) -> StanceSpec:
     if kind == "paper":
         return stance_spec("free", "double", ankle_distance=float(rng.uniform(0.08, 0.16)))
-    if kind == "planted":
+    if kind in ("planted", "upright"):
         return stance_spec("planted", "double", ankle_distance=float(rng.uniform(0.08, 0.16)))
     if kind == "step":
         other = (float(rng.uniform(-0.06, 0.06)), -float(rng.uniform(0.08, 0.14)), 0.0)
@@ -78,7 +79,8 @@ def _plant(ps: StancePostures, p: np.ndarray) -> Optional[tuple[float, float]]:
 
 
 def random_stance_targets(model_name: str, kind: str, count: int, seed: int = 0) -> list[StanceTarget]:
-    """``count`` reachable targets of ``kind`` ("paper" | "planted" | "step" | "single")."""
+    """``count`` reachable targets of ``kind`` ("paper" | "planted" | "upright" | "step" | "single";
+    upright: planted side by side with no torso pitch)."""
     from ..model import load_model
 
     model = load_model(model_name)
@@ -89,6 +91,7 @@ def random_stance_targets(model_name: str, kind: str, count: int, seed: int = 0)
         spec = _random_spec(kind, rng)
         planted = spec.feet == "planted"
         roll, pitch = float(rng.uniform(-0.2, 0.2)), float(rng.uniform(-0.2, 0.25))
+        pitch = 0.0 if kind == "upright" else pitch  # the node's default: no torso pitch
         yaw = 0.0 if planted else float(rng.uniform(-0.3, 0.3))
         ps = StancePostures(sm, roll, pitch, spec.ankles, spec.foot_yaw_targets, sm.fixed_moment(None), (0.0, 0.0, 0.0))
         r = ps.rotation(yaw)
@@ -134,6 +137,8 @@ def _trajectory(kind: str, steps: int) -> tuple[list, tuple, dict]:
         return coms.tolist(), (0.05, 0.1, 0.0), {"ankle_distance": 0.1}
     if kind == "planted":
         return coms.tolist(), (0.05, 0.1), {"feet": "planted"}
+    if kind == "upright":
+        return coms.tolist(), (0.0, 0.0), {"feet": "planted"}
     if kind == "step":
         return (coms + [0.02, 0.0, 0.0]).tolist(), (0.05, 0.1), {"feet": "planted", "other_ankle": (0.04, -0.1, 0.0)}
     single = np.stack([0.01 + 0.015 * np.sin(k / 30.0), -0.02 + 0.008 * np.cos(k / 20.0),
@@ -142,6 +147,7 @@ def _trajectory(kind: str, steps: int) -> tuple[list, tuple, dict]:
 
 
 LABELS = {"paper": "paper's mode (free feet, double)", "planted": "planted, double support",
+          "upright": "planted, double, no torso pitch (node default)",
           "step": "planted, step stance", "single": "planted, single support (swing foot lifted)"}
 
 

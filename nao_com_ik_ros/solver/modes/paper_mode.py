@@ -3,7 +3,8 @@
 Unknown: the torso position p in W (its orientation, ``HipYawPitch`` and the two ankles
 are given; each foot's yaw is an output). The paper's own stance is double support with
 the right ankle at (0, −d, 0); the same method serves any free-feet stance: a step stance,
-or single support with the swing foot's ankle anywhere. A solve:
+or single support with the swing foot's ankle anywhere; and planted feet with parallel soles
+under a torso with no pitch, the torso at the feet's yaw (``stance_modes``). A solve:
 
 1. checks the stance: ankles farther apart than the legs can span and overlapping soles
    are refused from the placement alone (``sole_overlap``); a torso orientation and
@@ -126,7 +127,7 @@ class PaperMode:
         # the feet's yaws are outputs: checked at the torso's (``sole_overlap``)
         if not paper_stance_apart(d, rpy[2], self.model.version):
             check_soles_apart("ankle_distance", paper_stance_ankles(d), (rpy[2], rpy[2]), self.model.version)
-        return self._solve(started, target, rpy, StanceSpec("free", "double", (0.0, -d, 0.0), 0.0), initial,
+        return self.solve_checked(started, target, rpy, StanceSpec("free", "double", (0.0, -d, 0.0), 0.0), initial,
                            upper_body, max_iterations, time_budget, checkpoint)
 
     def solve_stance(self, com: Sequence[float], torso_rpy: Sequence[float], spec: StanceSpec,
@@ -144,11 +145,16 @@ class PaperMode:
         refusal = placement_refusal(spec, rpy[2], self.max_ankle_distance, self.model.version)
         if refusal is not None:
             raise refusal
-        return self._solve(started, target, rpy, spec, initial, upper_body, max_iterations, time_budget, checkpoint)
+        return self.solve_checked(started, target, rpy, spec, initial, upper_body, max_iterations, time_budget,
+                                  checkpoint)
 
-    def _solve(self, started: float, target: Vector, rpy: tuple[float, float, float], spec: StanceSpec,
-               initial: InitialGuess, upper_body: Optional[Mapping[str, float]], max_iterations: Optional[int],
-               time_budget: Optional[float], checkpoint: Optional[Callable[[], None]]) -> ComIkResult:
+    def solve_checked(self, started: float, target: Vector, rpy: tuple[float, float, float], spec: StanceSpec,
+                      initial: InitialGuess, upper_body: Optional[Mapping[str, float]], max_iterations: Optional[int],
+                      time_budget: Optional[float], checkpoint: Optional[Callable[[], None]]) -> ComIkResult:
+        """The solve of a checked ``target`` (m), ``rpy`` and ``spec`` whose placement passed
+        (``started``: ``time.perf_counter()`` at the call). ``spec`` may be planted feet with
+        parallel soles and no torso pitch, solved here at h = 0 (``StanceModes.solve``): the
+        result then says so."""
         budget = self.max_iterations if max_iterations is None else pass_budget("max_iterations", max_iterations)
         deadline = math.inf
         if time_budget is not None:
@@ -191,7 +197,8 @@ class PaperMode:
         ev = held or self.space.evaluate(stance, p0)
         if not ev.feasible:
             # the closer look where the paper stance's measured sampled check does not carry over
-            closer = None if spec.is_paper else (lambda: self._closer_look(rpy, spec))
+            # (planted feet: the planted verdict's own, should this check find no posture)
+            closer = None if spec.is_paper or spec.feet == "planted" else (lambda: self._closer_look(rpy, spec))
             check = feasible_start(self.space, stance, self.nominal_torso_position(stance.r, spec.ankles), closer)
             if check.start is None:
                 raise self.infeasible_stance(rpy, spec, check.binding)
@@ -226,7 +233,10 @@ class PaperMode:
     def infeasible_stance(self, rpy: tuple[float, float, float], spec: StanceSpec,
                           binding: str) -> InfeasibleStanceError:
         """Which input makes the stance impossible: the ankles' placement if it is
-        impossible even with the torso upright, else the orientation."""
+        impossible even with the torso upright, else the orientation. (Planted feet: no
+        field, the planted verdict decides and names it.)"""
+        if spec.feet == "planted":
+            return InfeasibleStanceError("torso_rpy", f"no posture at the feet's yaw (binding: {binding})")
         if not spec.is_paper:
             upright = self.space.stance((0.0, 0.0, 0.0), rpy_entries(0.0, 0.0, 0.0), spec.ankles, self.zero_pose_moment)
             possible = feasible_start(self.space, upright, self.nominal_torso_position(upright.r, spec.ankles),
@@ -394,7 +404,8 @@ class PaperMode:
             warm_posture=(self.space, stance.frames, best))
         if spec.is_paper:
             return ComIkResult(**fields)
-        return StanceResult(**fields, feet="free", support=spec.support, other_ankle=spec.other_ankle,
+        return StanceResult(**fields, feet=spec.feet, support=spec.support, other_ankle=spec.other_ankle,
+                            other_foot_yaw=spec.other_foot_yaw if spec.feet == "planted" else None,
                             ankles=spec.ankles, bearing=spec.bearing)
 
     def _reason(self, run: Run, status: SolveStatus, error: float, bindings: list[str]) -> str:

@@ -15,7 +15,9 @@ posture with h = 0 (over 120 random reachable planted targets the best one misse
 0.8 mm median, 3.5 mm at the 95th percentile, a mrad of foot yaw counted as 0.1 mm). With
 h free the system is square and has exact solutions (|h| median 0.007 rad, ≤ 0.053). With
 θ = 0 the foot yaw equals ψ for any hip roll, so parallel planted feet are the paper's
-posture with ψ = 0 and h = 0.
+posture with ψ = 0 and h = 0: such a stance (the node's default) is solved by the paper's
+mode itself, postures, warm starts and answers alike; the planted verdict decides only
+where that finds no posture.
 
 A solve iterates on the torso position p only, as the paper's does; each posture looked
 at is completed by the (ψ, h) that hold the feet's yaws
@@ -106,6 +108,11 @@ class StanceModes:
         norm = math.hypot(*target)
         goal = target if norm <= _FAR else tuple(v / norm * _FAR for v in target)
         yaw_targets = spec.foot_yaw_targets
+        if rpy[1] == 0.0 and yaw_targets[0] == yaw_targets[1] and solver.hip_yaw_pitch == 0.0:
+            found = self._parallel_upright(started, target, rpy, spec, initial, upper_body, max_iterations,
+                                           time_budget, checkpoint)
+            if found is not None:
+                return found
         psi0 = rpy[2] if yaw_given else 0.5 * (yaw_targets[0] + yaw_targets[1])
         ps = StancePostures(self.sm, rpy[0], rpy[1], spec.ankles, yaw_targets, self.sm.fixed_moment(upper_body), goal,
                             psi0)
@@ -147,6 +154,23 @@ class StanceModes:
         result.warm_posture = (self.sm, key, (ps.fixed_moment, run.best, surface.terms, descent))
         result.solve_time = time.perf_counter() - started
         return result
+
+    def _parallel_upright(self, started: float, target: tuple[float, float, float], rpy: tuple[float, float, float],
+                          spec: StanceSpec, initial: Any, upper_body: Optional[Mapping[str, float]],
+                          max_iterations: Optional[int], time_budget: Optional[float],
+                          checkpoint: Optional[Callable[[], None]]) -> Optional[StanceResult]:
+        """A stance with no torso pitch and parallel feet. At h = 0 the sole's total pitch is 0
+        whatever the hip rolls, so each foot's yaw is the torso's: the planted postures are the
+        free-feet ones with the torso at the feet's yaw, the paper mode's problem, solved by it.
+        None where that finds no posture: the planted verdict then decides."""
+        refusal = placement_refusal(spec, rpy[2], self.solver.max_ankle_distance, self.solver.model.version)
+        if refusal is not None:
+            raise refusal
+        try:
+            return self.solver.solve_checked(started, target, (rpy[0], 0.0, spec.foot_yaw_targets[0]), spec, initial,
+                                             upper_body, max_iterations, time_budget, checkpoint)
+        except InfeasibleStanceError:
+            return None
 
     # ------------------------------------------------------------------ set-up
 
