@@ -135,3 +135,34 @@ def test_a_free_feet_batch_row_is_not_refused_where_the_single_solve_looks_close
     b = SOLVER.solve_batch(np.tile([0.0, 0.0, 0.2], (len(rows), 1)), np.array([r[0] for r in rows]), feet="free",
                            support="right", other_ankle=np.array([r[1] for r in rows]))
     assert list(b.status) == single * 3
+
+
+def test_planted_rows_with_no_pitch_and_parallel_feet_are_the_free_feet_batch_at_the_feet_yaw() -> None:
+    """No torso pitch and parallel feet: a planted batch's rows are the free-feet batch's rows
+    with the torso at the feet's yaw (0) to the bit, unreachable ones included, each a planted
+    posture of its stance; pitched rows of the same batch are solved as planted ones, and a
+    row without posture gets the planted verdict (its single solve's error)."""
+    rng = np.random.default_rng(12)
+    n = 40
+    coms = np.stack([rng.normal(0.0, 0.03, n), rng.uniform(-0.08, -0.02, n), rng.uniform(0.15, 0.3, n)], -1)
+    others = np.stack([rng.uniform(-0.03, 0.03, n), -rng.uniform(0.09, 0.13, n), np.zeros(n)], -1)
+    rpys = np.stack([rng.normal(0.0, 0.05, n), np.zeros(n)], -1)
+    rpys[::5, 1] = 0.1  # pitched rows among them
+    others[7] = (0.0, -0.4, 0.0)  # no posture: ankles farther apart than upright legs reach
+    b = SOLVER.solve_batch(coms, rpys, feet="planted", other_ankle=others)
+    upright = np.flatnonzero(rpys[:, 1] == 0.0)
+    free = SOLVER.solve_batch(coms[upright], np.concatenate([rpys[upright], np.zeros((len(upright), 1))], 1),
+                              feet="free", other_ankle=others[upright])
+    posed = upright != 7
+    np.testing.assert_array_equal(b.joint_positions[upright[posed]], free.joint_positions[posed])
+    np.testing.assert_array_equal(b.torso_position[upright[posed]], free.torso_position[posed])
+    assert list(b.status[upright[posed]]) == list(free.status[posed])
+    assert {"converged", "unreachable"} <= set(b.status[upright])
+    with pytest.raises(InfeasibleStanceError) as refused:
+        SOLVER.solve(coms[7], rpys[7], feet="planted", other_ankle=others[7])
+    assert b.status[7] == "infeasible_stance" and b.stance_reasons[7] == str(refused.value)
+    for i in range(n):
+        if i != 7:
+            ankles = {"L": (0.0, 0.0, 0.0), "R": tuple(others[i])}
+            assert_stance_result(SOLVER, _row(b, i, coms[i], "planted", "double", ankles), "planted", "double",
+                                 others[i])

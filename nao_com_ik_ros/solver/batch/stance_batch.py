@@ -6,8 +6,9 @@ position for all rows or one per row ((N, 3)), ``ankle_distances`` and ``other_f
 likewise ((N,)).
 
 Free-feet stances, the paper's own and any other, go to the paper's vectorised batch
-solver (``paper_batch``). Planted stances: from ``_VECTORISED_FROM`` rows on, the free
-descents of all rows run on arrays (``stance_descent``); the rows that do not converge
+solver (``paper_batch``), and so do planted rows with no torso pitch and parallel feet, at
+the feet's yaw (``StanceModes.solve``). Other planted rows: from ``_VECTORISED_FROM`` on,
+their free descents run on arrays (``stance_descent``); the rows that do not converge
 there, and all rows of a smaller batch, are solved one by one by :class:`StanceModes`
 (each what a single solve gives). The batch never fails as a whole for a row's sake: a
 row whose stance admits no posture gets the status ``infeasible_stance`` (its reason in
@@ -95,9 +96,9 @@ _VECTORISED_FROM = 16
 
 
 def _descend_on_arrays(modes: "StanceModes", supports: np.ndarray, other: np.ndarray,
-                       other_yaw: np.ndarray, target: np.ndarray, rpy: np.ndarray) -> Descent:
-    """The free descents of the rows whose stance passes the checks of geometry alone on
-    arrays (ankles within the legs' span, soles proved apart); ``supports`` (N,) each row's."""
+                       other_yaw: np.ndarray, target: np.ndarray, rpy: np.ndarray, done: np.ndarray) -> Descent:
+    """The free descents of the rows not ``done`` whose stance passes the checks of geometry
+    alone on arrays (ankles within the legs' span, soles proved apart); ``supports`` (N,) each row's."""
     n = len(other)
     on_right = (supports == "right")[:, None]
     left, right = _ankles(supports, other)
@@ -105,7 +106,8 @@ def _descend_on_arrays(modes: "StanceModes", supports: np.ndarray, other: np.nda
     t = np.where(on_right, np.concatenate([turned, np.zeros((n, 1))], 1), np.concatenate([np.zeros((n, 1)), turned], 1))
     psi = rpy[:, 2] if rpy.shape[1] == 3 else 0.5 * (t[:, 0] + t[:, 1])
     yaws = (t[:, 0], t[:, 1])
-    fit = _placement_clear(modes.solver, other, (left, right), yaws) & (np.linalg.norm(target, axis=1) <= 1e3)
+    fit = (_placement_clear(modes.solver, other, (left, right), yaws) & (np.linalg.norm(target, axis=1) <= 1e3)
+           & ~done)
     rows = np.flatnonzero(fit)  # the others: StanceModes.solve decides (most are refused)
     psi, t = psi[rows], t[rows]
     ankles = (left[rows], right[rows])
@@ -209,7 +211,23 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
     status = np.empty(n, dtype=object)
     reasons: dict[int, str] = {}
     rows: dict[int, "StanceResult"] = {}  # their foot yaws and margins are worked out when read
-    vector = _descend_on_arrays(modes, supports, other, turned, target, rpy) if n >= _VECTORISED_FROM else None
+    # no torso pitch and parallel feet: the free-feet rows at the feet's yaw (StanceModes.solve)
+    upright = np.flatnonzero((rpy[:, 1] == 0.0) & (turned == 0.0) if solver.hip_yaw_pitch == 0.0 else np.zeros(n, bool))
+    if len(upright):
+        free_rpy = np.zeros((len(upright), 3))
+        free_rpy[:, 0] = rpy[upright, 0]
+        b = _free_rows(solver, target[upright], free_rpy, supports[upright], other[upright],
+                       lambda i: spec_of(int(upright[i])))
+        posed = b.status != SolveStatus.INFEASIBLE_STANCE.value  # the others: the planted verdict, below
+        upright = upright[posed]
+        for out, values in ((joints, b.joint_positions), (com, b.com), (error, b.com_error),
+                            (torso, b.torso_position), (passes, b.iterations), (status, b.status)):
+            out[upright] = values[posed]
+        solved_rpy[upright, 2] = 0.0
+    vector = (_descend_on_arrays(modes, supports, other, turned, target, rpy, status != None)  # noqa: E711
+              if n - len(upright) >= _VECTORISED_FROM else None)
+    if vector is not None and not len(vector.rows):
+        vector = None
     if vector is not None:
         d = vector
         joints[d.rows] = np.stack([d.h, *d.postures.legs[0][:5], d.h, *d.postures.legs[1][:5]], -1)
@@ -232,8 +250,17 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
     return StanceBatchResult(status=status.astype(str), com_error=error, iterations=passes, joint_positions=joints,
                              joint_names=LEG_JOINT_NAMES, com=com, torso_position=torso, stance_reasons=reasons,
                              feet=feet, support=support_out, other_ankle=other, torso_rpy=solved_rpy, _rows=rows,
-                             _arrays=None if vector is None else (vector.rows, vector.postures.yaw,
-                                                                  solver.model.version, spec_of))
+                             _arrays=_array_rows(vector, upright, solver.model.version, spec_of))
+
+
+def _array_rows(vector: Optional[Descent], upright: np.ndarray, version: str, spec_of: Callable) -> Optional[tuple]:
+    """The rows solved on arrays and their feet's yaws (the upright ones' held at 0), for
+    :class:`StanceBatchResult`'s margins."""
+    rows, yaws = [upright], [np.zeros((len(upright), 2))]
+    if vector is not None:
+        rows.append(vector.rows), yaws.append(vector.postures.yaw)
+    rows = np.concatenate(rows)
+    return (rows, np.concatenate(yaws), version, spec_of) if len(rows) else None
 
 
 def _ankles(supports: np.ndarray, other: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
