@@ -257,9 +257,10 @@ def _impossible_line(label: str, times: list, how: dict, overlapped: list) -> di
     return f
 
 
-def _unreachable_figures(solver, rows: dict, seed: int, reachable_us: dict, count: int = 60) -> dict:
+def _unreachable_figures(solver, rows: dict, seed: int, reachable_us: dict, count: int = 60,
+                         impossible: int = 200) -> dict:
     """Unreachable targets (the reachable ones moved 4 cm–2 m in random directions) and
-    impossible planted stances, one solve each; prints one line per kind."""
+    ``impossible`` refused stances per kind, one solve each; prints one line per kind."""
     from ..exceptions import InfeasibleStanceError
 
     rng = np.random.default_rng(seed + 7)
@@ -283,7 +284,7 @@ def _unreachable_figures(solver, rows: dict, seed: int, reachable_us: dict, coun
               f"p95 {f['p95_ms']:.2f} ms, max {f['max_ms']:.2f} ms, passes median {f['passes_median']:.0f} "
               f"{f['statuses']}; median {f['ratio']:.1f}× its reachable median")
     times, how, overlapped = [], {}, []
-    while len(times) < count:  # planted stances with no posture: a random torso roll/pitch and ankle distance
+    while len(times) < impossible:  # planted stances with no posture: a random torso roll/pitch and ankle distance
         rpy = rng.uniform(-np.pi, np.pi, 2).tolist()
         d = float(np.exp(rng.uniform(np.log(1e-3), 0.0)))
         start = time.perf_counter()
@@ -294,14 +295,14 @@ def _unreachable_figures(solver, rows: dict, seed: int, reachable_us: dict, coun
             kind = refusal_kind(str(error))
             how[kind] = how.get(kind, 0) + 1
             overlapped.append(kind == "soles overlap")
-    out["impossible_planted"] = _impossible_line(f"planted stance decided ({count}, InfeasibleStanceError)",
+    out["impossible_planted"] = _impossible_line(f"planted stance decided ({impossible}, InfeasibleStanceError)",
                                                  times, how, overlapped)
     # the other stance modes' impossible stances: a random torso roll/pitch and the other ankle
     # 1 mm–1 m away (mostly sideways; lifted up to 0.2 m in single support)
     for name, feet, support in (("step", "planted", "double"), ("single", "planted", "left"),
                                 ("free", "free", "left")):
         times, how, overlapped = [], {}, []
-        while len(times) < count:
+        while len(times) < impossible:
             rpy = rng.uniform(-np.pi, np.pi, 2).tolist() + ([0.0] if feet == "free" else [])
             d, angle = float(np.exp(rng.uniform(np.log(1e-3), 0.0))), float(rng.normal(0.0, 0.5))
             lift = float(rng.uniform(0.0, 0.2)) if support != "double" else 0.0
@@ -314,7 +315,7 @@ def _unreachable_figures(solver, rows: dict, seed: int, reachable_us: dict, coun
                 kind = refusal_kind(str(error))
                 how[kind] = how.get(kind, 0) + 1
                 overlapped.append(kind == "soles overlap")
-        out["impossible_" + name] = _impossible_line(f"{feet}-feet {support}-support stance ({name}, {count})",
+        out["impossible_" + name] = _impossible_line(f"{feet}-feet {support}-support stance ({name}, {impossible})",
                                                      times, how, overlapped)
     return out
 

@@ -128,7 +128,7 @@ class PaperMode:
         if not paper_stance_apart(d, rpy[2], self.model.version):
             check_soles_apart("ankle_distance", paper_stance_ankles(d), (rpy[2], rpy[2]), self.model.version)
         return self.solve_checked(started, target, rpy, StanceSpec("free", "double", (0.0, -d, 0.0), 0.0), initial,
-                           upper_body, max_iterations, time_budget, checkpoint)
+                                  upper_body, max_iterations, time_budget, checkpoint)
 
     def solve_stance(self, com: Sequence[float], torso_rpy: Sequence[float], spec: StanceSpec,
                      initial: InitialGuess = None, upper_body: Optional[Mapping[str, float]] = None,
