@@ -84,9 +84,3 @@ def urdf_from_model(model: NaoModel, visuals: bool = True) -> str:
             f'  </joint>\n')
     parts.append('</robot>\n')
     return "".join(parts)
-
-
-def write_urdf(model: NaoModel, path) -> None:
-    """Write :func:`urdf_from_model` to ``path``."""
-    with open(path, "w", encoding="utf-8") as f:
-        f.write(urdf_from_model(model))

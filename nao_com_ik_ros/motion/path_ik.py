@@ -73,11 +73,6 @@ def duration_for_speeds(q: np.ndarray, limits: np.ndarray, fraction: float, alon
     return float(factor * np.max(slope / (fraction * limits)))
 
 
-def joint_speeds(q: np.ndarray, times: np.ndarray) -> np.ndarray:
-    """Joint speeds (rad/s) between consecutive solutions at ``times`` (s): (k, 12)."""
-    return np.diff(q, axis=0) / np.diff(times)[:, None]
-
-
 def sample_times_and_rates(q: np.ndarray, duration: float, along_path: bool) -> tuple[np.ndarray, np.ndarray]:
     """The times (s) of solutions ``q`` (k+1, 12) taken at uniform steps of the path parameter
     s of a rest-to-rest minimum-jerk segment (``along_path``) or of normalised time, and the

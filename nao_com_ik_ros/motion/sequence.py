@@ -45,10 +45,6 @@ class MotionSequence:
     def duration(self) -> float:
         return float(self.starts[-1])
 
-    @property
-    def final_stance(self) -> StanceSpec:
-        return self.segments[-1].stance
-
     def segment_index(self, t: float) -> int:
         return int(min(len(self.segments) - 1, max(0, np.searchsorted(self.starts, t, side="right") - 1)))
 

@@ -22,7 +22,6 @@ from ..solver.stance_spec import StanceSpec
 from .cart_table import PolygonBounds
 from .com_planner import MotionRefused, plan_com_segment, stance_polygon
 from .limits import MotionLimits
-from .orientation import matrix_to_rpy
 from .sequence import MotionSequence
 from .state import ReferenceState
 from .swing_segment import plan_swing
@@ -173,7 +172,3 @@ def plan_stance_change(solver, start: ReferenceState, stance: StanceSpec, new_st
     if not segments:
         com_to(state, target, new_stance)
     return MotionSequence(segments)
-
-
-def hold_rpy(state: ReferenceState) -> tuple[float, float, float]:
-    return matrix_to_rpy(state.rotation)

@@ -53,9 +53,6 @@ class SwingSegment:
     def end_state(self) -> ReferenceState:
         return self.start
 
-    def ankle_at(self, t: float) -> np.ndarray:
-        return self.profile.evaluate(t)[0][0]
-
     def sample(self, times) -> SegmentSamples:
         times = np.atleast_1d(np.asarray(times, dtype=float))
         n = len(times)

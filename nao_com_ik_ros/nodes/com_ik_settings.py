@@ -6,7 +6,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields
+from dataclasses import dataclass, fields
 
 from ..exceptions import InvalidInputError
 from ..model import MODEL_VERSIONS
@@ -159,6 +159,3 @@ class ComIkSettings:
     def parameter_defaults(cls) -> dict[str, object]:
         """Parameter name -> default value (its Python type is the ROS parameter type)."""
         return {f.name: f.default for f in fields(cls)}
-
-    def as_dict(self) -> dict[str, object]:
-        return asdict(self)

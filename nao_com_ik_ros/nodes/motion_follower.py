@@ -15,7 +15,7 @@ solver of its own (the tick's solve runs while the planning is paused).
 """
 from __future__ import annotations
 
-from typing import Callable, Mapping, Optional
+from typing import Mapping, Optional
 
 import numpy as np
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass, replace
-from typing import Optional, Sequence
+from typing import Sequence
 
 import numpy as np
 
@@ -174,7 +174,3 @@ class StanceCommand:
     def bearing(self) -> tuple[str, ...]:
         """The feet that bear weight: "L", "R" or both."""
         return {"double": ("L", "R"), "left": ("L",), "right": ("R",)}[self.support]
-
-
-def optional_feet(value: Optional[str]) -> str:
-    return choice(value if value is not None else "planted", FEET_MODES, "feet")

@@ -348,11 +348,6 @@ class PhysicsNao(PhysicsEvents):
         point = sum(c.normal_force * c.cop for c in self._contacts.values() if c.cop is not None)
         return self.to_support(point / total)
 
-    def foot_cop(self, side: str) -> Optional[np.ndarray]:
-        """One sole's centre of pressure in W (m), None without contact."""
-        c = self._contacts[side].cop
-        return None if c is None else self.to_support(c)
-
     def loaded_feet(self) -> tuple[str, ...]:
         limit = self.settings.lift_fraction * self.weight
         return tuple(side for side in ("left", "right") if self._contacts[side].normal_force > limit)
