@@ -95,6 +95,12 @@ def test_planted_with_no_pitch_and_parallel_feet_is_the_free_feet_solve():
     with pytest.raises(InfeasibleStanceError, match="no planted-feet double-support posture") as refused:
         SOLVER.solve((0.0, -0.2, 0.2), (0.0, 0.0), feet="planted", ankle_distance=0.4)
     assert refused.value.field == "ankle_distance"
+    # a torso turned over: each sole's total pitch is π, so the feet point against the torso,
+    # whose yaw is then π (the planted path's; the free-feet solve at yaw 0 has no posture)
+    other = (-0.024080677093375094, -0.10521126931334637, 0.0)
+    over = SOLVER.solve((0.0, -0.054, 0.2), (3.053, 0.0), feet="planted", other_ankle=other)
+    assert_stance_result(SOLVER, over, "planted", "double", other)
+    assert abs(abs(over.torso_rpy[2]) - math.pi) < 1e-9
 
 
 def test_planted_other_foot_yaw_and_step():

@@ -212,7 +212,7 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
     reasons: dict[int, str] = {}
     rows: dict[int, "StanceResult"] = {}  # their foot yaws and margins are worked out when read
     # no torso pitch and parallel feet: the free-feet rows at the feet's yaw (StanceModes.solve)
-    upright = np.flatnonzero((rpy[:, 1] == 0.0) & (turned == 0.0) if solver.hip_yaw_pitch == 0.0 else np.zeros(n, bool))
+    upright = np.flatnonzero(modes.free_feet(rpy[:, 0], rpy[:, 1], np.zeros(n), turned))
     if len(upright):
         free_rpy = np.zeros((len(upright), 3))
         free_rpy[:, 0] = rpy[upright, 0]

@@ -14,7 +14,8 @@ that leaves 5 equations for 4 unknowns (p, ψ): a generic COM target has no plan
 posture with h = 0 (over 120 random reachable planted targets the best one misses by
 0.8 mm median, 3.5 mm at the 95th percentile, a mrad of foot yaw counted as 0.1 mm). With
 h free the system is square and has exact solutions (|h| median 0.007 rad, ≤ 0.053). With
-θ = 0 the foot yaw equals ψ for any hip roll, so parallel planted feet are the paper's
+θ = 0 the foot yaw equals ψ for any hip roll (the torso not rolled so far that a sole's total
+pitch is π: :meth:`StanceModes.free_feet`), so parallel planted feet are the paper's
 posture with ψ = 0 and h = 0: such a stance (the node's default) is solved by the paper's
 mode itself, postures, warm starts and answers alike; the planted verdict decides only
 where that finds no posture.
@@ -90,6 +91,9 @@ class StanceModes:
         self.geometry = StanceGeometry(self.sm)  #: proofs that a stance has no posture
         self.verdicts = StanceVerdicts(self.sm, self.geometry)  #: decides a stance before any projection
         self.nominal_h = solver.initial_inverse_jacobian
+        #: torso rolls φ with cos(φ + hip roll) > 0 over both legs' hip-roll ranges (see free_feet)
+        self._free_rolls = (max(-0.5 * math.pi - leg.lower[0] for leg in self.sm.legs),
+                            min(0.5 * math.pi - leg.upper[0] for leg in self.sm.legs))
         self.sm.nominal_jacobian = np.linalg.inv(np.reshape(self.nominal_h, (3, 3))).tolist()
 
     # ------------------------------------------------------------------ public
@@ -108,7 +112,7 @@ class StanceModes:
         norm = math.hypot(*target)
         goal = target if norm <= _FAR else tuple(v / norm * _FAR for v in target)
         yaw_targets = spec.foot_yaw_targets
-        if rpy[1] == 0.0 and yaw_targets[0] == yaw_targets[1] and solver.hip_yaw_pitch == 0.0:
+        if self.free_feet(rpy[0], rpy[1], *yaw_targets):
             found = self._parallel_upright(started, target, rpy, spec, initial, upper_body, max_iterations,
                                            time_budget, checkpoint)
             if found is not None:
@@ -155,11 +159,20 @@ class StanceModes:
         result.solve_time = time.perf_counter() - started
         return result
 
+    def free_feet(self, roll: Any, pitch: Any, yaw_left: Any, yaw_right: Any) -> Any:
+        """Whether a planted stance is the free-feet one with the torso at the feet's yaw: no
+        torso pitch, parallel feet, HipYawPitch 0, and a torso roll φ with cos(φ + r) > 0 for
+        every hip roll r, so that the sole's total pitch atan2(0, cos(φ + r)) is 0, not π (a
+        torso turned over would put a foot at the torso's yaw + π). Floats, or arrays of rows."""
+        lo, hi = self._free_rolls
+        return ((pitch == 0.0) & (yaw_left == yaw_right) & (roll > lo) & (roll < hi)
+                & (self.solver.hip_yaw_pitch == 0.0))
+
     def _parallel_upright(self, started: float, target: tuple[float, float, float], rpy: tuple[float, float, float],
                           spec: StanceSpec, initial: Any, upper_body: Optional[Mapping[str, float]],
                           max_iterations: Optional[int], time_budget: Optional[float],
                           checkpoint: Optional[Callable[[], None]]) -> Optional[StanceResult]:
-        """A stance with no torso pitch and parallel feet. At h = 0 the sole's total pitch is 0
+        """A stance :meth:`free_feet` holds for. At h = 0 the sole's total pitch is then 0
         whatever the hip rolls, so each foot's yaw is the torso's: the planted postures are the
         free-feet ones with the torso at the feet's yaw, the paper mode's problem, solved by it.
         None where that finds no posture: the planted verdict then decides."""
