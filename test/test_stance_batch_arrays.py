@@ -141,7 +141,7 @@ def test_planted_rows_with_no_pitch_and_parallel_feet_are_the_free_feet_batch_at
     """No torso pitch and parallel feet: a planted batch's rows are the free-feet batch's rows
     with the torso at the feet's yaw (0) to the bit, unreachable ones included, each a planted
     posture of its stance; pitched rows of the same batch are solved as planted ones, and a
-    row without posture gets the planted verdict (its single solve's error)."""
+    row without posture gets its single solve's error, the nominal legs and no COM."""
     rng = np.random.default_rng(12)
     n = 40
     coms = np.stack([rng.normal(0.0, 0.03, n), rng.uniform(-0.08, -0.02, n), rng.uniform(0.15, 0.3, n)], -1)
@@ -161,6 +161,7 @@ def test_planted_rows_with_no_pitch_and_parallel_feet_are_the_free_feet_batch_at
     with pytest.raises(InfeasibleStanceError) as refused:
         SOLVER.solve(coms[7], rpys[7], feet="planted", other_ankle=others[7])
     assert b.status[7] == "infeasible_stance" and b.stance_reasons[7] == str(refused.value)
+    assert np.isnan(b.com[7]).all() and np.isfinite(b.joint_positions[7]).all()
     for i in range(n):
         if i != 7:
             ankles = {"L": (0.0, 0.0, 0.0), "R": tuple(others[i])}

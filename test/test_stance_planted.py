@@ -68,8 +68,8 @@ def test_planted_with_no_pitch_and_parallel_feet_is_the_free_feet_solve():
     """No torso pitch and parallel feet: at HipYawPitch 0 each foot's yaw is the torso's for
     any hip roll, so the planted stance is the free-feet one with the torso at the feet's yaw
     (0) and is solved as that: the same posture to the bit, reachable or not, warm-started
-    alike, reported as a planted result. A stance without posture is refused by the planted
-    verdict, with its error."""
+    alike, reported as a planted result. A stance without posture is refused with a planted
+    stance's error naming the field."""
     rng = np.random.default_rng(41)
     statuses = set()
     for i in range(24):

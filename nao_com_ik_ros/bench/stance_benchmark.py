@@ -9,8 +9,9 @@ limits, and the target COM is computed from the joint angles by the independent
 whole-body FK (``kinematics.forward_kinematics``). Every solve starts from the default
 start. Then, per kind, unreachable targets (those COMs moved 4 cm–2 m in random
 directions) and impossible stances (planted double support, step stance, single support,
-free feet: a random torso roll/pitch and other ankle until ``InfeasibleStanceError``), one
-solve each, with how each was refused (``stance_refusal_check.refusal_kind``). Prints
+free feet, planted with no torso pitch: a random torso roll/pitch and other ankle, until 200
+were refused with ``InfeasibleStanceError``), one solve each, with how each was refused
+(``stance_refusal_check.refusal_kind``). Prints
 figures; asserts nothing. Whether those refusals are right is ``stance_refusal_check``'s
 measurement (minutes; not part of the bench).
 """
@@ -259,8 +260,9 @@ def _impossible_line(label: str, times: list, how: dict, overlapped: list) -> di
 
 def _unreachable_figures(solver, rows: dict, seed: int, reachable_us: dict, count: int = 60,
                          impossible: int = 200) -> dict:
-    """Unreachable targets (the reachable ones moved 4 cm–2 m in random directions) and
-    ``impossible`` refused stances per kind, one solve each; prints one line per kind."""
+    """Unreachable targets (the reachable ones moved 4 cm–2 m in random directions), then
+    per stance kind solves until ``impossible`` stances were refused (a random torso roll and
+    pitch, none for ``upright``, and the other ankle), each timed; prints one line per kind."""
     from ..exceptions import InfeasibleStanceError
 
     rng = np.random.default_rng(seed + 7)
@@ -283,40 +285,36 @@ def _unreachable_figures(solver, rows: dict, seed: int, reachable_us: dict, coun
         print(f"  {LABELS[kind]:<44} unreachable ({count} targets 4 cm–2 m beyond): median {f['median_ms']:.2f} ms, "
               f"p95 {f['p95_ms']:.2f} ms, max {f['max_ms']:.2f} ms, passes median {f['passes_median']:.0f} "
               f"{f['statuses']}; median {f['ratio']:.1f}× its reachable median")
-    times, how, overlapped = [], {}, []
-    while len(times) < impossible:  # planted stances with no posture: a random torso roll/pitch and ankle distance
+    def side_by_side(pitched: bool):  # a random torso roll (and pitch) and ankle distance
         rpy = rng.uniform(-np.pi, np.pi, 2).tolist()
         d = float(np.exp(rng.uniform(np.log(1e-3), 0.0)))
-        start = time.perf_counter()
-        try:
-            solver.solve((0.0, -d / 2.0, 0.2), rpy, feet="planted", ankle_distance=d)
-        except InfeasibleStanceError as error:
-            times.append(time.perf_counter() - start)
-            kind = refusal_kind(str(error))
-            how[kind] = how.get(kind, 0) + 1
-            overlapped.append(kind == "soles overlap")
-    out["impossible_planted"] = _impossible_line(f"planted stance decided ({impossible}, InfeasibleStanceError)",
-                                                 times, how, overlapped)
-    # the other stance modes' impossible stances: a random torso roll/pitch and the other ankle
-    # 1 mm–1 m away (mostly sideways; lifted up to 0.2 m in single support)
-    for name, feet, support in (("step", "planted", "double"), ("single", "planted", "left"),
-                                ("free", "free", "left")):
+        return (0.0, -d / 2.0, 0.2), rpy if pitched else [rpy[0], 0.0], {"feet": "planted", "ankle_distance": d}
+
+    def anywhere(feet: str, support: str):  # a random torso roll/pitch, the other ankle 1 mm–1 m away
+        rpy = rng.uniform(-np.pi, np.pi, 2).tolist() + ([0.0] if feet == "free" else [])
+        d, angle = float(np.exp(rng.uniform(np.log(1e-3), 0.0))), float(rng.normal(0.0, 0.5))
+        lift = float(rng.uniform(0.0, 0.2)) if support != "double" else 0.0  # mostly sideways; lifted, single
+        other = (d * math.sin(angle) + (0.01 if support == "double" else 0.0), -d * math.cos(angle), lift)
+        return (0.0, -d / 2.0, 0.2), rpy, {"feet": feet, "support": support, "other_ankle": other}
+
+    for name, label, draw in (
+            ("planted", "planted, double support", lambda: side_by_side(True)),
+            ("step", "planted, step stance", lambda: anywhere("planted", "double")),
+            ("single", "planted, left single support", lambda: anywhere("planted", "left")),
+            ("free", "free feet, left single support", lambda: anywhere("free", "left")),
+            ("upright", "planted, double, no torso pitch", lambda: side_by_side(False))):
         times, how, overlapped = [], {}, []
         while len(times) < impossible:
-            rpy = rng.uniform(-np.pi, np.pi, 2).tolist() + ([0.0] if feet == "free" else [])
-            d, angle = float(np.exp(rng.uniform(np.log(1e-3), 0.0))), float(rng.normal(0.0, 0.5))
-            lift = float(rng.uniform(0.0, 0.2)) if support != "double" else 0.0
-            other = (d * math.sin(angle) + (0.01 if support == "double" else 0.0), -d * math.cos(angle), lift)
+            com, rpy, kw = draw()
             start = time.perf_counter()
             try:
-                solver.solve((0.0, -d / 2.0, 0.2), rpy, feet=feet, support=support, other_ankle=other)
+                solver.solve(com, rpy, **kw)
             except InfeasibleStanceError as error:
                 times.append(time.perf_counter() - start)
                 kind = refusal_kind(str(error))
                 how[kind] = how.get(kind, 0) + 1
                 overlapped.append(kind == "soles overlap")
-        out["impossible_" + name] = _impossible_line(f"{feet}-feet {support}-support stance ({name}, {impossible})",
-                                                     times, how, overlapped)
+        out["impossible_" + name] = _impossible_line(f"stance, {label} ({impossible} refused)", times, how, overlapped)
     return out
 
 

@@ -7,7 +7,7 @@ likewise ((N,)).
 
 Free-feet stances, the paper's own and any other, go to the paper's vectorised batch
 solver (``paper_batch``), and so do planted rows with no torso pitch and parallel feet, at
-the feet's yaw (``StanceModes.solve``). Other planted rows: from ``_VECTORISED_FROM`` on,
+the feet's yaw (``StanceModes.free_feet``). Other planted rows: from ``_VECTORISED_FROM`` on,
 their free descents run on arrays (``stance_descent``); the rows that do not converge
 there, and all rows of a smaller batch, are solved one by one by :class:`StanceModes`
 (each what a single solve gives). The batch never fails as a whole for a row's sake: a
@@ -218,7 +218,10 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
         free_rpy[:, 0] = rpy[upright, 0]
         b = _free_rows(solver, target[upright], free_rpy, supports[upright], other[upright],
                        lambda i: spec_of(int(upright[i])))
-        posed = b.status != SolveStatus.INFEASIBLE_STANCE.value  # the others: the planted verdict, below
+        posed = b.status != SolveStatus.INFEASIBLE_STANCE.value
+        for i in np.flatnonzero(~posed).tolist():  # as a planted row without posture: nominal legs, NaN COM
+            row = int(upright[i])
+            status[row], reasons[row], joints[row] = b.status[i], b.stance_reasons[i], _nominal_row()
         upright = upright[posed]
         for out, values in ((joints, b.joint_positions), (com, b.com), (error, b.com_error),
                             (torso, b.torso_position), (passes, b.iterations), (status, b.status)):

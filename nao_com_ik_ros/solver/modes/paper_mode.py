@@ -152,9 +152,9 @@ class PaperMode:
                       initial: InitialGuess, upper_body: Optional[Mapping[str, float]], max_iterations: Optional[int],
                       time_budget: Optional[float], checkpoint: Optional[Callable[[], None]]) -> ComIkResult:
         """The solve of a checked ``target`` (m), ``rpy`` and ``spec`` whose placement passed
-        (``started``: ``time.perf_counter()`` at the call). ``spec`` may be planted feet with
-        parallel soles and no torso pitch, solved here at h = 0 (``StanceModes.solve``): the
-        result then says so."""
+        (``started``: ``time.perf_counter()`` at the call). ``spec`` may be planted feet that
+        ``StanceModes.free_feet`` holds for, solved here at h = 0: the result (or the error)
+        then says so."""
         budget = self.max_iterations if max_iterations is None else pass_budget("max_iterations", max_iterations)
         deadline = math.inf
         if time_budget is not None:
@@ -197,8 +197,7 @@ class PaperMode:
         ev = held or self.space.evaluate(stance, p0)
         if not ev.feasible:
             # the closer look where the paper stance's measured sampled check does not carry over
-            # (planted feet: the planted verdict's own, should this check find no posture)
-            closer = None if spec.is_paper or spec.feet == "planted" else (lambda: self._closer_look(rpy, spec))
+            closer = None if spec.is_paper else (lambda: self._closer_look(rpy, spec))
             check = feasible_start(self.space, stance, self.nominal_torso_position(stance.r, spec.ankles), closer)
             if check.start is None:
                 raise self.infeasible_stance(rpy, spec, check.binding)
@@ -233,19 +232,20 @@ class PaperMode:
     def infeasible_stance(self, rpy: tuple[float, float, float], spec: StanceSpec,
                           binding: str) -> InfeasibleStanceError:
         """Which input makes the stance impossible: the ankles' placement if it is
-        impossible even with the torso upright, else the orientation. (Planted feet: no
-        field, the planted verdict decides and names it.)"""
-        if spec.feet == "planted":
-            return InfeasibleStanceError("torso_rpy", f"no posture at the feet's yaw (binding: {binding})")
+        impossible even with the torso upright, else the orientation (planted feet with no
+        torso pitch, ``StanceModes.free_feet``: worded as the planted verdict words it)."""
         if not spec.is_paper:
             upright = self.space.stance((0.0, 0.0, 0.0), rpy_entries(0.0, 0.0, 0.0), spec.ankles, self.zero_pose_moment)
             possible = feasible_start(self.space, upright, self.nominal_torso_position(upright.r, spec.ankles),
                                       lambda: self._closer_look((0.0, 0.0, 0.0), spec)).start is not None
+            planted = spec.feet == "planted"
+            torso = (f"roll/pitch {[round(v, 4) for v in rpy[:2]]}" if planted else
+                     f"roll/pitch/yaw {[round(v, 4) for v in rpy]}")
+            turned = f", the other foot's yaw {spec.other_foot_yaw} rad" if planted else ""
             return InfeasibleStanceError(
                 "torso_rpy" if possible else spec.ankle_field,
-                f"no free-feet {spec.support}-support posture exists with the torso at roll/pitch/yaw "
-                f"{[round(v, 4) for v in rpy]} rad and the other ankle at {list(spec.other_ankle)} "
-                f"(binding: {binding})")
+                f"no {spec.feet}-feet {spec.support}-support posture exists with the torso at {torso} rad and the "
+                f"other ankle at {list(spec.other_ankle)}{turned} (binding: {binding})")
         d = -spec.other_ankle[1]
         lowest, highest = self._upright_ankle_distances()
         if not lowest <= d <= highest:
