@@ -211,7 +211,7 @@ def solve_stance_batch(solver: "PaperMode", stance_modes: Callable[[], "StanceMo
     status = np.empty(n, dtype=object)
     reasons: dict[int, str] = {}
     rows: dict[int, "StanceResult"] = {}  # their foot yaws and margins are worked out when read
-    # no torso pitch and parallel feet: the free-feet rows at the feet's yaw (StanceModes.solve)
+    # no torso pitch and parallel feet: free-feet rows at the feet's yaw (StanceModes.free_feet)
     upright = np.flatnonzero(modes.free_feet(rpy[:, 0], rpy[:, 1], np.zeros(n), turned))
     if len(upright):
         free_rpy = np.zeros((len(upright), 3))

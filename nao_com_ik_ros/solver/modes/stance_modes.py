@@ -14,11 +14,11 @@ that leaves 5 equations for 4 unknowns (p, ψ): a generic COM target has no plan
 posture with h = 0 (over 120 random reachable planted targets the best one misses by
 0.8 mm median, 3.5 mm at the 95th percentile, a mrad of foot yaw counted as 0.1 mm). With
 h free the system is square and has exact solutions (|h| median 0.007 rad, ≤ 0.053). With
-θ = 0 the foot yaw equals ψ for any hip roll (the torso not rolled so far that a sole's total
-pitch is π: :meth:`StanceModes.free_feet`), so parallel planted feet are the paper's
+θ = 0 the foot yaw equals ψ for any hip roll (the torso not rolled so far that a sole's
+total pitch is π: :meth:`StanceModes.free_feet`), so parallel planted feet are the paper's
 posture with ψ = 0 and h = 0: such a stance (the node's default) is solved by the paper's
 mode itself, postures, warm starts, answers and verdicts alike (over 4,000 random such
-requests its verdicts were the planted verdict's, in a sixth of the time at the 95th percentile).
+requests its verdicts were the planted verdict's, at a sixth of its 95th-percentile time).
 
 A solve iterates on the torso position p only, as the paper's does; each posture looked
 at is completed by the (ψ, h) that hold the feet's yaws
