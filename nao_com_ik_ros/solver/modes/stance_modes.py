@@ -91,9 +91,11 @@ class StanceModes:
         self.geometry = StanceGeometry(self.sm)  #: proofs that a stance has no posture
         self.verdicts = StanceVerdicts(self.sm, self.geometry)  #: decides a stance before any projection
         self.nominal_h = solver.initial_inverse_jacobian
-        #: torso rolls φ with cos(φ + hip roll) > 0 over both legs' hip-roll ranges (see free_feet)
-        self._free_rolls = (max(-0.5 * math.pi - leg.lower[0] for leg in self.sm.legs),
-                            min(0.5 * math.pi - leg.upper[0] for leg in self.sm.legs))
+        #: torso rolls φ with cos(φ + hip roll) > 0 over both legs' hip-roll ranges (see
+        #: free_feet); none where the solver's fixed HipYawPitch is not 0
+        self._free_rolls = ((max(-0.5 * math.pi - leg.lower[0] for leg in self.sm.legs),
+                             min(0.5 * math.pi - leg.upper[0] for leg in self.sm.legs))
+                            if solver.hip_yaw_pitch == 0.0 else (0.0, 0.0))
         self.sm.nominal_jacobian = np.linalg.inv(np.reshape(self.nominal_h, (3, 3))).tolist()
 
     # ------------------------------------------------------------------ public
@@ -107,14 +109,14 @@ class StanceModes:
         solver = self.solver
         target = finite_vector("com", com, 3)
         rpy, yaw_given = self._rpy(torso_rpy)
+        yaw_targets = spec.foot_yaw_targets
+        if self.free_feet(rpy[0], rpy[1], *yaw_targets):  # (its budgets are checked there)
+            return self._as_free_feet(started, target, rpy, spec, initial, upper_body, max_iterations, time_budget,
+                                      checkpoint)
         budget = solver.max_iterations if max_iterations is None else pass_budget("max_iterations", max_iterations)
         deadline = math.inf if time_budget is None else started + positive("time_budget", time_budget)
         norm = math.hypot(*target)
         goal = target if norm <= _FAR else tuple(v / norm * _FAR for v in target)
-        yaw_targets = spec.foot_yaw_targets
-        if self.free_feet(rpy[0], rpy[1], *yaw_targets):
-            return self._as_free_feet(started, target, rpy, spec, initial, upper_body, max_iterations, time_budget,
-                                      checkpoint)
         psi0 = rpy[2] if yaw_given else 0.5 * (yaw_targets[0] + yaw_targets[1])
         ps = StancePostures(self.sm, rpy[0], rpy[1], spec.ankles, yaw_targets, self.sm.fixed_moment(upper_body), goal,
                             psi0)
@@ -163,8 +165,7 @@ class StanceModes:
         every hip roll r, so that the sole's total pitch atan2(0, cos(φ + r)) is 0, not π (a
         torso turned over would put a foot at the torso's yaw + π). Floats, or arrays of rows."""
         lo, hi = self._free_rolls
-        return ((pitch == 0.0) & (yaw_left == yaw_right) & (roll > lo) & (roll < hi)
-                & (self.solver.hip_yaw_pitch == 0.0))
+        return (pitch == 0.0) & (yaw_left == yaw_right) & (roll > lo) & (roll < hi)
 
     def _as_free_feet(self, started: float, target: tuple[float, float, float], rpy: tuple[float, float, float],
                       spec: StanceSpec, initial: Any, upper_body: Optional[Mapping[str, float]],
