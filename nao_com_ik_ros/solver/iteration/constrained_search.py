@@ -8,8 +8,14 @@ pass linearises both at the current feasible point (in closed form, ``leg_deriva
 the step of ``active_set`` — section 2's LM step with the limits linearised instead of
 clamped afterwards — within a trust radius:
 
-    δ = argmin ‖r + J·δ‖²  s.t.  g + G·δ ≤ −margin, ‖δ‖ ≤ radius     (1), linearised limits
+    δ = argmin ‖r + J·δ‖² + κ·(u·δ)²  s.t.  g + G·δ ≤ −margin, ‖δ‖ ≤ radius     (1), linearised limits
     p ← p + δ, pulled back onto g ≤ 0 along G where the boundary curves   (2), the clamp
+
+κ·(u·δ)² is what the boundary's curvature costs along u, the last step's direction: the
+binding limits' second-order remainders there, g_j(p + δ) − (g_j + G_j·δ) = ½·δᵀ∇²g_j·δ,
+weighted by their multipliers μ_j (κ = Σ μ_j·2·remainder_j/‖δ‖²), the Lagrangian's term
+that Gauss–Newton leaves out. Without it a step along a curved boundary promises more than
+the boundary gives, and the search crawls in steps it then has to take back.
 
 A step is kept only if it lowers the error (the paper's rule); the radius doubles after
 a full step the model predicted well, halves after one it did not, and shrinks after a
@@ -25,7 +31,7 @@ from typing import Optional
 
 import numpy as np
 
-from .active_set import constrained_step
+from .active_set import Curvature, constrained_step
 from ..stances.feasible_set import Evaluation, Linearisation, Vector
 from .outer_iteration import Outcome, Run
 from .torso_update import torso_shift
@@ -38,6 +44,7 @@ CRAWL_GAIN = 2e-4  #: m: kept steps gaining less than this over _CRAWL_PASSES of
 _CRAWL_PASSES = 4
 _NEAR = 0.02  #: m: closer than this, a stalled search also tries eq. 8's own step
 MIN_TRUST_RADIUS = 1e-4  #: m: a step that must be shorter than this to help ends the search
+_REACHED = 1e-3  #: m: a trial farther out of reach tells nothing of the limits' curvature (its angles are clipped)
 _inverses: dict[tuple[float, ...], np.ndarray] = {}  #: (∂X_c/∂p) of each nominal H seen
 
 
@@ -49,7 +56,7 @@ def constrained_descent(run: Run, ev: Evaluation) -> Outcome:
     if ev is not run.best:
         run.record(ev)  # a fresh start counts as a pass
     norm = math.dist(space.com(stance, ev), stance.target)
-    radius, lin, rescued = TRUST_RADIUS, None, False
+    radius, lin, rescued, curvature = TRUST_RADIUS, None, False, None
     recent = [math.inf] * _CRAWL_PASSES  # the error some kept steps ago
     nominal_jacobian = _inverses.get(run.nominal_h)
     if nominal_jacobian is None:  # the solver's own H, one per solver: worked out once
@@ -63,7 +70,7 @@ def constrained_descent(run: Run, ev: Evaluation) -> Outcome:
                 lin = space.linearise(stance, ev, nominal_jacobian)
             # far from tolerance, a step the model gives less than GAIN_TOLERANCE is not tried
             worth = GAIN_TOLERANCE if norm - GAIN_TOLERANCE > run.tolerance else 0.0
-            trial, length, predicted = _step(run, ev, lin, target, radius, worth)
+            trial, length, predicted, curvature = _step(run, ev, lin, target, radius, worth, curvature)
             if trial is None:
                 radius = 0.25 * length if length > 0.0 else 0.0
                 continue
@@ -98,20 +105,21 @@ def constrained_descent(run: Run, ev: Evaluation) -> Outcome:
     return Outcome.STALLED
 
 
-def _step(run: Run, ev: Evaluation, lin: Linearisation, target: Vector,
-          radius: float, worth: float) -> tuple[Optional[Evaluation], float, float]:
+def _step(run: Run, ev: Evaluation, lin: Linearisation, target: Vector, radius: float, worth: float,
+          curvature: Curvature) -> tuple[Optional[Evaluation], float, float, Curvature]:
     """The active-set step within ``radius`` (m), pulled back onto the feasible set: (the
     feasible trial or None, the step's length in m (0 at a KKT point, or where the model's
     own optimum lies inside the radius and gains less than ``worth``, m), the COM error gain
-    the linear model predicts for it (m))."""
+    the linear model predicts for it (m), and the curvature estimate of (1) for the next
+    step: learnt from this one's trial where it says more than ``curvature``)."""
     space, stance = run.space, run.stance
     (c0, c1, c2), (t0, t1, t2) = lin.com, target
     r0, r1, r2 = c0 - t0, c1 - t1, c2 - t2
-    delta = constrained_step(lin.jacobian, (r0, r1, r2), lin.values, lin.gradients, radius,
-                              space.search_margins)
+    delta, working = constrained_step(lin.jacobian, (r0, r1, r2), lin.values, lin.gradients, radius,
+                                      space.search_margins, curvature)
     length = math.sqrt(delta[0] * delta[0] + delta[1] * delta[1] + delta[2] * delta[2])
     if not length >= STEP_TOLERANCE:  # also NaN: a KKT point, nothing left to gain
-        return None, 0.0, 0.0
+        return None, 0.0, 0.0, curvature
     j0, j1, j2 = lin.jacobian
     d0, d1, d2 = delta
     m0 = r0 + j0[0] * d0 + j0[1] * d1 + j0[2] * d2
@@ -119,18 +127,36 @@ def _step(run: Run, ev: Evaluation, lin: Linearisation, target: Vector,
     m2 = r2 + j2[0] * d0 + j2[1] * d1 + j2[2] * d2
     predicted = math.sqrt(r0 * r0 + r1 * r1 + r2 * r2) - math.sqrt(m0 * m0 + m1 * m1 + m2 * m2)
     if predicted < worth and length < 0.99 * radius:  # the model's optimum, and nothing to gain
-        return None, 0.0, predicted
+        return None, 0.0, predicted, curvature
     p = ev.p
     trial = space.evaluate(stance, (p[0] + delta[0], p[1] + delta[1], p[2] + delta[2]))
+    left, right = trial.legs
+    if working and trial.violation != math.inf and max(left.reach_excess, right.reach_excess) <= _REACHED:
+        curvature = _curvature(space.values(trial), lin, delta, length, working) or curvature
     if trial.feasible:
-        return trial, length, predicted
+        return trial, length, predicted, curvature
     corrected = space.correct(stance, trial, lin.gradients, steps=3)
     if corrected is None:
         # where the normals are nearly parallel Newton cannot settle: the step's feasible part
         corrected = space.retract(stance, ev, trial.p, tolerance=1e-2 * length)
         if corrected is ev:  # no feasible part at all: only a much shorter step may fit
-            return None, 0.4 * length, predicted
-    return corrected, length, predicted
+            return None, 0.4 * length, predicted, curvature
+    return corrected, length, predicted, curvature
+
+
+def _curvature(g: list[float], lin: Linearisation, delta: list[float], length: float,
+               working: list[tuple[int, float]]) -> Curvature:
+    """κ and u of the module doc from the constraints ``g`` at p + δ (m of step ``length``)
+    and the working set's (index, μ) pairs; None where the boundary does not curve inwards."""
+    d0, d1, d2 = delta
+    kappa = 0.0
+    for j, mu in working:
+        if mu > 0.0:
+            row = lin.gradients[j]
+            kappa += mu * 2.0 * (g[j] - (lin.values[j] + row[0] * d0 + row[1] * d1 + row[2] * d2))
+    if not kappa > 0.0:
+        return None
+    return kappa / (length * length), (d0 / length, d1 / length, d2 / length)
 
 
 def _eq8_retracted(run: Run, ev: Evaluation) -> Evaluation | None:

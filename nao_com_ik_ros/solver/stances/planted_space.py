@@ -34,8 +34,10 @@ _NEAR = 0.02  #: m: a posture completed from one farther than this starts from i
 
 
 def limits(ps: StancePostures, ev: StanceEvaluation) -> list[float]:
-    """g at ``ev``: the legs' limits in the smooth form (22) and h's (2)."""
-    return smooth_limits(ps.sm.legs, ev.legs) + [ev.hyp - ps.sm.hyp_upper, ps.sm.hyp_lower - ev.hyp]
+    """g at ``ev``: the legs' limits in the smooth form (22) and h's (2), kept on ``ev``."""
+    if ev.g is None:
+        ev.g = smooth_limits(ps.sm.legs, ev.legs) + [ev.hyp - ps.sm.hyp_upper, ps.sm.hyp_lower - ev.hyp]
+    return ev.g
 
 
 def _leg_of(i: int) -> int:
@@ -78,6 +80,10 @@ class PlantedSpace:
             self.last = ev
         return ev
 
+    def values(self, ev: StanceEvaluation) -> list[float]:
+        """g of ``limits`` at the posture ``ev`` (TorsoSpace.values)."""
+        return limits(self.ps, ev)
+
     @staticmethod
     def com(ps: StancePostures, ev: StanceEvaluation) -> tuple[float, float, float]:
         return ev.com
@@ -102,7 +108,7 @@ class PlantedSpace:
         sm, p = ps.sm, ev.p
         jc, jg, stretched, shares, (dg_h, dm_h) = linearise_legs(sm.leg_gradients, ev.frames, p, ev.legs,
                                                                  1.0 / sm.mass, sm.nominal_jacobian, sm.axes)
-        g0 = limits(ps, ev)
+        g0 = list(limits(ps, ev))
         s = self.surface.sensitivity_at(ev)
         s_psi, s_h = s[:3], s[3:]
         # ∂/∂ψ: leg i sees a torso shift t_i = e_z × (A_i − p); the COM turns about p

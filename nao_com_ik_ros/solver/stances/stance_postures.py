@@ -66,6 +66,7 @@ class StanceEvaluation:
     yaw: tuple[float, float]  #: (left, right) foot yaw about W's z (rad)
     violation: float  #: largest constraint violation (≤ 0: feasible)
     binding: str  #: the constraint of largest value
+    g: Optional[list[float]] = None  #: the constraints' values (``planted_space.limits``), once worked out
 
     @property
     def feasible(self) -> bool:
