@@ -8,9 +8,10 @@ yaws are found by Newton's method; the posture is kept when every joint is insid
 limits, and the target COM is computed from the joint angles by the independent
 whole-body FK (``kinematics.forward_kinematics``). Every solve starts from the default
 start. Then, per kind, unreachable targets (those COMs moved 4 cm–2 m in random
-directions) and impossible stances (planted double support, step stance, single support,
-free feet, planted with no torso pitch: a random torso roll/pitch and other ankle, until 200
-were refused with ``InfeasibleStanceError``), one solve each, with how each was refused
+directions; best of 3 each, as the reachable ones) and impossible stances (planted double
+support, step stance, single support, free feet, planted with no torso pitch: a random
+torso roll/pitch and other ankle, until 200 were refused with ``InfeasibleStanceError``),
+one solve each, with how each was refused
 (``stance_refusal_check.refusal_kind``). Prints
 figures; asserts nothing. Whether those refusals are right is ``stance_refusal_check``'s
 measurement (minutes; not part of the bench).
@@ -259,10 +260,12 @@ def _impossible_line(label: str, times: list, how: dict, overlapped: list) -> di
 
 
 def _unreachable_figures(solver, rows: dict, seed: int, reachable_us: dict, count: int = 60,
-                         impossible: int = 200) -> dict:
-    """Unreachable targets (the reachable ones moved 4 cm–2 m in random directions), then
-    per stance kind solves until ``impossible`` stances were refused (a random torso roll and
-    pitch, none for ``upright``, and the other ankle), each timed; prints one line per kind."""
+                         impossible: int = 200, repeats: int = 3) -> dict:
+    """Unreachable targets (the reachable ones moved 4 cm–2 m in random directions), best of
+    ``repeats`` cold solves each as the reachable ones (the joint-space samples a restart
+    draws are kept per stance: forgotten before each solve), then per stance kind solves
+    until ``impossible`` stances were refused (a random torso roll and pitch, none for
+    ``upright``, and the other ankle), each timed once; prints one line per kind."""
     from ..exceptions import InfeasibleStanceError
 
     rng = np.random.default_rng(seed + 7)
@@ -272,9 +275,14 @@ def _unreachable_figures(solver, rows: dict, seed: int, reachable_us: dict, coun
         for t in rows[kind][:count]:
             direction = rng.normal(size=3)
             com = np.array(t.com) + direction / np.linalg.norm(direction) * rng.uniform(0.04, 2.0)
-            start = time.perf_counter()
-            r = solver.solve(com.tolist(), t.torso_rpy, **_solve_kwargs(t))
-            times.append(time.perf_counter() - start)
+            best = math.inf
+            for _ in range(repeats):
+                for space in (solver.paper.space, solver.paper.stance_model.space):
+                    space.sample_cache.clear()
+                start = time.perf_counter()
+                r = solver.solve(com.tolist(), t.torso_rpy, **_solve_kwargs(t))
+                best = min(best, time.perf_counter() - start)
+            times.append(best)
             passes.append(r.iterations)
             statuses.append(r.status.value)
         times = np.array(times)
@@ -282,7 +290,8 @@ def _unreachable_figures(solver, rows: dict, seed: int, reachable_us: dict, coun
                          "max_ms": float(times.max() * 1e3), "passes_median": float(np.median(passes)),
                          "statuses": {k: statuses.count(k) for k in sorted(set(statuses))}}
         f["ratio"] = f["median_ms"] * 1e3 / reachable_us[kind]
-        print(f"  {LABELS[kind]:<44} unreachable ({count} targets 4 cm–2 m beyond): median {f['median_ms']:.2f} ms, "
+        print(f"  {LABELS[kind]:<44} unreachable ({count} targets 4 cm–2 m beyond, best of {repeats}): "
+              f"median {f['median_ms']:.2f} ms, "
               f"p95 {f['p95_ms']:.2f} ms, max {f['max_ms']:.2f} ms, passes median {f['passes_median']:.0f} "
               f"{f['statuses']}; median {f['ratio']:.1f}× its reachable median")
     def side_by_side(pitched: bool):  # a random torso roll (and pitch) and ankle distance

@@ -4,7 +4,7 @@ At a feasible torso position with COM residual r = X_c − X_tc, COM Jacobian J 
 constraints' first-order model g + G·δ ≤ 0 (``feasible_set``), the step δ solves the
 small convex QP
 
-    min  ‖r + J·δ‖² + λ·s·‖δ‖² + κ·(u·δ)²   s.t.   G·δ ≤ −g − margin,   ‖δ‖ ≤ radius      (1), linearised
+    min  ‖r + J·δ‖² + λ·s·‖δ‖² + κ·(u·δ)²   s.t.   G·δ ≤ −g − margin,   ‖δ‖ ≤ radius    (1)
 
 (s = tr(JᵀJ)/3, λ tiny: the map is nearly linear, this is Gauss–Newton) — eq. 1's LM
 step δ₀ = −Q⁻¹·Jᵀr where no constraint stops it. κ·u·uᵀ is the caller's estimate of the

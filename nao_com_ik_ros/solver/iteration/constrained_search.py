@@ -8,7 +8,7 @@ pass linearises both at the current feasible point (in closed form, ``leg_deriva
 the step of ``active_set`` — section 2's LM step with the limits linearised instead of
 clamped afterwards — within a trust radius:
 
-    δ = argmin ‖r + J·δ‖² + κ·(u·δ)²  s.t.  g + G·δ ≤ −margin, ‖δ‖ ≤ radius     (1), linearised limits
+    δ = argmin ‖r + J·δ‖² + κ·(u·δ)²  s.t.  g + G·δ ≤ −margin, ‖δ‖ ≤ radius   (1), limits linearised
     p ← p + δ, pulled back onto g ≤ 0 along G where the boundary curves   (2), the clamp
 
 κ·(u·δ)² is what the boundary's curvature costs along u, the last step's direction: the
