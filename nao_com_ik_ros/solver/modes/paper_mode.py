@@ -238,14 +238,8 @@ class PaperMode:
             upright = self.space.stance((0.0, 0.0, 0.0), rpy_entries(0.0, 0.0, 0.0), spec.ankles, self.zero_pose_moment)
             possible = feasible_start(self.space, upright, self.nominal_torso_position(upright.r, spec.ankles),
                                       lambda: self._closer_look((0.0, 0.0, 0.0), spec)).start is not None
-            planted = spec.feet == "planted"
-            torso = (f"roll/pitch {[round(v, 4) for v in rpy[:2]]}" if planted else
-                     f"roll/pitch/yaw {[round(v, 4) for v in rpy]}")
-            turned = f", the other foot's yaw {spec.other_foot_yaw} rad" if planted else ""
-            return InfeasibleStanceError(
-                "torso_rpy" if possible else spec.ankle_field,
-                f"no {spec.feet}-feet {spec.support}-support posture exists with the torso at {torso} rad and the "
-                f"other ankle at {list(spec.other_ankle)}{turned} (binding: {binding})")
+            return InfeasibleStanceError("torso_rpy" if possible else spec.ankle_field,
+                                         spec.no_posture(rpy, f"binding: {binding}"))
         d = -spec.other_ankle[1]
         lowest, highest = self._upright_ankle_distances()
         if not lowest <= d <= highest:

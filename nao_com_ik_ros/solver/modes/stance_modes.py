@@ -271,11 +271,7 @@ class StanceModes:
     def _infeasible(self, ps: StancePostures, spec: StanceSpec, rpy: tuple[float, float, float],
                     why: str) -> InfeasibleStanceError:
         """The error for a stance without posture, naming the field :meth:`_blame` picks."""
-        return InfeasibleStanceError(
-            self._blame(ps, spec, rpy),
-            f"no planted-feet {spec.support}-support posture exists with the torso at roll/pitch "
-            f"{[round(v, 4) for v in rpy[:2]]} rad and the other ankle at {list(spec.other_ankle)}, the other "
-            f"foot's yaw {spec.other_foot_yaw} rad ({why})")
+        return InfeasibleStanceError(self._blame(ps, spec, rpy), spec.no_posture(rpy, why))
 
     def _blame(self, ps: StancePostures, spec: StanceSpec, rpy: tuple[float, float, float]) -> str:
         """Which input makes the stance impossible: the other ankle's place (or the ankle

@@ -67,6 +67,16 @@ class StanceSpec:
     def ankle_distance(self) -> float:
         return math.hypot(*self.other_ankle)
 
+    def no_posture(self, rpy: tuple[float, ...], why: str) -> str:
+        """The refusal's sentence for this stance under the torso orientation ``rpy`` (rad;
+        planted feet: its roll and pitch, their yaws being the stance's), ``why`` in brackets."""
+        planted = self.feet == "planted"
+        torso = (f"roll/pitch {[round(v, 4) for v in rpy[:2]]}" if planted else
+                 f"roll/pitch/yaw {[round(v, 4) for v in rpy]}")
+        turned = f", the other foot's yaw {self.other_foot_yaw} rad" if planted else ""
+        return (f"no {self.feet}-feet {self.support}-support posture exists with the torso at {torso} rad and "
+                f"the other ankle at {list(self.other_ankle)}{turned} ({why})")
+
 
 def one_of(field: str, value: Any, options: tuple[str, ...]) -> str:
     """``value`` if it is one of ``options``, else :class:`InvalidInputError` naming ``field``."""
